@@ -1,0 +1,1 @@
+//! Benchmark environments (FRIQ-SPEC.md section 4).

@@ -1,0 +1,1 @@
+//! FIVE fuzzy rule interpolation (FRIQ-SPEC.md section 2).
