@@ -1,3 +1,11 @@
 //! friq: fuzzy rule-bases learned by FRIQ-learning on top of FIVE.
 pub mod env;
+pub mod error;
 pub mod five;
+pub mod language;
+pub mod model;
+pub mod number;
+pub mod source;
+
+pub use error::{Diagnostics, Error, ErrorKind};
+pub use model::RuleBase;

@@ -1,0 +1,230 @@
+//! One error type for the whole crate.
+//!
+//! An [`Error`] has a [`ErrorKind`], a lowercase one-line message, and optionally a location in
+//! a source, a hint and notes. `{}` prints one line (`file:line:col: message`); `{:#}` adds the
+//! source line with a caret under the span, as a compiler does. [`Diagnostics`] carries every
+//! error of one file, so that all of them are reported at once.
+
+use std::fmt;
+
+use crate::source::Location;
+
+/// What went wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// The text does not follow the grammar.
+    Syntax,
+    /// A name (dimension, term, setting, quality word, environment) is not known.
+    UnknownName,
+    /// Something is given twice.
+    Duplicate,
+    /// A value lies outside its dimension's universe.
+    OutOfUniverse,
+    /// Terms, points or quality ranges are not in ascending order or leave gaps.
+    OutOfOrder,
+    /// A universe step does not divide its range.
+    StepDoesNotDivide,
+    /// A required setting or declaration is missing.
+    Missing,
+    /// NaN or an infinite number where a finite one is required.
+    NonFinite,
+    /// A setting or parameter is out of its range.
+    InvalidValue,
+    /// A rule's q and quality word disagree.
+    QualityMismatch,
+    /// A file could not be read or written.
+    Io,
+    /// An imported table does not fit the rule-base.
+    Import,
+    /// A template could not be loaded or rendered.
+    Template,
+}
+
+/// A located, explained error.
+#[derive(Debug, Clone)]
+pub struct Error {
+    kind: ErrorKind,
+    message: String,
+    location: Option<Location>,
+    hint: Option<String>,
+    notes: Vec<(Option<Location>, String)>,
+}
+
+impl Error {
+    /// An error without a location.
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> Error {
+        Error {
+            kind,
+            message: message.into(),
+            location: None,
+            hint: None,
+            notes: Vec::new(),
+        }
+    }
+
+    /// Attach the place the error points at.
+    pub fn at(mut self, location: Location) -> Error {
+        self.location = Some(location);
+        self
+    }
+
+    /// Attach a hint ("did you mean `right`?").
+    pub fn hint(mut self, hint: impl Into<String>) -> Error {
+        self.hint = Some(hint.into());
+        self
+    }
+
+    /// Attach a note, optionally pointing at another place ("first given here").
+    pub fn note(mut self, location: Option<Location>, note: impl Into<String>) -> Error {
+        self.notes.push((location, note.into()));
+        self
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> ErrorKind {
+        self.kind
+    }
+
+    /// The one-line message, without location.
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+
+    /// The location, if any.
+    pub fn location(&self) -> Option<&Location> {
+        self.location.as_ref()
+    }
+
+    /// The hint, if any.
+    pub fn hint_text(&self) -> Option<&str> {
+        self.hint.as_deref()
+    }
+
+    /// An I/O error on a path.
+    pub fn io(path: &std::path::Path, action: &str, err: std::io::Error) -> Error {
+        Error::new(
+            ErrorKind::Io,
+            format!("cannot {action} `{}`: {err}", path.display()),
+        )
+    }
+}
+
+fn excerpt(f: &mut fmt::Formatter<'_>, location: &Location) -> fmt::Result {
+    let (line, col) = location.source.line_col(location.span.start);
+    let text = location.source.line_text(line);
+    let end = location.span.end.max(location.span.start + 1);
+    let (end_line, end_col) = location.source.line_col(end);
+    let width = if end_line == line {
+        end_col.saturating_sub(col).max(1)
+    } else {
+        1
+    };
+    let gutter = line.to_string().len();
+    writeln!(f, "{:gutter$}--> {}", "", location.position())?;
+    writeln!(f, "{:gutter$} |", "")?;
+    writeln!(f, "{line} | {text}")?;
+    let pad: String = text
+        .chars()
+        .take(col - 1)
+        .map(|c| if c == '\t' { '\t' } else { ' ' })
+        .collect();
+    write!(f, "{:gutter$} | {pad}{}", "", "^".repeat(width))
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if !f.alternate() {
+            if let Some(loc) = &self.location {
+                write!(f, "{}: ", loc.position())?;
+            }
+            return f.write_str(&self.message);
+        }
+        write!(f, "error: {}", self.message)?;
+        if let Some(loc) = &self.location {
+            writeln!(f)?;
+            excerpt(f, loc)?;
+        }
+        for (loc, note) in &self.notes {
+            write!(f, "\n  = note: {note}")?;
+            if let Some(loc) = loc {
+                write!(f, " ({})", loc.position())?;
+            }
+        }
+        if let Some(hint) = &self.hint {
+            write!(f, "\n  = hint: {hint}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Every error found in one input, in source order.
+#[derive(Debug, Clone)]
+pub struct Diagnostics(pub Vec<Error>);
+
+impl Diagnostics {
+    /// The errors.
+    pub fn errors(&self) -> &[Error] {
+        &self.0
+    }
+}
+
+impl fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.0.iter().enumerate() {
+            if i > 0 {
+                f.write_str(if f.alternate() { "\n\n" } else { "\n" })?;
+            }
+            if f.alternate() {
+                write!(f, "{e:#}")?
+            } else {
+                write!(f, "{e}")?
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
+impl From<Error> for Diagnostics {
+    fn from(e: Error) -> Diagnostics {
+        Diagnostics(vec![e])
+    }
+}
+
+/// "`a`, `b` or `c`".
+pub fn list_words<S: AsRef<str>>(words: &[S]) -> String {
+    let quoted: Vec<String> = words.iter().map(|w| format!("`{}`", w.as_ref())).collect();
+    match quoted.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+    }
+}
+
+/// The closest candidate by edit distance, if it is close enough to be a likely typo.
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::levenshtein(name, c), c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3) && *d < c.len().max(name.len()))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggestions() {
+        assert_eq!(did_you_mean("rigth", ["left", "right"]), Some("right"));
+        assert_eq!(did_you_mean("xyz", ["left", "right"]), None);
+        assert_eq!(list_words(&["a", "b", "c"]), "`a`, `b` or `c`");
+    }
+}

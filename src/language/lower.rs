@@ -1,0 +1,1099 @@
+//! Lowering: pest pairs to the typed model, one function per grammar rule.
+//!
+//! Semantic errors are built from the pairs' spans, so they look exactly like syntax errors.
+//! Lowering goes on after an error, collecting every error of the file.
+
+use pest::iterators::Pair;
+use std::sync::Arc;
+
+use super::comments::CommentIndex;
+use super::syntax::Rule as G;
+use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_words};
+use crate::model::{
+    Dimension, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting, SettingName, SettingValue,
+    Settings, Term, UniverseSpec,
+};
+use crate::number;
+use crate::source::{Location, Source};
+
+/// Lower a parsed `file` pair into a rule-base, or every error found.
+pub fn file(source: &Arc<Source>, pair: Pair<'_, G>) -> Result<RuleBase, Diagnostics> {
+    let mut l = Lowerer {
+        source,
+        comments: CommentIndex::new(&source.text),
+        errors: Vec::new(),
+    };
+    let rb = l.file(pair);
+    if l.errors.is_empty() {
+        Ok(rb.expect("a rule-base is built whenever no error was recorded"))
+    } else {
+        l.errors
+            .sort_by_key(|e| e.location().map_or(usize::MAX, |loc| loc.span.start));
+        Err(Diagnostics(l.errors))
+    }
+}
+
+/// Lower a `setting_value` pair (used by `--set`).
+pub fn setting_value(pair: Pair<'_, G>) -> SettingValue {
+    let inner = first(pair);
+    match inner.as_rule() {
+        G::number => SettingValue::Number(number::parse(inner.as_str()).unwrap_or(f64::NAN)),
+        _ => SettingValue::Word(inner.as_str().to_string()),
+    }
+}
+
+fn first(pair: Pair<'_, G>) -> Pair<'_, G> {
+    pair.into_inner()
+        .next()
+        .expect("the grammar guarantees an inner pair")
+}
+
+struct Lowerer<'s> {
+    source: &'s Arc<Source>,
+    comments: CommentIndex,
+    errors: Vec<Error>,
+}
+
+/// A dimension under construction, with the spans later checks point at.
+struct DimensionDraft<'i> {
+    dim: Dimension,
+    name_pair: Pair<'i, G>,
+}
+
+impl<'s> Lowerer<'s> {
+    fn loc(&self, pair: &Pair<'_, G>) -> Location {
+        let span = pair.as_span();
+        Location {
+            source: self.source.clone(),
+            span: span.start()..span.end(),
+        }
+    }
+
+    fn error(
+        &mut self,
+        kind: ErrorKind,
+        pair: &Pair<'_, G>,
+        message: impl Into<String>,
+    ) -> &mut Error {
+        let e = Error::new(kind, message).at(self.loc(pair));
+        self.errors.push(e);
+        self.errors.last_mut().expect("just pushed")
+    }
+
+    fn comments_above(&self, pair: &Pair<'_, G>) -> Vec<String> {
+        self.comments
+            .above(&self.source.text, pair.as_span().start())
+    }
+
+    /// Comments above the closing `}` of a block pair.
+    fn comments_before_end(&self, pair: &Pair<'_, G>) -> Vec<String> {
+        self.comments
+            .above(&self.source.text, pair.as_span().end() - 1)
+    }
+
+    // --- file, header ------------------------------------------------------------------------
+
+    fn file(&mut self, pair: Pair<'_, G>) -> Option<RuleBase> {
+        let mut inner = pair.into_inner();
+        let header = inner.next().expect("`file` starts with a header");
+        let (name, description, environment, comments) = self.header(header.clone());
+        let mut settings: Option<Settings> = None;
+        let mut states: Vec<DimensionDraft<'_>> = Vec::new();
+        let mut action: Option<DimensionDraft<'_>> = None;
+        let mut quality: Option<(Vec<QualityWord>, Vec<String>)> = None;
+        let mut rule_pairs = Vec::new();
+        for item in inner {
+            match item.as_rule() {
+                G::settings => {
+                    if settings.is_some() {
+                        self.error(ErrorKind::Duplicate, &item, "`settings` is given twice")
+                            .hint_mut("merge the two blocks into one");
+                    }
+                    settings = Some(self.settings(item));
+                }
+                G::state => states.push(self.dimension(item)),
+                G::action => {
+                    if let Some(first) = &action {
+                        let note = Some(self.loc(&first.name_pair));
+                        self.error(
+                            ErrorKind::Duplicate,
+                            &item,
+                            "a rule-base has one action dimension",
+                        )
+                        .note_mut(note, "the action is already declared");
+                    }
+                    action = Some(self.dimension(item));
+                }
+                G::quality => {
+                    if quality.is_some() {
+                        self.error(ErrorKind::Duplicate, &item, "`quality` is given twice");
+                    }
+                    quality = Some(self.quality(item));
+                }
+                G::rule => rule_pairs.push(item),
+                _ => {}
+            }
+        }
+        self.check_dimension_names(&states, &action);
+        let settings = settings.unwrap_or_default();
+        if let Some((_, env_pair)) = &environment {
+            self.check_required_settings(&settings, env_pair);
+        }
+        let Some(action) = action else {
+            self.error(
+                ErrorKind::Missing,
+                &header,
+                "the rule-base has no action dimension",
+            )
+            .hint_mut("declare one: `action NAME { universe ..; term ... }`");
+            return None;
+        };
+        if states.is_empty() {
+            self.error(
+                ErrorKind::Missing,
+                &header,
+                "the rule-base has no state dimension",
+            )
+            .hint_mut("declare one: `state NAME { universe ..; term ... }`");
+        }
+        let (quality, quality_comments) = quality.unwrap_or_default();
+        let state_dims: Vec<Dimension> = states.into_iter().map(|d| d.dim).collect();
+        let mut rules: Vec<(Rule, Pair<'_, G>)> = Vec::new();
+        for pair in rule_pairs {
+            if let Some(rule) = self.rule(pair.clone(), &state_dims, &action.dim, &quality) {
+                if let Some((_, first)) = rules.iter().find(|(r, _)| r.same_position(&rule)) {
+                    let note = Some(self.loc(first));
+                    self.error(
+                        ErrorKind::Duplicate,
+                        &pair,
+                        "duplicate rule: the same conditions and action as an earlier rule",
+                    )
+                    .note_mut(note, "first given here")
+                    .hint_mut("remove one of them, or change a condition");
+                }
+                rules.push((rule, pair));
+            }
+        }
+        Some(RuleBase {
+            name,
+            description,
+            environment: environment.map(|(n, _)| n),
+            comments,
+            settings,
+            states: state_dims,
+            action: action.dim,
+            quality,
+            quality_comments,
+            rules: rules.into_iter().map(|(r, _)| r).collect(),
+            trailing_comments: self.comments.trailing(),
+        })
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn header<'i>(
+        &mut self,
+        pair: Pair<'i, G>,
+    ) -> (
+        String,
+        Option<String>,
+        Option<(String, Pair<'i, G>)>,
+        Vec<String>,
+    ) {
+        let comments = self.comments_above(&pair);
+        let mut name = String::new();
+        let mut description = None;
+        let mut environment = None;
+        for item in pair.into_inner() {
+            match item.as_rule() {
+                G::name_decl => name = self.name(first(item)),
+                G::description => description = Some(self.string(first(item))),
+                G::environment => {
+                    let id = first(item);
+                    let env = id.as_str().to_string();
+                    self.check_environment(&env, &id);
+                    environment = Some((env, id));
+                }
+                _ => {}
+            }
+        }
+        (name, description, environment, comments)
+    }
+
+    fn check_environment(&mut self, name: &str, pair: &Pair<'_, G>) {
+        let known = crate::env::NAMES;
+        if known.contains(&name) {
+            return;
+        }
+        let e = self.error(
+            ErrorKind::UnknownName,
+            pair,
+            format!("unknown environment `{name}`"),
+        );
+        match did_you_mean(name, known.iter().copied()) {
+            Some(s) => e.hint_mut(format!(
+                "did you mean `{s}`? known environments: {}",
+                list_words(known)
+            )),
+            None => e.hint_mut(format!("known environments: {}", list_words(known))),
+        };
+    }
+
+    fn check_required_settings(&mut self, settings: &Settings, env_pair: &Pair<'_, G>) {
+        let missing: Vec<&str> = SettingName::ALL
+            .iter()
+            .filter(|s| s.is_required() && settings.given(**s).is_none())
+            .map(|s| s.as_str())
+            .collect();
+        if !missing.is_empty() {
+            let plural = if missing.len() == 1 {
+                "setting"
+            } else {
+                "settings"
+            };
+            self.error(
+                ErrorKind::Missing,
+                env_pair,
+                format!(
+                    "a runnable experiment needs the {plural} {}",
+                    list_words(&missing)
+                ),
+            )
+            .hint_mut(format!(
+                "add them to the `settings` block, e.g. `{} = ...`",
+                missing[0]
+            ));
+        }
+    }
+
+    fn check_dimension_names(
+        &mut self,
+        states: &[DimensionDraft<'_>],
+        action: &Option<DimensionDraft<'_>>,
+    ) {
+        let all: Vec<&DimensionDraft<'_>> = states.iter().chain(action.iter()).collect();
+        for (i, d) in all.iter().enumerate() {
+            if let Some(first) = all[..i].iter().find(|e| e.dim.name == d.dim.name) {
+                let note = Some(self.loc(&first.name_pair));
+                self.error(
+                    ErrorKind::Duplicate,
+                    &d.name_pair,
+                    format!("dimension `{}` is declared twice", d.dim.name),
+                )
+                .note_mut(note, "first declared here");
+            }
+        }
+    }
+
+    // --- settings ----------------------------------------------------------------------------
+
+    fn settings(&mut self, pair: Pair<'_, G>) -> Settings {
+        let comments = self.comments_above(&pair);
+        let mut entries: Vec<(Setting, Pair<'_, G>)> = Vec::new();
+        for item in pair.into_inner() {
+            if let Some(setting) = self.setting(item.clone()) {
+                if let Some((_, first)) = entries.iter().find(|(s, _)| s.name == setting.name) {
+                    let note = Some(self.loc(first));
+                    self.error(
+                        ErrorKind::Duplicate,
+                        &item,
+                        format!("setting `{}` is given twice", setting.name),
+                    )
+                    .note_mut(note, "first given here");
+                }
+                entries.push((setting, item));
+            }
+        }
+        let mut entries: Vec<Setting> = entries.into_iter().map(|(s, _)| s).collect();
+        entries.sort_by_key(|s| s.name);
+        Settings { entries, comments }
+    }
+
+    fn setting(&mut self, pair: Pair<'_, G>) -> Option<Setting> {
+        let comments = self.comments_above(&pair);
+        let mut inner = pair.into_inner();
+        let id = inner.next().expect("setting name");
+        let value_pair = inner.next().expect("setting value");
+        let Some(name) = SettingName::parse(id.as_str()) else {
+            let text = id.as_str().to_string();
+            let e = self.error(
+                ErrorKind::UnknownName,
+                &id,
+                format!("unknown setting `{text}`"),
+            );
+            match did_you_mean(&text, SettingName::names()) {
+                Some(s) => e.hint_mut(format!("did you mean `{s}`?")),
+                None => e.hint_mut("`friq --help` lists the settings"),
+            };
+            return None;
+        };
+        let value = setting_value(value_pair.clone());
+        if let Err(message) = name.check(&value) {
+            let kind = match value {
+                SettingValue::Number(v) if !v.is_finite() => ErrorKind::NonFinite,
+                _ => ErrorKind::InvalidValue,
+            };
+            let hint = format!("{} takes {}", name, name.expected());
+            self.error(kind, &value_pair, message).hint_mut(hint);
+        }
+        Some(Setting {
+            name,
+            value,
+            comments,
+        })
+    }
+
+    // --- dimensions --------------------------------------------------------------------------
+
+    fn dimension<'i>(&mut self, pair: Pair<'i, G>) -> DimensionDraft<'i> {
+        let comments = self.comments_above(&pair);
+        let block = pair.clone();
+        let mut inner = pair.into_inner();
+        let name_pair = inner.next().expect("dimension name");
+        let name = self.name(name_pair.clone());
+        let mut dim = Dimension {
+            name,
+            phrase: None,
+            label: None,
+            universe: UniverseSpec::Points(Vec::new()),
+            scaling: Scaling::Constant(1.0),
+            resolution: None,
+            terms: Vec::new(),
+            comments,
+            item_comments: Default::default(),
+        };
+        let mut universe_pair = None;
+        let mut scaling_pair = None;
+        let mut term_pairs = Vec::new();
+        for item in inner {
+            let item_comments = self.comments_above(&item);
+            match item.as_rule() {
+                G::string => dim.phrase = Some(self.string(item)),
+                G::label => {
+                    dim.item_comments.label = item_comments;
+                    dim.label = Some(self.string(first(item)));
+                }
+                G::universe => {
+                    dim.item_comments.universe = item_comments;
+                    if self.once(&universe_pair, &item, "universe") {
+                        dim.universe = self.universe(item.clone());
+                    }
+                    universe_pair = Some(item);
+                }
+                G::scaling => {
+                    dim.item_comments.scaling = item_comments;
+                    if self.once(&scaling_pair, &item, "scaling") {
+                        dim.scaling = self.scaling(item.clone());
+                    }
+                    scaling_pair = Some(item);
+                }
+                G::resolution => {
+                    dim.item_comments.resolution = item_comments;
+                    let n = first(item);
+                    dim.resolution = Some(self.positive(&n, "the resolution"));
+                }
+                G::term => {
+                    let term = self.term(item.clone());
+                    term_pairs.push(item);
+                    dim.terms.push(term);
+                }
+                _ => {}
+            }
+        }
+        dim.item_comments.end = self.comments_before_end(&block);
+        match &universe_pair {
+            None => {
+                self.error(
+                    ErrorKind::Missing,
+                    &name_pair,
+                    format!("dimension `{}` has no universe", dim.name),
+                )
+                .hint_mut("add `universe MIN .. MAX step STEP`");
+            }
+            Some(u) => self.check_terms(&dim, &term_pairs, u),
+        }
+        if term_pairs.is_empty() {
+            self.error(
+                ErrorKind::Missing,
+                &name_pair,
+                format!("dimension `{}` has no terms", dim.name),
+            )
+            .hint_mut("add at least one `term NAME = VALUE`");
+        }
+        if let (Scaling::Terms, Some(sp)) = (&dim.scaling, &scaling_pair) {
+            if let Some(t) = dim.terms.iter().find(|t| t.set.is_none()) {
+                let msg = format!(
+                    "`scaling terms` needs a fuzzy set on every term, and `{}` has none",
+                    t.name
+                );
+                self.error(ErrorKind::Missing, sp, msg)
+                    .hint_mut("give each term `triangle(a, b, c)` or `trapezoid(a, b, c, d)`, or use `scaling STEEPNESS`");
+            }
+        }
+        DimensionDraft { dim, name_pair }
+    }
+
+    /// Report a second `what` in one block; true if this is the first.
+    fn once(&mut self, earlier: &Option<Pair<'_, G>>, item: &Pair<'_, G>, what: &str) -> bool {
+        if let Some(first) = earlier {
+            let note = Some(self.loc(first));
+            self.error(
+                ErrorKind::Duplicate,
+                item,
+                format!("`{what}` is given twice"),
+            )
+            .note_mut(note, "first given here");
+            return false;
+        }
+        true
+    }
+
+    fn universe(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+        let spec = first(pair);
+        match spec.as_rule() {
+            G::universe_range => self.universe_range(spec),
+            _ => self.universe_points(spec),
+        }
+    }
+
+    fn universe_range(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+        let whole = pair.clone();
+        let mut inner = pair.into_inner();
+        let (lo, hi, st) = (
+            inner.next().unwrap(),
+            inner.next().unwrap(),
+            inner.next().unwrap(),
+        );
+        let min = self.finite(&lo, "the universe's lower bound");
+        let max = self.finite(&hi, "the universe's upper bound");
+        let step = self.positive(&st, "the universe step");
+        if min.is_finite() && max.is_finite() && min >= max {
+            self.error(
+                ErrorKind::OutOfOrder,
+                &whole,
+                format!(
+                    "the universe's lower bound {} is not below its upper bound {}",
+                    number::format(min),
+                    number::format(max)
+                ),
+            );
+        } else if min.is_finite() && max.is_finite() && step.is_finite() && step > 0.0 {
+            let cells = (max - min) / step;
+            if (cells - cells.round()).abs() > 1e-9 * cells.max(1.0) {
+                let n = cells.round().max(1.0);
+                let suggestion = number::format((max - min) / n);
+                self.error(
+                    ErrorKind::StepDoesNotDivide,
+                    &st,
+                    format!(
+                        "the step {} does not divide the range {} .. {} ({} cells)",
+                        number::format(step),
+                        number::format(min),
+                        number::format(max),
+                        number::format(cells)
+                    ),
+                )
+                .hint_mut(format!(
+                    "use a step that divides {}, e.g. {suggestion} ({} cells)",
+                    number::format(max - min),
+                    number::format(n)
+                ));
+            }
+        }
+        UniverseSpec::Range { min, max, step }
+    }
+
+    fn universe_points(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+        let whole = pair.clone();
+        let mut points = Vec::new();
+        let mut prev: Option<f64> = None;
+        for p in pair.into_inner() {
+            let v = self.finite(&p, "a universe point");
+            if let Some(before) = prev.filter(|b| v.is_finite() && *b >= v) {
+                self.error(
+                    ErrorKind::OutOfOrder,
+                    &p,
+                    format!(
+                        "universe points must ascend, but {} follows {}",
+                        number::format(v),
+                        number::format(before)
+                    ),
+                );
+            }
+            if v.is_finite() {
+                prev = Some(v);
+            }
+            points.push(v);
+        }
+        if points.len() < 2 {
+            // One point has no spacing: FIVE needs a distance between neighbours.
+            self.error(
+                ErrorKind::InvalidValue,
+                &whole,
+                "a universe needs at least two points",
+            );
+        }
+        UniverseSpec::Points(points)
+    }
+
+    fn scaling(&mut self, pair: Pair<'_, G>) -> Scaling {
+        let inner = first(pair);
+        match inner.as_rule() {
+            G::scaling_terms => Scaling::Terms,
+            _ => Scaling::Constant(self.positive(&inner, "the steepness")),
+        }
+    }
+
+    fn term(&mut self, pair: Pair<'_, G>) -> Term {
+        let comments = self.comments_above(&pair);
+        let mut inner = pair.into_inner();
+        let name = self.name(inner.next().expect("term name"));
+        let value_pair = inner.next().expect("term value");
+        let value = self.finite(&value_pair, "a term's value");
+        let mut term = Term {
+            name,
+            value,
+            set: None,
+            label: None,
+            phrase: None,
+            comments,
+        };
+        for item in inner {
+            match item.as_rule() {
+                G::triangle | G::trapezoid => term.set = Some(self.fuzzy_set(item, value)),
+                G::label => term.label = Some(self.string(first(item))),
+                G::phrase => term.phrase = Some(self.string(first(item))),
+                _ => {}
+            }
+        }
+        term
+    }
+
+    /// `triangle(a, b, c)` / `trapezoid(a, b, c, d)`, checked against the term's core value.
+    fn fuzzy_set(&mut self, pair: Pair<'_, G>, core: f64) -> FuzzySet {
+        let whole = pair.clone();
+        let kind = pair.as_rule();
+        let mut values = Vec::new();
+        for p in pair.into_inner() {
+            values.push(self.finite(&p, "a fuzzy set point"));
+        }
+        if values.iter().all(|v| v.is_finite()) {
+            if values.windows(2).any(|w| w[0] > w[1]) {
+                self.error(
+                    ErrorKind::OutOfOrder,
+                    &whole,
+                    "the points of a fuzzy set must not descend",
+                );
+            } else {
+                let (lo, hi) = if kind == G::triangle {
+                    (values[1], values[1])
+                } else {
+                    (values[1], values[2])
+                };
+                if core.is_finite() && (core < lo || core > hi) {
+                    self.error(
+                        ErrorKind::InvalidValue,
+                        &whole,
+                        format!(
+                            "the term's value {} is not in the fuzzy set's core",
+                            number::format(core)
+                        ),
+                    )
+                    .hint_mut("a triangle's peak and a trapezoid's top must hold the term's value");
+                }
+            }
+        }
+        match kind {
+            G::triangle => FuzzySet::Triangle([values[0], values[1], values[2]]),
+            _ => FuzzySet::Trapezoid([values[0], values[1], values[2], values[3]]),
+        }
+    }
+
+    /// Terms: unique names, ascending values, inside the universe.
+    fn check_terms(&mut self, dim: &Dimension, pairs: &[Pair<'_, G>], universe: &Pair<'_, G>) {
+        let (lo, hi) = dim.bounds();
+        for (i, (term, pair)) in dim.terms.iter().zip(pairs).enumerate() {
+            if let Some(earlier) = dim.terms[..i].iter().position(|t| t.name == term.name) {
+                let note = Some(self.loc(&pairs[earlier]));
+                self.error(
+                    ErrorKind::Duplicate,
+                    pair,
+                    format!("term `{}` of `{}` is declared twice", term.name, dim.name),
+                )
+                .note_mut(note, "first declared here");
+            }
+            if !term.value.is_finite() {
+                continue;
+            }
+            if let Some(prev) = dim.terms[..i].iter().rev().find(|t| t.value.is_finite()) {
+                if prev.value >= term.value {
+                    self.error(
+                        ErrorKind::OutOfOrder,
+                        pair,
+                        format!(
+                            "terms must be in ascending order, but `{}` = {} follows `{}` = {}",
+                            term.name,
+                            number::format(term.value),
+                            prev.name,
+                            number::format(prev.value)
+                        ),
+                    )
+                    .hint_mut("list the terms from the smallest value to the largest");
+                }
+            }
+            if lo.is_finite() && hi.is_finite() && (term.value < lo || term.value > hi) {
+                let note = Some(self.loc(universe));
+                self.error(
+                    ErrorKind::OutOfUniverse,
+                    pair,
+                    format!(
+                        "term `{}` = {} lies outside the universe {} .. {} of `{}`",
+                        term.name,
+                        number::format(term.value),
+                        number::format(lo),
+                        number::format(hi),
+                        dim.name
+                    ),
+                )
+                .note_mut(note, "the universe is declared here");
+            }
+        }
+    }
+
+    // --- quality -----------------------------------------------------------------------------
+
+    fn quality(&mut self, pair: Pair<'_, G>) -> (Vec<QualityWord>, Vec<String>) {
+        let comments = self.comments_above(&pair);
+        let mut words: Vec<QualityWord> = Vec::new();
+        let mut pairs = Vec::new();
+        for item in pair.into_inner() {
+            let word = self.quality_word(item.clone());
+            if let Some(i) = words.iter().position(|w| w.word == word.word) {
+                let note = Some(self.loc(&pairs[i]));
+                self.error(
+                    ErrorKind::Duplicate,
+                    &item,
+                    format!("quality word `{}` is declared twice", word.word),
+                )
+                .note_mut(note, "first declared here");
+            } else if let Some(prev) = words
+                .last()
+                .filter(|p| p.high != word.low && p.high.is_finite() && word.low.is_finite())
+            {
+                let msg = format!(
+                    "quality ranges must ascend without gaps, but `{}` starts at {} and `{}` ends at {}",
+                    word.word,
+                    number::format(word.low),
+                    prev.word,
+                    number::format(prev.high)
+                );
+                self.error(ErrorKind::OutOfOrder, &item, msg)
+                    .hint_mut(format!(
+                        "start `{}` at {}",
+                        word.word,
+                        number::format(prev.high)
+                    ));
+            }
+            words.push(word);
+            pairs.push(item);
+        }
+        (words, comments)
+    }
+
+    fn quality_word(&mut self, pair: Pair<'_, G>) -> QualityWord {
+        let comments = self.comments_above(&pair);
+        let whole = pair.clone();
+        let mut inner = pair.into_inner();
+        let word = self.name(inner.next().expect("quality word"));
+        let (lo_pair, hi_pair) = (inner.next().expect("low"), inner.next().expect("high"));
+        let low = self.not_nan(&lo_pair, "a quality range's bound");
+        let high = self.not_nan(&hi_pair, "a quality range's bound");
+        let typical = inner.next().map(|t| {
+            let n = first(t);
+            let v = self.finite(&n, "a typical q");
+            if v.is_finite() && (v < low || v > high) {
+                self.error(
+                    ErrorKind::InvalidValue,
+                    &n,
+                    format!(
+                        "the typical q {} of `{word}` lies outside its range",
+                        number::format(v)
+                    ),
+                );
+            }
+            v
+        });
+        if low >= high {
+            self.error(
+                ErrorKind::OutOfOrder,
+                &whole,
+                format!(
+                    "the range of `{word}` is empty: {} .. {}",
+                    number::format(low),
+                    number::format(high)
+                ),
+            );
+        }
+        let q = QualityWord {
+            word,
+            low,
+            high,
+            typical,
+            comments,
+        };
+        if q.representative().is_none() && low < high {
+            self.error(
+                ErrorKind::Missing,
+                &whole,
+                format!(
+                    "quality word `{}` has an unbounded range and no typical q",
+                    q.word
+                ),
+            )
+            .hint_mut("add `typical Q`: the q a rule gets when it gives only the word");
+        }
+        q
+    }
+
+    // --- rules -------------------------------------------------------------------------------
+
+    fn rule(
+        &mut self,
+        pair: Pair<'_, G>,
+        states: &[Dimension],
+        action: &Dimension,
+        quality: &[QualityWord],
+    ) -> Option<Rule> {
+        let comments = self.comments_above(&pair);
+        let whole = pair.clone();
+        let mut inner = pair.into_inner();
+        let conditions = inner.next().expect("conditions");
+        let values = self.conditions(conditions, states, action);
+        let action_pair = inner.next().expect("action value");
+        let action_value = self.value(action_pair.clone(), action);
+        if action_value.is_some_and(f64::is_nan) {
+            self.error(
+                ErrorKind::InvalidValue,
+                &action_pair,
+                "the action of a rule cannot be `any`",
+            )
+            .hint_mut(format!("name a term of `{}` or give a number", action.name));
+        }
+        let mut verdict = None;
+        let mut q_pair = None;
+        for item in inner {
+            match item.as_rule() {
+                G::verdict => verdict = Some(first(item)),
+                _ => q_pair = Some(first(item)),
+            }
+        }
+        let q = self.rule_q(&whole, verdict, q_pair, quality)?;
+        let states_values = values?;
+        Some(Rule {
+            states: states_values,
+            action: action_value?,
+            q,
+            comments,
+        })
+    }
+
+    fn conditions(
+        &mut self,
+        pair: Pair<'_, G>,
+        states: &[Dimension],
+        action: &Dimension,
+    ) -> Option<Vec<f64>> {
+        let mut values = vec![f64::NAN; states.len()];
+        let mut given: Vec<Option<Pair<'_, G>>> = vec![None; states.len()];
+        let mut ok = true;
+        for cond in pair.into_inner().filter(|p| p.as_rule() == G::condition) {
+            let mut inner = cond.clone().into_inner();
+            let name_pair = inner.next().expect("dimension name");
+            let dim_name = self.name(name_pair.clone());
+            let Some(k) = states.iter().position(|d| d.name == dim_name) else {
+                ok = false;
+                self.unknown_dimension(&name_pair, &dim_name, states, action);
+                continue;
+            };
+            if let Some(first) = &given[k] {
+                let note = Some(self.loc(first));
+                self.error(
+                    ErrorKind::Duplicate,
+                    &cond,
+                    format!("`{dim_name}` appears twice in one rule"),
+                )
+                .note_mut(note, "first given here");
+            }
+            match self.value(inner.next().expect("value"), &states[k]) {
+                Some(v) => values[k] = v,
+                None => ok = false,
+            }
+            given[k] = Some(cond);
+        }
+        ok.then_some(values)
+    }
+
+    fn unknown_dimension(
+        &mut self,
+        pair: &Pair<'_, G>,
+        name: &str,
+        states: &[Dimension],
+        action: &Dimension,
+    ) {
+        if name == action.name {
+            self.error(
+                ErrorKind::InvalidValue,
+                pair,
+                format!("`{name}` is the action: it goes after `then`"),
+            )
+            .hint_mut(format!(
+                "write `then TERM`, e.g. `then {}`",
+                quote_name(action.terms.first().map_or("TERM", |t| t.name.as_str()))
+            ));
+            return;
+        }
+        let names: Vec<&str> = states.iter().map(|d| d.name.as_str()).collect();
+        let e = self.error(
+            ErrorKind::UnknownName,
+            pair,
+            format!("unknown dimension `{name}`"),
+        );
+        match did_you_mean(name, names.iter().copied()) {
+            Some(s) => e.hint_mut(format!("did you mean `{s}`?")),
+            None => e.hint_mut(format!("the state dimensions are {}", list_words(&names))),
+        };
+    }
+
+    /// A value of dimension `dim`: a term, a number inside the universe, or NaN for `any`.
+    fn value(&mut self, pair: Pair<'_, G>, dim: &Dimension) -> Option<f64> {
+        let inner = first(pair);
+        match inner.as_rule() {
+            G::any_keyword => Some(f64::NAN),
+            G::number => {
+                let v = self.finite(&inner, "a rule's value");
+                if !v.is_finite() {
+                    return None;
+                }
+                let (lo, hi) = dim.bounds();
+                if v < lo || v > hi {
+                    self.error(
+                        ErrorKind::OutOfUniverse,
+                        &inner,
+                        format!(
+                            "{} lies outside the universe {} .. {} of `{}`",
+                            number::format(v),
+                            number::format(lo),
+                            number::format(hi),
+                            dim.name
+                        ),
+                    );
+                    return None;
+                }
+                Some(v)
+            }
+            _ => {
+                let name = self.name(inner.clone());
+                if let Some(t) = dim.term_named(&name) {
+                    return Some(t.value);
+                }
+                let e = self.error(
+                    ErrorKind::UnknownName,
+                    &inner,
+                    format!("unknown term `{name}` of `{}`", dim.name),
+                );
+                let names: Vec<&str> = dim.terms.iter().map(|t| t.name.as_str()).collect();
+                match did_you_mean(&name, names.iter().copied()) {
+                    Some(s) => e.hint_mut(format!("did you mean `{s}`?")),
+                    None => e.hint_mut(format!(
+                        "the terms of `{}` are {}",
+                        dim.name,
+                        list_words(&names)
+                    )),
+                };
+                None
+            }
+        }
+    }
+
+    /// The rule's q from `(q = ..)` and/or `is WORD`, which must agree.
+    fn rule_q(
+        &mut self,
+        rule: &Pair<'_, G>,
+        verdict: Option<Pair<'_, G>>,
+        q: Option<Pair<'_, G>>,
+        quality: &[QualityWord],
+    ) -> Option<f64> {
+        let q_value = match &q {
+            Some(p) => Some(self.finite(p, "a rule's q")).filter(|v| v.is_finite()),
+            None => None,
+        };
+        let Some(word_pair) = verdict else {
+            if q.is_none() {
+                self.error(ErrorKind::Missing, rule, "the rule has no q")
+                    .hint_mut("end it with `(q = NUMBER)` or with `is QUALITY`");
+            }
+            return q_value;
+        };
+        let word = self.name(word_pair.clone());
+        let Some(entry) = quality.iter().find(|w| w.word == word) else {
+            let names: Vec<&str> = quality.iter().map(|w| w.word.as_str()).collect();
+            let e = self.error(
+                ErrorKind::UnknownName,
+                &word_pair,
+                format!("unknown quality word `{word}`"),
+            );
+            match did_you_mean(&word, names.iter().copied()) {
+                Some(s) => e.hint_mut(format!("did you mean `{s}`?")),
+                None if names.is_empty() => {
+                    e.hint_mut("declare it in a `quality { WORD = LOW .. HIGH }` block")
+                }
+                None => e.hint_mut(format!("the quality words are {}", list_words(&names))),
+            };
+            return None;
+        };
+        let Some(v) = q_value else {
+            return if q.is_some() {
+                None
+            } else {
+                entry.representative()
+            };
+        };
+        let actual = crate::model::word_for(quality, v);
+        if actual.map(|w| w.word.as_str()) != Some(word.as_str()) {
+            let says = actual.map_or("no quality word".to_string(), |w| format!("`{}`", w.word));
+            let q_pair = q.expect("q_value came from q");
+            self.error(
+                ErrorKind::QualityMismatch,
+                &q_pair,
+                format!("q = {} is {says}, not `{word}`", number::format(v)),
+            )
+            .hint_mut("change the word or the q, or leave one of them out");
+            return None;
+        }
+        Some(v)
+    }
+
+    // --- tokens ------------------------------------------------------------------------------
+
+    fn name(&mut self, pair: Pair<'_, G>) -> String {
+        let inner = first(pair);
+        match inner.as_rule() {
+            G::string => self.string(inner),
+            _ => inner.as_str().to_string(),
+        }
+    }
+
+    fn string(&mut self, pair: Pair<'_, G>) -> String {
+        let raw = first(pair).as_str();
+        let mut out = String::with_capacity(raw.len());
+        let mut chars = raw.chars();
+        while let Some(c) = chars.next() {
+            if c == '\\' {
+                match chars.next() {
+                    Some('n') => out.push('\n'),
+                    Some('t') => out.push('\t'),
+                    Some(other) => out.push(other),
+                    None => {}
+                }
+            } else {
+                out.push(c);
+            }
+        }
+        out
+    }
+
+    fn number(&mut self, pair: &Pair<'_, G>) -> f64 {
+        number::parse(pair.as_str()).unwrap_or(f64::NAN)
+    }
+
+    /// A number that must be finite; reports and returns it as it is otherwise.
+    fn finite(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+        let v = self.number(pair);
+        if !v.is_finite() {
+            self.error(
+                ErrorKind::NonFinite,
+                pair,
+                format!("{what} must be a finite number, got {}", number::format(v)),
+            );
+        }
+        v
+    }
+
+    /// A number that may be infinite but not NaN.
+    fn not_nan(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+        let v = self.number(pair);
+        if v.is_nan() {
+            self.error(
+                ErrorKind::NonFinite,
+                pair,
+                format!("{what} must be a number, got nan"),
+            );
+        }
+        v
+    }
+
+    /// A finite number above 0.
+    fn positive(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+        let v = self.finite(pair, what);
+        if v.is_finite() && v <= 0.0 {
+            self.error(
+                ErrorKind::InvalidValue,
+                pair,
+                format!("{what} must be above 0, got {}", number::format(v)),
+            );
+        }
+        v
+    }
+}
+
+/// A name as the language writes it: bare if it is an identifier, else quoted.
+pub fn quote_name(name: &str) -> String {
+    let mut chars = name.chars();
+    let ident = chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && !matches!(
+            name,
+            "if" | "then" | "and" | "is" | "any" | "inf" | "nan" | "infinity"
+        )
+        && !name.to_ascii_lowercase().starts_with("inf")
+        && !name.to_ascii_lowercase().starts_with("nan");
+    if ident {
+        name.to_string()
+    } else {
+        quote_string(name)
+    }
+}
+
+/// A string literal with `"` and `\` escaped.
+pub fn quote_string(text: &str) -> String {
+    let mut out = String::from("\"");
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\t' => out.push_str("\\t"),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// Builder-style mutation of a recorded error.
+trait ErrorMut {
+    fn hint_mut(&mut self, hint: impl Into<String>) -> &mut Self;
+    fn note_mut(&mut self, location: Option<Location>, note: impl Into<String>) -> &mut Self;
+}
+
+impl ErrorMut for Error {
+    fn hint_mut(&mut self, hint: impl Into<String>) -> &mut Self {
+        *self = std::mem::replace(self, Error::new(ErrorKind::Syntax, "")).hint(hint);
+        self
+    }
+
+    fn note_mut(&mut self, location: Option<Location>, note: impl Into<String>) -> &mut Self {
+        *self = std::mem::replace(self, Error::new(ErrorKind::Syntax, "")).note(location, note);
+        self
+    }
+}

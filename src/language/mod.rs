@@ -1,0 +1,70 @@
+//! The rule-base language: parsing `.frb` text into a [`RuleBase`] and printing it back.
+//!
+//! The grammar is `grammar/friq.pest` (documented there for humans). [`parse`] runs pest,
+//! lowers the pairs into the model (one function per grammar rule, `lower.rs`) and reports every
+//! syntax or semantic error of the file with its location. [`print`] writes the canonical form.
+
+mod comments;
+mod lower;
+mod print;
+mod syntax;
+
+use std::path::Path;
+use std::sync::Arc;
+
+pub use lower::{quote_name, quote_string};
+pub use print::{print, rule as print_rule, value as print_value};
+
+use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::model::{RuleBase, SettingName, SettingValue};
+use crate::source::{Location, Source};
+
+/// Parse a source into a rule-base, or every error of the file.
+pub fn parse(source: &Arc<Source>) -> Result<RuleBase, Diagnostics> {
+    let pair = syntax::parse_file(source)?;
+    lower::file(source, pair)
+}
+
+/// Parse a text under a display name.
+pub fn parse_str(name: &str, text: &str) -> Result<RuleBase, Diagnostics> {
+    parse(&Source::new(name, text))
+}
+
+/// Read and parse a file.
+pub fn load(path: &Path) -> Result<RuleBase, Diagnostics> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+    parse(&Source::new(path.display().to_string(), text))
+}
+
+/// Parse `NAME=VALUE` as `--set` gives it and check the value.
+pub fn parse_assignment(text: &str) -> Result<(SettingName, SettingValue), Error> {
+    let source = Source::new("--set", text);
+    let whole = |s: &Arc<Source>| Location {
+        source: s.clone(),
+        span: 0..s.text.len(),
+    };
+    let Some((name, value)) = text.split_once('=') else {
+        return Err(Error::new(
+            ErrorKind::Syntax,
+            format!("expected `NAME=VALUE`, got `{text}`"),
+        )
+        .at(whole(&source))
+        .hint("e.g. `--set alpha=0.5`"));
+    };
+    let name = name.trim();
+    let Some(setting) = SettingName::parse(name) else {
+        let mut e = Error::new(ErrorKind::UnknownName, format!("unknown setting `{name}`"))
+            .at(whole(&source));
+        if let Some(s) = crate::error::did_you_mean(name, SettingName::names()) {
+            e = e.hint(format!("did you mean `{s}`?"));
+        }
+        return Err(e);
+    };
+    let value_source = Source::new("--set", value.trim());
+    let pair = syntax::parse_setting_value(&value_source)?;
+    let value = lower::setting_value(pair);
+    setting
+        .check(&value)
+        .map_err(|m| Error::new(ErrorKind::InvalidValue, m))?;
+    Ok((setting, value))
+}

@@ -1,0 +1,185 @@
+//! The canonical text of a rule-base: what `friq fmt` prints and every command writes.
+//!
+//! Order: comments, header, `settings`, states, the action, `quality`, rules. Numbers are
+//! written so they parse back to the same f64 ([`crate::number::format`]), so
+//! `parse(print(x)) == x`.
+
+use std::fmt::Write;
+
+use super::lower::{quote_name, quote_string};
+use crate::model::{Dimension, FuzzySet, Rule, RuleBase, Scaling, UniverseSpec};
+use crate::number::format as num;
+
+/// The canonical text.
+pub fn print(rb: &RuleBase) -> String {
+    let mut out = String::new();
+    comments(&mut out, "", &rb.comments);
+    let _ = writeln!(out, "rulebase {}", quote_string(&rb.name));
+    if let Some(d) = &rb.description {
+        let _ = writeln!(out, "description {}", quote_string(d));
+    }
+    if let Some(e) = &rb.environment {
+        let _ = writeln!(out, "environment {e}");
+    }
+    if !rb.settings.entries.is_empty() {
+        out.push('\n');
+        comments(&mut out, "", &rb.settings.comments);
+        out.push_str("settings {\n");
+        for s in &rb.settings.entries {
+            comments(&mut out, "    ", &s.comments);
+            let _ = writeln!(out, "    {} = {}", s.name, s.value);
+        }
+        out.push_str("}\n");
+    }
+    for d in &rb.states {
+        dimension(&mut out, "state", d);
+    }
+    dimension(&mut out, "action", &rb.action);
+    if !rb.quality.is_empty() {
+        out.push('\n');
+        comments(&mut out, "", &rb.quality_comments);
+        out.push_str("quality {\n");
+        for w in &rb.quality {
+            comments(&mut out, "    ", &w.comments);
+            let _ = write!(
+                out,
+                "    {} = {} .. {}",
+                quote_name(&w.word),
+                num(w.low),
+                num(w.high)
+            );
+            if let Some(t) = w.typical {
+                let _ = write!(out, " typical {}", num(t));
+            }
+            out.push('\n');
+        }
+        out.push_str("}\n");
+    }
+    if !rb.rules.is_empty() {
+        out.push('\n');
+    }
+    for r in &rb.rules {
+        comments(&mut out, "", &r.comments);
+        out.push_str(&rule(rb, r));
+        out.push('\n');
+    }
+    if !rb.trailing_comments.is_empty() {
+        out.push('\n');
+        comments(&mut out, "", &rb.trailing_comments);
+    }
+    out
+}
+
+fn comments(out: &mut String, indent: &str, lines: &[String]) {
+    for line in lines {
+        if line.is_empty() {
+            let _ = writeln!(out, "{indent}#");
+        } else {
+            let _ = writeln!(out, "{indent}# {line}");
+        }
+    }
+}
+
+fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
+    out.push('\n');
+    comments(out, "", &d.comments);
+    let _ = write!(out, "{keyword} {}", quote_name(&d.name));
+    if let Some(p) = &d.phrase {
+        let _ = write!(out, " {}", quote_string(p));
+    }
+    out.push_str(" {\n");
+    let c = &d.item_comments;
+    if let Some(l) = &d.label {
+        comments(out, "    ", &c.label);
+        let _ = writeln!(out, "    label {}", quote_string(l));
+    }
+    comments(out, "    ", &c.universe);
+    match &d.universe {
+        UniverseSpec::Range { min, max, step } => {
+            let _ = writeln!(
+                out,
+                "    universe {} .. {} step {}",
+                num(*min),
+                num(*max),
+                num(*step)
+            );
+        }
+        UniverseSpec::Points(p) => {
+            let list: Vec<String> = p.iter().map(|v| num(*v)).collect();
+            let _ = writeln!(out, "    universe points {}", list.join(", "));
+        }
+    }
+    comments(out, "    ", &c.scaling);
+    match d.scaling {
+        Scaling::Constant(s) => {
+            let _ = writeln!(out, "    scaling {}", num(s));
+        }
+        Scaling::Terms => out.push_str("    scaling terms\n"),
+    }
+    if let Some(r) = d.resolution {
+        comments(out, "    ", &c.resolution);
+        let _ = writeln!(out, "    resolution {}", num(r));
+    }
+    for t in &d.terms {
+        comments(out, "    ", &t.comments);
+        let _ = write!(out, "    term {} = {}", quote_name(&t.name), num(t.value));
+        match &t.set {
+            Some(FuzzySet::Triangle([a, b, c])) => {
+                let _ = write!(out, " triangle({}, {}, {})", num(*a), num(*b), num(*c));
+            }
+            Some(FuzzySet::Trapezoid([a, b, c, e])) => {
+                let _ = write!(
+                    out,
+                    " trapezoid({}, {}, {}, {})",
+                    num(*a),
+                    num(*b),
+                    num(*c),
+                    num(*e)
+                );
+            }
+            None => {}
+        }
+        if let Some(l) = &t.label {
+            let _ = write!(out, " label {}", quote_string(l));
+        }
+        if let Some(p) = &t.phrase {
+            let _ = write!(out, " phrase {}", quote_string(p));
+        }
+        out.push('\n');
+    }
+    comments(out, "    ", &c.end);
+    out.push_str("}\n");
+}
+
+/// A value of a dimension as a rule writes it: its term's name, a number, or `any`.
+pub fn value(d: &Dimension, v: f64) -> String {
+    if v.is_nan() {
+        return "any".into();
+    }
+    match d.term_at(v) {
+        Some(t) => quote_name(&t.name),
+        None => num(v),
+    }
+}
+
+/// One rule in canonical form (without its comments). Don't-care conditions are left out.
+pub fn rule(rb: &RuleBase, r: &Rule) -> String {
+    let conditions: Vec<String> = rb
+        .states
+        .iter()
+        .zip(&r.states)
+        .filter(|(_, v)| !v.is_nan())
+        .map(|(d, v)| format!("{} is {}", quote_name(&d.name), value(d, *v)))
+        .collect();
+    let mut out = if conditions.is_empty() {
+        "if any".to_string()
+    } else {
+        format!("if {}", conditions.join(" and "))
+    };
+    let _ = write!(out, " then {}", value(&rb.action, r.action));
+    if let Some(word) = rb.quality_word(r.q) {
+        let _ = write!(out, " is {}", quote_name(word));
+    }
+    let _ = write!(out, " (q = {})", num(r.q));
+    out
+}

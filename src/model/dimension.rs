@@ -1,0 +1,120 @@
+//! Dimensions: universe, scaling, learning resolution and terms (FRIQ-SPEC.md 2.1-2.2, 3.1).
+
+/// How a dimension's universe (the sorted grid FIVE snaps onto) is given.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UniverseSpec {
+    /// `MIN .. MAX step STEP`: the fixed-step generator of FRIQ-SPEC.md 2.1.
+    Range { min: f64, max: f64, step: f64 },
+    /// Explicit sorted points.
+    Points(Vec<f64>),
+}
+
+/// How a dimension's scaling function is given (FRIQ-SPEC.md 2.2).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Scaling {
+    /// A constant steepness everywhere.
+    Constant(f64),
+    /// Derived from the terms' fuzzy sets.
+    Terms,
+}
+
+/// A term's fuzzy set; its core is the term's crisp value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FuzzySet {
+    Triangle([f64; 3]),
+    Trapezoid([f64; 4]),
+}
+
+/// A linguistic term: a name for one crisp value of a dimension.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// An identifier or a phrase such as `full right`.
+    pub name: String,
+    /// The crisp core value (a grid point of FRIQ-learning).
+    pub value: f64,
+    pub set: Option<FuzzySet>,
+    /// The word shown in label tables (Table II of the paper); defaults to the name.
+    pub label: Option<String>,
+    /// The words that replace `{term}` in the dimension's phrase; defaults to the label.
+    pub phrase: Option<String>,
+    /// Comment lines directly above the term, without the `#`.
+    pub comments: Vec<String>,
+}
+
+impl Term {
+    /// The display label: the explicit label or else the name.
+    pub fn display_label(&self) -> &str {
+        self.label.as_deref().unwrap_or(&self.name)
+    }
+
+    /// The sentence words: the explicit phrase, else the label, else the name.
+    pub fn display_phrase(&self) -> &str {
+        self.phrase
+            .as_deref()
+            .unwrap_or_else(|| self.display_label())
+    }
+}
+
+/// A state or action dimension.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dimension {
+    pub name: String,
+    /// Sentence fragment with `{term}` standing for the term's phrase.
+    pub phrase: Option<String>,
+    /// Column header in tables; defaults to the name.
+    pub label: Option<String>,
+    pub universe: UniverseSpec,
+    pub scaling: Scaling,
+    /// The FRIQ-learning grid step ε_k (FRIQ-SPEC.md 3.1, 3.7).
+    pub resolution: Option<f64>,
+    /// Terms in ascending order of value.
+    pub terms: Vec<Term>,
+    /// Comment lines directly above the declaration.
+    pub comments: Vec<String>,
+    /// Comment lines above the items inside the block.
+    pub item_comments: DimensionComments,
+}
+
+/// Comment lines above a dimension's `label`, `universe`, `scaling` and `resolution` lines and
+/// above its closing `}`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DimensionComments {
+    pub label: Vec<String>,
+    pub universe: Vec<String>,
+    pub scaling: Vec<String>,
+    pub resolution: Vec<String>,
+    pub end: Vec<String>,
+}
+
+impl Dimension {
+    /// The display label: the explicit label or else the name.
+    pub fn display_label(&self) -> &str {
+        self.label.as_deref().unwrap_or(&self.name)
+    }
+
+    /// The term whose value is exactly `value` (bit-equal after `-0 == 0`), if any.
+    pub fn term_at(&self, value: f64) -> Option<&Term> {
+        self.terms.iter().find(|t| t.value == value)
+    }
+
+    /// The term called `name`, if any.
+    pub fn term_named(&self, name: &str) -> Option<&Term> {
+        self.terms.iter().find(|t| t.name == name)
+    }
+
+    /// The term values: the initial FRIQ-learning grid of this dimension.
+    pub fn grid(&self) -> Vec<f64> {
+        self.terms.iter().map(|t| t.value).collect()
+    }
+
+    /// Smallest and largest universe point.
+    pub fn bounds(&self) -> (f64, f64) {
+        match &self.universe {
+            UniverseSpec::Range { min, max, .. } => (*min, *max),
+            UniverseSpec::Points(p) => (
+                p.first().copied().unwrap_or(f64::NAN),
+                p.last().copied().unwrap_or(f64::NAN),
+            ),
+        }
+    }
+}

@@ -1,0 +1,17 @@
+//! The typed rule-base model: what a `.frb` file means, independent of its text.
+//!
+//! A [`RuleBase`] owns its header, [`Settings`], state [`Dimension`]s, the action dimension,
+//! [`QualityWord`]s and the ordered [`Rule`] list (order matters: FRIQ-SPEC.md 1). Rule
+//! antecedents are numbers (NaN = don't care); term names are a presentation of those numbers.
+
+mod dimension;
+mod quality;
+mod rule;
+mod rulebase;
+mod settings;
+
+pub use dimension::{Dimension, DimensionComments, FuzzySet, Scaling, Term, UniverseSpec};
+pub use quality::{QualityWord, humanize, word_for};
+pub use rule::Rule;
+pub use rulebase::RuleBase;
+pub use settings::{Compat, Setting, SettingName, SettingValue, Settings};

@@ -1,0 +1,57 @@
+//! The rule-base: header, settings, dimensions, quality words and rules.
+
+use super::{Dimension, QualityWord, Rule, SettingName, Settings};
+
+/// A complete `.frb` experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RuleBase {
+    pub name: String,
+    pub description: Option<String>,
+    pub environment: Option<String>,
+    /// Comment lines at the top of the file, above `rulebase`.
+    pub comments: Vec<String>,
+    pub settings: Settings,
+    pub states: Vec<Dimension>,
+    pub action: Dimension,
+    pub quality: Vec<QualityWord>,
+    /// Comment lines directly above the `quality` block.
+    pub quality_comments: Vec<String>,
+    /// The rules, in rule-base order.
+    pub rules: Vec<Rule>,
+    /// Comment lines after the last item of the file.
+    pub trailing_comments: Vec<String>,
+}
+
+impl RuleBase {
+    /// All dimensions: the states, then the action (FIVE's dimension order).
+    pub fn dimensions(&self) -> impl Iterator<Item = &Dimension> {
+        self.states.iter().chain(std::iter::once(&self.action))
+    }
+
+    /// The number of antecedent dimensions m = n + 1.
+    pub fn antecedent_dims(&self) -> usize {
+        self.states.len() + 1
+    }
+
+    /// The Shepard power: the setting, or m by default (FRIQ-SPEC.md 2.9).
+    pub fn shepard_power(&self) -> f64 {
+        self.settings
+            .number(SettingName::ShepardPower)
+            .unwrap_or(self.antecedent_dims() as f64)
+    }
+
+    /// The quality word of q, if the file defines words.
+    pub fn quality_word(&self, q: f64) -> Option<&str> {
+        super::quality::word_for(&self.quality, q).map(|w| w.word.as_str())
+    }
+
+    /// Number of grid points of the state-action space (the size of a covering rule-base).
+    pub fn grid_size(&self) -> usize {
+        self.dimensions().map(|d| d.terms.len().max(1)).product()
+    }
+
+    /// The dimension called `name`, with its index (the action is index n).
+    pub fn dimension_named(&self, name: &str) -> Option<(usize, &Dimension)> {
+        self.dimensions().enumerate().find(|(_, d)| d.name == name)
+    }
+}

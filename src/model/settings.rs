@@ -1,0 +1,337 @@
+//! Learning and reduction settings: names, defaults and the range each must lie in.
+//!
+//! The same names are used in a file's `settings` block and by the CLI's `--set NAME=VALUE`.
+//! Checking a value here is shared by both, so a bad value reads the same wherever it comes from.
+
+use std::fmt;
+
+/// A value as written: a number or a word.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SettingValue {
+    Number(f64),
+    Word(String),
+}
+
+impl fmt::Display for SettingValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SettingValue::Number(v) => f.write_str(&crate::number::format(*v)),
+            SettingValue::Word(w) => f.write_str(w),
+        }
+    }
+}
+
+/// The compatibility mode (FRIQ-SPEC.md 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compat {
+    /// Reproduce the reference C port bit for bit, quirks included.
+    #[default]
+    Reference,
+    /// The documented fixed behaviour.
+    Clean,
+}
+
+/// The allowed range of a setting.
+#[derive(Debug, Clone, Copy)]
+enum Range {
+    /// Any finite number.
+    Finite,
+    /// `(0, 1]`.
+    OpenUnit,
+    /// `[0, 1]`.
+    ClosedUnit,
+    /// A finite number above 0.
+    Positive,
+    /// A whole number from 1.
+    Count,
+    /// A whole number from 0 up to 2^53.
+    Seed,
+    /// From 0 to `inf`, both included.
+    NonNegativeOrInf,
+    /// One of the words listed.
+    Words(&'static [&'static str]),
+}
+
+macro_rules! settings {
+    ($($variant:ident => $name:literal, $range:expr, $doc:literal;)*) => {
+        /// A setting's name.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub enum SettingName { $(#[doc = $doc] $variant,)* }
+
+        impl SettingName {
+            /// Every setting, in canonical (printing) order.
+            pub const ALL: &'static [SettingName] = &[$(SettingName::$variant,)*];
+
+            /// The name as written in files and on the command line.
+            pub fn as_str(self) -> &'static str {
+                match self { $(SettingName::$variant => $name,)* }
+            }
+
+            /// One line saying what the setting does.
+            pub fn description(self) -> &'static str {
+                match self { $(SettingName::$variant => $doc,)* }
+            }
+
+            fn range(self) -> Range {
+                match self { $(SettingName::$variant => $range,)* }
+            }
+        }
+    };
+}
+
+/// The words `compat` takes.
+pub const COMPAT_WORDS: &[&str] = &["reference", "clean"];
+
+settings! {
+    Alpha => "alpha", Range::OpenUnit, "learning rate α (FRIQ-SPEC.md 3.6)";
+    Gamma => "gamma", Range::ClosedUnit, "discount factor γ (FRIQ-SPEC.md 3.6)";
+    Epsilon => "epsilon", Range::ClosedUnit, "exploration probability ε; the benchmarks are greedy (FRIQ-SPEC.md 3.5)";
+    DqInsertAbove => "dq_insert_above", Range::Finite, "a rule is inserted when ΔQ is above this bound B+ (FRIQ-SPEC.md 3.6)";
+    DqInsertBelow => "dq_insert_below", Range::Finite, "a rule is inserted when ΔQ is below this bound B- (FRIQ-SPEC.md 3.6)";
+    StopTolerance => "stop_tolerance", Range::Positive, "construction stops when no q moved by this much T (FRIQ-SPEC.md 3.9)";
+    SuccessAbove => "success_above", Range::Finite, "an episode succeeds when its reward is above R_good (FRIQ-SPEC.md 3.9, 5)";
+    MaxSteps => "max_steps", Range::Count, "steps per episode at most (FRIQ-SPEC.md 3.4)";
+    MaxEpisodes => "max_episodes", Range::Count, "construction episodes at most";
+    ShepardPower => "shepard_power", Range::Positive, "Shepard power P; defaults to the number of antecedent dimensions (FRIQ-SPEC.md 2.9)";
+    Seed => "seed", Range::Seed, "seed of the random number generator (exploration, k-means)";
+    CompatMode => "compat", Range::Words(COMPAT_WORDS), "`reference` reproduces the C port, `clean` fixes its quirks (FRIQ-SPEC.md 7)";
+    ReductionStrategy => "reduction_strategy", Range::Words(crate::model::settings::STRATEGY_WORDS), "the reduction strategy (FRIQ-SPEC.md 5)";
+    ReductionTolerance => "reduction_tolerance", Range::NonNegativeOrInf, "accepted reward change of a reduction step (FRIQ-SPEC.md 5)";
+}
+
+/// Reduction strategy names, in the numbering of FRIQ-SPEC.md 5 (index + 1), plus `all`.
+pub const STRATEGY_WORDS: &[&str] = &[
+    "min-q",
+    "max-q",
+    "half-group-removal",
+    "build-min-and-max-q",
+    "antecedent-redundancy",
+    "eliminate-duplicated-first",
+    "eliminate-duplicated-min-q",
+    "eliminate-duplicated-max-q",
+    "eliminate-duplicated-merge-mean",
+    "eliminate-similar-first",
+    "eliminate-similar-min-q",
+    "eliminate-similar-max-q",
+    "eliminate-similar-merge-mean",
+    "kmeans-remove-one",
+    "kmeans-remove-many",
+    "kmeans-replace-one",
+    "kmeans-replace-many",
+    "kmeans-build-centroid",
+    "kmeans-build-min-and-max-q",
+    "kmeans-build-max-abs-q",
+    "kmeans-build-min-abs-q",
+    "cluster-hierarchical",
+];
+
+impl fmt::Display for SettingName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl SettingName {
+    /// Look a name up.
+    pub fn parse(name: &str) -> Option<SettingName> {
+        SettingName::ALL
+            .iter()
+            .copied()
+            .find(|s| s.as_str() == name)
+    }
+
+    /// The names, for "did you mean" and listings.
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        SettingName::ALL.iter().map(|s| s.as_str())
+    }
+
+    /// The default, if the setting has one. `shepard_power` defaults to the number of antecedent
+    /// dimensions, which only the rule-base knows; it is filled in by [`Settings::get`].
+    pub fn default_value(self) -> Option<SettingValue> {
+        use SettingValue::{Number, Word};
+        match self {
+            SettingName::Gamma => Some(Number(1.0)),
+            SettingName::Epsilon => Some(Number(0.0)),
+            SettingName::MaxSteps | SettingName::MaxEpisodes => Some(Number(1000.0)),
+            SettingName::Seed => Some(Number(0.0)),
+            SettingName::CompatMode => Some(Word("reference".into())),
+            SettingName::ReductionStrategy => Some(Word("min-q".into())),
+            SettingName::ReductionTolerance => Some(Number(0.0)),
+            _ => None,
+        }
+    }
+
+    /// Whether a runnable experiment (a file naming an environment) must give this setting.
+    pub fn is_required(self) -> bool {
+        self.default_value().is_none() && self != SettingName::ShepardPower
+    }
+
+    /// The allowed values, in words, e.g. "a number in (0, 1]".
+    pub fn expected(self) -> String {
+        match self.range() {
+            Range::Finite => "a finite number".into(),
+            Range::OpenUnit => "a number in (0, 1]".into(),
+            Range::ClosedUnit => "a number in [0, 1]".into(),
+            Range::Positive => "a finite number above 0".into(),
+            Range::Count => "a whole number from 1".into(),
+            Range::Seed => "a whole number from 0 to 2^53".into(),
+            Range::NonNegativeOrInf => "a number from 0 to `inf`".into(),
+            Range::Words(words) => format!("one of {}", crate::error::list_words(words)),
+        }
+    }
+
+    /// Check a value against the setting's range. The message reads
+    /// "`alpha` must be in (0, 1], got 1.5".
+    pub fn check(self, value: &SettingValue) -> Result<(), String> {
+        let fail = || {
+            Err(format!(
+                "`{self}` must be {}, got {value}",
+                self.expected_phrase()
+            ))
+        };
+        match (self.range(), value) {
+            (Range::Words(words), SettingValue::Word(w)) if words.contains(&w.as_str()) => Ok(()),
+            (Range::Words(_), _) => fail(),
+            (_, SettingValue::Word(_)) => fail(),
+            (range, SettingValue::Number(v)) => {
+                let v = *v;
+                let ok = match range {
+                    Range::Finite => v.is_finite(),
+                    Range::OpenUnit => v > 0.0 && v <= 1.0,
+                    Range::ClosedUnit => (0.0..=1.0).contains(&v),
+                    Range::Positive => v.is_finite() && v > 0.0,
+                    Range::Count => v.is_finite() && v >= 1.0 && v.fract() == 0.0,
+                    Range::Seed => (0.0..=9_007_199_254_740_992.0).contains(&v) && v.fract() == 0.0,
+                    Range::NonNegativeOrInf => v >= 0.0,
+                    Range::Words(_) => false,
+                };
+                if ok { Ok(()) } else { fail() }
+            }
+        }
+    }
+
+    fn expected_phrase(self) -> String {
+        match self.range() {
+            Range::OpenUnit => "in (0, 1]".into(),
+            Range::ClosedUnit => "in [0, 1]".into(),
+            _ => self.expected(),
+        }
+    }
+}
+
+/// One `NAME = VALUE` line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    pub name: SettingName,
+    pub value: SettingValue,
+    pub comments: Vec<String>,
+}
+
+/// The settings a file gives, in canonical order; unset ones take their defaults.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Settings {
+    pub entries: Vec<Setting>,
+    /// Comment lines directly above the `settings` block.
+    pub comments: Vec<String>,
+}
+
+impl Settings {
+    /// The value given in the file, if any.
+    pub fn given(&self, name: SettingName) -> Option<&SettingValue> {
+        self.entries
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| &s.value)
+    }
+
+    /// The value given, else the default.
+    pub fn get(&self, name: SettingName) -> Option<SettingValue> {
+        self.given(name).cloned().or_else(|| name.default_value())
+    }
+
+    /// The number given or defaulted, if the setting is numeric and has one.
+    pub fn number(&self, name: SettingName) -> Option<f64> {
+        match self.get(name)? {
+            SettingValue::Number(v) => Some(v),
+            SettingValue::Word(_) => None,
+        }
+    }
+
+    /// The word given or defaulted, if the setting is a word and has one.
+    pub fn word(&self, name: SettingName) -> Option<String> {
+        match self.get(name)? {
+            SettingValue::Word(w) => Some(w),
+            SettingValue::Number(_) => None,
+        }
+    }
+
+    /// The compatibility mode.
+    pub fn compat(&self) -> Compat {
+        match self.word(SettingName::CompatMode).as_deref() {
+            Some("clean") => Compat::Clean,
+            _ => Compat::Reference,
+        }
+    }
+
+    /// Set a value, replacing an earlier one and keeping canonical order.
+    pub fn set(&mut self, name: SettingName, value: SettingValue) {
+        match self.entries.iter_mut().find(|s| s.name == name) {
+            Some(entry) => entry.value = value,
+            None => {
+                self.entries.push(Setting {
+                    name,
+                    value,
+                    comments: Vec::new(),
+                });
+                self.entries.sort_by_key(|s| s.name);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_the_setting_and_range() {
+        let err = SettingName::Alpha
+            .check(&SettingValue::Number(1.5))
+            .unwrap_err();
+        assert_eq!(err, "`alpha` must be in (0, 1], got 1.5");
+        let err = SettingName::CompatMode
+            .check(&SettingValue::Word("strict".into()))
+            .unwrap_err();
+        assert_eq!(
+            err,
+            "`compat` must be one of `reference` or `clean`, got strict"
+        );
+        assert!(
+            SettingName::ReductionTolerance
+                .check(&SettingValue::Number(f64::INFINITY))
+                .is_ok()
+        );
+        assert!(
+            SettingName::StopTolerance
+                .check(&SettingValue::Number(f64::INFINITY))
+                .is_err()
+        );
+        assert!(
+            SettingName::MaxSteps
+                .check(&SettingValue::Number(2.5))
+                .is_err()
+        );
+    }
+
+    #[test]
+    fn set_keeps_canonical_order() {
+        let mut s = Settings::default();
+        s.set(SettingName::Seed, SettingValue::Number(3.0));
+        s.set(SettingName::Alpha, SettingValue::Number(0.5));
+        s.set(SettingName::Seed, SettingValue::Number(4.0));
+        let names: Vec<_> = s.entries.iter().map(|e| e.name).collect();
+        assert_eq!(names, [SettingName::Alpha, SettingName::Seed]);
+        assert_eq!(s.number(SettingName::Seed), Some(4.0));
+        assert_eq!(s.number(SettingName::Gamma), Some(1.0));
+    }
+}
