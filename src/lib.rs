@@ -1,10 +1,13 @@
 //! friq: fuzzy rule-bases learned by FRIQ-learning on top of FIVE.
+pub mod cli;
 pub mod env;
 pub mod error;
+pub mod exchange;
 pub mod five;
 pub mod language;
 pub mod model;
 pub mod number;
+pub mod output;
 pub mod source;
 
 pub use error::{Diagnostics, Error, ErrorKind};

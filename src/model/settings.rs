@@ -141,7 +141,7 @@ impl SettingName {
     }
 
     /// The names, for "did you mean" and listings.
-    pub fn names() -> impl Iterator<Item = &'static str> {
+    pub fn names() -> impl Iterator<Item = &'static str> + Clone {
         SettingName::ALL.iter().map(|s| s.as_str())
     }
 

@@ -1,0 +1,49 @@
+//! `friq export FILE --format yaml|json|csv`: a rule-base in another format.
+
+use std::path::PathBuf;
+
+use crate::exchange::{self, Format};
+use crate::{language, output};
+
+/// Write a rule-base as YAML or JSON (complete twins of the rule file) or as the reference's
+/// numeric table (csv: antecedents in dimension order, the action, q; `%.18f` each).
+#[derive(clap::Args)]
+pub struct Args {
+    /// The `.frb` file.
+    file: PathBuf,
+    /// The format.
+    #[arg(long, short, value_enum)]
+    format: FormatArg,
+    /// Output file (default: standard output).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+/// A format on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum FormatArg {
+    Csv,
+    Yaml,
+    Json,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Yaml => Format::Yaml,
+            FormatArg::Json => Format::Json,
+        }
+    }
+}
+
+pub fn run(args: Args) -> i32 {
+    let rb = match language::load(&args.file) {
+        Ok(rb) => rb,
+        Err(d) => return super::fail(&d),
+    };
+    match output::write_or_stdout(args.output.as_deref(), &exchange::export(&rb, args.format.into())) {
+        Ok(()) => super::SUCCESS,
+        Err(e) => super::fail(&e),
+    }
+}

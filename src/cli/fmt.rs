@@ -1,0 +1,52 @@
+//! `friq fmt FILE... [--check | --write]`: the canonical form of rule files.
+
+use std::path::PathBuf;
+
+use crate::{language, output};
+
+/// Print rule files in canonical form, check that they are, or rewrite them in place.
+///
+/// Canonical form keeps every comment that stands on its own line above an item; numbers are
+/// written so that they read back to the same value.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The `.frb` files.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Exit with 1 if a file is not in canonical form (prints the names of such files).
+    #[arg(long, conflicts_with = "write")]
+    check: bool,
+    /// Rewrite the files in place (atomically).
+    #[arg(long)]
+    write: bool,
+}
+
+pub fn run(args: Args) -> i32 {
+    let mut code = super::SUCCESS;
+    for path in &args.files {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) => return super::fail(&crate::Error::io(path, "read", e)),
+        };
+        let rb = match language::parse(&crate::source::Source::new(path.display().to_string(), text.clone())) {
+            Ok(rb) => rb,
+            Err(d) => return super::fail(&d),
+        };
+        let canonical = language::print(&rb);
+        if args.check {
+            if canonical != text {
+                println!("{}: not in canonical form", path.display());
+                code = super::VERDICT_NO;
+            }
+        } else if args.write {
+            if canonical != text {
+                if let Err(e) = output::write_atomic(path, canonical.as_bytes()) {
+                    return super::fail(&e);
+                }
+            }
+        } else {
+            print!("{canonical}");
+        }
+    }
+    code
+}

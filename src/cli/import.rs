@@ -1,0 +1,48 @@
+//! `friq import TABLE [--like SEED.frb] -o OUT.frb`: a rule file from another format.
+
+use std::path::PathBuf;
+
+use super::export::FormatArg;
+use crate::exchange::{self, Format};
+use crate::{language, output};
+
+/// Read a YAML/JSON twin, or a reference numeric table into the dimensions of a seed rule-base,
+/// and write it as a `.frb` file.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The table or document.
+    table: PathBuf,
+    /// The format; by default from the file extension (`.yaml`/`.yml`, `.json`, else csv).
+    #[arg(long, short, value_enum)]
+    format: Option<FormatArg>,
+    /// The rule-base whose header, settings and dimensions a csv table's rows fit.
+    #[arg(long)]
+    like: Option<PathBuf>,
+    /// Output `.frb` file (default: standard output).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> i32 {
+    let format = args.format.map(Format::from).unwrap_or_else(|| match args.table.extension().and_then(|e| e.to_str()) {
+        Some("yaml" | "yml") => Format::Yaml,
+        Some("json") => Format::Json,
+        _ => Format::Csv,
+    });
+    let like = match args.like.as_deref().map(language::load).transpose() {
+        Ok(l) => l,
+        Err(d) => return super::fail(&d),
+    };
+    let text = match std::fs::read_to_string(&args.table) {
+        Ok(t) => t,
+        Err(e) => return super::fail(&crate::Error::io(&args.table, "read", e)),
+    };
+    let rb = match exchange::import(&args.table.display().to_string(), &text, format, like.as_ref()) {
+        Ok(rb) => rb,
+        Err(d) => return super::fail(&d),
+    };
+    match output::write_or_stdout(args.output.as_deref(), &language::print(&rb)) {
+        Ok(()) => super::SUCCESS,
+        Err(e) => super::fail(&e),
+    }
+}

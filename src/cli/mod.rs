@@ -1,0 +1,65 @@
+//! The command-line interface: one file per subcommand.
+//!
+//! Each subcommand parses its raw arguments (clap), validates them into what the library needs,
+//! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
+//! --check` would change a file), 2 the command could not do its job.
+
+mod check;
+mod completions;
+mod export;
+mod fmt;
+mod import;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code: success.
+pub const SUCCESS: i32 = 0;
+/// Exit code: the answer is "no".
+pub const VERDICT_NO: i32 = 1;
+/// Exit code: the command could not do its job.
+pub const FAILURE: i32 = 2;
+
+/// friq: readable fuzzy rule-bases learned by FRIQ-learning on top of FIVE interpolation.
+///
+/// Write or seed a sparse rule-base in a `.frb` file, let friq learn and shrink it, and read
+/// the result as a handful of rules in near-natural language.
+#[derive(Parser)]
+#[command(name = "friq", version, about, long_about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Check(check::Args),
+    Fmt(fmt::Args),
+    Export(export::Args),
+    Import(import::Args),
+    Completions(completions::Args),
+}
+
+/// Run the command line; returns the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { FAILURE } else { SUCCESS };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match cli.command {
+        Command::Check(a) => check::run(a),
+        Command::Fmt(a) => fmt::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Import(a) => import::run(a),
+        Command::Completions(a) => completions::run(a),
+    }
+}
+
+/// Print an error (with its source excerpt) to stderr and return [`FAILURE`].
+pub(crate) fn fail(e: &dyn std::fmt::Display) -> i32 {
+    eprintln!("{e:#}");
+    FAILURE
+}

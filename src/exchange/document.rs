@@ -1,0 +1,436 @@
+//! The YAML/JSON twin of a rule file: the same content as serde data, losslessly.
+//!
+//! Numbers are JSON numbers when finite and the strings `"inf"`, `"-inf"`, `"nan"` otherwise
+//! (JSON has no infinities). Rule values are term names, numbers, or `"any"`. Every comment
+//! the rule file keeps is kept here, under `comments`.
+//!
+//! Import goes through the language's own checks: the document is turned into a model, printed
+//! as `.frb` text and parsed again, so a document is accepted exactly when the equivalent rule
+//! file is, and gets the same diagnostics.
+
+use indexmap::IndexMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_words};
+use crate::language;
+use crate::model::{
+    Dimension, DimensionComments, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
+    SettingName, SettingValue, Settings, Term, UniverseSpec,
+};
+use crate::number;
+
+/// A number that may be infinite or NaN: finite values are plain numbers, others strings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl Serialize for Num {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.0.is_finite() { s.serialize_f64(self.0) } else { s.serialize_str(&number::format(self.0)) }
+    }
+}
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Num, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            N(f64),
+            S(String),
+        }
+        match Raw::deserialize(d)? {
+            Raw::N(v) => Ok(Num(v)),
+            Raw::S(s) => number::parse(&s)
+                .map(Num)
+                .ok_or_else(|| serde::de::Error::custom(format!("expected a number, got `{s}`"))),
+        }
+    }
+}
+
+/// A setting value or a rule value: a number or a word (a term name, `any`, `reference`, ...).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Number(Num),
+    Word(String),
+}
+
+/// The whole rule-base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Document {
+    pub rulebase: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub environment: Option<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub settings: Vec<SettingDoc>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub settings_comments: Vec<String>,
+    pub states: Vec<DimensionDoc>,
+    pub action: DimensionDoc,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub quality: Vec<QualityDoc>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub quality_comments: Vec<String>,
+    #[serde(default)]
+    pub rules: Vec<RuleDoc>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trailing_comments: Vec<String>,
+}
+
+/// `name: value`, with comments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettingDoc {
+    pub name: String,
+    pub value: Value,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<String>,
+}
+
+/// A dimension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DimensionDoc {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phrase: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    pub universe: UniverseDoc,
+    /// A steepness, or the word `terms`.
+    pub scaling: Value,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<Num>,
+    pub terms: Vec<TermDoc>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<String>,
+    #[serde(default, skip_serializing_if = "ItemComments::is_empty")]
+    pub item_comments: ItemComments,
+}
+
+/// Comments above the lines inside a dimension block.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ItemComments {
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub label: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub universe: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub scaling: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub resolution: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub end: Vec<String>,
+}
+
+impl ItemComments {
+    fn is_empty(&self) -> bool {
+        *self == ItemComments::default()
+    }
+}
+
+/// `{min, max, step}` or `{points: [...]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum UniverseDoc {
+    Range { min: Num, max: Num, step: Num },
+    Points { points: Vec<Num> },
+}
+
+/// A term.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TermDoc {
+    pub name: String,
+    pub value: Num,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub triangle: Option<[Num; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trapezoid: Option<[Num; 4]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phrase: Option<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<String>,
+}
+
+/// A quality word.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QualityDoc {
+    pub word: String,
+    pub low: Num,
+    pub high: Num,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub typical: Option<Num>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<String>,
+}
+
+/// A rule: `if` maps state dimensions to values (left out = any), `then` is the action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuleDoc {
+    #[serde(rename = "if")]
+    pub conditions: IndexMap<String, Value>,
+    pub then: Value,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quality: Option<String>,
+    pub q: Num,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comments: Vec<String>,
+}
+
+impl Document {
+    /// The document of a rule-base.
+    pub fn from_rulebase(rb: &RuleBase) -> Document {
+        Document {
+            rulebase: rb.name.clone(),
+            description: rb.description.clone(),
+            environment: rb.environment.clone(),
+            comments: rb.comments.clone(),
+            settings: rb
+                .settings
+                .entries
+                .iter()
+                .map(|s| SettingDoc { name: s.name.as_str().into(), value: setting_doc(&s.value), comments: s.comments.clone() })
+                .collect(),
+            settings_comments: rb.settings.comments.clone(),
+            states: rb.states.iter().map(dimension_doc).collect(),
+            action: dimension_doc(&rb.action),
+            quality: rb
+                .quality
+                .iter()
+                .map(|w| QualityDoc { word: w.word.clone(), low: Num(w.low), high: Num(w.high), typical: w.typical.map(Num), comments: w.comments.clone() })
+                .collect(),
+            quality_comments: rb.quality_comments.clone(),
+            rules: rb.rules.iter().map(|r| rule_doc(rb, r)).collect(),
+            trailing_comments: rb.trailing_comments.clone(),
+        }
+    }
+
+    /// The rule-base of a document, checked exactly as the equivalent rule file would be.
+    /// `name` is the document's file name, for messages.
+    pub fn into_rulebase(self, name: &str) -> Result<RuleBase, Diagnostics> {
+        let rb = self.to_model(name)?;
+        let text = language::print(&rb);
+        language::parse_str(&format!("{name} (as .frb)"), &text)
+    }
+
+    fn to_model(&self, name: &str) -> Result<RuleBase, Diagnostics> {
+        let mut errors = Vec::new();
+        let mut entries = Vec::new();
+        for s in &self.settings {
+            match SettingName::parse(&s.name) {
+                Some(n) => entries.push(Setting { name: n, value: setting_value(&s.value), comments: s.comments.clone() }),
+                None => errors.push(unknown(name, "setting", &s.name, SettingName::names())),
+            }
+        }
+        entries.sort_by_key(|s| s.name);
+        let states: Vec<Dimension> = self.states.iter().map(|d| dimension(name, d, &mut errors)).collect();
+        let action = dimension(name, &self.action, &mut errors);
+        let mut rules = Vec::new();
+        for (i, r) in self.rules.iter().enumerate() {
+            if let Some(rule) = rule(name, i, r, &states, &action, &mut errors) {
+                rules.push(rule);
+            }
+        }
+        if !errors.is_empty() {
+            return Err(Diagnostics(errors));
+        }
+        Ok(RuleBase {
+            name: self.rulebase.clone(),
+            description: self.description.clone(),
+            environment: self.environment.clone(),
+            comments: self.comments.clone(),
+            settings: Settings { entries, comments: self.settings_comments.clone() },
+            states,
+            action,
+            quality: self
+                .quality
+                .iter()
+                .map(|w| QualityWord { word: w.word.clone(), low: w.low.0, high: w.high.0, typical: w.typical.map(|t| t.0), comments: w.comments.clone() })
+                .collect(),
+            quality_comments: self.quality_comments.clone(),
+            rules,
+            trailing_comments: self.trailing_comments.clone(),
+        })
+    }
+}
+
+fn setting_doc(v: &SettingValue) -> Value {
+    match v {
+        SettingValue::Number(n) => Value::Number(Num(*n)),
+        SettingValue::Word(w) => Value::Word(w.clone()),
+    }
+}
+
+fn setting_value(v: &Value) -> SettingValue {
+    match v {
+        Value::Number(n) => SettingValue::Number(n.0),
+        Value::Word(w) => number::parse(w).map_or_else(|| SettingValue::Word(w.clone()), SettingValue::Number),
+    }
+}
+
+fn dimension_doc(d: &Dimension) -> DimensionDoc {
+    let c = &d.item_comments;
+    DimensionDoc {
+        name: d.name.clone(),
+        phrase: d.phrase.clone(),
+        label: d.label.clone(),
+        universe: match &d.universe {
+            UniverseSpec::Range { min, max, step } => UniverseDoc::Range { min: Num(*min), max: Num(*max), step: Num(*step) },
+            UniverseSpec::Points(p) => UniverseDoc::Points { points: p.iter().map(|v| Num(*v)).collect() },
+        },
+        scaling: match d.scaling {
+            Scaling::Constant(s) => Value::Number(Num(s)),
+            Scaling::Terms => Value::Word("terms".into()),
+        },
+        resolution: d.resolution.map(Num),
+        terms: d
+            .terms
+            .iter()
+            .map(|t| TermDoc {
+                name: t.name.clone(),
+                value: Num(t.value),
+                triangle: match t.set {
+                    Some(FuzzySet::Triangle(p)) => Some(p.map(Num)),
+                    _ => None,
+                },
+                trapezoid: match t.set {
+                    Some(FuzzySet::Trapezoid(p)) => Some(p.map(Num)),
+                    _ => None,
+                },
+                label: t.label.clone(),
+                phrase: t.phrase.clone(),
+                comments: t.comments.clone(),
+            })
+            .collect(),
+        comments: d.comments.clone(),
+        item_comments: ItemComments {
+            label: c.label.clone(),
+            universe: c.universe.clone(),
+            scaling: c.scaling.clone(),
+            resolution: c.resolution.clone(),
+            end: c.end.clone(),
+        },
+    }
+}
+
+fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension {
+    let scaling = match &d.scaling {
+        Value::Number(n) => Scaling::Constant(n.0),
+        Value::Word(w) if w == "terms" => Scaling::Terms,
+        Value::Word(w) => {
+            errors.push(Error::new(ErrorKind::InvalidValue, format!("{file}: `scaling` of `{}` must be a number or `terms`, got `{w}`", d.name)));
+            Scaling::Constant(1.0)
+        }
+    };
+    let c = &d.item_comments;
+    Dimension {
+        name: d.name.clone(),
+        phrase: d.phrase.clone(),
+        label: d.label.clone(),
+        universe: match &d.universe {
+            UniverseDoc::Range { min, max, step } => UniverseSpec::Range { min: min.0, max: max.0, step: step.0 },
+            UniverseDoc::Points { points } => UniverseSpec::Points(points.iter().map(|p| p.0).collect()),
+        },
+        scaling,
+        resolution: d.resolution.map(|r| r.0),
+        terms: d
+            .terms
+            .iter()
+            .map(|t| Term {
+                name: t.name.clone(),
+                value: t.value.0,
+                set: match (&t.triangle, &t.trapezoid) {
+                    (Some(p), _) => Some(FuzzySet::Triangle(p.map(|n| n.0))),
+                    (None, Some(p)) => Some(FuzzySet::Trapezoid(p.map(|n| n.0))),
+                    (None, None) => None,
+                },
+                label: t.label.clone(),
+                phrase: t.phrase.clone(),
+                comments: t.comments.clone(),
+            })
+            .collect(),
+        comments: d.comments.clone(),
+        item_comments: DimensionComments {
+            label: c.label.clone(),
+            universe: c.universe.clone(),
+            scaling: c.scaling.clone(),
+            resolution: c.resolution.clone(),
+            end: c.end.clone(),
+        },
+    }
+}
+
+fn rule_doc(rb: &RuleBase, r: &Rule) -> RuleDoc {
+    let conditions = rb
+        .states
+        .iter()
+        .zip(&r.states)
+        .filter(|(_, v)| !v.is_nan())
+        .map(|(d, v)| (d.name.clone(), value_doc(d, *v)))
+        .collect();
+    RuleDoc {
+        conditions,
+        then: value_doc(&rb.action, r.action),
+        quality: rb.quality_word(r.q).map(str::to_string),
+        q: Num(r.q),
+        comments: r.comments.clone(),
+    }
+}
+
+fn value_doc(d: &Dimension, v: f64) -> Value {
+    match d.term_at(v) {
+        Some(t) => Value::Word(t.name.clone()),
+        None => Value::Number(Num(v)),
+    }
+}
+
+fn rule(file: &str, i: usize, r: &RuleDoc, states: &[Dimension], action: &Dimension, errors: &mut Vec<Error>) -> Option<Rule> {
+    let mut values = vec![f64::NAN; states.len()];
+    let mut ok = true;
+    for (dim_name, v) in &r.conditions {
+        match states.iter().position(|d| &d.name == dim_name) {
+            Some(k) => match resolve(file, i, &states[k], v) {
+                Ok(x) => values[k] = x,
+                Err(e) => {
+                    errors.push(e);
+                    ok = false;
+                }
+            },
+            None => {
+                errors.push(unknown(file, &format!("dimension in rule {}", i + 1), dim_name, states.iter().map(|d| d.name.as_str())));
+                ok = false;
+            }
+        }
+    }
+    let action_value = resolve(file, i, action, &r.then).map_err(|e| errors.push(e)).ok();
+    (ok && action_value.is_some()).then(|| Rule { states: values, action: action_value.unwrap_or(f64::NAN), q: r.q.0, comments: r.comments.clone() })
+}
+
+fn resolve(file: &str, i: usize, d: &Dimension, v: &Value) -> Result<f64, Error> {
+    match v {
+        Value::Number(n) => Ok(n.0),
+        Value::Word(w) if w == "any" => Ok(f64::NAN),
+        Value::Word(w) => d.term_named(w).map(|t| t.value).ok_or_else(|| {
+            unknown(file, &format!("term of `{}` in rule {}", d.name, i + 1), w, d.terms.iter().map(|t| t.name.as_str()))
+        }),
+    }
+}
+
+fn unknown<'a>(file: &str, what: &str, name: &str, candidates: impl Iterator<Item = &'a str> + Clone) -> Error {
+    let all: Vec<&str> = candidates.clone().collect();
+    let e = Error::new(ErrorKind::UnknownName, format!("{file}: unknown {what} `{name}`"));
+    match did_you_mean(name, candidates) {
+        Some(s) => e.hint(format!("did you mean `{s}`?")),
+        None => e.hint(format!("known: {}", list_words(&all))),
+    }
+}
