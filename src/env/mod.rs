@@ -1,1 +1,355 @@
 //! Benchmark environments (FRIQ-SPEC.md section 4).
+//!
+//! Each environment is a purely numeric, immutable description of one
+//! benchmark: its start state, its dynamics with reward and terminal flag,
+//! and its quantisation of observations onto the rule-base's state grids.
+//! The environments do not learn and do not decide about bootstrapping; the
+//! episode loop (spec 3.4) drives them.
+//!
+//! All arithmetic follows spec 3.8: f64, the spec's evaluation order and
+//! parenthesisation exactly as written, no fused multiply-add, and correctly
+//! rounded `sin`/`cos` from the `core-math` crate.
+
+use std::fmt;
+
+pub mod acrobot;
+pub mod cartpole;
+pub mod mountaincar;
+
+pub use acrobot::Acrobot;
+pub use cartpole::CartPole;
+pub use mountaincar::MountainCar;
+
+/// The names of the known environments, in the order of spec 4.1–4.3.
+pub const NAMES: &[&str] = &[cartpole::NAME, mountaincar::NAME, acrobot::NAME];
+
+/// A benchmark environment (spec 4).
+///
+/// Implementations are immutable and shareable across threads. [`step`] and
+/// [`quantize`] do not allocate: they run once per step of every episode.
+///
+/// [`step`]: Environment::step
+/// [`quantize`]: Environment::quantize
+pub trait Environment: Send + Sync + fmt::Debug {
+    /// The registry name (one of [`NAMES`]).
+    fn name(&self) -> &'static str;
+
+    /// The number of state dimensions n (spec 1); the action is not counted.
+    fn state_dims(&self) -> usize;
+
+    /// The start state s0 of every episode (spec 4.1–4.3), of length
+    /// [`state_dims`](Environment::state_dims).
+    fn start(&self) -> &[f64];
+
+    /// One step of the dynamics from `state` under the action value `action`
+    /// (a value of the action grid, before the environment's own action
+    /// scaling). Writes the successor state into `next` and returns the reward
+    /// and terminal flag computed on that successor (spec 3.4, 4.1–4.3).
+    ///
+    /// # Panics
+    /// If `state` or `next` does not have exactly
+    /// [`state_dims`](Environment::state_dims) entries.
+    fn step(&self, state: &[f64], action: f64, next: &mut [f64]) -> Step;
+
+    /// Quantises an observation onto the state grids (spec 4.1 for cart-pole,
+    /// 4.2 for mountain car and acrobot), writing the result into `out`.
+    ///
+    /// # Panics
+    /// If `state` or `out` does not have exactly
+    /// [`state_dims`](Environment::state_dims) entries.
+    fn quantize(&self, state: &[f64], out: &mut [f64]);
+}
+
+/// The outcome of one [`Environment::step`] (spec 3.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// The reward r of the step, computed on the successor state.
+    pub reward: f64,
+    /// Whether the episode ends after this step. A terminal step still
+    /// bootstraps (spec 3.4, Q7); that is the learning loop's business.
+    pub terminal: bool,
+}
+
+/// The grid of one state dimension as the rule file defines it (spec 3.1):
+/// the sorted term values G_k and the step ε_k.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateGrid {
+    /// The grid values G_k, strictly increasing.
+    pub values: Vec<f64>,
+    /// The grid step ε_k, positive and finite.
+    pub step: f64,
+}
+
+/// Errors building an environment (spec 4).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EnvError {
+    /// The name is not one of [`NAMES`].
+    #[error(
+        "unknown environment `{name}`; known environments: {known}{hint}",
+        known = NAMES.join(", "),
+        hint = match .suggestion {
+            Some(s) => format!(" (did you mean `{s}`?)"),
+            None => String::new(),
+        }
+    )]
+    UnknownName {
+        /// The name that was asked for.
+        name: String,
+        /// The closest known name, if any is close enough.
+        suggestion: Option<&'static str>,
+    },
+    /// The rule-base has a different number of state dimensions.
+    #[error("environment `{env}` has {expected} state dimensions, the rule-base has {found}")]
+    DimensionMismatch {
+        /// The environment's name.
+        env: &'static str,
+        /// The environment's state dimension count.
+        expected: usize,
+        /// The number of state grids given.
+        found: usize,
+    },
+    /// A state grid cannot be used for quantisation.
+    #[error("environment `{env}`, state dimension {dim} (0-based): {reason}")]
+    InvalidGrid {
+        /// The environment's name.
+        env: &'static str,
+        /// The 0-based state dimension k (spec 1).
+        dim: usize,
+        /// What is wrong with the grid.
+        reason: String,
+    },
+}
+
+/// Builds the environment called `name` (one of [`NAMES`]) for a rule-base
+/// with the given state grids (spec 3.1, 4).
+///
+/// # Errors
+/// [`EnvError::UnknownName`] for a name not in [`NAMES`] (with a "did you
+/// mean" suggestion when one is close), [`EnvError::DimensionMismatch`] when
+/// the number of grids differs from the environment's state dimension count,
+/// [`EnvError::InvalidGrid`] when a grid the environment quantises onto is
+/// empty, unsorted, non-finite or has a non-positive step.
+pub fn by_name(name: &str, grids: &[StateGrid]) -> Result<Box<dyn Environment>, EnvError> {
+    match name {
+        cartpole::NAME => Ok(Box::new(CartPole::new(grids)?)),
+        mountaincar::NAME => Ok(Box::new(MountainCar::new(grids)?)),
+        acrobot::NAME => Ok(Box::new(Acrobot::new(grids)?)),
+        _ => Err(EnvError::UnknownName {
+            name: name.to_owned(),
+            suggestion: suggest(name),
+        }),
+    }
+}
+
+/// The known name closest to `name`, if it is close enough to be a likely
+/// typo (e.g. `cart-pole`, `MountainCar`, `acrobat`).
+fn suggest(name: &str) -> Option<&'static str> {
+    let lower = name.to_lowercase();
+    NAMES
+        .iter()
+        .map(|&known| (known, strsim::normalized_damerau_levenshtein(&lower, known)))
+        .filter(|&(_, score)| score >= 0.6)
+        // `max_by` keeps the last maximum; reverse so ties go to the first name.
+        .rev()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(known, _)| known)
+}
+
+/// Checks that the rule-base has as many state grids as the environment has
+/// state dimensions.
+fn check_dims(env: &'static str, expected: usize, grids: &[StateGrid]) -> Result<(), EnvError> {
+    if grids.len() == expected {
+        Ok(())
+    } else {
+        Err(EnvError::DimensionMismatch {
+            env,
+            expected,
+            found: grids.len(),
+        })
+    }
+}
+
+/// The generic grid quantiser of spec 4.2, shared by mountain car and acrobot.
+#[derive(Debug, Clone, PartialEq)]
+struct GridQuantizer {
+    grids: Vec<StateGrid>,
+}
+
+impl GridQuantizer {
+    /// Validates `grids` for environment `env` with `dims` state dimensions.
+    fn new(env: &'static str, dims: usize, grids: &[StateGrid]) -> Result<Self, EnvError> {
+        check_dims(env, dims, grids)?;
+        for (dim, grid) in grids.iter().enumerate() {
+            let invalid = |reason: String| EnvError::InvalidGrid { env, dim, reason };
+            if grid.values.is_empty() {
+                return Err(invalid("the grid has no values".to_owned()));
+            }
+            if let Some(v) = grid.values.iter().find(|v| !v.is_finite()) {
+                return Err(invalid(format!("grid value {v} is not finite")));
+            }
+            if let Some(w) = grid.values.windows(2).find(|w| w[0] >= w[1]) {
+                return Err(invalid(format!(
+                    "grid values must be strictly increasing, found {} before {}",
+                    w[0], w[1]
+                )));
+            }
+            if !(grid.step.is_finite() && grid.step > 0.0) {
+                return Err(invalid(format!(
+                    "grid step must be positive and finite, got {}",
+                    grid.step
+                )));
+            }
+        }
+        Ok(Self {
+            grids: grids.to_vec(),
+        })
+    }
+
+    /// Quantises every state dimension (spec 4.2).
+    fn quantize(&self, state: &[f64], out: &mut [f64]) {
+        assert_eq!(state.len(), self.grids.len(), "state has the wrong length");
+        assert_eq!(out.len(), self.grids.len(), "output has the wrong length");
+        for ((o, &v), grid) in out.iter_mut().zip(state).zip(&self.grids) {
+            *o = quantize_on_grid(v, grid);
+        }
+    }
+}
+
+/// Spec 4.2: i = round((v + |G[0]|)/ε), rounding half away from zero
+/// (`f64::round`, like C's `round`), clamped to [0, len-1]; the value is G[i].
+///
+/// The clamp is done in f64 before converting to an index, so huge values
+/// cannot overflow; a NaN observation maps to G[0].
+fn quantize_on_grid(v: f64, grid: &StateGrid) -> f64 {
+    let values = &grid.values;
+    let last = values.len() - 1;
+    let r = ((v + values[0].abs()) / grid.step).round();
+    let i = if r >= last as f64 {
+        last
+    } else if r > 0.0 {
+        // 0 < r < last and r is integral, so the cast is exact.
+        r as usize
+    } else {
+        0
+    };
+    values[i]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grids(n: usize) -> Vec<StateGrid> {
+        vec![
+            StateGrid {
+                values: vec![-1.0, 1.0],
+                step: 2.0,
+            };
+            n
+        ]
+    }
+
+    #[test]
+    fn names_are_the_registry_names() {
+        assert_eq!(NAMES, &["cartpole", "mountaincar", "acrobot"]);
+        for (name, dims) in [("cartpole", 4), ("mountaincar", 2), ("acrobot", 4)] {
+            let env = by_name(name, &grids(dims)).unwrap();
+            assert_eq!(env.name(), name);
+            assert_eq!(env.state_dims(), dims);
+            assert_eq!(env.start().len(), dims);
+        }
+    }
+
+    #[test]
+    fn env_unknown_name_lists_known_names_and_suggests() {
+        let err = by_name("cart-pole", &grids(4)).unwrap_err();
+        assert_eq!(
+            err,
+            EnvError::UnknownName {
+                name: "cart-pole".to_owned(),
+                suggestion: Some("cartpole"),
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "unknown environment `cart-pole`; known environments: \
+             cartpole, mountaincar, acrobot (did you mean `cartpole`?)"
+        );
+        let err = by_name("MountainCar", &grids(2)).unwrap_err();
+        assert!(err.to_string().ends_with("(did you mean `mountaincar`?)"));
+        let err = by_name("acrobat", &grids(4)).unwrap_err();
+        assert!(err.to_string().ends_with("(did you mean `acrobot`?)"));
+        let err = by_name("pendulum", &grids(1)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "unknown environment `pendulum`; known environments: cartpole, mountaincar, acrobot"
+        );
+    }
+
+    #[test]
+    fn env_wrong_dimension_count_is_an_error() {
+        let err = by_name("cartpole", &grids(3)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "environment `cartpole` has 4 state dimensions, the rule-base has 3"
+        );
+        let err = by_name("mountaincar", &grids(4)).unwrap_err();
+        assert_eq!(
+            err,
+            EnvError::DimensionMismatch {
+                env: "mountaincar",
+                expected: 2,
+                found: 4,
+            }
+        );
+        let err = by_name("acrobot", &grids(2)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "environment `acrobot` has 4 state dimensions, the rule-base has 2"
+        );
+    }
+
+    #[test]
+    fn env_invalid_grids_are_errors() {
+        let bad = |values: Vec<f64>, step: f64| {
+            let mut g = grids(2);
+            g[1] = StateGrid { values, step };
+            by_name("mountaincar", &g).unwrap_err().to_string()
+        };
+        assert_eq!(
+            bad(vec![], 1.0),
+            "environment `mountaincar`, state dimension 1 (0-based): the grid has no values"
+        );
+        assert!(bad(vec![0.0, f64::NAN], 1.0).contains("grid value NaN is not finite"));
+        assert!(bad(vec![1.0, 0.0], 1.0).contains("strictly increasing, found 1 before 0"));
+        assert!(bad(vec![0.0, 0.0], 1.0).contains("strictly increasing"));
+        assert!(bad(vec![0.0, 1.0], 0.0).contains("positive and finite, got 0"));
+        assert!(bad(vec![0.0, 1.0], f64::INFINITY).contains("positive and finite, got inf"));
+        // Cart-pole's quantisation does not use the grid values (spec 4.1).
+        let mut g = grids(4);
+        g[2].values.clear();
+        assert!(by_name("cartpole", &g).is_ok());
+    }
+
+    #[test]
+    fn env_generic_quantiser_rounds_half_away_and_clamps() {
+        let g = StateGrid {
+            values: vec![0.0, 1.0, 2.0],
+            step: 1.0,
+        };
+        assert_eq!(quantize_on_grid(0.5, &g), 1.0);
+        assert_eq!(quantize_on_grid(0.49, &g), 0.0);
+        assert_eq!(quantize_on_grid(1.5, &g), 2.0);
+        assert_eq!(quantize_on_grid(-0.5, &g), 0.0);
+        assert_eq!(quantize_on_grid(-1e300, &g), 0.0);
+        assert_eq!(quantize_on_grid(1e300, &g), 2.0);
+        assert_eq!(quantize_on_grid(f64::INFINITY, &g), 2.0);
+        assert_eq!(quantize_on_grid(f64::NAN, &g), 0.0);
+        // The offset is |G[0]|, not -G[0]: a positive first value shifts up.
+        let g = StateGrid {
+            values: vec![1.0, 2.0, 3.0],
+            step: 1.0,
+        };
+        assert_eq!(quantize_on_grid(0.0, &g), 2.0);
+    }
+}
