@@ -261,6 +261,30 @@ mod tests {
         assert!(!r.terminal);
     }
 
+    /// States where using this machine's glibc `cos`/`sin` (what
+    /// `f64::cos`/`sin` call) at one call site, instead of the correctly
+    /// rounded value spec 3.8 requires, changes the successor: one state each
+    /// for cos t2, cos((t1+t2) - π/2), cos(t1 - π/2) and sin t2. Bits from
+    /// Python + mpmath.
+    #[test]
+    fn env_acrobot_uses_correctly_rounded_sin_cos() {
+        #[rustfmt::skip]
+        let cases: [([f64; 4], f64, [u64; 4]); 4] = [
+            ([-0.253, 0.473, 0.307, 2.188], 1.0,
+             [0xbfc3247fb0ca9976, 0x3feb41a3e206b3e0, 0x3fe496a4de50962f, 0x3ffb7a115ff6c406]),
+            ([-2.478, 1.914, -1.613, -0.62], 0.0,
+             [0xc0058881f06d0f53, 0x3ffb93e3eb8822e9, 0xbfe7b9d11982c92e, 0xbff26b1e1462bfbe]),
+            ([0.581, -1.53, -0.225, 2.563], -1.0,
+             [0x3fda7aeffecefc81, 0xbfeaa7e68bcef45d, 0xbff33f5f7f4f9865, 0x40102726f87e0cdf]),
+            ([1.122, 1.622, -0.212, 4.536], -1.0,
+             [0x3ff11660be4389d6, 0x4003db8dc1877f3c, 0xbfd386a573c4d698, 0x4010a3df5e973aca]),
+        ];
+        for (s, a, want) in cases {
+            let (next, _) = step(s, a);
+            assert_eq!(bits(next), want, "{s:?}: {next:?}");
+        }
+    }
+
     #[test]
     fn env_acrobot_velocities_clamp_every_sub_step() {
         // With t2 = 0 the accelerations are mild (acc1 < 0, acc2 > 0), so the

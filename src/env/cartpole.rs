@@ -313,6 +313,29 @@ mod tests {
         }
     }
 
+    /// Angles where this machine's glibc `sin`/`cos` (what `f64::sin`/`cos`
+    /// call) is off by one ulp from the correctly rounded value, which spec
+    /// 3.8 requires. Bits from Python + mpmath.
+    #[test]
+    fn env_cartpole_uses_correctly_rounded_sin_cos() {
+        let th = 0.239507438881986;
+        assert_eq!(core_math::sin(th).to_bits(), 0x3fce5d5c7040dffd);
+        let (next, r) = step([0.0, 0.0, th, 0.0], 0.0);
+        let mut got = next.to_vec();
+        got.push(r.reward);
+        #[rustfmt::skip]
+        assert_bits(&got, &[0x0000000000000000, 0xbf6af6b89531b411, 0x3fcea82e0492cbf0,
+                            0x3fb31510afe79158, 0xc0480dfac26cd617]);
+        let th = -0.7302077003573841;
+        assert_eq!(core_math::cos(th).to_bits(), 0x3fe7d7557adefe45);
+        let (next, r) = step([0.0, 0.0, th, 0.0], 0.0);
+        let mut got = next.to_vec();
+        got.push(r.reward);
+        #[rustfmt::skip]
+        assert_bits(&got, &[0x0000000000000000, 0x3f7c45ac70980de4, 0xbfe75ddc8a0a508c,
+                            0xbfca16bd548c9daa, 0xc08049521de6bd93]);
+    }
+
     #[test]
     fn env_cartpole_terminal_when_pole_falls() {
         // θ' = 0.78 + 0.02·2 = 0.82 > π/4.

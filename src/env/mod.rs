@@ -149,8 +149,6 @@ fn suggest(name: &str) -> Option<&'static str> {
         .iter()
         .map(|&known| (known, strsim::normalized_damerau_levenshtein(&lower, known)))
         .filter(|&(_, score)| score >= 0.6)
-        // `max_by` keeps the last maximum; reverse so ties go to the first name.
-        .rev()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(known, _)| known)
 }

@@ -166,6 +166,21 @@ mod tests {
         );
     }
 
+    /// A state where this machine's glibc `cos` (what `f64::cos` calls) is
+    /// off by one ulp from the correctly rounded cos(3x) that spec 3.8
+    /// requires, and the difference survives into v'. Bits from Python +
+    /// mpmath.
+    #[test]
+    fn env_mountaincar_uses_correctly_rounded_cos() {
+        assert_eq!(core_math::cos(3.0 * -0.754).to_bits(), 0xbfe4661d1a3f8fa9);
+        let (next, _) = step([-0.754, -0.0056], 1.0);
+        assert_eq!(
+            bits(next),
+            [0xbfe8395f0cb8f516, 0xbf689a711311c1e3],
+            "{next:?}"
+        );
+    }
+
     #[test]
     fn env_mountaincar_velocity_is_clamped() {
         // (0.0799 + 0.001 - 0.0025)·0.999 = 0.0783 → 0.07.
