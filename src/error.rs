@@ -114,11 +114,13 @@ fn excerpt(f: &mut fmt::Formatter<'_>, location: &Location) -> fmt::Result {
     let text = location.source.line_text(line);
     let end = location.span.end.max(location.span.start + 1);
     let (end_line, end_col) = location.source.line_col(end);
-    let width = if end_line == line {
-        end_col.saturating_sub(col).max(1)
+    // A span that runs past its first line is underlined to the end of that line.
+    let last_col = if end_line == line {
+        end_col
     } else {
-        1
+        text.trim_end().chars().count() + 1
     };
+    let width = last_col.saturating_sub(col).max(1);
     let gutter = line.to_string().len();
     writeln!(f, "{:gutter$}--> {}", "", location.position())?;
     writeln!(f, "{:gutter$} |", "")?;

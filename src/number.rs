@@ -49,7 +49,7 @@ mod tests {
             -0.3999999999999999,
             1e-7,
             1.5e300,
-            21.485917317405871,
+            21.485_917_317_405_87,
         ] {
             let back = parse(&format(v)).unwrap();
             assert_eq!(back.to_bits(), v.to_bits(), "{v}");

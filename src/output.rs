@@ -11,10 +11,15 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(path, "create a temporary file next to", e))?;
-    tmp.write_all(contents).map_err(|e| Error::io(path, "write", e))?;
-    tmp.as_file().sync_all().map_err(|e| Error::io(path, "write", e))?;
-    tmp.persist(path).map_err(|e| Error::io(path, "replace", e.error))?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+        .map_err(|e| Error::io(path, "create a temporary file next to", e))?;
+    tmp.write_all(contents)
+        .map_err(|e| Error::io(path, "write", e))?;
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| Error::io(path, "write", e))?;
+    tmp.persist(path)
+        .map_err(|e| Error::io(path, "replace", e.error))?;
     Ok(())
 }
 
@@ -24,7 +29,9 @@ pub fn write_or_stdout(path: Option<&Path>, contents: &str) -> Result<(), Error>
         Some(p) => write_atomic(p, contents.as_bytes()),
         None => {
             let mut out = std::io::stdout().lock();
-            out.write_all(contents.as_bytes()).and_then(|_| out.flush()).map_err(|e| Error::io(Path::new("<stdout>"), "write", e))
+            out.write_all(contents.as_bytes())
+                .and_then(|_| out.flush())
+                .map_err(|e| Error::io(Path::new("<stdout>"), "write", e))
         }
     }
 }

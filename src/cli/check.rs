@@ -19,7 +19,10 @@ pub fn run(args: Args) -> i32 {
     for path in &args.files {
         match language::load(path) {
             Ok(rb) => {
-                let dims: Vec<String> = rb.dimensions().map(|d| format!("{} ({})", d.name, d.terms.len())).collect();
+                let dims: Vec<String> = rb
+                    .dimensions()
+                    .map(|d| format!("{} ({})", d.name, d.terms.len()))
+                    .collect();
                 println!(
                     "{}: ok: {} state dimensions and 1 action [{}], {} rules, grid of {} points",
                     path.display(),
@@ -32,9 +35,17 @@ pub fn run(args: Args) -> i32 {
             Err(d) => {
                 eprintln!("{d:#}\n");
                 let n = d.errors().len();
-                eprintln!("{}: {n} error{}", path.display(), if n == 1 { "" } else { "s" });
+                eprintln!(
+                    "{}: {n} error{}",
+                    path.display(),
+                    if n == 1 { "" } else { "s" }
+                );
                 let unreadable = d.errors().iter().any(|e| e.kind() == crate::ErrorKind::Io);
-                code = code.max(if unreadable { super::FAILURE } else { super::VERDICT_NO });
+                code = code.max(if unreadable {
+                    super::FAILURE
+                } else {
+                    super::VERDICT_NO
+                });
             }
         }
     }

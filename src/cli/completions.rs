@@ -11,6 +11,11 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> i32 {
-    clap_complete::generate(args.shell, &mut super::Cli::command(), "friq", &mut std::io::stdout());
+    clap_complete::generate(
+        args.shell,
+        &mut super::Cli::command(),
+        "friq",
+        &mut std::io::stdout(),
+    );
     super::SUCCESS
 }

@@ -42,7 +42,10 @@ pub fn run(args: Args) -> i32 {
         Ok(rb) => rb,
         Err(d) => return super::fail(&d),
     };
-    match output::write_or_stdout(args.output.as_deref(), &exchange::export(&rb, args.format.into())) {
+    match output::write_or_stdout(
+        args.output.as_deref(),
+        &exchange::export(&rb, args.format.into()),
+    ) {
         Ok(()) => super::SUCCESS,
         Err(e) => super::fail(&e),
     }

@@ -28,7 +28,10 @@ pub fn run(args: Args) -> i32 {
             Ok(t) => t,
             Err(e) => return super::fail(&crate::Error::io(path, "read", e)),
         };
-        let rb = match language::parse(&crate::source::Source::new(path.display().to_string(), text.clone())) {
+        let rb = match language::parse(&crate::source::Source::new(
+            path.display().to_string(),
+            text.clone(),
+        )) {
             Ok(rb) => rb,
             Err(d) => return super::fail(&d),
         };

@@ -24,10 +24,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> i32 {
-    let format = args.format.map(Format::from).unwrap_or_else(|| match args.table.extension().and_then(|e| e.to_str()) {
-        Some("yaml" | "yml") => Format::Yaml,
-        Some("json") => Format::Json,
-        _ => Format::Csv,
+    let format = args.format.map(Format::from).unwrap_or_else(|| {
+        match args.table.extension().and_then(|e| e.to_str()) {
+            Some("yaml" | "yml") => Format::Yaml,
+            Some("json") => Format::Json,
+            _ => Format::Csv,
+        }
     });
     let like = match args.like.as_deref().map(language::load).transpose() {
         Ok(l) => l,
@@ -37,7 +39,12 @@ pub fn run(args: Args) -> i32 {
         Ok(t) => t,
         Err(e) => return super::fail(&crate::Error::io(&args.table, "read", e)),
     };
-    let rb = match exchange::import(&args.table.display().to_string(), &text, format, like.as_ref()) {
+    let rb = match exchange::import(
+        &args.table.display().to_string(),
+        &text,
+        format,
+        like.as_ref(),
+    ) {
         Ok(rb) => rb,
         Err(d) => return super::fail(&d),
     };

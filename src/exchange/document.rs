@@ -25,7 +25,11 @@ pub struct Num(pub f64);
 
 impl Serialize for Num {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        if self.0.is_finite() { s.serialize_f64(self.0) } else { s.serialize_str(&number::format(self.0)) }
+        if self.0.is_finite() {
+            s.serialize_f64(self.0)
+        } else {
+            s.serialize_str(&number::format(self.0))
+        }
     }
 }
 
@@ -199,7 +203,11 @@ impl Document {
                 .settings
                 .entries
                 .iter()
-                .map(|s| SettingDoc { name: s.name.as_str().into(), value: setting_doc(&s.value), comments: s.comments.clone() })
+                .map(|s| SettingDoc {
+                    name: s.name.as_str().into(),
+                    value: setting_doc(&s.value),
+                    comments: s.comments.clone(),
+                })
                 .collect(),
             settings_comments: rb.settings.comments.clone(),
             states: rb.states.iter().map(dimension_doc).collect(),
@@ -207,7 +215,13 @@ impl Document {
             quality: rb
                 .quality
                 .iter()
-                .map(|w| QualityDoc { word: w.word.clone(), low: Num(w.low), high: Num(w.high), typical: w.typical.map(Num), comments: w.comments.clone() })
+                .map(|w| QualityDoc {
+                    word: w.word.clone(),
+                    low: Num(w.low),
+                    high: Num(w.high),
+                    typical: w.typical.map(Num),
+                    comments: w.comments.clone(),
+                })
                 .collect(),
             quality_comments: rb.quality_comments.clone(),
             rules: rb.rules.iter().map(|r| rule_doc(rb, r)).collect(),
@@ -228,12 +242,20 @@ impl Document {
         let mut entries = Vec::new();
         for s in &self.settings {
             match SettingName::parse(&s.name) {
-                Some(n) => entries.push(Setting { name: n, value: setting_value(&s.value), comments: s.comments.clone() }),
+                Some(n) => entries.push(Setting {
+                    name: n,
+                    value: setting_value(&s.value),
+                    comments: s.comments.clone(),
+                }),
                 None => errors.push(unknown(name, "setting", &s.name, SettingName::names())),
             }
         }
         entries.sort_by_key(|s| s.name);
-        let states: Vec<Dimension> = self.states.iter().map(|d| dimension(name, d, &mut errors)).collect();
+        let states: Vec<Dimension> = self
+            .states
+            .iter()
+            .map(|d| dimension(name, d, &mut errors))
+            .collect();
         let action = dimension(name, &self.action, &mut errors);
         let mut rules = Vec::new();
         for (i, r) in self.rules.iter().enumerate() {
@@ -249,13 +271,22 @@ impl Document {
             description: self.description.clone(),
             environment: self.environment.clone(),
             comments: self.comments.clone(),
-            settings: Settings { entries, comments: self.settings_comments.clone() },
+            settings: Settings {
+                entries,
+                comments: self.settings_comments.clone(),
+            },
             states,
             action,
             quality: self
                 .quality
                 .iter()
-                .map(|w| QualityWord { word: w.word.clone(), low: w.low.0, high: w.high.0, typical: w.typical.map(|t| t.0), comments: w.comments.clone() })
+                .map(|w| QualityWord {
+                    word: w.word.clone(),
+                    low: w.low.0,
+                    high: w.high.0,
+                    typical: w.typical.map(|t| t.0),
+                    comments: w.comments.clone(),
+                })
                 .collect(),
             quality_comments: self.quality_comments.clone(),
             rules,
@@ -274,7 +305,9 @@ fn setting_doc(v: &SettingValue) -> Value {
 fn setting_value(v: &Value) -> SettingValue {
     match v {
         Value::Number(n) => SettingValue::Number(n.0),
-        Value::Word(w) => number::parse(w).map_or_else(|| SettingValue::Word(w.clone()), SettingValue::Number),
+        Value::Word(w) => {
+            number::parse(w).map_or_else(|| SettingValue::Word(w.clone()), SettingValue::Number)
+        }
     }
 }
 
@@ -285,8 +318,14 @@ fn dimension_doc(d: &Dimension) -> DimensionDoc {
         phrase: d.phrase.clone(),
         label: d.label.clone(),
         universe: match &d.universe {
-            UniverseSpec::Range { min, max, step } => UniverseDoc::Range { min: Num(*min), max: Num(*max), step: Num(*step) },
-            UniverseSpec::Points(p) => UniverseDoc::Points { points: p.iter().map(|v| Num(*v)).collect() },
+            UniverseSpec::Range { min, max, step } => UniverseDoc::Range {
+                min: Num(*min),
+                max: Num(*max),
+                step: Num(*step),
+            },
+            UniverseSpec::Points(p) => UniverseDoc::Points {
+                points: p.iter().map(|v| Num(*v)).collect(),
+            },
         },
         scaling: match d.scaling {
             Scaling::Constant(s) => Value::Number(Num(s)),
@@ -328,7 +367,13 @@ fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension
         Value::Number(n) => Scaling::Constant(n.0),
         Value::Word(w) if w == "terms" => Scaling::Terms,
         Value::Word(w) => {
-            errors.push(Error::new(ErrorKind::InvalidValue, format!("{file}: `scaling` of `{}` must be a number or `terms`, got `{w}`", d.name)));
+            errors.push(Error::new(
+                ErrorKind::InvalidValue,
+                format!(
+                    "{file}: `scaling` of `{}` must be a number or `terms`, got `{w}`",
+                    d.name
+                ),
+            ));
             Scaling::Constant(1.0)
         }
     };
@@ -338,8 +383,14 @@ fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension
         phrase: d.phrase.clone(),
         label: d.label.clone(),
         universe: match &d.universe {
-            UniverseDoc::Range { min, max, step } => UniverseSpec::Range { min: min.0, max: max.0, step: step.0 },
-            UniverseDoc::Points { points } => UniverseSpec::Points(points.iter().map(|p| p.0).collect()),
+            UniverseDoc::Range { min, max, step } => UniverseSpec::Range {
+                min: min.0,
+                max: max.0,
+                step: step.0,
+            },
+            UniverseDoc::Points { points } => {
+                UniverseSpec::Points(points.iter().map(|p| p.0).collect())
+            }
         },
         scaling,
         resolution: d.resolution.map(|r| r.0),
@@ -394,7 +445,14 @@ fn value_doc(d: &Dimension, v: f64) -> Value {
     }
 }
 
-fn rule(file: &str, i: usize, r: &RuleDoc, states: &[Dimension], action: &Dimension, errors: &mut Vec<Error>) -> Option<Rule> {
+fn rule(
+    file: &str,
+    i: usize,
+    r: &RuleDoc,
+    states: &[Dimension],
+    action: &Dimension,
+    errors: &mut Vec<Error>,
+) -> Option<Rule> {
     let mut values = vec![f64::NAN; states.len()];
     let mut ok = true;
     for (dim_name, v) in &r.conditions {
@@ -407,13 +465,25 @@ fn rule(file: &str, i: usize, r: &RuleDoc, states: &[Dimension], action: &Dimens
                 }
             },
             None => {
-                errors.push(unknown(file, &format!("dimension in rule {}", i + 1), dim_name, states.iter().map(|d| d.name.as_str())));
+                errors.push(unknown(
+                    file,
+                    &format!("dimension in rule {}", i + 1),
+                    dim_name,
+                    states.iter().map(|d| d.name.as_str()),
+                ));
                 ok = false;
             }
         }
     }
-    let action_value = resolve(file, i, action, &r.then).map_err(|e| errors.push(e)).ok();
-    (ok && action_value.is_some()).then(|| Rule { states: values, action: action_value.unwrap_or(f64::NAN), q: r.q.0, comments: r.comments.clone() })
+    let action_value = resolve(file, i, action, &r.then)
+        .map_err(|e| errors.push(e))
+        .ok();
+    (ok && action_value.is_some()).then(|| Rule {
+        states: values,
+        action: action_value.unwrap_or(f64::NAN),
+        q: r.q.0,
+        comments: r.comments.clone(),
+    })
 }
 
 fn resolve(file: &str, i: usize, d: &Dimension, v: &Value) -> Result<f64, Error> {
@@ -421,14 +491,27 @@ fn resolve(file: &str, i: usize, d: &Dimension, v: &Value) -> Result<f64, Error>
         Value::Number(n) => Ok(n.0),
         Value::Word(w) if w == "any" => Ok(f64::NAN),
         Value::Word(w) => d.term_named(w).map(|t| t.value).ok_or_else(|| {
-            unknown(file, &format!("term of `{}` in rule {}", d.name, i + 1), w, d.terms.iter().map(|t| t.name.as_str()))
+            unknown(
+                file,
+                &format!("term of `{}` in rule {}", d.name, i + 1),
+                w,
+                d.terms.iter().map(|t| t.name.as_str()),
+            )
         }),
     }
 }
 
-fn unknown<'a>(file: &str, what: &str, name: &str, candidates: impl Iterator<Item = &'a str> + Clone) -> Error {
+fn unknown<'a>(
+    file: &str,
+    what: &str,
+    name: &str,
+    candidates: impl Iterator<Item = &'a str> + Clone,
+) -> Error {
     let all: Vec<&str> = candidates.clone().collect();
-    let e = Error::new(ErrorKind::UnknownName, format!("{file}: unknown {what} `{name}`"));
+    let e = Error::new(
+        ErrorKind::UnknownName,
+        format!("{file}: unknown {what} `{name}`"),
+    );
     match did_you_mean(name, candidates) {
         Some(s) => e.hint(format!("did you mean `{s}`?")),
         None => e.hint(format!("known: {}", list_words(&all))),

@@ -35,9 +35,11 @@ impl fmt::Display for Format {
 pub fn export(rb: &RuleBase, format: Format) -> String {
     match format {
         Format::Csv => table::write(rb),
-        Format::Yaml => serde_saphyr::to_string(&Document::from_rulebase(rb)).expect("a document always serializes"),
+        Format::Yaml => serde_saphyr::to_string(&Document::from_rulebase(rb))
+            .expect("a document always serializes"),
         Format::Json => {
-            let mut s = serde_json::to_string_pretty(&Document::from_rulebase(rb)).expect("a document always serializes");
+            let mut s = serde_json::to_string_pretty(&Document::from_rulebase(rb))
+                .expect("a document always serializes");
             s.push('\n');
             s
         }
@@ -45,12 +47,20 @@ pub fn export(rb: &RuleBase, format: Format) -> String {
 }
 
 /// Read a rule-base from a format. A `csv` table needs the seed whose dimensions it fits.
-pub fn import(name: &str, text: &str, format: Format, like: Option<&RuleBase>) -> Result<RuleBase, Diagnostics> {
+pub fn import(
+    name: &str,
+    text: &str,
+    format: Format,
+    like: Option<&RuleBase>,
+) -> Result<RuleBase, Diagnostics> {
     let doc: Document = match format {
         Format::Csv => {
             let seed = like.ok_or_else(|| {
-                Error::new(ErrorKind::Import, "a csv table has no dimensions: give the rule-base it fits")
-                    .hint("use `--like SEED.frb`")
+                Error::new(
+                    ErrorKind::Import,
+                    "a csv table has no dimensions: give the rule-base it fits",
+                )
+                .hint("use `--like SEED.frb`")
             })?;
             let rb = table::read(name, text, seed)?;
             // Through the language again, so a table gets every check a rule file gets.

@@ -28,29 +28,58 @@ pub fn write(rb: &RuleBase) -> String {
 pub fn read(name: &str, text: &str, seed: &RuleBase) -> Result<RuleBase, Error> {
     let width = seed.antecedent_dims() + 1;
     let mut rules = Vec::new();
-    for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+    for (i, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
         let fields: Vec<&str> = line.split_whitespace().collect();
         if fields.len() != width {
             return Err(Error::new(
                 ErrorKind::Import,
-                format!("{name}:{}: expected {width} numbers ({} states, the action, q), found {}", i + 1, seed.states.len(), fields.len()),
+                format!(
+                    "{name}:{}: expected {width} numbers ({} states, the action, q), found {}",
+                    i + 1,
+                    seed.states.len(),
+                    fields.len()
+                ),
             )
-            .hint(format!("the rule-base `{}` has the state dimensions {}", seed.name, crate::error::list_words(&seed.states.iter().map(|d| d.name.as_str()).collect::<Vec<_>>()))));
+            .hint(format!(
+                "the rule-base `{}` has the state dimensions {}",
+                seed.name,
+                crate::error::list_words(
+                    &seed
+                        .states
+                        .iter()
+                        .map(|d| d.name.as_str())
+                        .collect::<Vec<_>>()
+                )
+            )));
         }
         let mut values = Vec::with_capacity(width);
         for (k, f) in fields.iter().enumerate() {
             let v = number::parse(f).ok_or_else(|| {
-                Error::new(ErrorKind::Import, format!("{name}:{}: field {} is not a number: `{f}`", i + 1, k + 1))
+                Error::new(
+                    ErrorKind::Import,
+                    format!("{name}:{}: field {} is not a number: `{f}`", i + 1, k + 1),
+                )
             })?;
             values.push(v);
         }
         let q = values.pop().expect("width >= 2");
         let action = values.pop().expect("width >= 2");
         let mut rule = Rule::new(values, action, q);
-        if let Some(s) = seed.rules.get(rules.len()).filter(|s| s.same_position(&rule)) {
+        if let Some(s) = seed
+            .rules
+            .get(rules.len())
+            .filter(|s| s.same_position(&rule))
+        {
             rule.comments = s.comments.clone();
         }
         rules.push(rule);
     }
-    Ok(RuleBase { rules, ..seed.clone() })
+    Ok(RuleBase {
+        rules,
+        ..seed.clone()
+    })
 }

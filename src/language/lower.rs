@@ -43,9 +43,15 @@ pub fn setting_value(pair: Pair<'_, G>) -> SettingValue {
 }
 
 fn first(pair: Pair<'_, G>) -> Pair<'_, G> {
-    pair.into_inner()
+    tokens(pair)
         .next()
         .expect("the grammar guarantees an inner pair")
+}
+
+/// The inner pairs without the keyword tokens (`if`, `then`, `and`, `is`).
+fn tokens(pair: Pair<'_, G>) -> impl Iterator<Item = Pair<'_, G>> {
+    pair.into_inner()
+        .filter(|p| !matches!(p.as_rule(), G::kw_if | G::kw_then | G::kw_and | G::kw_is))
 }
 
 struct Lowerer<'s> {
@@ -765,7 +771,7 @@ impl<'s> Lowerer<'s> {
     ) -> Option<Rule> {
         let comments = self.comments_above(&pair);
         let whole = pair.clone();
-        let mut inner = pair.into_inner();
+        let mut inner = tokens(pair);
         let conditions = inner.next().expect("conditions");
         let values = self.conditions(conditions, states, action);
         let action_pair = inner.next().expect("action value");
@@ -806,7 +812,7 @@ impl<'s> Lowerer<'s> {
         let mut given: Vec<Option<Pair<'_, G>>> = vec![None; states.len()];
         let mut ok = true;
         for cond in pair.into_inner().filter(|p| p.as_rule() == G::condition) {
-            let mut inner = cond.clone().into_inner();
+            let mut inner = tokens(cond.clone());
             let name_pair = inner.next().expect("dimension name");
             let dim_name = self.name(name_pair.clone());
             let Some(k) = states.iter().position(|d| d.name == dim_name) else {
@@ -900,7 +906,8 @@ impl<'s> Lowerer<'s> {
                     &inner,
                     format!("unknown term `{name}` of `{}`", dim.name),
                 );
-                let names: Vec<&str> = dim.terms.iter().map(|t| t.name.as_str()).collect();
+                let mut names: Vec<&str> = dim.terms.iter().map(|t| t.name.as_str()).collect();
+                names.dedup();
                 match did_you_mean(&name, names.iter().copied()) {
                     Some(s) => e.hint_mut(format!("did you mean `{s}`?")),
                     None => e.hint_mut(format!(

@@ -1,0 +1,47 @@
+//! Shared test helpers: paths of shipped files, fixtures and the reference data.
+
+use std::path::{Path, PathBuf};
+
+/// The crate root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every shipped seed rule-base.
+pub fn shipped_rulebases() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(root().join("rulebases"))
+        .expect("rulebases/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "frb"))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 3, "the three benchmark seeds are shipped");
+    v
+}
+
+/// The reference rule-bases folder: `FRIQ_REFERENCE`, else `../shared/reference`. `None`
+/// (with a printed reason) when it is missing outside CI; a failure when `CI=true`.
+pub fn reference_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("FRIQ_REFERENCE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("../shared/reference"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    assert!(
+        !ci,
+        "reference rule-bases not found at {} (set FRIQ_REFERENCE)",
+        dir.display()
+    );
+    eprintln!(
+        "skipped: reference rule-bases not found at {} (set FRIQ_REFERENCE)",
+        dir.display()
+    );
+    None
+}
+
+/// Load a rule file, panicking with its rendered diagnostics.
+pub fn load(path: &Path) -> friq::RuleBase {
+    friq::language::load(path).unwrap_or_else(|d| panic!("{d:#}"))
+}

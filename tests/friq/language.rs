@@ -1,0 +1,146 @@
+//! The rule-base language: shipped files, canonical form, diagnostics.
+
+use crate::common::{load, root, shipped_rulebases};
+use friq::language::{parse_str, print};
+
+#[test]
+fn shipped_rulebases_check_clean_and_format_to_themselves() {
+    for path in shipped_rulebases() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let rb = load(&path);
+        assert_eq!(
+            print(&rb),
+            text,
+            "{} is not in canonical form",
+            path.display()
+        );
+        let m = rb.antecedent_dims() as u32;
+        assert_eq!(
+            rb.rules.len(),
+            2usize.pow(m),
+            "{}: the 2^(n+1) corner rules",
+            path.display()
+        );
+        assert!(rb.rules.iter().all(|r| r.q == 0.0));
+    }
+}
+
+#[test]
+fn corner_rules_follow_the_reference_order() {
+    // FRIQ-SPEC.md 3.3: rule 0 = (-1,-1,-0.2094,-1,-1), rule 1 the same with action +1.
+    let rb = load(&root().join("rulebases/cartpole.frb"));
+    assert_eq!(rb.rules[0].states, [-1.0, -1.0, -0.2094, -1.0]);
+    assert_eq!(rb.rules[0].action, -1.0);
+    assert_eq!(rb.rules[1].action, 1.0);
+    assert_eq!(rb.rules[2].states[3], 1.0);
+    assert_eq!(rb.rules[31].states, [1.0, 1.0, 0.2094, 1.0]);
+}
+
+#[test]
+fn valid_fixtures_round_trip_through_the_canonical_form() {
+    insta::glob!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures"),
+        "valid/*.frb",
+        |path| {
+            let rb = load(path);
+            let text = print(&rb);
+            let again = parse_str("canonical", &text).unwrap_or_else(|d| panic!("{d:#}"));
+            assert_eq!(print(&again), text);
+            assert_eq!(again.rules.len(), rb.rules.len());
+            for (a, b) in again.rules.iter().zip(&rb.rules) {
+                assert!(a.same_position(b) && a.q.to_bits() == b.q.to_bits());
+            }
+        }
+    );
+}
+
+#[test]
+fn table_two_of_the_paper_parses() {
+    let rb = load(&root().join("tests/fixtures/valid/table2.frb"));
+    assert_eq!(rb.rules.len(), 5);
+    let r = &rb.rules[4];
+    assert_eq!((r.states[2], r.action, r.q), (0.2094, 0.6, -6446.9));
+    assert_eq!(rb.quality_word(r.q), Some("very bad"));
+    assert_eq!(rb.quality_word(rb.rules[0].q), Some("good"));
+}
+
+#[test]
+fn numbers_any_and_quality_words_stand_in_rules() {
+    let rb = load(&root().join("tests/fixtures/valid/variants.frb"));
+    let [a, b, c, d] = &rb.rules[..] else {
+        panic!("four rules")
+    };
+    assert!(a.states[1].is_nan() && a.states[2] == 0.05 && a.action == 0.35);
+    assert!(b.states[0].is_nan() && b.states[1] == 0.5);
+    assert_eq!(b.q, -1000.0, "a bare quality word takes its typical q");
+    assert!(c.states.iter().all(|v| v.is_nan()));
+    assert_eq!(d.q, -7.25e-3);
+    let text = print(&rb);
+    assert!(
+        text.contains("if any then right10 is neutral (q = 0.5)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("if shift is right and pole is 0.05 then 0.35 is good (q = 1200)"),
+        "{text}"
+    );
+}
+
+#[test]
+fn comments_above_items_are_kept() {
+    let text = "# top\nrulebase x\n\n# the only state\nstate s {\n    # grid\n    universe -1 .. 1 step 0.5\n    term a = -1\n    # b's comment\n    term b = 1\n}\n\naction a {\n    universe -1 .. 1 step 1\n    term l = -1\n    term r = 1\n}\n\n# rule one\nif s is a then l (q = 1)\n# the end\n";
+    let rb = parse_str("c.frb", text).unwrap_or_else(|d| panic!("{d:#}"));
+    assert_eq!(rb.comments, ["top"]);
+    assert_eq!(rb.states[0].comments, ["the only state"]);
+    assert_eq!(rb.states[0].item_comments.universe, ["grid"]);
+    assert_eq!(rb.states[0].terms[1].comments, ["b's comment"]);
+    assert_eq!(rb.rules[0].comments, ["rule one"]);
+    assert_eq!(rb.trailing_comments, ["the end"]);
+    let printed = print(&rb);
+    let again = parse_str("c.frb", &printed).unwrap();
+    assert_eq!(print(&again), printed);
+}
+
+#[test]
+fn diagnostics_of_malformed_files() {
+    insta::glob!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures"),
+        "diagnostics/*.frb",
+        |path| {
+            let text = std::fs::read_to_string(path).unwrap();
+            let name = path.file_name().unwrap().to_string_lossy();
+            let err = parse_str(&name, &text).expect_err("a malformed fixture must not parse");
+            insta::assert_snapshot!(format!("{err:#}"));
+        }
+    );
+}
+
+#[test]
+fn every_error_of_a_file_is_reported() {
+    let text =
+        std::fs::read_to_string(root().join("tests/fixtures/diagnostics/many_errors.frb")).unwrap();
+    let err = parse_str("many_errors.frb", &text).unwrap_err();
+    // `alpha = 0`, the term outside its universe (which also breaks the order) and `fsat`.
+    assert_eq!(err.errors().len(), 4, "{err:#}");
+}
+
+#[test]
+fn set_assignments_are_checked() {
+    use friq::language::parse_assignment;
+    let (name, value) = parse_assignment("alpha=0.5").unwrap();
+    assert_eq!(
+        (name.as_str(), value.to_string()),
+        ("alpha", "0.5".to_string())
+    );
+    assert_eq!(
+        parse_assignment("alpha=1.5").unwrap_err().message(),
+        "`alpha` must be in (0, 1], got 1.5"
+    );
+    assert_eq!(
+        parse_assignment("alpah=1").unwrap_err().hint_text(),
+        Some("did you mean `alpha`?")
+    );
+    assert!(parse_assignment("reduction_tolerance=inf").is_ok());
+    assert!(parse_assignment("compat=clean").is_ok());
+    assert!(parse_assignment("alpha").is_err());
+}

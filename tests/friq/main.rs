@@ -1,0 +1,5 @@
+//! The integration tests of friq: one binary, a module per area.
+
+mod common;
+mod exchange;
+mod language;
