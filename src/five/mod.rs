@@ -1,1 +1,25 @@
-//! FIVE fuzzy rule interpolation (FRIQ-SPEC.md section 2).
+//! FIVE fuzzy rule interpolation (FRIQ-SPEC.md section 2), purely numeric.
+//!
+//! - [`universe`]: the sorted grid of one dimension and snapping to it (2.1, 2.6).
+//! - [`scaling`]: scaling points, sampling them on a universe, merging (2.2–2.4).
+//! - [`vague`]: the vague environment of one dimension and the one-dimension distance (2.5, 2.7).
+//! - [`engine`]: the rule base, rule distances, Shepard interpolation, weights and the
+//!   best-action search (2.8–2.11, 3.5, 8).
+//!
+//! All arithmetic is `f64` in the order the spec writes it, without FMA; powers use the
+//! correctly rounded `core_math::pow`.
+
+pub mod engine;
+pub mod error;
+pub mod scaling;
+pub mod universe;
+pub mod vague;
+
+#[cfg(test)]
+mod tests;
+
+pub use engine::{ActionSet, DONT_CARE, Engine, ExactHit, Hit, SnappedPoint, Workspace};
+pub use error::{FiveError, MAX_UNIVERSE_LEN};
+pub use scaling::{FuzzySet, Sampling, ScalingFunction, ScalingPoint, merge_samples, merge_value};
+pub use universe::Universe;
+pub use vague::{SnapPath, VagueEnv, VeMode};
