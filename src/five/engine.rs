@@ -49,11 +49,35 @@ pub enum Hit {
 
 /// A point snapped to the universes: per dimension the universe index and its VE value, or
 /// [`DONT_CARE`] and NaN for a NaN coordinate (FRIQ-SPEC.md 2.6, 2.11). Usable as a cache key
-/// for a quantised state: build it with [`Engine::snap_into`].
-#[derive(Debug, Clone, PartialEq, Default)]
+/// for a quantised state: build it with [`Engine::snap_into`]. Equality and hashing compare the
+/// indices and the VE values bit for bit, so "don't care" coordinates compare equal.
+#[derive(Debug, Clone, Default)]
 pub struct SnappedPoint {
     idx: Vec<usize>,
     ve: Vec<f64>,
+}
+
+impl PartialEq for SnappedPoint {
+    fn eq(&self, other: &Self) -> bool {
+        self.idx == other.idx
+            && self.ve.len() == other.ve.len()
+            && self
+                .ve
+                .iter()
+                .zip(&other.ve)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}
+
+impl Eq for SnappedPoint {}
+
+impl std::hash::Hash for SnappedPoint {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.idx.hash(state);
+        for v in &self.ve {
+            v.to_bits().hash(state);
+        }
+    }
 }
 
 impl SnappedPoint {
@@ -85,7 +109,7 @@ impl SnappedPoint {
 
 /// The action grid snapped once on the action dimension: `VEa[i] = VE_a[idx(A[i])]`
 /// (FRIQ-SPEC.md 3.2). Built by [`Engine::action_set`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ActionSet {
     values: Vec<f64>,
     idx: Vec<usize>,
@@ -193,7 +217,7 @@ impl Acc {
 }
 
 /// One dimension of the rule columns (FRIQ-SPEC.md 8).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 struct Column {
     ante: Vec<f64>,
     idx: Vec<usize>,
@@ -203,8 +227,9 @@ struct Column {
 /// A FIVE rule base with its vague environments (FRIQ-SPEC.md 2).
 ///
 /// Dimensions are `k = 0..m`: the state dimensions, then the action last (FRIQ-SPEC.md 1).
-/// Rules are kept in rule-base order, which decides ties everywhere.
-#[derive(Debug, Clone, PartialEq)]
+/// Rules are kept in rule-base order, which decides ties everywhere. Cloning is the snapshot
+/// mechanism (e.g. for reduction, FRIQ-SPEC.md 8).
+#[derive(Debug, Clone)]
 pub struct Engine {
     envs: Vec<VagueEnv>,
     modes: Vec<VeMode>,

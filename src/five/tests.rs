@@ -219,6 +219,18 @@ fn weights_and_combine_reproduce_infer() {
 }
 
 #[test]
+fn snapped_points_with_dont_care_compare_equal() {
+    let e = two_dim_engine();
+    let (mut p, mut q) = (SnappedPoint::new(), SnappedPoint::new());
+    e.snap_into(&[f64::NAN, 2.2], &mut p).unwrap();
+    e.snap_into(&[f64::NAN, 1.8], &mut q).unwrap();
+    assert_eq!(p.indices(), &[DONT_CARE, 2]);
+    assert_eq!(p, q);
+    e.snap_into(&[f64::NAN, 2.6], &mut q).unwrap();
+    assert_ne!(p, q);
+}
+
+#[test]
 fn rule_management_keeps_caches_in_step() {
     let mut e = two_dim_engine();
     e.insert_rule(1, &[3.0, 1.0], 9.0).unwrap();
@@ -529,7 +541,7 @@ proptest! {
                     prop_assert_eq!(pg.indices()[k], pf.indices()[k], "query dim {} at {}", k, x[k]);
                 }
             }
-            if !(rules_agree && pg.indices() == pf.indices()) {
+            if !(rules_agree && pg == pf) {
                 continue;
             }
             for policy in POLICIES {
