@@ -4,6 +4,7 @@ pub mod env;
 pub mod error;
 pub mod exchange;
 pub mod five;
+pub mod inference;
 pub mod language;
 pub mod model;
 pub mod number;
