@@ -128,6 +128,11 @@ impl Interpolator {
         &self.engine
     }
 
+    /// The engine and the snapped action grid, for callers that change the rules (learning).
+    pub fn into_parts(self) -> (Engine, ActionSet) {
+        (self.engine, self.actions)
+    }
+
     /// The snapped action grid.
     pub fn actions(&self) -> &ActionSet {
         &self.actions

@@ -6,6 +6,7 @@ pub mod exchange;
 pub mod five;
 pub mod inference;
 pub mod language;
+pub mod learn;
 pub mod model;
 pub mod number;
 pub mod output;

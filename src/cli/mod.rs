@@ -4,11 +4,14 @@
 //! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
 //! --check` would change a file), 2 the command could not do its job.
 
+mod bench;
 mod check;
 mod completions;
 mod export;
 mod fmt;
 mod import;
+mod run;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +39,9 @@ enum Command {
     Fmt(fmt::Args),
     Export(export::Args),
     Import(import::Args),
+    Train(train::Args),
+    Run(run::Args),
+    Bench(bench::Args),
     Completions(completions::Args),
 }
 
@@ -54,6 +60,9 @@ pub fn main() -> i32 {
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Completions(a) => completions::run(a),
     }
 }

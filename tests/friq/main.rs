@@ -3,3 +3,4 @@
 mod common;
 mod exchange;
 mod language;
+mod learn;

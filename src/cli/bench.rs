@@ -1,0 +1,95 @@
+//! `friq bench`: timing of rule-base construction on the three shipped benchmarks.
+
+use std::time::{Duration, Instant};
+
+use crate::error::Diagnostics;
+use crate::language;
+use crate::learn::{self, Backend, TrainSummary};
+use crate::model::RuleBase;
+
+/// The shipped seeds, built into the binary so the benchmark runs anywhere.
+const SEEDS: [(&str, &str); 3] = [
+    ("cartpole", include_str!("../../rulebases/cartpole.frb")),
+    (
+        "mountaincar",
+        include_str!("../../rulebases/mountaincar.frb"),
+    ),
+    ("acrobot", include_str!("../../rulebases/acrobot.frb")),
+];
+
+/// Time the construction of the cart-pole, mountain-car and acrobot rule-bases from their
+/// seeds (best of N runs), with the weight cache and, as the baseline measured in the same
+/// run, without it. Prints episodes/s and steps/s of the cached run and the speed-up; checks
+/// that both give the same rule-base.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Runs per measurement; the fastest counts.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    repeat: u32,
+}
+
+pub fn run(args: Args) -> i32 {
+    match bench(args.repeat) {
+        Ok(()) => super::SUCCESS,
+        Err(d) => super::fail(&d),
+    }
+}
+
+fn bench(repeat: u32) -> Result<(), Diagnostics> {
+    println!(
+        "{:<12} {:>6} {:>8} {:>8} {:>10} {:>11} {:>10} {:>11} {:>9}",
+        "benchmark",
+        "rules",
+        "episodes",
+        "steps",
+        "cached s",
+        "episodes/s",
+        "steps/s",
+        "uncached s",
+        "speed-up"
+    );
+    for (name, text) in SEEDS {
+        let seed = language::parse_str(name, text)?;
+        let (cached_rb, summary, cached) = best_of(&seed, Backend::Cached, repeat)?;
+        let (direct_rb, _, direct) = best_of(&seed, Backend::Direct, repeat)?;
+        if language::print(&cached_rb) != language::print(&direct_rb) {
+            return Err(crate::Error::new(
+                crate::ErrorKind::InvalidValue,
+                format!("{name}: the cached and uncached runs learned different rule-bases"),
+            )
+            .into());
+        }
+        let secs = cached.as_secs_f64();
+        println!(
+            "{:<12} {:>6} {:>8} {:>8} {:>10.4} {:>11.0} {:>10.0} {:>11.4} {:>8.1}x",
+            name,
+            cached_rb.rules.len(),
+            summary.episodes,
+            summary.steps,
+            secs,
+            summary.episodes as f64 / secs,
+            summary.steps as f64 / secs,
+            direct.as_secs_f64(),
+            direct.as_secs_f64() / secs
+        );
+    }
+    Ok(())
+}
+
+/// The fastest of `repeat` constructions, with its result.
+fn best_of(
+    seed: &RuleBase,
+    backend: Backend,
+    repeat: u32,
+) -> Result<(RuleBase, TrainSummary, Duration), Diagnostics> {
+    let mut best: Option<(RuleBase, TrainSummary, Duration)> = None;
+    for _ in 0..repeat {
+        let started = Instant::now();
+        let (rb, summary) = learn::train(seed, backend)?;
+        let took = started.elapsed();
+        if best.as_ref().is_none_or(|b| took < b.2) {
+            best = Some((rb, summary, took));
+        }
+    }
+    Ok(best.expect("at least one run"))
+}

@@ -1,0 +1,100 @@
+//! `friq run RB.frb`: greedy episodes without learning (FRIQ-SPEC.md 5 "Frame").
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use crate::error::Diagnostics;
+use crate::learn::{Backend, Evaluator, Problem, StepRecord};
+use crate::model::RuleBase;
+use crate::number::format as num;
+use crate::{language, output};
+
+/// Run a rule-base greedily in its environment, without learning, and print the steps, the
+/// total reward and whether the episode succeeded (reward above `success_above`).
+///
+/// Exit code 1 when an episode does not succeed.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The rule-base.
+    #[arg(value_name = "RB.frb")]
+    file: PathBuf,
+    /// Episodes to run (greedy episodes are deterministic, so they repeat).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    episodes: u64,
+    /// Write one row per step: episode, step, the state, the state the action was chosen in
+    /// (quantised, except the reference's first step), the action and the reward.
+    #[arg(long, value_name = "TRACE.csv")]
+    trace: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> i32 {
+    match evaluate(&args) {
+        Ok(true) => super::SUCCESS,
+        Ok(false) => super::VERDICT_NO,
+        Err(d) => super::fail(&d),
+    }
+}
+
+/// Runs the episodes; whether all succeeded.
+fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
+    let rb = language::load(&args.file)?;
+    let problem = Problem::new(&rb)?;
+    let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
+    let mut trace = args.trace.as_ref().map(|_| trace_header(&rb));
+    let mut all = true;
+    for episode in 1..=args.episodes {
+        let outcome = match trace.as_mut() {
+            Some(text) => {
+                let mut row = |s: &StepRecord<'_>| trace_row(text, episode, s);
+                evaluator.run_traced(&problem, None, Some(&mut row))
+            }
+            None => evaluator.run(&problem),
+        };
+        all &= outcome.success;
+        println!(
+            "episode {episode}: {} steps, reward {:.6}, {}",
+            outcome.steps,
+            outcome.reward,
+            if outcome.success {
+                "success"
+            } else {
+                "no success"
+            }
+        );
+    }
+    if let (Some(path), Some(text)) = (&args.trace, trace) {
+        output::write_atomic(path, text.as_bytes())?;
+    }
+    Ok(all)
+}
+
+/// `episode,step,<states>,<states>_quantized,<action>,reward`.
+fn trace_header(rb: &RuleBase) -> String {
+    let mut cols = vec!["episode".to_string(), "step".to_string()];
+    cols.extend(rb.states.iter().map(|d| csv_field(&d.name)));
+    cols.extend(
+        rb.states
+            .iter()
+            .map(|d| csv_field(&format!("{}_quantized", d.name))),
+    );
+    cols.push(csv_field(&rb.action.name));
+    cols.push("reward".into());
+    cols.join(",") + "\n"
+}
+
+fn trace_row(text: &mut String, episode: u64, s: &StepRecord<'_>) {
+    let _ = write!(text, "{episode},{}", s.step);
+    for v in s.state.iter().chain(s.quantized) {
+        let _ = write!(text, ",{}", num(*v));
+    }
+    let _ = writeln!(text, ",{},{}", num(s.action_value), num(s.reward));
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}

@@ -1,0 +1,436 @@
+//! The Shepard-weight cache: FIVE answers at quantised states without recomputing distances
+//! or powers (FRIQ-SPEC.md 2.9, 8).
+//!
+//! Observations are quantised onto a finite grid and rules only move when they are appended,
+//! so for every snapped state seen (the key: the universe indices of the state coordinates,
+//! FRIQ-SPEC.md 2.6) the cache keeps the unnormalised weight `w_r = 1/|d_r|^P` of every rule
+//! at every action, plus the first exactly hitting rule per action. A query is then a dot
+//! product over the rules in rule-base order:
+//!
+//! - exact hit: q of the first hitting rule, as [\[C\]](crate::five::ExactHit::First);
+//! - otherwise `Σ w_r·q_r / Σ w_r`, both sums accumulated in rule-base order from 0.0,
+//!   NaN when `Σ w_r == 0`.
+//!
+//! That is the same sequence of floating-point operations as [`Engine::infer`], so the
+//! answers are bit-identical. Appending a rule extends an entry lazily on its next use: the
+//! new weights go at the end, which is exactly where a full recomputation would add them, and
+//! the new rule becomes the entry's hit only if no earlier rule hits. Zero distances are
+//! stored as NaN weights, so a query over a subset of the rules (reduction) can find its
+//! first hit among the rules it keeps.
+//!
+//! The cache needs every dimension in cumulative VE mode (no infinite steepness), where all
+//! distances are non-negative and a weight depends on its rule and the point only;
+//! [`QCache::supports`] says whether an engine qualifies. The unquantised start state of
+//! the reference (Q6) is simply another key: FIVE only sees snapped coordinates.
+//!
+//! Weights are stored rule-major (`w[r·S + i]` for action `i`, the stride `S` being `N`
+//! rounded up to a block of [`LANES`] actions, padded with zeros), so that the answers for a
+//! block of actions accumulate side by side in registers: independent sums, each still in
+//! rule order, which the compiler vectorises without reordering any sum.
+
+use std::collections::HashMap;
+
+use crate::five::{ActionSet, Engine, SnappedPoint, VeMode, Workspace};
+
+/// No exact hit.
+const NONE: usize = usize::MAX;
+
+/// Actions accumulated together; the weight rows are padded to a multiple of this.
+const LANES: usize = 8;
+
+/// Which rules of the engine a query uses.
+#[derive(Debug, Clone, Copy)]
+pub enum Rules<'a> {
+    /// All rules of the engine.
+    All,
+    /// These rule indices, strictly increasing (a rule-base with the others removed).
+    Subset(&'a [usize]),
+}
+
+/// One snapped state: weights of the rules `0..covered` at every action.
+#[derive(Debug, Clone)]
+struct Entry {
+    /// An observation with this key; any other gives the same snapped point.
+    state: Box<[f64]>,
+    covered: usize,
+    /// `w[r·S + i]`: weight of rule `r` at `(state, A[i])`; NaN for a zero distance, 0 in
+    /// the padding.
+    w: Vec<f64>,
+    /// First rule at distance 0 per action, or [`NONE`].
+    hit: Vec<usize>,
+}
+
+/// Cached FIVE answers per snapped state (see the module documentation).
+#[derive(Debug, Clone)]
+pub struct QCache {
+    n_actions: usize,
+    stride: usize,
+    index: HashMap<Box<[usize]>, usize>,
+    entries: Vec<Entry>,
+    x: Vec<f64>,
+    point: SnappedPoint,
+    ws: Workspace,
+    values: Vec<f64>,
+    /// The two entries created or found through the index last, newest first: the learner
+    /// asks about `sq2` when selecting and about the same state as `sq` in the next update.
+    recent: [usize; 2],
+}
+
+impl QCache {
+    /// Whether the cache reproduces `engine` exactly: every dimension in cumulative VE mode.
+    pub fn supports(engine: &Engine) -> bool {
+        engine.envs().iter().all(|e| e.mode() == VeMode::Cumulative)
+    }
+
+    /// An empty cache for queries on `engine` with `actions`.
+    ///
+    /// # Panics
+    /// If [`QCache::supports`] is false.
+    pub fn new(engine: &Engine, actions: &ActionSet) -> QCache {
+        assert!(
+            QCache::supports(engine),
+            "the weight cache needs cumulative vague environments"
+        );
+        let n_actions = actions.len();
+        QCache {
+            n_actions,
+            stride: n_actions.div_ceil(LANES) * LANES,
+            index: HashMap::new(),
+            entries: Vec::new(),
+            x: vec![0.0; engine.dims()],
+            point: SnappedPoint::new(),
+            ws: engine.workspace(),
+            values: vec![0.0; n_actions],
+            recent: [NONE; 2],
+        }
+    }
+
+    /// Forget everything (after antecedents changed other than by appending).
+    pub fn clear(&mut self) {
+        self.index.clear();
+        self.entries.clear();
+        self.recent = [NONE; 2];
+    }
+
+    /// Number of snapped states cached.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether nothing is cached.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// `Q(state, A[i])` for every action, bit-identical to [`Engine::infer`] on the rule-base
+    /// made of `rules`. O(|rules|·N) once the state's entry is warm; a new state or appended
+    /// rules cost `N` distance passes and one power per new (rule, action).
+    pub fn action_values(
+        &mut self,
+        engine: &Engine,
+        actions: &ActionSet,
+        state: &[f64],
+        rules: Rules<'_>,
+    ) -> &[f64] {
+        let id = self.entry(engine, actions, state);
+        let (n, stride) = (self.n_actions, self.stride);
+        let e = &self.entries[id];
+        let q = engine.qs();
+        for block in (0..n).step_by(LANES) {
+            let (acc, sum) = match rules {
+                Rules::All => accumulate(e, q, stride, block, 0..engine.len()),
+                Rules::Subset(list) => accumulate(e, q, stride, block, list.iter().copied()),
+            };
+            for (lane, i) in (block..n.min(block + LANES)).enumerate() {
+                self.values[i] = match first_hit(e, stride, i, rules) {
+                    Some(h) => q[h],
+                    None => shepard(acc[lane], sum[lane]),
+                };
+            }
+        }
+        &self.values
+    }
+
+    /// `Q(state, A[action])` over all rules, bit-identical to [`Engine::infer`]. O(len).
+    pub fn value(
+        &mut self,
+        engine: &Engine,
+        actions: &ActionSet,
+        state: &[f64],
+        action: usize,
+    ) -> f64 {
+        let id = self.entry(engine, actions, state);
+        let e = &self.entries[id];
+        let q = engine.qs();
+        match first_hit(e, self.stride, action, Rules::All) {
+            Some(h) => q[h],
+            None => {
+                let (mut vagc, mut ws) = (0.0, 0.0);
+                for (w, &qr) in column(e, self.stride, action).zip(q) {
+                    vagc += w * qr;
+                    ws += w;
+                }
+                shepard(vagc, ws)
+            }
+        }
+    }
+
+    /// The normalised weights at `(state, A[action])` over all rules (FRIQ-SPEC.md 2.10),
+    /// bit-identical to [`Engine::normalized_weights`]: the first exact hit, or `None` with
+    /// `w_r / Σw` in `out`. O(len).
+    pub fn normalized_weights(
+        &mut self,
+        engine: &Engine,
+        actions: &ActionSet,
+        state: &[f64],
+        action: usize,
+        out: &mut Vec<f64>,
+    ) -> Option<usize> {
+        let id = self.entry(engine, actions, state);
+        let e = &self.entries[id];
+        let stride = self.stride;
+        let hit = first_hit(e, stride, action, Rules::All);
+        if hit.is_none() {
+            let ws = column(e, stride, action).fold(0.0, |s, w| s + w);
+            out.clear();
+            out.extend(column(e, stride, action).map(|w| w / ws));
+        }
+        hit
+    }
+
+    /// The entry of `state`, created or extended to all rules of `engine`. O(m) to find.
+    fn entry(&mut self, engine: &Engine, actions: &ActionSet, state: &[f64]) -> usize {
+        let recent = self.recent.into_iter().find(|&id| {
+            id != NONE
+                && self.entries[id]
+                    .state
+                    .iter()
+                    .zip(state)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        });
+        let id = recent.unwrap_or_else(|| {
+            let id = self.find_or_insert(engine, actions, state);
+            self.recent = [id, self.recent[0]];
+            id
+        });
+        if self.entries[id].covered < engine.len() {
+            self.extend(engine, actions, id);
+        }
+        id
+    }
+
+    /// The entry of `state`'s snapped key, created empty when new.
+    fn find_or_insert(&mut self, engine: &Engine, actions: &ActionSet, state: &[f64]) -> usize {
+        let ns = state.len();
+        self.x[..ns].copy_from_slice(state);
+        self.x[ns] = actions.values()[0];
+        engine
+            .snap_into(&self.x, &mut self.point)
+            .expect("the state has the engine's state dimensions");
+        let key = &self.point.indices()[..ns];
+        if let Some(&id) = self.index.get(key) {
+            return id;
+        }
+        let id = self.entries.len();
+        self.index.insert(key.into(), id);
+        self.entries.push(Entry {
+            state: state.into(),
+            covered: 0,
+            w: Vec::new(),
+            hit: vec![NONE; self.n_actions],
+        });
+        id
+    }
+
+    /// Weights of the rules `covered..len` of entry `id`, appended in rule order: a new entry
+    /// takes all distances of a point at once, an old one only those of the new rules.
+    /// O(N·(len − covered)·m) distance work and as many powers.
+    fn extend(&mut self, engine: &Engine, actions: &ActionSet, id: usize) {
+        let stride = self.stride;
+        let e = &mut self.entries[id];
+        let (from, len) = (e.covered, engine.len());
+        e.w.resize(len * stride, 0.0);
+        let ns = e.state.len();
+        self.x[..ns].copy_from_slice(&e.state);
+        for (i, &a) in actions.values().iter().enumerate() {
+            self.x[ns] = a;
+            let mut set = |r: usize, d: f64| {
+                e.w[r * stride + i] = if d == 0.0 {
+                    if e.hit[i] == NONE {
+                        e.hit[i] = r;
+                    }
+                    f64::NAN
+                } else {
+                    // FRIQ-SPEC.md 2.9: w = 1/|d|^P with the correctly rounded pow. Distances
+                    // are never negative in cumulative mode.
+                    1.0 / core_math::pow(d.abs(), engine.power())
+                };
+            };
+            let fail = "a rule index and a point of the engine's dimensions";
+            if from == 0 {
+                let d = engine.distances(&self.x, &mut self.ws).expect(fail);
+                d.iter().enumerate().for_each(|(r, &d)| set(r, d));
+            } else {
+                for r in from..len {
+                    set(
+                        r,
+                        engine.rule_distance(r, &self.x, &mut self.ws).expect(fail),
+                    );
+                }
+            }
+        }
+        e.covered = len;
+    }
+}
+
+/// `Σ w_r·q_r` and `Σ w_r` over `rules` for the actions `block..block + LANES`, each sum in
+/// rule order from 0.0 (padding lanes are garbage). O(|rules|·LANES), in registers.
+#[inline]
+fn accumulate(
+    e: &Entry,
+    q: &[f64],
+    stride: usize,
+    block: usize,
+    rules: impl Iterator<Item = usize>,
+) -> ([f64; LANES], [f64; LANES]) {
+    let mut acc = [0.0; LANES];
+    let mut sum = [0.0; LANES];
+    for r in rules {
+        let at = r * stride + block;
+        let row: &[f64; LANES] = e.w[at..at + LANES].try_into().expect("padded rows");
+        let qr = q[r];
+        for lane in 0..LANES {
+            acc[lane] += row[lane] * qr;
+            sum[lane] += row[lane];
+        }
+    }
+    (acc, sum)
+}
+
+/// The weights of one action, in rule order.
+fn column(e: &Entry, stride: usize, action: usize) -> impl Iterator<Item = f64> + '_ {
+    e.w.iter().skip(action).step_by(stride).copied()
+}
+
+/// The first rule of `rules` at distance 0 from `(state, A[action])`.
+fn first_hit(e: &Entry, stride: usize, action: usize, rules: Rules<'_>) -> Option<usize> {
+    let first = e.hit[action];
+    if first == NONE {
+        return None;
+    }
+    match rules {
+        Rules::All => Some(first),
+        Rules::Subset(list) => list
+            .iter()
+            .copied()
+            .skip_while(|&r| r < first)
+            .find(|&r| e.w[r * stride + action].is_nan()),
+    }
+}
+
+/// `vagc / ws`, NaN when the weight sum is 0 (FRIQ-SPEC.md 2.9).
+fn shepard(vagc: f64, ws: f64) -> f64 {
+    if ws == 0.0 { f64::NAN } else { vagc / ws }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::five::{ExactHit, Hit};
+    use crate::inference::{Interpolator, Path};
+
+    fn cartpole() -> (Engine, ActionSet) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/cartpole.frb");
+        let rb = crate::language::load(&path).unwrap();
+        let (mut engine, actions) = Interpolator::new(&rb, Path::Auto).unwrap().into_parts();
+        for (i, q) in engine.qs_mut().iter_mut().enumerate() {
+            *q = (i as f64 * 37.3).sin() * 100.0;
+        }
+        (engine, actions)
+    }
+
+    /// Quantised cart-pole states, the unquantised s0 and an off-grid point.
+    fn states() -> Vec<[f64; 4]> {
+        let th = std::f64::consts::PI / 60.0;
+        vec![
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, -th, 1.0],
+            [-1.0, 1.0, 2.0 * th, -1.0],
+            [0.0, -1.0, 4.0 * th, 1.0],
+            [1.0, 0.0, 0.0, -1.0],
+            [0.3, -0.7, 0.01, 0.2],
+        ]
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    fn assert_same(cache: &mut QCache, engine: &Engine, actions: &ActionSet, s: &[f64]) {
+        let mut ws = engine.workspace();
+        let expected = bits(
+            engine
+                .action_values(s, actions, ExactHit::First, &mut ws)
+                .unwrap(),
+        );
+        let got = bits(cache.action_values(engine, actions, s, Rules::All));
+        assert_eq!(got, expected, "action values at {s:?}");
+        let (mut w, mut w_ref) = (Vec::new(), Vec::new());
+        for (i, &a) in actions.values().iter().enumerate() {
+            let x = [s, &[a]].concat();
+            let q = engine.infer(&x, ExactHit::First, &mut ws).unwrap();
+            let got = cache.value(engine, actions, s, i);
+            assert_eq!(got.to_bits(), q.to_bits(), "Q at {x:?}");
+            let hit = cache.normalized_weights(engine, actions, s, i, &mut w);
+            match engine.normalized_weights(&x, &mut ws, &mut w_ref).unwrap() {
+                Hit::Exact { first, .. } => assert_eq!(hit, Some(first)),
+                Hit::Interpolated { .. } => {
+                    assert_eq!(hit, None);
+                    assert_eq!(bits(&w), bits(&w_ref), "weights at {x:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn answers_equal_the_engine_bit_for_bit_while_rules_are_appended() {
+        let (mut engine, actions) = cartpole();
+        let mut cache = QCache::new(&engine, &actions);
+        for round in 0..3 {
+            for s in states() {
+                assert_same(&mut cache, &engine, &actions, &s);
+            }
+            // New rules at cached states: entries that interpolated turn into exact hits.
+            for (k, s) in states().iter().enumerate().take(4) {
+                let a = actions.values()[(round * 7 + k * 3) % actions.len()];
+                engine
+                    .push_rule(&[&s[..], &[a]].concat(), round as f64 - 5.5)
+                    .unwrap();
+            }
+        }
+        assert_eq!(cache.len(), states().len());
+    }
+
+    #[test]
+    fn a_subset_answers_as_the_rule_base_without_the_others() {
+        let (engine, actions) = cartpole();
+        let mut cache = QCache::new(&engine, &actions);
+        // Keep every third rule, and make the first kept rule miss where the full set hits.
+        let keep: Vec<usize> = (0..engine.len()).filter(|r| r % 3 == 1).collect();
+        let mut sub = engine.clone();
+        for r in (0..engine.len()).rev().filter(|r| !keep.contains(r)) {
+            sub.remove_rule(r).unwrap();
+        }
+        let mut ws = sub.workspace();
+        for s in states() {
+            let full = bits(cache.action_values(&engine, &actions, &s, Rules::All));
+            let expected = bits(
+                sub.action_values(&s, &actions, ExactHit::First, &mut ws)
+                    .unwrap(),
+            );
+            let got = bits(cache.action_values(&engine, &actions, &s, Rules::Subset(&keep)));
+            assert_eq!(got, expected, "subset at {s:?}");
+            assert_ne!(got, full, "the subset changes the answer at {s:?}");
+        }
+    }
+}

@@ -1,0 +1,275 @@
+//! Incremental rule-base construction (FRIQ-SPEC.md 3.9): learning episodes until the stop
+//! test holds or `max_episodes` have run.
+//!
+//! Before every episode the rule count and every q are saved. After it, construction stops
+//! when the rule count and the steps are unchanged, the reward is above R_good and equal
+//! (exact `==`) to the previous episode's, and no saved q moved by T or more. The result is
+//! the rule-base as it stands after that episode.
+
+use std::ops::ControlFlow;
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+
+use crate::error::{Diagnostics, Error};
+use crate::five::{ActionSet, Engine};
+use crate::inference::{Interpolator, Path};
+use crate::model::{Compat, Rule, RuleBase};
+
+use super::config::LearnConfig;
+use super::episode::{self, Buffers, EpisodeOutcome, Policy, Transition, first_max};
+use super::position::InsertionGrids;
+use super::problem::Problem;
+use super::qvalues::{Backend, QValues};
+use super::update::Updater;
+
+/// The per-episode ε decay of clean mode (\[M\], FRIQ-SPEC.md 3.5).
+const EPSILON_DECAY: f64 = 0.99;
+
+/// What one construction episode did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeReport {
+    /// 1-based episode number.
+    pub episode: usize,
+    /// Steps, reward and success of the episode.
+    pub outcome: EpisodeOutcome,
+    /// Rules before the episode.
+    pub rules_before: usize,
+    /// Rules after the episode.
+    pub rules: usize,
+    /// `max |q_i − q_i,prev|` over the rules that existed before the episode (0 when none).
+    pub max_dq: f64,
+    /// Whether the stop test of FRIQ-SPEC.md 3.9 holds after this episode.
+    pub stop: bool,
+}
+
+/// How a construction run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainSummary {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Steps run over all episodes.
+    pub steps: usize,
+    /// The stop test held after the last episode.
+    pub stop_met: bool,
+    /// The caller asked to stop before the stop test held or `max_episodes` ran.
+    pub interrupted: bool,
+    /// The last episode, if any ran.
+    pub last: Option<EpisodeReport>,
+}
+
+/// Clean mode's ε-greedy exploration with a named, seeded generator.
+#[derive(Debug, Clone)]
+struct Exploration {
+    rng: Pcg64,
+    epsilon: f64,
+}
+
+/// The learning agent: the rule-base and everything the policy and update need.
+#[derive(Debug, Clone)]
+struct Agent {
+    config: LearnConfig,
+    engine: Engine,
+    actions: ActionSet,
+    q: QValues,
+    updater: Updater,
+    explore: Option<Exploration>,
+}
+
+impl Policy for Agent {
+    /// Greedy (FRIQ-SPEC.md 3.5); in clean mode with ε > 0 a uniform random action when a
+    /// uniform draw in [0, 1) is below ε (Q2 fixed). Either way the returned q is
+    /// `Q(state, a)`, the `Qp` of the update.
+    fn select(&mut self, state: &[f64]) -> (usize, f64) {
+        let values = self.q.action_values(&self.engine, &self.actions, state);
+        if let Some(x) = self.explore.as_mut() {
+            if x.rng.random::<f64>() < x.epsilon {
+                let a = x.rng.random_range(0..values.len());
+                return (a, values[a]);
+            }
+        }
+        first_max(values)
+    }
+
+    fn observe(&mut self, t: &Transition<'_>) {
+        self.updater.update(
+            &self.config,
+            &mut self.engine,
+            &mut self.q,
+            &self.actions,
+            t,
+        );
+    }
+}
+
+/// A construction run in progress.
+#[derive(Debug)]
+pub struct Learner {
+    problem: Problem,
+    agent: Agent,
+    buffers: Buffers,
+    episodes: usize,
+    prev: Option<(usize, f64)>,
+    prev_q: Vec<f64>,
+}
+
+impl Learner {
+    /// A learner starting from the rules of `rb`, with the problem and settings of `rb`.
+    ///
+    /// # Errors
+    /// As [`Problem::new`], or a rule-base FIVE cannot load.
+    pub fn new(rb: &RuleBase, backend: Backend) -> Result<Learner, Diagnostics> {
+        let problem = Problem::new(rb)?;
+        Ok(Learner::with_problem(problem, rb, backend)?)
+    }
+
+    /// A learner for `problem`, which was made from `rb`, starting from the rules of `rb`.
+    ///
+    /// # Errors
+    /// A rule-base FIVE cannot load.
+    pub fn with_problem(
+        problem: Problem,
+        rb: &RuleBase,
+        backend: Backend,
+    ) -> Result<Learner, Error> {
+        let (mut engine, actions) = Interpolator::new(rb, Path::Auto)?.into_parts();
+        // Room for a typical run's insertions up front (pushing beyond still works).
+        engine.reserve(1024);
+        let config = problem.config().clone();
+        let explore =
+            (config.compat == Compat::Clean && config.epsilon > 0.0).then(|| Exploration {
+                rng: Pcg64::seed_from_u64(config.seed),
+                epsilon: config.epsilon,
+            });
+        let grids = InsertionGrids::new(problem.grids(), problem.actions(), problem.action_step());
+        let agent = Agent {
+            q: QValues::new(backend, &engine, &actions),
+            updater: Updater::new(grids, &engine),
+            config,
+            engine,
+            actions,
+            explore,
+        };
+        Ok(Learner {
+            buffers: Buffers::new(problem.state_dims()),
+            prev_q: Vec::with_capacity(agent.engine.len() + 1024),
+            problem,
+            agent,
+            episodes: 0,
+            prev: None,
+        })
+    }
+
+    /// The problem being learned.
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// The rule-base as it stands, as a FIVE engine.
+    pub fn engine(&self) -> &Engine {
+        &self.agent.engine
+    }
+
+    /// The backend in use (the cache falls back to direct queries when it cannot reproduce
+    /// the engine, see [`Backend::Cached`]).
+    pub fn backend(&self) -> Backend {
+        self.agent.q.backend()
+    }
+
+    /// The insertion grids as refined by midpoint insertions (FRIQ-SPEC.md 3.7), states first.
+    pub fn insertion_grids(&self) -> &InsertionGrids {
+        self.agent.updater.grids()
+    }
+
+    /// Episodes run so far.
+    pub fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    /// One learning episode followed by the stop test. O(max_steps) updates.
+    pub fn episode(&mut self) -> EpisodeReport {
+        let rules_before = self.agent.engine.len();
+        self.prev_q.clear();
+        self.prev_q.extend_from_slice(self.agent.engine.qs());
+        let outcome = episode::run(&self.problem, &mut self.agent, &mut self.buffers, None);
+        self.episodes += 1;
+        let engine = &self.agent.engine;
+        let max_dq = engine
+            .qs()
+            .iter()
+            .zip(&self.prev_q)
+            .map(|(q, p)| (q - p).abs())
+            .fold(0.0, |m, d| if d > m { d } else { m });
+        let config = &self.problem.config();
+        let stop = engine.len() == rules_before
+            && self
+                .prev
+                .is_some_and(|(s, r)| s == outcome.steps && r == outcome.reward)
+            && outcome.reward > config.success_above
+            && max_dq < config.stop_tolerance;
+        self.prev = Some((outcome.steps, outcome.reward));
+        if let Some(x) = self.agent.explore.as_mut() {
+            x.epsilon *= EPSILON_DECAY;
+        }
+        EpisodeReport {
+            episode: self.episodes,
+            outcome,
+            rules_before,
+            rules: engine.len(),
+            max_dq,
+            stop,
+        }
+    }
+
+    /// Episodes until the stop test holds, `max_episodes` episodes have run in total, or
+    /// `on_episode` (called after every episode) breaks.
+    pub fn train(
+        &mut self,
+        mut on_episode: impl FnMut(&EpisodeReport) -> ControlFlow<()>,
+    ) -> TrainSummary {
+        let mut summary = TrainSummary {
+            episodes: 0,
+            steps: 0,
+            stop_met: false,
+            interrupted: false,
+            last: None,
+        };
+        while self.episodes < self.problem.config().max_episodes {
+            let report = self.episode();
+            summary.episodes += 1;
+            summary.steps += report.outcome.steps;
+            summary.last = Some(report);
+            let flow = on_episode(&report);
+            if report.stop {
+                summary.stop_met = true;
+                break;
+            }
+            if flow.is_break() {
+                summary.interrupted = true;
+                break;
+            }
+        }
+        summary
+    }
+
+    /// `seed` with the learned rules: its own rules keep their comments and take the learned
+    /// q, the appended rules follow in insertion order.
+    pub fn rulebase(&self, seed: &RuleBase) -> RuleBase {
+        let engine = &self.agent.engine;
+        let n = seed.states.len();
+        let mut rb = seed.clone();
+        rb.rules = (0..engine.len())
+            .map(|r| {
+                let q = engine.qs()[r];
+                match seed.rules.get(r) {
+                    Some(rule) => Rule { q, ..rule.clone() },
+                    None => {
+                        let a = engine.antecedents(r).expect("a rule index");
+                        Rule::new(a[..n].to_vec(), a[n], q)
+                    }
+                }
+            })
+            .collect();
+        rb
+    }
+}

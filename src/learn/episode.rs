@@ -1,0 +1,181 @@
+//! One episode (FRIQ-SPEC.md 3.4), shared by learning and greedy evaluation.
+//!
+//! ```text
+//! s = s0; sq = s0 (unquantised, Q6; quantised in clean mode); a = select(sq)
+//! for t in 1..=max_steps:
+//!     s2 = step(s, a); total += r; sq2 = quantise(s2); a2 = select(sq2)
+//!     observe(sq, a, r, sq2, a2)        # the learner's update, nothing when evaluating
+//!     s = s2; sq = sq2; a = a2; steps += 1
+//!     if terminal: break
+//! ```
+//!
+//! The rewards are summed step by step in order. The buffers are allocated once per runner,
+//! so an episode itself does not allocate.
+
+use crate::model::Compat;
+
+use super::problem::Problem;
+
+/// What a policy sees after one step: the SARSA quintuple plus `Qp`.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// The (quantised) state `sq` the action was chosen in.
+    pub state: &'a [f64],
+    /// The action index `a`.
+    pub action: usize,
+    /// The reward of the step.
+    pub reward: f64,
+    /// The quantised successor `sq2`.
+    pub next: &'a [f64],
+    /// The action `a2` chosen in `sq2`.
+    pub next_action: usize,
+    /// `Qp = Q(sq2, a2)`, computed while choosing `a2` (FRIQ-SPEC.md 3.5).
+    pub next_q: f64,
+    /// Whether the episode ends with this step.
+    pub terminal: bool,
+}
+
+/// One step as a trace records it.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRecord<'a> {
+    /// 1-based step number.
+    pub step: usize,
+    /// The state before the step.
+    pub state: &'a [f64],
+    /// The state the action was chosen in: quantised, except the reference's first step (Q6).
+    pub quantized: &'a [f64],
+    /// The action index.
+    pub action: usize,
+    /// The action value.
+    pub action_value: f64,
+    /// The reward of the step.
+    pub reward: f64,
+    /// Whether the episode ends with this step.
+    pub terminal: bool,
+}
+
+/// The result of one episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeOutcome {
+    /// Steps run.
+    pub steps: usize,
+    /// Sum of the rewards, in step order.
+    pub reward: f64,
+    /// `reward > success_above` (FRIQ-SPEC.md 3.9, 5).
+    pub success: bool,
+}
+
+/// Chooses actions and, when learning, updates after every step.
+pub(crate) trait Policy {
+    /// The action for `state` and its Q (the `Qp` of the update).
+    fn select(&mut self, state: &[f64]) -> (usize, f64);
+    /// Called after every step.
+    fn observe(&mut self, t: &Transition<'_>);
+}
+
+/// The state buffers of an episode, reused across episodes.
+#[derive(Debug, Clone)]
+pub(crate) struct Buffers {
+    s: Vec<f64>,
+    s2: Vec<f64>,
+    sq: Vec<f64>,
+    sq2: Vec<f64>,
+}
+
+impl Buffers {
+    pub(crate) fn new(n: usize) -> Buffers {
+        Buffers {
+            s: vec![0.0; n],
+            s2: vec![0.0; n],
+            sq: vec![0.0; n],
+            sq2: vec![0.0; n],
+        }
+    }
+}
+
+/// Runs one episode of `problem` under `policy`. O(max_steps) policy calls.
+pub(crate) fn run(
+    problem: &Problem,
+    policy: &mut impl Policy,
+    b: &mut Buffers,
+    mut trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
+) -> EpisodeOutcome {
+    let env = problem.env();
+    let config = problem.config();
+    let actions = problem.actions();
+    b.s.copy_from_slice(env.start());
+    match config.compat {
+        Compat::Reference => b.sq.copy_from_slice(env.start()),
+        Compat::Clean => env.quantize(&b.s, &mut b.sq),
+    }
+    let (mut a, _) = policy.select(&b.sq);
+    let mut total = 0.0;
+    let mut steps = 0;
+    while steps < config.max_steps {
+        let step = env.step(&b.s, actions[a], &mut b.s2);
+        total += step.reward;
+        env.quantize(&b.s2, &mut b.sq2);
+        let (a2, q2) = policy.select(&b.sq2);
+        steps += 1;
+        if let Some(f) = trace.as_mut() {
+            f(&StepRecord {
+                step: steps,
+                state: &b.s,
+                quantized: &b.sq,
+                action: a,
+                action_value: actions[a],
+                reward: step.reward,
+                terminal: step.terminal,
+            });
+        }
+        policy.observe(&Transition {
+            state: &b.sq,
+            action: a,
+            reward: step.reward,
+            next: &b.sq2,
+            next_action: a2,
+            next_q: q2,
+            terminal: step.terminal,
+        });
+        std::mem::swap(&mut b.s, &mut b.s2);
+        std::mem::swap(&mut b.sq, &mut b.sq2);
+        a = a2;
+        if step.terminal {
+            break;
+        }
+    }
+    EpisodeOutcome {
+        steps,
+        reward: total,
+        success: total > config.success_above,
+    }
+}
+
+/// The greedy choice (FRIQ-SPEC.md 3.5): the first maximum, replaced only by a strictly
+/// greater value, so NaN never wins; `(0, NaN)` when every value is NaN.
+pub(crate) fn first_max(values: &[f64]) -> (usize, f64) {
+    let mut best = 0;
+    let mut best_q = f64::NEG_INFINITY;
+    for (i, &q) in values.iter().enumerate() {
+        if q > best_q {
+            best = i;
+            best_q = q;
+        }
+    }
+    (best, values[best])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ties_go_to_the_first_action_and_nan_never_wins() {
+        assert_eq!(first_max(&[1.0, 3.0, 3.0]), (1, 3.0));
+        assert_eq!(first_max(&[f64::NAN, 2.0, f64::NAN]), (1, 2.0));
+        let (i, q) = first_max(&[f64::NAN, f64::NAN]);
+        assert_eq!(i, 0);
+        assert!(q.is_nan());
+        assert_eq!(first_max(&[f64::NEG_INFINITY, -1.0]), (1, -1.0));
+    }
+}

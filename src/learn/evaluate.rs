@@ -1,0 +1,158 @@
+//! Greedy evaluation without learning (FRIQ-SPEC.md 5 "Frame"): the episode of 3.4 with no
+//! updates, for `friq run` and for rule-base reduction.
+//!
+//! An [`Evaluator`] loads a rule-base once and can then run any number of episodes on it or
+//! on any subset of its rules (rules removed, order kept — what MIN_Q, MAX_Q and
+//! HALF_GROUP_REMOVAL test). With the weight cache no episode computes a distance or a power
+//! for a state it has seen before, whichever rules are left out, and a warm episode does not
+//! allocate. Consequents may be changed freely between episodes ([`Evaluator::qs_mut`]);
+//! other changes go through [`Evaluator::set_engine`].
+
+use crate::error::Error;
+use crate::five::{ActionSet, Engine};
+use crate::inference::{Interpolator, Path};
+use crate::model::RuleBase;
+
+use super::cache::Rules;
+use super::episode::{self, Buffers, EpisodeOutcome, Policy, StepRecord, Transition, first_max};
+use super::problem::Problem;
+use super::qvalues::{Backend, QValues};
+
+/// A policy choosing greedily through a closure and never learning.
+struct Greedy<F>(F);
+
+impl<F: FnMut(&[f64]) -> (usize, f64)> Policy for Greedy<F> {
+    fn select(&mut self, state: &[f64]) -> (usize, f64) {
+        (self.0)(state)
+    }
+
+    fn observe(&mut self, _: &Transition<'_>) {}
+}
+
+/// Runs greedy episodes on a rule-base and its subsets, reusing caches across calls.
+#[derive(Debug, Clone)]
+pub struct Evaluator {
+    engine: Engine,
+    actions: ActionSet,
+    backend: Backend,
+    q: QValues,
+    active: Vec<usize>,
+    buffers: Buffers,
+}
+
+impl Evaluator {
+    /// An evaluator for the rules of `rb` on `problem` (made from `rb` or a rule-base with
+    /// the same dimensions and environment).
+    ///
+    /// # Errors
+    /// A rule-base FIVE cannot load.
+    pub fn new(problem: &Problem, rb: &RuleBase, backend: Backend) -> Result<Evaluator, Error> {
+        let (engine, actions) = Interpolator::new(rb, Path::Auto)?.into_parts();
+        Ok(Evaluator::from_engine(problem, engine, actions, backend))
+    }
+
+    /// An evaluator for a loaded engine and its snapped action grid (e.g. from
+    /// [`Interpolator::into_parts`]).
+    pub fn from_engine(
+        problem: &Problem,
+        engine: Engine,
+        actions: ActionSet,
+        backend: Backend,
+    ) -> Evaluator {
+        Evaluator {
+            q: QValues::new(backend, &engine, &actions),
+            active: Vec::with_capacity(engine.len()),
+            buffers: Buffers::new(problem.state_dims()),
+            backend,
+            engine,
+            actions,
+        }
+    }
+
+    /// The rules evaluated.
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The consequents, to change between episodes (they are never cached).
+    pub fn qs_mut(&mut self) -> &mut [f64] {
+        self.engine.qs_mut()
+    }
+
+    /// Replace the rules (e.g. after changing antecedents); the cache starts over.
+    pub fn set_engine(&mut self, engine: Engine) {
+        self.q = QValues::new(self.backend, &engine, &self.actions);
+        self.engine = engine;
+    }
+
+    /// One greedy episode on all rules.
+    pub fn run(&mut self, problem: &Problem) -> EpisodeOutcome {
+        self.run_traced(problem, None, None)
+    }
+
+    /// One greedy episode on the rules whose `active` flag is set, in rule order: the same
+    /// bits as an episode on a rule-base without the others.
+    ///
+    /// # Panics
+    /// If `active` does not have one flag per rule.
+    pub fn run_subset(&mut self, problem: &Problem, active: &[bool]) -> EpisodeOutcome {
+        self.run_traced(problem, Some(active), None)
+    }
+
+    /// [`Evaluator::run`] or [`Evaluator::run_subset`], calling `trace` after every step.
+    ///
+    /// # Panics
+    /// If `active` does not have one flag per rule.
+    pub fn run_traced(
+        &mut self,
+        problem: &Problem,
+        active: Option<&[bool]>,
+        trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
+    ) -> EpisodeOutcome {
+        let (engine, actions) = (&self.engine, &self.actions);
+        let Some(active) = active else {
+            let q = &mut self.q;
+            let mut greedy = Greedy(|s: &[f64]| first_max(q.action_values(engine, actions, s)));
+            return episode::run(problem, &mut greedy, &mut self.buffers, trace);
+        };
+        assert_eq!(active.len(), engine.len(), "one flag per rule");
+        self.active.clear();
+        self.active.extend(
+            active
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| **a)
+                .map(|(r, _)| r),
+        );
+        match &mut self.q {
+            QValues::Cached(cache) => {
+                let rules = Rules::Subset(&self.active);
+                let mut greedy =
+                    Greedy(|s: &[f64]| first_max(cache.action_values(engine, actions, s, rules)));
+                episode::run(problem, &mut greedy, &mut self.buffers, trace)
+            }
+            QValues::Direct { .. } => {
+                // No cache (per-interval VE): evaluate a copy without the inactive rules.
+                let mut sub = engine.clone();
+                for r in (0..engine.len()).rev().filter(|&r| !active[r]) {
+                    sub.remove_rule(r).expect("a rule index");
+                }
+                let mut q = QValues::new(Backend::Direct, &sub, actions);
+                let mut greedy = Greedy(|s: &[f64]| first_max(q.action_values(&sub, actions, s)));
+                episode::run(problem, &mut greedy, &mut self.buffers, trace)
+            }
+        }
+    }
+}
+
+/// One greedy episode on the rules of `rb` (a one-off [`Evaluator`]).
+///
+/// # Errors
+/// A rule-base FIVE cannot load.
+pub fn evaluate(
+    problem: &Problem,
+    rb: &RuleBase,
+    backend: Backend,
+) -> Result<EpisodeOutcome, Error> {
+    Ok(Evaluator::new(problem, rb, backend)?.run(problem))
+}

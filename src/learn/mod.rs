@@ -1,0 +1,80 @@
+//! FRIQ-learning with incremental rule-base construction (FRIQ-SPEC.md 3).
+//!
+//! - [`config`]: the checked settings ([`LearnConfig`]), `--set` overrides.
+//! - [`problem`]: what a rule-base describes — environment, state grids and steps, actions.
+//! - [`episode`]: the episode loop of 3.4, shared by learning and evaluation.
+//! - [`position`]: the closest possible rule position of 3.7.
+//! - `update`: the update of 3.6 with rule insertion.
+//! - [`construct`]: the construction loop and stop test of 3.9 ([`Learner`]).
+//! - [`cache`]: the Shepard-weight cache that makes all of it fast ([`QCache`]).
+//! - [`evaluate`]: greedy episodes without learning, reusable by reduction ([`Evaluator`]).
+//!
+//! All arithmetic is f64 in the spec's order, through the FIVE engine ([`crate::five`]) or the
+//! cache, which gives the same bits ([`Backend`]).
+//!
+//! # Compatibility modes (FRIQ-SPEC.md 7)
+//!
+//! `compat = reference` (the default) reproduces the reference C port's rule-bases bit for
+//! bit, quirks included:
+//! - Q5: skip_rules = 1 — after a rule is appended, ordinary updates leave the newest rule
+//!   alone until the next insertion attempt; the flag is not reset between episodes.
+//! - Q6: the first selection and the first update use the unquantised start state s0.
+//! - Q7: a terminal step still bootstraps on `Qp = Q(sq2, a2)`.
+//! - Q8: consequents are overwritten with `Qn + dQ·w_i` (`Qn + dQ` on an exact hit).
+//! - Selection is purely greedy, as in every reference run (norandom = 1): `epsilon` is kept
+//!   in the file but unused, so the random branch of Q2 never runs.
+//!
+//! `compat = clean` is the documented fixed behaviour:
+//! - Q5: no skipping: every update may write every rule, the newest included.
+//! - Q6: s0 is quantised before the first selection.
+//! - Q7: a terminal step does not bootstrap: `dQ = α·(r − Qn)`.
+//! - Q8: the paper's incremental update (eq. 9): `q_i += dQ·w_i` for `w_i > 0.05`, and
+//!   `q_h += dQ` on an exact hit.
+//! - Q2, Q4: ε-greedy selection: when a uniform draw in [0, 1) is below ε, a uniform random
+//!   action (`rand_pcg::Pcg64` seeded with `seed`); ε is multiplied by 0.99 after every
+//!   episode, as \[M\] does.
+//!
+//! Both modes:
+//! - Q1 is not reproduced: at most `max_episodes` episodes run, exactly that many when the
+//!   stop test never holds (\[C\] stops one short; no reference run gets there).
+//! - Q3: midpoint insertion follows \[M\] (see [`position`]).
+//! - Q9: an exact hit is answered by the first hitting rule (\[C\]); construction never puts
+//!   two rules in one cell, so \[M\]'s mean agrees.
+//! - A dimension without `resolution` takes the smallest gap between its term values as its
+//!   step ε ([`problem::resolution`]).
+
+pub mod cache;
+pub mod config;
+pub mod construct;
+pub mod episode;
+pub mod evaluate;
+pub mod position;
+pub mod problem;
+mod qvalues;
+mod update;
+
+#[cfg(test)]
+mod tests;
+
+pub use cache::{QCache, Rules};
+pub use config::{LearnConfig, SettingChange, apply_overrides, check_dimensions};
+pub use construct::{EpisodeReport, Learner, TrainSummary};
+pub use episode::{EpisodeOutcome, StepRecord};
+pub use evaluate::{Evaluator, evaluate};
+pub use position::InsertionGrids;
+pub use problem::{Problem, resolution};
+pub use qvalues::Backend;
+
+use crate::error::Diagnostics;
+use crate::model::RuleBase;
+
+/// Construct a rule-base from `rb` with its settings: the learned rule-base and how the run
+/// ended (a one-off [`Learner`]).
+///
+/// # Errors
+/// As [`Learner::new`].
+pub fn train(rb: &RuleBase, backend: Backend) -> Result<(RuleBase, TrainSummary), Diagnostics> {
+    let mut learner = Learner::new(rb, backend)?;
+    let summary = learner.train(|_| std::ops::ControlFlow::Continue(()));
+    Ok((learner.rulebase(rb), summary))
+}

@@ -1,0 +1,280 @@
+//! The update after every step (FRIQ-SPEC.md 3.6), with the rule insertion of 3.7.
+//!
+//! ```text
+//! Qn = FIVE(sq, a); dQ = α·((r + γ·Qp) − Qn)
+//! if dQ > B+ or dQ < B-:
+//!     p* = closest possible position of (sq, a)
+//!     if no rule hits p*: append (p*, FIVE(p*) + dQ); new = true; return
+//!     new = false
+//! limit = n_rules − (new ? 1 : 0)
+//! exact hit h of (sq, a): q_h = Qn + dQ if h < limit; return
+//! w = normalised weights over all rules; q_i = Qn + dQ·w_i for i < limit with w_i > 0.05
+//! ```
+//!
+//! Reference mode keeps the quirks: the consequents are overwritten with `Qn + dQ·w_i` (Q8),
+//! a terminal step still bootstraps on `Qp` (Q7), and the `new` flag (skip_rules = 1, Q5)
+//! lives for the whole construction run, so the newest rule is not written by an ordinary
+//! update until the next insertion attempt. Clean mode adds `dQ·w_i` to the consequents
+//! (the paper's eq. 9), drops `γ·Qp` on terminal steps and never skips a rule.
+
+use std::collections::HashSet;
+
+use crate::five::{ActionSet, Engine, ExactHit, Workspace};
+use crate::model::Compat;
+
+use super::config::LearnConfig;
+use super::episode::Transition;
+use super::position::InsertionGrids;
+use super::qvalues::QValues;
+
+/// Normalised weights at or below this are not updated (FRIQ-SPEC.md 3.6).
+const MIN_WEIGHT: f64 = 0.05;
+
+/// The update's state across steps and episodes.
+#[derive(Debug, Clone)]
+pub(crate) struct Updater {
+    grids: InsertionGrids,
+    /// The reference's `new` flag: the last insertion attempt appended a rule.
+    new: bool,
+    /// The antecedent bits of every rule: a position found here certainly has a rule at
+    /// distance 0, which answers most insertion attempts without a pass over the rules.
+    positions: HashSet<Box<[u64]>>,
+    position: Vec<f64>,
+    key: Vec<u64>,
+    weights: Vec<f64>,
+    ws: Workspace,
+}
+
+impl Updater {
+    pub(crate) fn new(grids: InsertionGrids, engine: &Engine) -> Updater {
+        Updater {
+            grids,
+            new: false,
+            positions: (0..engine.len())
+                .map(|r| bits(&engine.antecedents(r).expect("a rule index")))
+                .collect(),
+            position: Vec::with_capacity(engine.dims()),
+            key: Vec::with_capacity(engine.dims()),
+            weights: Vec::with_capacity(engine.len()),
+            ws: engine.workspace(),
+        }
+    }
+
+    /// The insertion grids as refined so far.
+    pub(crate) fn grids(&self) -> &InsertionGrids {
+        &self.grids
+    }
+
+    /// One update; returns whether a rule was appended. O(len·m) plus the Q queries.
+    pub(crate) fn update(
+        &mut self,
+        config: &LearnConfig,
+        engine: &mut Engine,
+        q: &mut QValues,
+        actions: &ActionSet,
+        t: &Transition<'_>,
+    ) -> bool {
+        let clean = config.compat == Compat::Clean;
+        let qn = q.value(engine, actions, t.state, t.action);
+        let target = if clean && t.terminal {
+            t.reward
+        } else {
+            t.reward + config.gamma * t.next_q
+        };
+        let dq = config.alpha * (target - qn);
+        if dq > config.insert_above || dq < config.insert_below {
+            if self.insert(engine, actions.values()[t.action], t.state, dq) {
+                self.new = true;
+                return true;
+            }
+            self.new = false;
+        }
+        let limit = engine.len() - usize::from(self.new && !clean);
+        let write = |old: f64, w: f64| if clean { old + dq * w } else { qn + dq * w };
+        let hit = q.normalized_weights(engine, actions, t.state, t.action, &mut self.weights);
+        let qs = engine.qs_mut();
+        match hit {
+            // dQ·1 is dQ bit for bit: `Qn + dQ` (reference) or `q_h + dQ` (clean).
+            Some(h) => {
+                if h < limit {
+                    qs[h] = write(qs[h], 1.0);
+                }
+            }
+            None => {
+                for (qi, &w) in qs[..limit].iter_mut().zip(&self.weights) {
+                    if w > MIN_WEIGHT {
+                        *qi = write(*qi, w);
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// Appends a rule at the closest possible position of `(state, action)` unless a rule
+    /// hits it exactly; its q is `FIVE(p*) + dQ` on the rule-base before appending.
+    fn insert(&mut self, engine: &mut Engine, action: f64, state: &[f64], dq: f64) -> bool {
+        self.grids.position(state, action, &mut self.position);
+        let p = &self.position;
+        self.key.clear();
+        self.key.extend(p.iter().map(|v| v.to_bits()));
+        // Bit-equal antecedents are at distance 0; otherwise ask FIVE (same cell, don't-care).
+        let exists = self.positions.contains(&self.key[..])
+            || engine
+                .first_exact_hit(p, &mut self.ws)
+                .expect("the position has the engine's dimensions")
+                .is_some();
+        if exists {
+            return false;
+        }
+        let q0 = engine
+            .infer(p, ExactHit::First, &mut self.ws)
+            .expect("the position has the engine's dimensions");
+        engine
+            .push_rule(p, q0 + dq)
+            .expect("grid positions are finite");
+        self.positions.insert(self.key.as_slice().into());
+        true
+    }
+}
+
+/// The bits of a point, as a set key.
+fn bits(point: &[f64]) -> Box<[u64]> {
+    point.iter().map(|v| v.to_bits()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inference::{Interpolator, Path};
+    use crate::learn::problem::Problem;
+    use crate::learn::qvalues::Backend;
+    use crate::model::{SettingName, SettingValue};
+
+    struct Setup {
+        config: LearnConfig,
+        engine: Engine,
+        actions: ActionSet,
+        q: QValues,
+        updater: Updater,
+    }
+
+    /// Mountain car's seed (FRIQ-SPEC.md 4.2): 8 corner rules with q = 0, α = 0.5,
+    /// B+ = 1, B- = -4.
+    fn setup(compat: &str) -> Setup {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/mountaincar.frb");
+        let mut rb = crate::language::load(&path).unwrap();
+        rb.settings
+            .set(SettingName::CompatMode, SettingValue::Word(compat.into()));
+        let problem = Problem::new(&rb).unwrap();
+        let (engine, actions) = Interpolator::new(&rb, Path::Auto).unwrap().into_parts();
+        let grids = InsertionGrids::new(problem.grids(), problem.actions(), problem.action_step());
+        Setup {
+            config: problem.config().clone(),
+            q: QValues::new(Backend::Cached, &engine, &actions),
+            updater: Updater::new(grids, &engine),
+            engine,
+            actions,
+        }
+    }
+
+    impl Setup {
+        fn update(&mut self, state: &[f64], action: usize, reward: f64, terminal: bool) -> bool {
+            let t = Transition {
+                state,
+                action,
+                reward,
+                next: state,
+                next_action: 0,
+                next_q: 0.0,
+                terminal,
+            };
+            self.updater.update(
+                &self.config,
+                &mut self.engine,
+                &mut self.q,
+                &self.actions,
+                &t,
+            )
+        }
+    }
+
+    const S0: [f64; 2] = [-0.5, 0.0];
+    const CELL: [f64; 2] = [-0.475, 0.014];
+
+    #[test]
+    fn a_large_dq_appends_at_the_closest_position() {
+        let mut s = setup("reference");
+        // Qn = 0, dQ = 0.5·(-10 - 0) = -5 < B-: the first rule of FRIQ-SPEC.md 3.7.
+        assert!(s.update(&S0, 0, -10.0, false));
+        assert_eq!(s.engine.antecedents(8).unwrap(), [-0.475, 0.014, -1.0]);
+        assert_eq!(s.engine.qs()[8], -5.0);
+        // Another attempt at the same position changes q instead of appending.
+        assert!(!s.update(&CELL, 0, 10.0, false));
+        assert_eq!(s.engine.len(), 9);
+        // Qn = -5, dQ = 0.5·(10 + 5) = 7.5: q = Qn + dQ.
+        assert_eq!(s.engine.qs()[8], 2.5);
+    }
+
+    #[test]
+    fn the_newest_rule_is_skipped_until_the_next_insertion_attempt() {
+        for (compat, expected) in [("reference", -5.0), ("clean", -4.5)] {
+            let mut s = setup(compat);
+            s.update(&S0, 0, -10.0, false);
+            // dQ = 0.5·(-4 - -5) = 0.5 is inside [B-, B+]: no insertion attempt, so in
+            // reference mode the `new` flag still protects rule 8 (Q5).
+            assert!(!s.update(&CELL, 0, -4.0, false));
+            assert_eq!(s.engine.qs()[8], expected, "{compat}");
+        }
+    }
+
+    #[test]
+    fn reference_overwrites_and_clean_increments_the_weighted_rules() {
+        for compat in ["reference", "clean"] {
+            let mut s = setup(compat);
+            s.engine
+                .qs_mut()
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, q)| *q = i as f64);
+            let x = [-1.5, -0.07, 0.0];
+            let mut ws = s.engine.workspace();
+            let qn = s.engine.infer(&x, ExactHit::First, &mut ws).unwrap();
+            let mut w = Vec::new();
+            s.engine.normalized_weights(&x, &mut ws, &mut w).unwrap();
+            let before = s.engine.qs().to_vec();
+            // Terminal: clean mode drops γ·Qp (0 here anyway), reference bootstraps.
+            s.update(&x[..2], 1, qn + 1.0, true);
+            let dq = 0.5 * ((qn + 1.0) - qn);
+            for (i, (&q, &wi)) in s.engine.qs().iter().zip(&w).enumerate() {
+                let expected = match (wi > 0.05, compat) {
+                    (false, _) => before[i],
+                    (true, "reference") => qn + dq * wi,
+                    (true, _) => before[i] + dq * wi,
+                };
+                assert_eq!(q, expected, "{compat} rule {i}");
+            }
+            assert!(w.iter().any(|&wi| wi > 0.05) && w.iter().any(|&wi| wi <= 0.05));
+        }
+    }
+
+    #[test]
+    fn clean_mode_does_not_bootstrap_on_terminal_steps() {
+        let mut s = setup("clean");
+        s.update(&S0, 0, -10.0, false);
+        let t = Transition {
+            state: &CELL,
+            action: 0,
+            reward: -4.0,
+            next: &CELL,
+            next_action: 0,
+            next_q: 100.0,
+            terminal: true,
+        };
+        s.updater
+            .update(&s.config, &mut s.engine, &mut s.q, &s.actions, &t);
+        // dQ = 0.5·(-4 - -5) without γ·Qp.
+        assert_eq!(s.engine.qs()[8], -4.5);
+    }
+}
