@@ -17,10 +17,12 @@ const SEEDS: [(&str, &str); 3] = [
     ("acrobot", include_str!("../../rulebases/acrobot.frb")),
 ];
 
-/// Time the construction of the cart-pole, mountain-car and acrobot rule-bases from their
-/// seeds (best of N runs), with the weight cache and, as the baseline measured in the same
-/// run, without it. Prints episodes/s and steps/s of the cached run and the speed-up; checks
-/// that both give the same rule-base.
+/// Time rule-base construction on the three benchmarks, cached against uncached.
+///
+/// Constructs the cart-pole, mountain-car and acrobot rule-bases from their seeds (best of N
+/// runs), with the weight cache and, as the baseline measured in the same run, without it.
+/// Prints episodes/s and steps/s of the cached run and the speed-up; checks that both give
+/// the same rule-base.
 #[derive(clap::Args)]
 pub struct Args {
     /// Runs per measurement; the fastest counts.

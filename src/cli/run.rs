@@ -9,10 +9,10 @@ use crate::model::RuleBase;
 use crate::number::format as num;
 use crate::{language, output};
 
-/// Run a rule-base greedily in its environment, without learning, and print the steps, the
-/// total reward and whether the episode succeeded (reward above `success_above`).
+/// Run a rule-base greedily in its environment, without learning.
 ///
-/// Exit code 1 when an episode does not succeed.
+/// Prints the steps, the total reward and whether each episode succeeded (reward above
+/// `success_above`). Exit code 1 when an episode does not succeed.
 #[derive(clap::Args)]
 pub struct Args {
     /// The rule-base.

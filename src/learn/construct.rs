@@ -26,6 +26,10 @@ use super::update::Updater;
 /// The per-episode ε decay of clean mode (\[M\], FRIQ-SPEC.md 3.5).
 const EPSILON_DECAY: f64 = 0.99;
 
+/// Rules reserved up front for insertions, so that a typical run never grows the rule
+/// columns inside an episode (growing beyond still works, amortised).
+const RESERVED_RULES: usize = 1024;
+
 /// What one construction episode did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EpisodeReport {
@@ -133,8 +137,7 @@ impl Learner {
         backend: Backend,
     ) -> Result<Learner, Error> {
         let (mut engine, actions) = Interpolator::new(rb, Path::Auto)?.into_parts();
-        // Room for a typical run's insertions up front (pushing beyond still works).
-        engine.reserve(1024);
+        engine.reserve(RESERVED_RULES);
         let config = problem.config().clone();
         let explore =
             (config.compat == Compat::Clean && config.epsilon > 0.0).then(|| Exploration {
@@ -152,7 +155,7 @@ impl Learner {
         };
         Ok(Learner {
             buffers: Buffers::new(problem.state_dims()),
-            prev_q: Vec::with_capacity(agent.engine.len() + 1024),
+            prev_q: Vec::with_capacity(agent.engine.len() + RESERVED_RULES),
             problem,
             agent,
             episodes: 0,

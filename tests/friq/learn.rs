@@ -275,6 +275,69 @@ fn clean_mode_explores_reproducibly_with_its_seed() {
     assert_ne!(a.reports[..3], reference.reports[..3]);
 }
 
+#[test]
+fn a_fine_resolution_refines_the_grid_with_midpoints() {
+    // FRIQ-SPEC.md 3.7 with [M] semantics: ε = 0.007 is at most half the velocity gaps, so
+    // observations in the middle of a gap insert its midpoint.
+    let mut rb = seed("mountaincar.frb");
+    rb.states[1].resolution = Some(0.007);
+    rb.settings.set(
+        friq::model::SettingName::MaxEpisodes,
+        friq::model::SettingValue::Number(3.0),
+    );
+    let mut learner = Learner::new(&rb, Backend::Cached).unwrap();
+    learner.train(|_| ControlFlow::Continue(()));
+    let grid = &learner.insertion_grids().grids()[1].values;
+    assert!(grid.len() > 6, "the velocity grid grew: {grid:?}");
+    assert!(grid.windows(2).all(|w| w[0] < w[1]), "{grid:?}");
+    let learned = learner.rulebase(&rb);
+    let terms = rb.states[1].grid();
+    assert!(learned.rules.iter().any(|r| !terms.contains(&r.states[1])));
+    let text = friq::language::print(&learned);
+    friq::language::parse_str("refined", &text).unwrap_or_else(|d| panic!("{d:#}"));
+}
+
+/// Mountain car with crisp action sets: infinite steepness puts the action dimension in
+/// per-interval VE mode (FRIQ-SPEC.md 2.5), which the weight cache does not serve.
+fn crisp_actions() -> RuleBase {
+    use friq::model::{FuzzySet, Scaling};
+    let mut rb = seed("mountaincar.frb");
+    rb.action.scaling = Scaling::Terms;
+    let sets = [[-1.0, -1.0, 0.0], [-1.0, 0.0, 1.0], [0.0, 1.0, 1.0]];
+    for (t, set) in rb.action.terms.iter_mut().zip(sets) {
+        t.set = Some(FuzzySet::Triangle(set));
+    }
+    rb.settings.set(
+        friq::model::SettingName::MaxEpisodes,
+        friq::model::SettingValue::Number(5.0),
+    );
+    rb
+}
+
+#[test]
+fn per_interval_dimensions_fall_back_to_direct_queries() {
+    let rb = crisp_actions();
+    let learner = Learner::new(&rb, Backend::Cached).unwrap();
+    assert_eq!(learner.backend(), Backend::Direct);
+    let a = construct(&rb, Backend::Cached);
+    let b = construct(&rb, Backend::Direct);
+    assert_same_rules(&a.rb, &b.rb, "crisp actions");
+    let problem = Problem::new(&a.rb).unwrap();
+    let mut evaluator = Evaluator::new(&problem, &a.rb, Backend::Cached).unwrap();
+    let keep: Vec<bool> = (0..a.rb.rules.len()).map(|r| r % 2 == 0).collect();
+    let mut smaller = a.rb.clone();
+    smaller.rules = (a.rb.rules.iter().zip(&keep))
+        .filter(|(_, k)| **k)
+        .map(|(r, _)| r.clone())
+        .collect();
+    let got = evaluator.run_subset(&problem, &keep);
+    let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
+    assert_eq!(
+        (got.steps, got.reward.to_bits()),
+        (expected.steps, expected.reward.to_bits())
+    );
+}
+
 // ----- greedy evaluation -----
 
 #[test]
@@ -519,6 +582,17 @@ fn bad_settings_are_refused_with_the_shared_messages() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}");
         assert!(stderr(&o).contains(message), "{extra:?}: {}", stderr(&o));
         assert!(!out.exists());
+    }
+}
+
+#[test]
+fn bench_times_all_three_benchmarks_against_the_uncached_baseline() {
+    let o = friq(&["bench", "--repeat", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for name in ["cartpole", "mountaincar", "acrobot"] {
+        let row = out.lines().find(|l| l.starts_with(name)).expect(name);
+        assert!(row.ends_with('x'), "{row}");
     }
 }
 
