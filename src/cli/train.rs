@@ -71,8 +71,9 @@ fn train(args: &Args) -> Result<(), Diagnostics> {
     let stop = interrupt_flag();
     let progress = Progress::new(args.quiet, learner.problem().config().max_episodes);
     let mut log = format!("{LOG_HEADER}\n");
+    let training = Instant::now();
     let summary = learner.train(|r| {
-        log_row(&mut log, r, started);
+        log_row(&mut log, r, training);
         progress.episode(r);
         if stop.load(Ordering::SeqCst) {
             ControlFlow::Break(())

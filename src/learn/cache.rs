@@ -24,7 +24,7 @@
 //! the reference (Q6) is simply another key: FIVE only sees snapped coordinates.
 //!
 //! Weights are stored rule-major (`w[r·S + i]` for action `i`, the stride `S` being `N`
-//! rounded up to a block of [`LANES`] actions, padded with zeros), so that the answers for a
+//! rounded up to a block of 8 actions, padded with zeros), so that the answers for a
 //! block of actions accumulate side by side in registers: independent sums, each still in
 //! rule order, which the compiler vectorises without reordering any sum.
 

@@ -7,7 +7,7 @@
 //! - `update`: the update of 3.6 with rule insertion.
 //! - [`construct`]: the construction loop and stop test of 3.9 ([`Learner`]).
 //! - [`cache`]: the Shepard-weight cache that makes all of it fast ([`QCache`]).
-//! - [`evaluate`]: greedy episodes without learning, reusable by reduction ([`Evaluator`]).
+//! - [`evaluate`](mod@evaluate): greedy episodes without learning, reusable by reduction ([`Evaluator`]).
 //!
 //! All arithmetic is f64 in the spec's order, through the FIVE engine ([`crate::five`]) or the
 //! cache, which gives the same bits ([`Backend`]).

@@ -325,11 +325,7 @@ fn per_interval_dimensions_fall_back_to_direct_queries() {
     let problem = Problem::new(&a.rb).unwrap();
     let mut evaluator = Evaluator::new(&problem, &a.rb, Backend::Cached).unwrap();
     let keep: Vec<bool> = (0..a.rb.rules.len()).map(|r| r % 2 == 0).collect();
-    let mut smaller = a.rb.clone();
-    smaller.rules = (a.rb.rules.iter().zip(&keep))
-        .filter(|(_, k)| **k)
-        .map(|(r, _)| r.clone())
-        .collect();
+    let smaller = keep_rules(&a.rb, &keep);
     let got = evaluator.run_subset(&problem, &keep);
     let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
     assert_eq!(
@@ -339,6 +335,16 @@ fn per_interval_dimensions_fall_back_to_direct_queries() {
 }
 
 // ----- greedy evaluation -----
+
+/// `rb` with only the rules whose flag is set, in order.
+fn keep_rules(rb: &RuleBase, keep: &[bool]) -> RuleBase {
+    let mut smaller = rb.clone();
+    smaller.rules = (rb.rules.iter().zip(keep))
+        .filter(|(_, k)| **k)
+        .map(|(r, _)| r.clone())
+        .collect();
+    smaller
+}
 
 #[test]
 fn evaluation_replays_the_last_episode_and_subsets_match_smaller_rule_bases() {
@@ -351,11 +357,7 @@ fn evaluation_replays_the_last_episode_and_subsets_match_smaller_rule_bases() {
     assert_eq!(evaluator.run_subset(&problem, &[true; 182]), full);
     // Drop every third rule: the same bits as a rule-base without them.
     let keep: Vec<bool> = (0..trained.rules.len()).map(|r| r % 3 != 1).collect();
-    let mut smaller = trained.clone();
-    smaller.rules = (trained.rules.iter().zip(&keep))
-        .filter(|(_, k)| **k)
-        .map(|(r, _)| r.clone())
-        .collect();
+    let smaller = keep_rules(&trained, &keep);
     let got = evaluator.run_subset(&problem, &keep);
     let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
     assert_eq!(got.steps, expected.steps);
