@@ -38,6 +38,8 @@ pub enum ErrorKind {
     Import,
     /// A template could not be loaded or rendered.
     Template,
+    /// A plot could not be drawn.
+    Plot,
 }
 
 /// A located, explained error.

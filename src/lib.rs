@@ -1,14 +1,18 @@
 //! friq: fuzzy rule-bases learned by FRIQ-learning on top of FIVE.
 pub mod cli;
+pub mod diff;
 pub mod env;
 pub mod error;
 pub mod exchange;
 pub mod five;
 pub mod inference;
 pub mod language;
+pub mod logs;
 pub mod model;
 pub mod number;
 pub mod output;
+pub mod plot;
+pub mod report;
 pub mod source;
 
 pub use error::{Diagnostics, Error, ErrorKind};

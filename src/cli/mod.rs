@@ -6,9 +6,13 @@
 
 mod check;
 mod completions;
+mod diff;
 mod export;
 mod fmt;
 mod import;
+mod plot;
+mod sentences;
+mod table;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +40,10 @@ enum Command {
     Fmt(fmt::Args),
     Export(export::Args),
     Import(import::Args),
+    Table(table::Args),
+    Diff(diff::Args),
+    Plot(plot::Args),
+    Sentences(sentences::Args),
     Completions(completions::Args),
 }
 
@@ -54,6 +62,10 @@ pub fn main() -> i32 {
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
+        Command::Table(a) => table::run(a),
+        Command::Diff(a) => diff::run(a),
+        Command::Plot(a) => plot::run(a),
+        Command::Sentences(a) => sentences::run(a),
         Command::Completions(a) => completions::run(a),
     }
 }

@@ -13,7 +13,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 pub use lower::{quote_name, quote_string};
-pub use print::{print, rule as print_rule, value as print_value};
+pub use print::{
+    position as print_position, print, rule as print_rule, scaling as print_scaling,
+    universe as print_universe, value as print_value,
+};
 
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::{RuleBase, SettingName, SettingValue};

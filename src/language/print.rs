@@ -94,28 +94,9 @@ fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
         let _ = writeln!(out, "    label {}", quote_string(l));
     }
     comments(out, "    ", &c.universe);
-    match &d.universe {
-        UniverseSpec::Range { min, max, step } => {
-            let _ = writeln!(
-                out,
-                "    universe {} .. {} step {}",
-                num(*min),
-                num(*max),
-                num(*step)
-            );
-        }
-        UniverseSpec::Points(p) => {
-            let list: Vec<String> = p.iter().map(|v| num(*v)).collect();
-            let _ = writeln!(out, "    universe points {}", list.join(", "));
-        }
-    }
+    let _ = writeln!(out, "    universe {}", universe(&d.universe));
     comments(out, "    ", &c.scaling);
-    match d.scaling {
-        Scaling::Constant(s) => {
-            let _ = writeln!(out, "    scaling {}", num(s));
-        }
-        Scaling::Terms => out.push_str("    scaling terms\n"),
-    }
+    let _ = writeln!(out, "    scaling {}", scaling(&d.scaling));
     if let Some(r) = d.resolution {
         comments(out, "    ", &c.resolution);
         let _ = writeln!(out, "    resolution {}", num(r));
@@ -162,8 +143,40 @@ pub fn value(d: &Dimension, v: f64) -> String {
     }
 }
 
+/// A universe as a dimension block writes it after `universe`: `-8 .. 8 step 0.016` or
+/// `points -1, 0, 1`.
+pub fn universe(u: &UniverseSpec) -> String {
+    match u {
+        UniverseSpec::Range { min, max, step } => {
+            format!("{} .. {} step {}", num(*min), num(*max), num(*step))
+        }
+        UniverseSpec::Points(p) => {
+            let list: Vec<String> = p.iter().map(|v| num(*v)).collect();
+            format!("points {}", list.join(", "))
+        }
+    }
+}
+
+/// A scaling as a dimension block writes it after `scaling`: a steepness or `terms`.
+pub fn scaling(s: &Scaling) -> String {
+    match s {
+        Scaling::Constant(s) => num(*s),
+        Scaling::Terms => "terms".into(),
+    }
+}
+
 /// One rule in canonical form (without its comments). Don't-care conditions are left out.
 pub fn rule(rb: &RuleBase, r: &Rule) -> String {
+    let mut out = position(rb, r);
+    if let Some(word) = rb.quality_word(r.q) {
+        let _ = write!(out, " is {}", quote_name(word));
+    }
+    let _ = write!(out, " (q = {})", num(r.q));
+    out
+}
+
+/// A rule's position in canonical form, without quality word and q: `if .. then ACTION`.
+pub fn position(rb: &RuleBase, r: &Rule) -> String {
     let conditions: Vec<String> = rb
         .states
         .iter()
@@ -177,9 +190,5 @@ pub fn rule(rb: &RuleBase, r: &Rule) -> String {
         format!("if {}", conditions.join(" and "))
     };
     let _ = write!(out, " then {}", value(&rb.action, r.action));
-    if let Some(word) = rb.quality_word(r.q) {
-        let _ = write!(out, " is {}", quote_name(word));
-    }
-    let _ = write!(out, " (q = {})", num(r.q));
     out
 }

@@ -45,6 +45,26 @@ impl RuleBase {
         super::quality::word_for(&self.quality, q).map(|w| w.word.as_str())
     }
 
+    /// The quality label of q as tables and sentences show it: the file's word for q when the
+    /// file defines quality words, else the reference's humanize label against the q range of
+    /// this rule-base's rules ([`super::humanize`], FRIQ-SPEC.md 6).
+    pub fn quality_label(&self, q: f64) -> Option<&str> {
+        if !self.quality.is_empty() {
+            return self.quality_word(q);
+        }
+        let (min, max) = self.q_range();
+        super::humanize(q, min, max)
+    }
+
+    /// The smallest and largest q of the rules (`(inf, -inf)` without rules).
+    pub fn q_range(&self) -> (f64, f64) {
+        self.rules
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                (lo.min(r.q), hi.max(r.q))
+            })
+    }
+
     /// Number of grid points of the state-action space (the size of a covering rule-base).
     pub fn grid_size(&self) -> usize {
         self.dimensions().map(|d| d.terms.len().max(1)).product()

@@ -45,3 +45,21 @@ pub fn reference_dir() -> Option<PathBuf> {
 pub fn load(path: &Path) -> friq::RuleBase {
     friq::language::load(path).unwrap_or_else(|d| panic!("{d:#}"))
 }
+
+/// A valid fixture by file name.
+pub fn valid_fixture(name: &str) -> PathBuf {
+    root().join("tests/fixtures/valid").join(name)
+}
+
+/// The `friq` binary, ready for arguments.
+pub fn friq() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_friq"))
+}
+
+/// The file stem, for snapshot names.
+pub fn stem(path: &Path) -> String {
+    path.file_stem()
+        .expect("a file name")
+        .to_string_lossy()
+        .into_owned()
+}

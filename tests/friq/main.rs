@@ -1,5 +1,8 @@
 //! The integration tests of friq: one binary, a module per area.
 
 mod common;
+mod diff;
 mod exchange;
 mod language;
+mod plot;
+mod report;

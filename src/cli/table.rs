@@ -1,0 +1,87 @@
+//! `friq table RB.frb [--labels] [--format text|md]`: the rules as a table.
+
+use std::path::PathBuf;
+
+use crate::report::{self, TableStyle, TextFormat};
+use crate::{language, output};
+
+/// Print the rules as a table: R#, one column per state dimension, the action and q, with
+/// term names (Table I of the paper), or with `--labels` the dimension and term labels and
+/// the quality word (Table II).
+///
+/// Values between terms show as numbers and don't-care conditions as `*`. The quality word
+/// is the file's (its `quality` block), else the reference's humanize label of q.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The `.frb` file.
+    file: PathBuf,
+    /// Show labels and quality words instead of term names and q.
+    #[arg(long)]
+    labels: bool,
+    /// An aligned plain-text table, or Markdown.
+    #[arg(long, short, value_enum, default_value = "text")]
+    format: FormatArg,
+    #[command(flatten)]
+    templates: TemplatesArg,
+    /// Output file (default: standard output).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+/// A text format on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum FormatArg {
+    /// Plain text, aligned for a terminal.
+    Text,
+    /// Markdown.
+    Md,
+}
+
+impl From<FormatArg> for TextFormat {
+    fn from(f: FormatArg) -> TextFormat {
+        match f {
+            FormatArg::Text => TextFormat::Text,
+            FormatArg::Md => TextFormat::Markdown,
+        }
+    }
+}
+
+/// `--templates DIR`, shared by the commands that render templates.
+#[derive(clap::Args)]
+pub struct TemplatesArg {
+    /// A folder of templates (`table.txt.j2`, `labels.md.j2`, `sentences.txt.j2`,
+    /// `macros.j2`, ...) that replace the shipped ones of the same name.
+    #[arg(long, value_name = "DIR")]
+    templates: Option<PathBuf>,
+}
+
+impl TemplatesArg {
+    /// The shipped templates with the folder's replacements.
+    pub fn load(&self) -> Result<report::Templates, crate::Error> {
+        match &self.templates {
+            Some(dir) => report::Templates::with_overrides(dir),
+            None => Ok(report::Templates::embedded()),
+        }
+    }
+}
+
+pub fn run(args: Args) -> i32 {
+    let style = if args.labels {
+        TableStyle::Labels
+    } else {
+        TableStyle::Names
+    };
+    let rb = match language::load(&args.file) {
+        Ok(rb) => rb,
+        Err(d) => return super::fail(&d),
+    };
+    let text = args
+        .templates
+        .load()
+        .and_then(|t| report::table(&rb, style, args.format.into(), &t))
+        .and_then(|text| output::write_or_stdout(args.output.as_deref(), &text));
+    match text {
+        Ok(()) => super::SUCCESS,
+        Err(e) => super::fail(&e),
+    }
+}

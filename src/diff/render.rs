@@ -1,0 +1,229 @@
+//! A [`Diff`] as text for a terminal (optionally coloured) or as Markdown.
+
+use std::fmt::Write;
+
+use super::{Diff, DimensionChange, RuleChange, RuleSide, TermChange};
+use crate::number::format as num;
+
+/// What a line reports.
+#[derive(Clone, Copy)]
+enum Mark {
+    Removed,
+    Added,
+    Changed,
+}
+
+impl Mark {
+    fn sign(self) -> char {
+        match self {
+            Mark::Removed => '-',
+            Mark::Added => '+',
+            Mark::Changed => '~',
+        }
+    }
+
+    /// The ANSI colour: red, green, yellow.
+    fn colour(self) -> &'static str {
+        match self {
+            Mark::Removed => "\x1b[31m",
+            Mark::Added => "\x1b[32m",
+            Mark::Changed => "\x1b[33m",
+        }
+    }
+}
+
+/// The diff as text: one line per difference, marked `-` (removed), `+` (added) or `~`
+/// (changed), then the summary. With `colour`, the lines are red, green and yellow.
+pub fn text(diff: &Diff, colour: bool) -> String {
+    let mut out = format!("--- {}\n+++ {}\n", diff.a, diff.b);
+    let lines = header_lines(diff)
+        .into_iter()
+        .chain(diff.rules.iter().map(|r| (mark(r), rule_line(r))));
+    for (mark, line) in lines {
+        if colour {
+            let _ = writeln!(out, "{}{} {line}\x1b[0m", mark.colour(), mark.sign());
+        } else {
+            let _ = writeln!(out, "{} {line}", mark.sign());
+        }
+    }
+    let _ = writeln!(out, "{}", diff.summary());
+    out
+}
+
+/// The diff as Markdown: a title, the summary, settings and dimensions as lists, rules as a
+/// table.
+pub fn markdown(diff: &Diff) -> String {
+    let mut out = format!(
+        "# Differences from `{}` to `{}`\n\n{}.\n",
+        diff.a,
+        diff.b,
+        diff.summary()
+    );
+    let header = header_lines(diff);
+    if !header.is_empty() {
+        out.push_str("\n## Settings and dimensions\n\n");
+        for (mark, line) in header {
+            let _ = writeln!(out, "- {} {line}", verb(mark));
+        }
+    }
+    if !diff.rules.is_empty() {
+        out.push_str("\n## Rules\n\n");
+        out.push_str("| change | R# before | R# after | rule | q before | q after | quality before | quality after |\n");
+        out.push_str("|:--|--:|--:|:--|--:|--:|:--|:--|\n");
+        for r in &diff.rules {
+            out.push_str(&rule_row(r));
+        }
+    }
+    out
+}
+
+fn verb(mark: Mark) -> &'static str {
+    match mark {
+        Mark::Removed => "removed:",
+        Mark::Added => "added:",
+        Mark::Changed => "changed:",
+    }
+}
+
+/// The settings and dimension lines.
+fn header_lines(diff: &Diff) -> Vec<(Mark, String)> {
+    let or_none = |v: &Option<String>| v.clone().unwrap_or_else(|| "none".into());
+    let settings = diff.settings.iter().map(|s| {
+        (
+            Mark::Changed,
+            format!(
+                "setting `{}`: {} -> {}",
+                s.name,
+                or_none(&s.before),
+                or_none(&s.after)
+            ),
+        )
+    });
+    settings
+        .chain(diff.dimensions.iter().flat_map(dimension_lines))
+        .collect()
+}
+
+fn dimension_lines(d: &DimensionChange) -> Vec<(Mark, String)> {
+    match d {
+        DimensionChange::Added { name } => vec![(Mark::Added, format!("dimension `{name}`"))],
+        DimensionChange::Removed { name } => vec![(Mark::Removed, format!("dimension `{name}`"))],
+        DimensionChange::Changed {
+            name,
+            properties,
+            terms,
+        } => {
+            let props = properties.iter().map(|p| {
+                (
+                    Mark::Changed,
+                    format!(
+                        "dimension `{name}`: {} {} -> {}",
+                        p.property, p.before, p.after
+                    ),
+                )
+            });
+            let terms = terms.iter().map(|t| match t {
+                TermChange::Added { name: t, value } => (
+                    Mark::Added,
+                    format!("dimension `{name}`: term `{t}` = {}", num(*value)),
+                ),
+                TermChange::Removed { name: t, value } => (
+                    Mark::Removed,
+                    format!("dimension `{name}`: term `{t}` = {}", num(*value)),
+                ),
+                TermChange::Moved {
+                    name: t,
+                    before,
+                    after,
+                } => (
+                    Mark::Changed,
+                    format!(
+                        "dimension `{name}`: term `{t}` moved {} -> {}",
+                        num(*before),
+                        num(*after)
+                    ),
+                ),
+            });
+            props.chain(terms).collect()
+        }
+    }
+}
+
+fn mark(r: &RuleChange) -> Mark {
+    match r {
+        RuleChange::Removed { .. } => Mark::Removed,
+        RuleChange::Added { .. } => Mark::Added,
+        RuleChange::Changed { .. } => Mark::Changed,
+    }
+}
+
+/// `q = 1322, good`.
+fn q_text(side: &RuleSide) -> String {
+    match &side.quality {
+        Some(w) => format!("q = {}, {w}", num(side.q)),
+        None => format!("q = {}", num(side.q)),
+    }
+}
+
+fn rule_line(r: &RuleChange) -> String {
+    match r {
+        RuleChange::Removed { a, rule } => format!("R{a}: {} ({})", rule.position, q_text(rule)),
+        RuleChange::Added { b, rule } => format!("R{b}: {} ({})", rule.position, q_text(rule)),
+        RuleChange::Changed {
+            a,
+            b,
+            before,
+            after,
+        } => {
+            let quality = match (&before.quality, &after.quality) {
+                (None, None) => String::new(),
+                (x, y) if x == y => format!(" ({})", x.as_deref().unwrap_or_default()),
+                (x, y) => {
+                    let word = |w: &Option<String>| w.clone().unwrap_or_else(|| "none".into());
+                    format!(" ({} -> {})", word(x), word(y))
+                }
+            };
+            format!(
+                "R{a} -> R{b}: {}: q {} -> {}{quality}",
+                after.position,
+                num(before.q),
+                num(after.q)
+            )
+        }
+    }
+}
+
+fn rule_row(r: &RuleChange) -> String {
+    let cell = |s: &str| s.replace('|', "\\|");
+    let quality = |s: &RuleSide| s.quality.as_deref().map(cell).unwrap_or_default();
+    let (change, a, b, before, after) = match r {
+        RuleChange::Removed { a, rule } => {
+            ("removed", a.to_string(), String::new(), Some(rule), None)
+        }
+        RuleChange::Added { b, rule } => ("added", String::new(), b.to_string(), None, Some(rule)),
+        RuleChange::Changed {
+            a,
+            b,
+            before,
+            after,
+        } => (
+            "changed",
+            a.to_string(),
+            b.to_string(),
+            Some(before),
+            Some(after),
+        ),
+    };
+    let position = after
+        .or(before)
+        .map(|s| cell(&s.position))
+        .unwrap_or_default();
+    let q = |s: Option<&RuleSide>| s.map(|s| num(s.q)).unwrap_or_default();
+    format!(
+        "| {change} | {a} | {b} | {position} | {} | {} | {} | {} |\n",
+        q(before),
+        q(after),
+        before.map(quality).unwrap_or_default(),
+        after.map(quality).unwrap_or_default(),
+    )
+}

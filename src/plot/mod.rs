@@ -1,0 +1,181 @@
+//! Plots as SVG (plotters' SVG backend only): deterministic, the same input gives the same bytes.
+//!
+//! - [`partition`]: one dimension's terms, fuzzy sets, scaling function and rule positions;
+//! - [`learning_curve`]: reward, steps and rules per construction episode (a training log);
+//! - [`reduction_history`]: rules left and reward per reduction trial, accepted or rejected.
+//!
+//! Text is written as SVG `<text>` elements for the viewer to lay out; plotters only estimates
+//! its size, so no font files or system libraries are involved.
+
+mod curve;
+mod partition;
+
+use std::ops::{Range, RangeInclusive};
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+pub use curve::{learning_curve, reduction_history};
+pub use partition::{file_names, partition};
+
+use crate::error::{Error, ErrorKind};
+use crate::report::display_number;
+
+/// The font family of every text.
+const FONT: &str = "sans-serif";
+/// Text sizes in pixels.
+const CAPTION_SIZE: u32 = 18;
+const LABEL_SIZE: u32 = 12;
+/// Height of the legend strip under a plot.
+const LEGEND_HEIGHT: u32 = 28;
+
+/// Series colours.
+const SCALING: RGBColor = RGBColor(31, 119, 180);
+const SET: RGBColor = RGBColor(44, 160, 44);
+const TERM: RGBColor = RGBColor(150, 150, 150);
+const RULE: RGBColor = RGBColor(214, 39, 40);
+const SERIES: RGBColor = RGBColor(31, 119, 180);
+const ACCEPTED: RGBColor = RGBColor(44, 160, 44);
+const REJECTED: RGBColor = RGBColor(214, 39, 40);
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for Error {
+    fn from(e: DrawingAreaErrorKind<E>) -> Error {
+        Error::new(ErrorKind::Plot, format!("cannot draw the plot: {e}"))
+    }
+}
+
+/// Draw on a white SVG canvas of `size` pixels and return the document.
+fn svg(size: (u32, u32), draw: impl FnOnce(&Area) -> Result<(), Error>) -> Result<String, Error> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root)?;
+        root.present()?;
+    }
+    Ok(out)
+}
+
+/// The range [lo, hi] widened by 5% on each side (by 1 when it is a single value).
+fn padded(lo: f64, hi: f64) -> Range<f64> {
+    if hi > lo {
+        let pad = (hi - lo) * 0.05;
+        lo - pad..hi + pad
+    } else {
+        lo - 1.0..hi + 1.0
+    }
+}
+
+/// The range of some values, padded; `0..1` when there are none.
+fn range_of(values: impl Iterator<Item = f64>) -> Range<f64> {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if lo.is_finite() {
+        padded(lo, hi)
+    } else {
+        0.0..1.0
+    }
+}
+
+/// The axes of a chart.
+struct Axes<'a> {
+    x: Range<f64>,
+    y: Range<f64>,
+    x_desc: &'a str,
+    y_desc: &'a str,
+    /// The y values that get a tick label (the rest of the range is room for annotations).
+    y_labelled: RangeInclusive<f64>,
+    /// Leave room for a secondary axis on the right.
+    right_axis: bool,
+}
+
+impl<'a> Axes<'a> {
+    /// Axes labelled over their whole range, without a right axis.
+    fn new(x: Range<f64>, y: Range<f64>, x_desc: &'a str, y_desc: &'a str) -> Axes<'a> {
+        Axes {
+            y_labelled: y.start..=y.end,
+            x,
+            y,
+            x_desc,
+            y_desc,
+            right_axis: false,
+        }
+    }
+}
+
+/// A chart with a caption (if any) and room for the axes; [`draw_mesh`] draws them.
+fn build_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: Option<&str>,
+    axes: &Axes,
+) -> Result<Chart<'a, 'b>, Error> {
+    let mut builder = ChartBuilder::on(area);
+    if let Some(c) = caption {
+        builder.caption(c, (FONT, CAPTION_SIZE));
+    }
+    if axes.right_axis {
+        builder.right_y_label_area_size(64);
+    }
+    Ok(builder
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .build_cartesian_2d(axes.x.clone(), axes.y.clone())?)
+}
+
+/// The axes, with numbers for reading, and a light mesh.
+fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
+    let y_label = |y: &f64| {
+        if axes.y_labelled.contains(y) {
+            display_number(*y)
+        } else {
+            String::new()
+        }
+    };
+    chart
+        .configure_mesh()
+        .max_light_lines(0)
+        .bold_line_style(RGBColor(235, 235, 235))
+        .label_style((FONT, LABEL_SIZE))
+        .axis_desc_style((FONT, LABEL_SIZE))
+        .x_label_formatter(&|x| display_number(*x))
+        .y_label_formatter(&y_label)
+        .x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .draw()?;
+    Ok(())
+}
+
+/// A row of legend entries: a colour swatch and its label each.
+fn legend(area: &Area, entries: &[(String, RGBColor)]) -> Result<(), Error> {
+    let style =
+        TextStyle::from((FONT, LABEL_SIZE).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let y = (LEGEND_HEIGHT / 2) as i32;
+    let mut x = 76;
+    for (label, colour) in entries {
+        area.draw(&Rectangle::new(
+            [(x, y - 5), (x + 14, y + 5)],
+            colour.filled(),
+        ))?;
+        area.draw(&Text::new(label.clone(), (x + 20, y), style.clone()))?;
+        x += 20 + estimated_width(label) + 24;
+    }
+    Ok(())
+}
+
+/// A text's estimated width in pixels at the label size (plotters writes a font size of
+/// size/1.24, and sans-serif averages about half an em per character).
+fn estimated_width(text: &str) -> i32 {
+    (text.chars().count() as f64 * LABEL_SIZE as f64 / 1.24 * 0.55).ceil() as i32
+}
+
+/// The plot area and the legend strip under it.
+fn with_legend<'a>(root: &Area<'a>) -> (Area<'a>, Area<'a>) {
+    let (_, height) = root.dim_in_pixel();
+    root.split_vertically(height - LEGEND_HEIGHT)
+}

@@ -1,0 +1,283 @@
+//! The partition plot of one dimension: its terms (grey lines, labelled by name), their fuzzy
+//! sets (green triangles and trapezoids, when given), the scaling function (a blue line on the
+//! right axis) and where the rules sit (one red dot per distinct rule value, with the number of
+//! rules there when more than one).
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::{
+    Area, Axes, Chart, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, draw_mesh,
+    estimated_width, legend, padded, with_legend,
+};
+use crate::error::Error;
+
+type Dual<'a, 'b> = plotters::chart::DualCoordChartContext<
+    'a,
+    plotters::backend::SVGBackend<'b>,
+    Cartesian2d<RangedCoordf64, RangedCoordf64>,
+    Cartesian2d<RangedCoordf64, RangedCoordf64>,
+>;
+use crate::inference::vague_env;
+use crate::model::{Dimension, FuzzySet, RuleBase};
+
+/// The plot size in pixels.
+const SIZE: (u32, u32) = (900, 440);
+/// The bottom of the membership axis: room for the rule counts under the markers.
+const BOTTOM: f64 = -0.22;
+/// Rule markers' radius in pixels.
+const MARKER: u32 = 5;
+
+/// What is drawn for one dimension.
+struct Partition<'a> {
+    dim: &'a Dimension,
+    /// The distinct rule values (NaN left out), ascending, with their rule counts.
+    positions: Vec<(f64, usize)>,
+    /// Rules that do not care about this dimension.
+    dont_care: usize,
+    /// The sampled scaling function over the plotted range, as (u, s).
+    scaling: Vec<(f64, f64)>,
+    x: std::ops::Range<f64>,
+}
+
+/// The SVG partition plot of dimension `index` (the states, then the action at index n).
+pub fn partition(rb: &RuleBase, index: usize) -> Result<String, Error> {
+    let p = Partition::new(rb, index)?;
+    super::svg(SIZE, |root| p.draw(root))
+}
+
+/// A file name per dimension, in dimension order: the name with every character outside
+/// `A-Za-z0-9_-` replaced by `_`, made unique with `-2`, `-3`, ..., then `.svg`.
+pub fn file_names(rb: &RuleBase) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for d in rb.dimensions() {
+        let base: String = d
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let mut name = format!("{base}.svg");
+        let mut n = 2;
+        while names.contains(&name) {
+            name = format!("{base}-{n}.svg");
+            n += 1;
+        }
+        names.push(name);
+    }
+    names
+}
+
+impl<'a> Partition<'a> {
+    fn new(rb: &'a RuleBase, index: usize) -> Result<Partition<'a>, Error> {
+        let dim = rb
+            .dimensions()
+            .nth(index)
+            .expect("the dimension index is in range");
+        let values: Vec<f64> = rb
+            .rules
+            .iter()
+            .map(|r| r.states.get(index).copied().unwrap_or(r.action))
+            .collect();
+        let mut cared: Vec<f64> = values.iter().copied().filter(|v| !v.is_nan()).collect();
+        cared.sort_by(f64::total_cmp);
+        let mut positions: Vec<(f64, usize)> = Vec::new();
+        for v in &cared {
+            match positions.last_mut() {
+                Some((last, n)) if last == v => *n += 1,
+                _ => positions.push((*v, 1)),
+            }
+        }
+        let x = x_range(dim, &positions);
+        let env = vague_env(dim)?;
+        let scaling = env
+            .universe()
+            .points()
+            .iter()
+            .zip(env.samples())
+            .filter(|(u, _)| (x.start..=x.end).contains(*u))
+            .map(|(u, s)| (*u, *s))
+            .collect();
+        Ok(Partition {
+            dim,
+            dont_care: values.len() - cared.len(),
+            positions,
+            scaling,
+            x,
+        })
+    }
+
+    fn draw(&self, root: &Area) -> Result<(), Error> {
+        let (area, strip) = with_legend(root);
+        let rotate = self.labels_crowded();
+        let top = if rotate { 1.55 } else { 1.2 };
+        let caption = format!(
+            "{}: {} terms, {} rules at {} positions",
+            self.dim.display_label(),
+            self.dim.terms.len(),
+            self.positions.iter().map(|(_, n)| n).sum::<usize>() + self.dont_care,
+            self.positions.len()
+        );
+        let x_desc = if self.dim.display_label() == self.dim.name {
+            self.dim.name.clone()
+        } else {
+            format!("{} ({})", self.dim.display_label(), self.dim.name)
+        };
+        let axes = Axes {
+            y_labelled: 0.0..=1.0,
+            right_axis: true,
+            ..Axes::new(self.x.clone(), BOTTOM..top, &x_desc, "membership")
+        };
+        let chart = build_chart(&area, Some(&caption), &axes)?;
+        let mut dual = self.scaling_axis(chart, top)?;
+        draw_mesh(&mut dual, &axes)?;
+        self.draw_terms(&mut dual, rotate)?;
+        self.draw_sets(&mut dual)?;
+        self.draw_rules(&mut dual)?;
+        legend(&strip, &self.legend())
+    }
+
+    /// Whether the term names would overlap if written horizontally.
+    fn labels_crowded(&self) -> bool {
+        let width = SIZE.0 as f64 - 160.0;
+        let px = width / (self.x.end - self.x.start);
+        self.dim.terms.windows(2).any(|w| {
+            let room = (w[1].value - w[0].value) * px;
+            let need = (estimated_width(&w[0].name) + estimated_width(&w[1].name)) as f64 / 2.0;
+            room < need + 6.0
+        })
+    }
+
+    fn draw_terms(&self, chart: &mut Chart, rotate: bool) -> Result<(), Error> {
+        chart.draw_series(
+            self.dim
+                .terms
+                .iter()
+                .map(|t| PathElement::new(vec![(t.value, 0.0), (t.value, 1.0)], TERM)),
+        )?;
+        let font = (FONT, LABEL_SIZE).into_font();
+        let style = if rotate {
+            TextStyle::from(font.transform(FontTransform::Rotate270))
+                .pos(Pos::new(HPos::Left, VPos::Center))
+        } else {
+            TextStyle::from(font).pos(Pos::new(HPos::Center, VPos::Bottom))
+        };
+        chart.draw_series(
+            self.dim
+                .terms
+                .iter()
+                .map(|t| Text::new(t.name.clone(), (t.value, 1.04), style.clone())),
+        )?;
+        Ok(())
+    }
+
+    fn draw_sets(&self, chart: &mut Chart) -> Result<(), Error> {
+        let sets = self.dim.terms.iter().filter_map(|t| t.set.as_ref());
+        chart.draw_series(sets.map(|s| {
+            let points = match *s {
+                FuzzySet::Triangle([a, b, c]) => vec![(a, 0.0), (b, 1.0), (c, 0.0)],
+                FuzzySet::Trapezoid([a, b, c, d]) => {
+                    vec![(a, 0.0), (b, 1.0), (c, 1.0), (d, 0.0)]
+                }
+            };
+            PathElement::new(points, SET.stroke_width(2))
+        }))?;
+        Ok(())
+    }
+
+    fn draw_rules(&self, chart: &mut Chart) -> Result<(), Error> {
+        chart.draw_series(
+            self.positions
+                .iter()
+                .map(|(v, _)| Circle::new((*v, 0.0), MARKER, RULE.filled())),
+        )?;
+        let style = TextStyle::from((FONT, LABEL_SIZE - 2).into_font())
+            .color(&RULE)
+            .pos(Pos::new(HPos::Center, VPos::Top));
+        chart.draw_series(
+            self.positions
+                .iter()
+                .filter(|(_, n)| *n > 1)
+                .map(|(v, n)| Text::new(format!("×{n}"), (*v, -0.05), style.clone())),
+        )?;
+        Ok(())
+    }
+
+    /// The scaling line on a right axis whose largest finite steepness sits at membership 1;
+    /// an infinite steepness is drawn at the top.
+    fn scaling_axis<'c, 'd>(&self, chart: Chart<'c, 'd>, top: f64) -> Result<Dual<'c, 'd>, Error> {
+        let max = self
+            .scaling
+            .iter()
+            .map(|(_, s)| *s)
+            .filter(|s| s.is_finite())
+            .fold(0.0, f64::max);
+        let k = if max > 0.0 { max } else { 1.0 };
+        let mut dual = chart.set_secondary_coord(self.x.clone(), BOTTOM * k..top * k);
+        dual.configure_secondary_axes()
+            .label_style((FONT, LABEL_SIZE))
+            .axis_desc_style((FONT, LABEL_SIZE))
+            .y_desc("scaling")
+            .y_label_formatter(&|s| {
+                if (0.0..=k).contains(s) {
+                    crate::report::display_number(*s)
+                } else {
+                    String::new()
+                }
+            })
+            .draw()?;
+        let line = self
+            .scaling
+            .iter()
+            .map(|(u, s)| (*u, s.min((top - 0.02) * k)));
+        dual.draw_secondary_series(LineSeries::new(line, SCALING.stroke_width(2)))?;
+        Ok(dual)
+    }
+
+    fn legend(&self) -> Vec<(String, RGBColor)> {
+        let mut entries = Vec::new();
+        if self.dim.terms.iter().any(|t| t.set.is_some()) {
+            entries.push(("fuzzy sets".to_string(), SET));
+        }
+        entries.push(("scaling (right axis)".to_string(), SCALING));
+        entries.push(("terms".to_string(), TERM));
+        let mut rules = "rule positions".to_string();
+        if self.dont_care > 0 {
+            rules = format!("{rules} ({} rules don't care)", self.dont_care);
+        }
+        entries.push((rules, RULE));
+        entries
+    }
+}
+
+/// The plotted range: the terms, their fuzzy sets and the rule positions, padded, within the
+/// universe.
+fn x_range(dim: &Dimension, positions: &[(f64, usize)]) -> std::ops::Range<f64> {
+    let set_points = dim.terms.iter().flat_map(|t| match &t.set {
+        Some(FuzzySet::Triangle(p)) => p.to_vec(),
+        Some(FuzzySet::Trapezoid(p)) => p.to_vec(),
+        None => Vec::new(),
+    });
+    let (lo, hi) = dim
+        .terms
+        .iter()
+        .map(|t| t.value)
+        .chain(set_points)
+        .chain(positions.iter().map(|(v, _)| *v))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    let (umin, umax) = dim.bounds();
+    if hi > lo {
+        let r = padded(lo, hi);
+        r.start.max(umin)..r.end.min(umax)
+    } else {
+        umin..umax
+    }
+}

@@ -1,0 +1,466 @@
+//! [`RuleBaseContext`]: what the `table`, `labels` and `sentences` templates receive, a
+//! serializable view of a [`RuleBase`] with every word a template needs already chosen.
+//!
+//! A template sees the fields by their names: `name`, `states`, `action`, `rules`, `tables`,
+//! and so on, e.g. `{% for rule in rules %}{{ rule.number }}: {{ rule.action.label }}{% endfor %}`.
+
+use serde::Serialize;
+
+use crate::language::{print_scaling, print_universe};
+use crate::model::{Dimension, FuzzySet, Rule, RuleBase, Term};
+use crate::number;
+
+/// How close (absolutely) a value must be to a term's value to be read as that term: the
+/// reference's humanize tolerance (FRIQ-SPEC.md 6).
+pub const TERM_TOLERANCE: f64 = 1e-4;
+
+/// A rule-base as the templates see it.
+#[derive(Debug, Clone, Serialize)]
+pub struct RuleBaseContext {
+    /// The rule-base's name (`rulebase "NAME"`).
+    pub name: String,
+    /// The `description`, if the file has one.
+    pub description: Option<String>,
+    /// The `environment` (e.g. `cartpole`), if the file names one.
+    pub environment: Option<String>,
+    /// The state dimensions, in order.
+    pub states: Vec<DimensionContext>,
+    /// The action dimension.
+    pub action: DimensionContext,
+    /// Where the rules' quality words come from.
+    pub quality_source: QualitySource,
+    /// The rules, in rule-base order.
+    pub rules: Vec<RuleContext>,
+    /// The rules as ready-made tables.
+    pub tables: Tables,
+}
+
+/// Where quality words come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum QualitySource {
+    /// The file's `quality` block.
+    File,
+    /// The reference's humanize labels against the rules' q range (the file has no words).
+    Humanize,
+}
+
+/// Whether a dimension is a state or the action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    State,
+    Action,
+}
+
+/// One dimension.
+#[derive(Debug, Clone, Serialize)]
+pub struct DimensionContext {
+    /// The name rules use (`shift`).
+    pub name: String,
+    /// The column header of label tables: the `label`, else the name.
+    pub label: String,
+    /// `state` or `action`.
+    pub role: Role,
+    /// The sentence fragment, `{term}` standing for a term's phrase: the file's phrase, else
+    /// `LABEL is {term}` for a state and `LABEL {term}` for the action.
+    pub phrase: String,
+    /// The universe as the file writes it (`-8 .. 8 step 0.016`).
+    pub universe: String,
+    /// The scaling as the file writes it (a steepness or `terms`).
+    pub scaling: String,
+    /// The learning grid step, if given.
+    pub resolution: Option<f64>,
+    /// The terms, in ascending order of value.
+    pub terms: Vec<TermContext>,
+    /// The partition plot's path relative to the report, when one was drawn (report only).
+    pub plot: Option<String>,
+}
+
+/// One term.
+#[derive(Debug, Clone, Serialize)]
+pub struct TermContext {
+    /// The name (`little left`).
+    pub name: String,
+    /// The crisp value.
+    pub value: f64,
+    /// The value for reading ([`display_number`]).
+    pub value_text: String,
+    /// The label: the term's `label`, else its name.
+    pub label: String,
+    /// The sentence words: the `phrase`, else the label.
+    pub phrase: String,
+    /// The fuzzy set as the file writes it (`triangle(-1, 0, 1)`), if any.
+    pub set: Option<String>,
+}
+
+/// One rule.
+#[derive(Debug, Clone, Serialize)]
+pub struct RuleContext {
+    /// 1-based position in the rule-base (the tables' R#).
+    pub number: usize,
+    /// One cell per state dimension, in dimension order.
+    pub states: Vec<CellContext>,
+    /// The action cell.
+    pub action: CellContext,
+    /// The clauses of the states the rule cares about, in order: ready to join with "and".
+    pub conditions: Vec<String>,
+    /// The consequent q.
+    pub q: f64,
+    /// q for reading ([`display_number`]).
+    pub q_text: String,
+    /// The quality word: the file's word for q, else the humanize label; none when neither
+    /// applies (q outside the file's words, or every q is 0).
+    pub quality: Option<String>,
+    /// `bad` or `very bad` when the rule says what not to do: the quality word contains "very
+    /// bad" or "bad", or (humanized) q < 0.
+    pub badness: Option<Badness>,
+}
+
+/// How bad a rule's action is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Badness {
+    #[serde(rename = "bad")]
+    Bad,
+    #[serde(rename = "very bad")]
+    VeryBad,
+}
+
+/// What a rule says about one dimension.
+#[derive(Debug, Clone, Serialize)]
+pub struct CellContext {
+    /// `term` (the value is a term's, within [`TERM_TOLERANCE`]), `number` (between terms) or
+    /// `any` (don't care).
+    pub kind: CellKind,
+    /// The value; none for don't care.
+    pub value: Option<f64>,
+    /// The term's name, the number ([`display_number`]) or `*`.
+    pub name: String,
+    /// The term's label, the number or `*`.
+    pub label: String,
+    /// The dimension's phrase with `{term}` replaced by the term's phrase or the number; none
+    /// for don't care.
+    pub clause: Option<String>,
+}
+
+/// What kind of value a cell holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CellKind {
+    Term,
+    Number,
+    Any,
+}
+
+/// The rules as tables.
+#[derive(Debug, Clone, Serialize)]
+pub struct Tables {
+    /// Table I of the paper: R#, one column per state (by name), the action, q; cells are
+    /// term names.
+    pub names: Table,
+    /// Table II of the paper: the same with dimension and term labels, and the quality word
+    /// (else q) in the last column.
+    pub labels: Table,
+}
+
+/// A table of text cells.
+#[derive(Debug, Clone, Serialize)]
+pub struct Table {
+    /// The column headers.
+    pub headers: Vec<String>,
+    /// The rows, one cell per column.
+    pub rows: Vec<Vec<String>>,
+    /// How each column aligns: `left` or `right` (numbers).
+    pub align: Vec<Align>,
+    /// Each column's width in characters: its longest cell or header.
+    pub widths: Vec<usize>,
+}
+
+/// Column alignment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Align {
+    Left,
+    Right,
+}
+
+impl RuleBaseContext {
+    /// The view of a rule-base.
+    pub fn new(rb: &RuleBase) -> RuleBaseContext {
+        let states: Vec<DimensionContext> = rb
+            .states
+            .iter()
+            .map(|d| DimensionContext::new(d, Role::State))
+            .collect();
+        let action = DimensionContext::new(&rb.action, Role::Action);
+        let rules: Vec<RuleContext> = rb
+            .rules
+            .iter()
+            .enumerate()
+            .map(|(i, r)| RuleContext::new(rb, &states, &action, i + 1, r))
+            .collect();
+        let tables = Tables::new(&states, &action, &rules);
+        RuleBaseContext {
+            name: rb.name.clone(),
+            description: rb.description.clone(),
+            environment: rb.environment.clone(),
+            states,
+            action,
+            quality_source: if rb.quality.is_empty() {
+                QualitySource::Humanize
+            } else {
+                QualitySource::File
+            },
+            rules,
+            tables,
+        }
+    }
+}
+
+impl DimensionContext {
+    fn new(d: &Dimension, role: Role) -> DimensionContext {
+        let label = d.display_label().to_string();
+        let phrase = d.phrase.clone().unwrap_or_else(|| match role {
+            Role::State => format!("{label} is {{term}}"),
+            Role::Action => format!("{label} {{term}}"),
+        });
+        DimensionContext {
+            name: d.name.clone(),
+            label,
+            role,
+            phrase,
+            universe: print_universe(&d.universe),
+            scaling: print_scaling(&d.scaling),
+            resolution: d.resolution,
+            terms: d.terms.iter().map(TermContext::new).collect(),
+            plot: None,
+        }
+    }
+
+    /// The cell for value `v` of this dimension.
+    fn cell(&self, v: f64) -> CellContext {
+        if v.is_nan() {
+            return CellContext {
+                kind: CellKind::Any,
+                value: None,
+                name: "*".into(),
+                label: "*".into(),
+                clause: None,
+            };
+        }
+        let term = self
+            .terms
+            .iter()
+            .find(|t| (t.value - v).abs() <= TERM_TOLERANCE);
+        let (kind, name, label, words) = match term {
+            Some(t) => (
+                CellKind::Term,
+                t.name.clone(),
+                t.label.clone(),
+                t.phrase.clone(),
+            ),
+            None => {
+                let text = display_number(v);
+                (CellKind::Number, text.clone(), text.clone(), text)
+            }
+        };
+        CellContext {
+            kind,
+            value: Some(v),
+            name,
+            label,
+            clause: Some(self.phrase.replace("{term}", &words)),
+        }
+    }
+}
+
+impl TermContext {
+    fn new(t: &Term) -> TermContext {
+        TermContext {
+            name: t.name.clone(),
+            value: t.value,
+            value_text: display_number(t.value),
+            label: t.display_label().to_string(),
+            phrase: t.display_phrase().to_string(),
+            set: t.set.as_ref().map(set_text),
+        }
+    }
+}
+
+fn set_text(set: &FuzzySet) -> String {
+    let (kind, points): (&str, &[f64]) = match set {
+        FuzzySet::Triangle(p) => ("triangle", p),
+        FuzzySet::Trapezoid(p) => ("trapezoid", p),
+    };
+    let points: Vec<String> = points.iter().map(|v| number::format(*v)).collect();
+    format!("{kind}({})", points.join(", "))
+}
+
+impl RuleContext {
+    fn new(
+        rb: &RuleBase,
+        states: &[DimensionContext],
+        action: &DimensionContext,
+        number: usize,
+        r: &Rule,
+    ) -> RuleContext {
+        let cells: Vec<CellContext> = states
+            .iter()
+            .zip(&r.states)
+            .map(|(d, v)| d.cell(*v))
+            .collect();
+        let quality = rb.quality_label(r.q).map(str::to_string);
+        RuleContext {
+            number,
+            conditions: cells.iter().filter_map(|c| c.clause.clone()).collect(),
+            states: cells,
+            action: action.cell(r.action),
+            q: r.q,
+            q_text: display_number(r.q),
+            badness: badness(rb, r.q, quality.as_deref()),
+            quality,
+        }
+    }
+}
+
+fn badness(rb: &RuleBase, q: f64, quality: Option<&str>) -> Option<Badness> {
+    match quality {
+        Some(w) if w.contains("very bad") => Some(Badness::VeryBad),
+        Some(w) if w.contains("bad") => Some(Badness::Bad),
+        _ if rb.quality.is_empty() && q < 0.0 => Some(Badness::Bad),
+        _ => None,
+    }
+}
+
+impl Tables {
+    fn new(
+        states: &[DimensionContext],
+        action: &DimensionContext,
+        rules: &[RuleContext],
+    ) -> Tables {
+        let dims: Vec<&DimensionContext> = states.iter().chain(std::iter::once(action)).collect();
+        let names = Table::new(
+            framed("R#".into(), dims.iter().map(|d| d.name.clone()), "q".into()),
+            rules
+                .iter()
+                .map(|r| {
+                    let cells = r.cells().map(|c| c.name.clone());
+                    framed(r.number.to_string(), cells, r.q_text.clone())
+                })
+                .collect(),
+            framed(Align::Right, dims.iter().map(|_| Align::Left), Align::Right),
+        );
+        let labels = Table::new(
+            framed(
+                "R#".into(),
+                dims.iter().map(|d| d.label.clone()),
+                "quality".into(),
+            ),
+            rules
+                .iter()
+                .map(|r| {
+                    let quality = r.quality.clone().unwrap_or_else(|| r.q_text.clone());
+                    framed(
+                        r.number.to_string(),
+                        r.cells().map(|c| c.label.clone()),
+                        quality,
+                    )
+                })
+                .collect(),
+            framed(Align::Right, dims.iter().map(|_| Align::Left), Align::Left),
+        );
+        Tables { names, labels }
+    }
+}
+
+/// `first`, then `middle`, then `last`: a table row or header around the dimension columns.
+fn framed<T>(first: T, middle: impl Iterator<Item = T>, last: T) -> Vec<T> {
+    std::iter::once(first)
+        .chain(middle)
+        .chain(std::iter::once(last))
+        .collect()
+}
+
+impl RuleContext {
+    /// The state cells, then the action cell.
+    fn cells(&self) -> impl Iterator<Item = &CellContext> {
+        self.states.iter().chain(std::iter::once(&self.action))
+    }
+}
+
+impl Table {
+    /// A table; the widths are computed.
+    pub fn new(headers: Vec<String>, rows: Vec<Vec<String>>, align: Vec<Align>) -> Table {
+        let widths = (0..headers.len())
+            .map(|i| {
+                std::iter::once(&headers[i])
+                    .chain(rows.iter().map(|r| &r[i]))
+                    .map(|c| c.chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        Table {
+            headers,
+            rows,
+            align,
+            widths,
+        }
+    }
+}
+
+/// A number for reading: at most 6 significant digits, no trailing zeros (`1325.1`, `0.0524`,
+/// `-0.4` for -0.3999999999999999, `5010.58`); very large or small magnitudes in `e` notation.
+pub fn display_number(v: f64) -> String {
+    const DIGITS: i32 = 6;
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return number::format(v);
+    }
+    let magnitude = v.abs().log10().floor() as i32;
+    let text = if !(-4..15).contains(&magnitude) {
+        format!("{:.*e}", (DIGITS - 1) as usize, v)
+    } else {
+        format!("{:.*}", (DIGITS - 1 - magnitude).max(0) as usize, v)
+    };
+    trim_zeros(&text)
+}
+
+/// `1.500` → `1.5`, `2.000` → `2`, `1.500e3` → `1.5e3`, `-0.000` → `0`.
+fn trim_zeros(text: &str) -> String {
+    let (mantissa, exponent) = match text.split_once('e') {
+        Some((m, e)) => (m, Some(e)),
+        None => (text, None),
+    };
+    let mut m = mantissa.to_string();
+    if m.contains('.') {
+        m = m.trim_end_matches('0').trim_end_matches('.').to_string();
+    }
+    if m == "-0" {
+        m = "0".into();
+    }
+    match exponent {
+        Some(e) => format!("{m}e{e}"),
+        None => m,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::display_number;
+
+    #[test]
+    fn numbers_read_short() {
+        assert_eq!(display_number(1325.1), "1325.1");
+        assert_eq!(display_number(1322.0), "1322");
+        assert_eq!(display_number(-0.3999999999999999), "-0.4");
+        assert_eq!(display_number(5010.575158), "5010.58");
+        assert_eq!(display_number(0.0524), "0.0524");
+        assert_eq!(display_number(-7.25e-3), "-0.00725");
+        assert_eq!(display_number(1.5e-7), "1.5e-7");
+        assert_eq!(display_number(-0.0), "0");
+        assert_eq!(display_number(123456789.0), "123456789");
+    }
+}

@@ -1,0 +1,248 @@
+//! [`ReportContext`]: what the `report` template receives, the rule-base view plus a run's
+//! summary and, when a run recorded them, rule usage, the learning curve and the reduction
+//! history.
+//!
+//! Only the rule-base is needed; the learner and the reducer fill the optional parts from what
+//! they measured ([`UsageContext::new`], [`LearningContext::new`], [`ReductionContext::new`]).
+
+use serde::Serialize;
+
+use super::RuleBaseContext;
+use crate::error::Error;
+use crate::logs::{Episode, ReductionLog, TrainingLog, Trial};
+use crate::model::{RuleBase, SettingName, SettingValue};
+
+/// The context of the `report` template.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReportContext {
+    /// The rule-base the report is about (the final one of a run).
+    pub rulebase: RuleBaseContext,
+    /// Environment, settings, seed and rule counts.
+    pub summary: Summary,
+    /// How much each rule was used in a greedy episode, if measured.
+    pub usage: Option<UsageContext>,
+    /// The construction episodes, if logged.
+    pub learning: Option<LearningContext>,
+    /// The reduction trials, if logged.
+    pub reduction: Option<ReductionContext>,
+}
+
+/// The summary of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// The environment the rule-base is for, if it names one.
+    pub environment: Option<String>,
+    /// Every setting with a value (given or default), in canonical order.
+    pub settings: Vec<SettingContext>,
+    /// The random seed.
+    pub seed: Option<u64>,
+    /// The rule count at each stage of the run (e.g. seed 32, constructed 182, reduced 7);
+    /// empty when the report is about a rule-base alone.
+    pub stages: Vec<Stage>,
+}
+
+/// One setting.
+#[derive(Debug, Clone, Serialize)]
+pub struct SettingContext {
+    /// The name (`alpha`).
+    pub name: &'static str,
+    /// The value as the file writes it.
+    pub value: String,
+    /// Whether the file gives it (else it is the default).
+    pub given: bool,
+    /// What it does.
+    pub description: &'static str,
+}
+
+/// The rule count after one stage of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Stage {
+    /// The stage (`seed`, `constructed`, `reduced`).
+    pub name: String,
+    /// Rules after it.
+    pub rules: usize,
+}
+
+/// Rule usage (FRIQ-SPEC.md 6 "Measure RB usage").
+#[derive(Debug, Clone, Serialize)]
+pub struct UsageContext {
+    /// One row per rule, in rule-base order.
+    pub rows: Vec<UsageRow>,
+}
+
+/// The usage of one rule.
+#[derive(Debug, Clone, Serialize)]
+pub struct UsageRow {
+    /// The rule's number (R#).
+    pub rule: usize,
+    /// The summed weight u_r.
+    pub usage: f64,
+    /// 100·u_r/Σu.
+    pub percent: f64,
+    /// The usage label of u_r/max u ([`usage_label`]).
+    pub label: &'static str,
+}
+
+/// A construction run.
+#[derive(Debug, Clone, Serialize)]
+pub struct LearningContext {
+    /// Every episode, in order.
+    pub episodes: Vec<Episode>,
+    /// The last episode.
+    pub last: Episode,
+    /// The learning curve's path relative to the report, if drawn.
+    pub plot: Option<String>,
+}
+
+/// A reduction run.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReductionContext {
+    /// Every trial, in order.
+    pub trials: Vec<Trial>,
+    /// How many trials were accepted.
+    pub accepted: usize,
+    /// How many were rejected.
+    pub rejected: usize,
+    /// Rules before the reduction.
+    pub rules_before: u64,
+    /// Rules after it.
+    pub rules_after: u64,
+    /// The reduction history's path relative to the report, if drawn.
+    pub plot: Option<String>,
+}
+
+impl ReportContext {
+    /// The report of a rule-base alone: no stages, usage, learning or reduction.
+    pub fn new(rb: &RuleBase) -> ReportContext {
+        ReportContext {
+            rulebase: RuleBaseContext::new(rb),
+            summary: Summary::new(rb),
+            usage: None,
+            learning: None,
+            reduction: None,
+        }
+    }
+
+    /// Set the partition plots' paths, one per dimension: the states, then the action.
+    pub fn set_partition_plots(&mut self, paths: &[String]) {
+        let rb = &mut self.rulebase;
+        for (d, p) in rb
+            .states
+            .iter_mut()
+            .chain(std::iter::once(&mut rb.action))
+            .zip(paths)
+        {
+            d.plot = Some(p.clone());
+        }
+    }
+}
+
+impl Summary {
+    fn new(rb: &RuleBase) -> Summary {
+        let settings = SettingName::ALL
+            .iter()
+            .filter_map(|&name| {
+                let value = match name {
+                    SettingName::ShepardPower => Some(SettingValue::Number(rb.shepard_power())),
+                    _ => rb.settings.get(name),
+                }?;
+                Some(SettingContext {
+                    name: name.as_str(),
+                    value: value.to_string(),
+                    given: rb.settings.given(name).is_some(),
+                    description: name.description(),
+                })
+            })
+            .collect();
+        Summary {
+            environment: rb.environment.clone(),
+            settings,
+            seed: rb.settings.number(SettingName::Seed).map(|s| s as u64),
+            stages: Vec::new(),
+        }
+    }
+}
+
+impl UsageContext {
+    /// Usage rows from the per-rule sums u_r, in rule-base order.
+    pub fn new(usage: &[f64]) -> UsageContext {
+        let max = usage.iter().copied().fold(0.0, f64::max);
+        let total: f64 = usage.iter().sum();
+        let rows = usage
+            .iter()
+            .enumerate()
+            .map(|(i, &u)| UsageRow {
+                rule: i + 1,
+                usage: u,
+                percent: if total > 0.0 { 100.0 * u / total } else { 0.0 },
+                label: usage_label(if max > 0.0 { u / max } else { 0.0 }),
+            })
+            .collect();
+        UsageContext { rows }
+    }
+}
+
+/// The reference's usage label of u/max(u) (FRIQ-SPEC.md 6): below 0.005 zero, 0.01
+/// negligible, 0.1 very low, 0.4 low, 0.6 medium, 0.85 high, else very high.
+pub fn usage_label(ratio: f64) -> &'static str {
+    const LABELS: [(f64, &str); 6] = [
+        (0.005, "zero"),
+        (0.01, "negligible"),
+        (0.1, "very low"),
+        (0.4, "low"),
+        (0.6, "medium"),
+        (0.85, "high"),
+    ];
+    LABELS
+        .iter()
+        .find(|(limit, _)| ratio < *limit)
+        .map_or("very high", |(_, label)| label)
+}
+
+impl LearningContext {
+    /// The learning part of a report from a training log (which has at least one episode).
+    pub fn new(log: &TrainingLog, plot: Option<String>) -> LearningContext {
+        LearningContext {
+            last: *log.episodes.last().expect("a training log has episodes"),
+            episodes: log.episodes.clone(),
+            plot,
+        }
+    }
+}
+
+impl ReductionContext {
+    /// The reduction part of a report from a reduction log that started from `initial` rules.
+    pub fn new(
+        log: &ReductionLog,
+        initial: u64,
+        plot: Option<String>,
+    ) -> Result<ReductionContext, Error> {
+        let left = log.rules_left(initial)?;
+        let accepted = log.trials.iter().filter(|t| t.accepted).count();
+        Ok(ReductionContext {
+            trials: log.trials.clone(),
+            accepted,
+            rejected: log.trials.len() - accepted,
+            rules_before: initial,
+            rules_after: left.last().copied().unwrap_or(initial),
+            plot,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn usage_labels_follow_the_reference() {
+        assert_eq!(usage_label(0.0), "zero");
+        assert_eq!(usage_label(0.007), "negligible");
+        assert_eq!(usage_label(0.5), "medium");
+        assert_eq!(usage_label(0.85), "very high");
+        let u = UsageContext::new(&[1.0, 3.0, 0.0]);
+        assert_eq!(u.rows[1].label, "very high");
+        assert_eq!(u.rows[0].percent, 25.0);
+        assert_eq!(u.rows[2].label, "zero");
+    }
+}

@@ -1,0 +1,78 @@
+//! Reports: rule-bases as tables, sentences and a Markdown report, through templates.
+//!
+//! This module owns the *contexts* the templates receive ([`RuleBaseContext`] for `table`,
+//! `labels` and `sentences`; [`ReportContext`] for `report`; every field is documented there,
+//! for users writing their own templates), the shipped templates (`templates/*.j2`, embedded)
+//! and their loading and rendering ([`Templates`]).
+//!
+//! - `table`: Table I of the paper, one column per state with term names, the action and q;
+//! - `labels`: Table II, the same with labels and the quality word;
+//! - `sentences`: "If the cart is to the right of the center and ... then full throttle to
+//!   the right.", with "... is a bad idea: do something else." for bad rules;
+//! - `report`: summary, dimensions with their partition plots, the tables and sentences, and
+//!   rule usage, learning curve and reduction history when the context has them.
+
+mod context;
+mod document;
+mod templates;
+
+pub use context::{
+    Align, Badness, CellContext, CellKind, DimensionContext, QualitySource, Role, RuleBaseContext,
+    RuleContext, TERM_TOLERANCE, Table, Tables, TermContext, display_number,
+};
+pub use document::{
+    LearningContext, ReductionContext, ReportContext, SettingContext, Stage, Summary, UsageContext,
+    UsageRow, usage_label,
+};
+pub use templates::{Template, Templates, embedded_names};
+
+use crate::error::Error;
+use crate::model::RuleBase;
+
+/// Which words a rule table shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableStyle {
+    /// Term names and q (Table I of the paper).
+    Names,
+    /// Labels and quality words (Table II).
+    Labels,
+}
+
+/// Plain text for a terminal, or Markdown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TextFormat {
+    Text,
+    Markdown,
+}
+
+impl Template {
+    /// The table template of a style and format.
+    pub fn table(style: TableStyle, format: TextFormat) -> Template {
+        match (style, format) {
+            (TableStyle::Names, TextFormat::Text) => Template::Table,
+            (TableStyle::Names, TextFormat::Markdown) => Template::TableMarkdown,
+            (TableStyle::Labels, TextFormat::Text) => Template::Labels,
+            (TableStyle::Labels, TextFormat::Markdown) => Template::LabelsMarkdown,
+        }
+    }
+}
+
+/// The rules of a rule-base as a table.
+pub fn table(
+    rb: &RuleBase,
+    style: TableStyle,
+    format: TextFormat,
+    templates: &Templates,
+) -> Result<String, Error> {
+    templates.render(Template::table(style, format), &RuleBaseContext::new(rb))
+}
+
+/// The rules of a rule-base as numbered sentences.
+pub fn sentences(rb: &RuleBase, templates: &Templates) -> Result<String, Error> {
+    templates.render(Template::Sentences, &RuleBaseContext::new(rb))
+}
+
+/// The Markdown report.
+pub fn report(context: &ReportContext, templates: &Templates) -> Result<String, Error> {
+    templates.render(Template::Report, context)
+}

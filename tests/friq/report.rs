@@ -1,0 +1,338 @@
+//! Reports: tables, labels and sentences through the shipped templates, the Markdown report,
+//! and templates replaced from a folder.
+
+use crate::common::{friq, load, root, shipped_rulebases, stem, valid_fixture};
+use friq::logs::{ReductionLog, TrainingLog};
+use friq::report::{
+    self, LearningContext, ReductionContext, ReportContext, RuleBaseContext, Stage, TableStyle,
+    Template, Templates, TextFormat, UsageContext,
+};
+use friq::source::Source;
+
+/// table2.frb and every shipped seed.
+fn snapshot_files() -> Vec<std::path::PathBuf> {
+    let mut files = vec![valid_fixture("table2.frb")];
+    files.extend(shipped_rulebases());
+    files
+}
+
+#[test]
+fn tables_labels_and_sentences_snapshots() {
+    let templates = Templates::embedded();
+    for path in snapshot_files() {
+        let rb = load(&path);
+        let name = stem(&path);
+        for (style, format, what) in [
+            (TableStyle::Names, TextFormat::Text, "table_text"),
+            (TableStyle::Names, TextFormat::Markdown, "table_md"),
+            (TableStyle::Labels, TextFormat::Text, "labels_text"),
+            (TableStyle::Labels, TextFormat::Markdown, "labels_md"),
+        ] {
+            let text = report::table(&rb, style, format, &templates).unwrap();
+            insta::assert_snapshot!(format!("{what}@{name}"), text);
+        }
+        let text = report::sentences(&rb, &templates).unwrap();
+        insta::assert_snapshot!(format!("sentences@{name}"), text);
+        let text = report::report(&ReportContext::new(&rb), &templates).unwrap();
+        insta::assert_snapshot!(format!("report@{name}"), text);
+    }
+}
+
+#[test]
+fn table_two_reads_like_the_paper() {
+    let rb = load(&valid_fixture("table2.frb"));
+    let text = report::sentences(&rb, &Templates::embedded()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 5);
+    assert_eq!(
+        lines[0],
+        "1. If the cart is to the right of the center and it is not moving and the pole is \
+         standing and falling to the right then full throttle to the right."
+    );
+    assert!(
+        lines[3].starts_with(
+            "4. If the cart is to the right of the center and it is moving to the right"
+        )
+    );
+    assert!(
+        lines[3].ends_with("then go to the left with high speed is a bad idea: do something else.")
+    );
+    assert!(lines[4].ends_with(
+        "then go to the right with medium speed is a very bad idea: do something else."
+    ));
+    assert!(!lines[2].contains("bad idea"));
+
+    // Table II: labels, and the quality word in place of q.
+    let labels = report::table(
+        &rb,
+        TableStyle::Labels,
+        TextFormat::Text,
+        &Templates::embedded(),
+    )
+    .unwrap();
+    let row: Vec<&str> = labels
+        .lines()
+        .nth(6)
+        .unwrap()
+        .split("  ")
+        .map(str::trim)
+        .filter(|c| !c.is_empty())
+        .collect();
+    assert_eq!(
+        row,
+        [
+            "5",
+            "right",
+            "stands",
+            "fall right",
+            "right",
+            "mid right",
+            "very bad"
+        ]
+    );
+}
+
+#[test]
+fn numbers_and_dont_cares_in_tables_and_sentences() {
+    let rb = load(&valid_fixture("variants.frb"));
+    let ctx = RuleBaseContext::new(&rb);
+    let first = &ctx.rules[0];
+    assert_eq!(first.states[1].name, "*");
+    assert!(first.states[1].clause.is_none());
+    assert_eq!(first.states[2].name, "0.05");
+    assert_eq!(
+        first.conditions,
+        ["the cart is to the right of the center", "the pole is 0.05"]
+    );
+    let text = report::sentences(&rb, &Templates::embedded()).unwrap();
+    assert!(
+        text.contains(
+            "1. If the cart is to the right of the center and the pole is 0.05 then 0.35.\n"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("3. In any state, full throttle to the right.\n"),
+        "{text}"
+    );
+}
+
+#[test]
+fn humanized_quality_without_quality_words() {
+    // fuzzy.frb has no quality block: the reference's humanize labels, and q < 0 reads bad.
+    let rb = load(&valid_fixture("fuzzy.frb"));
+    let ctx = RuleBaseContext::new(&rb);
+    let words: Vec<Option<&str>> = ctx.rules.iter().map(|r| r.quality.as_deref()).collect();
+    assert_eq!(
+        words,
+        [
+            Some("very good"),
+            Some("very good"),
+            Some("slightly good"),
+            Some("bad"),
+            Some("very bad")
+        ]
+    );
+    let text = report::sentences(&rb, &Templates::embedded()).unwrap();
+    assert!(
+        text.contains("4. If the level is 0.5 and it is rising then close the valve is a bad idea"),
+        "{text}"
+    );
+    insta::assert_snapshot!("sentences@fuzzy", text);
+}
+
+#[test]
+fn every_shipped_template_is_loaded_and_renders() {
+    let mut on_disk: Vec<String> = std::fs::read_dir(root().join("templates"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    on_disk.sort();
+    let mut embedded: Vec<&str> = report::embedded_names().collect();
+    embedded.sort();
+    assert_eq!(on_disk, embedded, "every file in templates/ is embedded");
+    let rb = load(&valid_fixture("table2.frb"));
+    let templates = Templates::embedded();
+    for &t in Template::ALL {
+        assert!(embedded.contains(&t.file_name()));
+        let text = match t {
+            Template::Report => templates.render(t, &ReportContext::new(&rb)),
+            _ => templates.render(t, &RuleBaseContext::new(&rb)),
+        }
+        .unwrap_or_else(|e| panic!("{}: {e:#}", t.file_name()));
+        assert!(
+            text.ends_with('\n') && !text.ends_with("\n\n"),
+            "{}: {text:?}",
+            t.file_name()
+        );
+    }
+}
+
+#[test]
+fn a_full_report_has_its_optional_sections() {
+    let rb = load(&valid_fixture("table2.frb"));
+    let mut ctx = ReportContext::new(&rb);
+    ctx.summary.stages = vec![
+        Stage {
+            name: "seed".into(),
+            rules: 32,
+        },
+        Stage {
+            name: "constructed".into(),
+            rules: 182,
+        },
+        Stage {
+            name: "reduced".into(),
+            rules: 5,
+        },
+    ];
+    let paths: Vec<String> = friq::plot::file_names(&rb)
+        .iter()
+        .map(|f| format!("plots/{f}"))
+        .collect();
+    ctx.set_partition_plots(&paths);
+    ctx.usage = Some(UsageContext::new(&[120.0, 3.5, 40.0, 0.0, 1.0]));
+    let training = TrainingLog::parse(&Source::new(
+        "t.csv",
+        "episode,steps,reward,rules,max_dq,seconds\n1,32,-14310.823782,33,200,0.01\n2,1000,5010.575158,42,3,0.5\n",
+    ))
+    .unwrap();
+    ctx.learning = Some(LearningContext::new(&training, Some("learning.svg".into())));
+    let reduction = ReductionLog::parse(&Source::new(
+        "r.csv",
+        "trial,rules_removed,accepted,steps,reward\n1,0,true,1000,5010\n2,1,false,12,-10050\n3,1,true,1000,5010\n",
+    ))
+    .unwrap();
+    ctx.reduction =
+        Some(ReductionContext::new(&reduction, 6, Some("reduction.svg".into())).unwrap());
+    let text = report::report(&ctx, &Templates::embedded()).unwrap();
+    for needle in [
+        "| rules | seed 32 → constructed 182 → reduced 5 |",
+        "![partition of pole pos](plots/pole.svg)",
+        "## Rule usage",
+        "| 1 | 120 | 72.9483 % | very high |",
+        "## Learning",
+        "![learning curve](learning.svg)",
+        "## Reduction",
+        "3 trials, 2 accepted and 1 rejected: from 6 to 5 rules.",
+    ] {
+        assert!(text.contains(needle), "`{needle}` not in\n{text}");
+    }
+    insta::assert_snapshot!("report_full@table2", text);
+}
+
+#[test]
+fn a_minimal_report_leaves_the_optional_sections_out() {
+    let rb = load(&valid_fixture("tiny.frb"));
+    let text = report::report(&ReportContext::new(&rb), &Templates::embedded()).unwrap();
+    for absent in [
+        "## Rule usage",
+        "## Learning",
+        "## Reduction",
+        "![partition",
+    ] {
+        assert!(!text.contains(absent), "{absent}");
+    }
+    assert!(text.contains("| rules | 2 |"), "{text}");
+}
+
+/// A folder with one template file.
+fn folder_with(name: &str, text: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join(name), text).unwrap();
+    dir
+}
+
+#[test]
+fn a_folder_replaces_templates_by_name() {
+    let dir = folder_with("table.txt.j2", "{{ rules|length }} rules in {{ name }}\n");
+    let templates = Templates::with_overrides(dir.path()).unwrap();
+    let rb = load(&valid_fixture("table2.frb"));
+    let text = report::table(&rb, TableStyle::Names, TextFormat::Text, &templates).unwrap();
+    assert_eq!(text, "5 rules in cart-pole, Table II\n");
+    // The others are still the shipped ones.
+    let labels = report::table(&rb, TableStyle::Labels, TextFormat::Text, &templates).unwrap();
+    assert!(labels.starts_with("R#  shift"));
+}
+
+#[test]
+fn an_unknown_variable_is_reported_with_template_and_line() {
+    let dir = folder_with(
+        "sentences.txt.j2",
+        "{% for rule in rules %}\n{{ rule.number }}\n{{ rule.sentense }}\n{% endfor %}\n",
+    );
+    let templates = Templates::with_overrides(dir.path()).unwrap();
+    let rb = load(&valid_fixture("table2.frb"));
+    let err = report::sentences(&rb, &templates).unwrap_err();
+    assert_eq!(err.kind(), friq::ErrorKind::Template);
+    let file = dir.path().join("sentences.txt.j2");
+    let text = err.to_string();
+    assert!(
+        text.starts_with(&format!(
+            "{}:3:4: template `sentences.txt.j2`: undefined value",
+            file.display()
+        )),
+        "{text}"
+    );
+    // The alternate form quotes the line.
+    assert!(
+        format!("{err:#}").contains("3 | {{ rule.sentense }}"),
+        "{err:#}"
+    );
+}
+
+#[test]
+fn bad_syntax_is_reported_when_the_folder_is_loaded() {
+    let dir = folder_with(
+        "labels.md.j2",
+        "# labels\n\n{% for rule in rules %}\n{{ rule.number }\n",
+    );
+    let err = Templates::with_overrides(dir.path())
+        .err()
+        .expect("a syntax error");
+    let text = err.to_string();
+    let file = dir.path().join("labels.md.j2");
+    assert!(
+        text.starts_with(&format!("{}:4:", file.display())),
+        "{text}"
+    );
+    assert!(
+        text.contains("template `labels.md.j2`: syntax error"),
+        "{text}"
+    );
+}
+
+#[test]
+fn the_cli_prints_tables_and_sentences_and_reports_template_errors() {
+    let table2 = valid_fixture("table2.frb");
+    let out = friq()
+        .args(["table", "--labels", "--format", "md"])
+        .arg(&table2)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.starts_with("| R# | shift | speed  | pole pos"),
+        "{text}"
+    );
+    let out = friq().arg("sentences").arg(&table2).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(String::from_utf8(out.stdout).unwrap().lines().count(), 5);
+
+    let dir = folder_with("table.txt.j2", "{{ nope }}\n");
+    let out = friq()
+        .arg("table")
+        .arg(&table2)
+        .arg("--templates")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("error: template `table.txt.j2`: undefined value"),
+        "{err}"
+    );
+    assert!(err.contains("table.txt.j2:1:4"), "{err}");
+}
