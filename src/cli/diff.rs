@@ -3,13 +3,14 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-use crate::diff::{self, DEFAULT_TOLERANCE};
+use crate::diff;
 use crate::{language, output};
 
-/// Compare two rule-bases: settings, dimensions and terms (added, removed, moved), and rules
-/// matched by position, not by line (removed, added, or changed q with the quality word before
-/// and after).
+/// Compare two rule-bases; exit code 1 when they differ.
 ///
+/// Compared are the settings, the dimensions and their terms (added, removed, moved), and the
+/// rules, matched by position, not by line (removed, added, or changed q with the quality word
+/// before and after).
 /// Exit code 0 when they are equal within the tolerance, 1 when they differ, 2 on error.
 /// Labels, phrases and comments are not compared.
 #[derive(clap::Args)]
@@ -22,7 +23,7 @@ pub struct Args {
     #[arg(long, short, value_enum, default_value = "text")]
     format: FormatArg,
     /// Relative q tolerance: q values a and b are equal when |a-b| <= tol·max(|a|, |b|, 1).
-    #[arg(long, default_value_t = DEFAULT_TOLERANCE, value_parser = tolerance)]
+    #[arg(long, default_value = "1e-9", value_parser = tolerance)]
     tolerance: f64,
     /// Output file (default: standard output).
     #[arg(long, short)]
@@ -65,5 +66,15 @@ pub fn run(args: Args) -> i32 {
         Ok(()) if d.is_equal() => super::SUCCESS,
         Ok(()) => super::VERDICT_NO,
         Err(e) => super::fail(&e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_default_tolerance_is_the_library_default() {
+        assert_eq!(super::tolerance("1e-9"), Ok(crate::diff::DEFAULT_TOLERANCE));
+        assert!(super::tolerance("-1").is_err());
+        assert!(super::tolerance("inf").is_err());
     }
 }

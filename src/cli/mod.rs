@@ -2,7 +2,7 @@
 //!
 //! Each subcommand parses its raw arguments (clap), validates them into what the library needs,
 //! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
-//! --check` would change a file), 2 the command could not do its job.
+//! --check` would change a file, `diff` found differences), 2 the command could not do its job.
 
 mod check;
 mod completions;
@@ -41,9 +41,9 @@ enum Command {
     Export(export::Args),
     Import(import::Args),
     Table(table::Args),
+    Sentences(sentences::Args),
     Diff(diff::Args),
     Plot(plot::Args),
-    Sentences(sentences::Args),
     Completions(completions::Args),
 }
 
@@ -74,4 +74,23 @@ pub fn main() -> i32 {
 pub(crate) fn fail(e: &dyn std::fmt::Display) -> i32 {
     eprintln!("{e:#}");
     FAILURE
+}
+
+/// `--templates DIR`, shared by the commands that render templates.
+#[derive(clap::Args)]
+pub(crate) struct TemplatesArg {
+    /// A folder of templates (`table.txt.j2`, `labels.md.j2`, `sentences.txt.j2`,
+    /// `macros.j2`, ...) that replace the shipped ones of the same name.
+    #[arg(long, value_name = "DIR")]
+    templates: Option<std::path::PathBuf>,
+}
+
+impl TemplatesArg {
+    /// The shipped templates with the folder's replacements.
+    pub(crate) fn load(&self) -> Result<crate::report::Templates, crate::Error> {
+        match &self.templates {
+            Some(dir) => crate::report::Templates::with_overrides(dir),
+            None => Ok(crate::report::Templates::embedded()),
+        }
+    }
 }

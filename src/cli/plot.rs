@@ -6,8 +6,9 @@ use crate::logs::{ReductionLog, TrainingLog};
 use crate::model::RuleBase;
 use crate::{language, output, plot};
 
-/// Draw SVG plots: the partition of each dimension of a rule-base, the learning curve of a
-/// training log, or the history of a reduction log. The same input always gives the same bytes.
+/// Draw SVG plots of a rule-base's partitions, a learning curve or a reduction history.
+///
+/// The same input always gives the same bytes.
 #[derive(clap::Args)]
 pub struct Args {
     #[command(subcommand)]

@@ -2,12 +2,13 @@
 
 use std::path::PathBuf;
 
-use super::table::TemplatesArg;
+use super::TemplatesArg;
 use crate::{language, output, report};
 
-/// Print each rule as a sentence built from the dimensions' phrases, e.g. "If the cart is to
-/// the right of the center and it is not moving and ... then full throttle to the right."
+/// Print the rules as sentences in near-natural language.
 ///
+/// Each sentence is built from the dimensions' phrases, e.g. "If the cart is to the right of
+/// the center and it is not moving and ... then full throttle to the right."
 /// Don't-care conditions are left out, values between terms read as numbers, and a rule whose
 /// quality is bad reads "... is a bad idea: do something else." The output is a numbered list,
 /// which is also Markdown.

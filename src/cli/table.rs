@@ -2,13 +2,14 @@
 
 use std::path::PathBuf;
 
+use super::TemplatesArg;
 use crate::report::{self, TableStyle, TextFormat};
 use crate::{language, output};
 
-/// Print the rules as a table: R#, one column per state dimension, the action and q, with
-/// term names (Table I of the paper), or with `--labels` the dimension and term labels and
-/// the quality word (Table II).
+/// Print the rules as a table (Table I of the paper, or Table II with `--labels`).
 ///
+/// The columns are R#, one per state dimension, the action and q, with term names; with
+/// `--labels`, the dimension and term labels and the quality word instead.
 /// Values between terms show as numbers and don't-care conditions as `*`. The quality word
 /// is the file's (its `quality` block), else the reference's humanize label of q.
 #[derive(clap::Args)]
@@ -42,25 +43,6 @@ impl From<FormatArg> for TextFormat {
         match f {
             FormatArg::Text => TextFormat::Text,
             FormatArg::Md => TextFormat::Markdown,
-        }
-    }
-}
-
-/// `--templates DIR`, shared by the commands that render templates.
-#[derive(clap::Args)]
-pub struct TemplatesArg {
-    /// A folder of templates (`table.txt.j2`, `labels.md.j2`, `sentences.txt.j2`,
-    /// `macros.j2`, ...) that replace the shipped ones of the same name.
-    #[arg(long, value_name = "DIR")]
-    templates: Option<PathBuf>,
-}
-
-impl TemplatesArg {
-    /// The shipped templates with the folder's replacements.
-    pub fn load(&self) -> Result<report::Templates, crate::Error> {
-        match &self.templates {
-            Some(dir) => report::Templates::with_overrides(dir),
-            None => Ok(report::Templates::embedded()),
         }
     }
 }

@@ -10,7 +10,7 @@
 //!   its q differs beyond the tolerance: |a-b| > tol·max(|a|, |b|, 1).
 //!
 //! Labels, phrases, comments and quality-word definitions are presentation and are not
-//! compared. [`render`] writes a [`Diff`] as text (optionally coloured) or Markdown; it
+//! compared. [`text`] and [`markdown`] write a [`Diff`] for reading (text optionally coloured); it
 //! serializes to JSON.
 
 mod render;

@@ -14,8 +14,8 @@ use std::sync::Arc;
 
 pub use lower::{quote_name, quote_string};
 pub use print::{
-    position as print_position, print, rule as print_rule, scaling as print_scaling,
-    universe as print_universe, value as print_value,
+    fuzzy_set as print_fuzzy_set, position as print_position, print, rule as print_rule,
+    scaling as print_scaling, universe as print_universe, value as print_value,
 };
 
 use crate::error::{Diagnostics, Error, ErrorKind};

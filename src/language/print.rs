@@ -104,21 +104,8 @@ fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
     for t in &d.terms {
         comments(out, "    ", &t.comments);
         let _ = write!(out, "    term {} = {}", quote_name(&t.name), num(t.value));
-        match &t.set {
-            Some(FuzzySet::Triangle([a, b, c])) => {
-                let _ = write!(out, " triangle({}, {}, {})", num(*a), num(*b), num(*c));
-            }
-            Some(FuzzySet::Trapezoid([a, b, c, e])) => {
-                let _ = write!(
-                    out,
-                    " trapezoid({}, {}, {}, {})",
-                    num(*a),
-                    num(*b),
-                    num(*c),
-                    num(*e)
-                );
-            }
-            None => {}
+        if let Some(set) = &t.set {
+            let _ = write!(out, " {}", fuzzy_set(set));
         }
         if let Some(l) = &t.label {
             let _ = write!(out, " label {}", quote_string(l));
@@ -155,6 +142,16 @@ pub fn universe(u: &UniverseSpec) -> String {
             format!("points {}", list.join(", "))
         }
     }
+}
+
+/// A term's fuzzy set as a term line writes it: `triangle(a, b, c)` or `trapezoid(a, b, c, d)`.
+pub fn fuzzy_set(set: &FuzzySet) -> String {
+    let (kind, points): (&str, &[f64]) = match set {
+        FuzzySet::Triangle(p) => ("triangle", p),
+        FuzzySet::Trapezoid(p) => ("trapezoid", p),
+    };
+    let points: Vec<String> = points.iter().map(|v| num(*v)).collect();
+    format!("{kind}({})", points.join(", "))
 }
 
 /// A scaling as a dimension block writes it after `scaling`: a steepness or `terms`.

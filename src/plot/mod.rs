@@ -39,8 +39,13 @@ const SERIES: RGBColor = RGBColor(31, 119, 180);
 const ACCEPTED: RGBColor = RGBColor(44, 160, 44);
 const REJECTED: RGBColor = RGBColor(214, 39, 40);
 
+/// A drawing area of an SVG document.
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
-type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+/// A chart with f64 axes.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Xy>;
+/// A chart with a secondary y axis on the right.
+type Dual<'a, 'b> = plotters::chart::DualCoordChartContext<'a, SVGBackend<'b>, Xy, Xy>;
+type Xy = Cartesian2d<RangedCoordf64, RangedCoordf64>;
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for Error {
     fn from(e: DrawingAreaErrorKind<E>) -> Error {

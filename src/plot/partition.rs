@@ -3,22 +3,14 @@
 //! right axis) and where the rules sit (one red dot per distinct rule value, with the number of
 //! rules there when more than one).
 
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{
-    Area, Axes, Chart, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, draw_mesh,
+    Area, Axes, Chart, Dual, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, draw_mesh,
     estimated_width, legend, padded, with_legend,
 };
 use crate::error::Error;
-
-type Dual<'a, 'b> = plotters::chart::DualCoordChartContext<
-    'a,
-    plotters::backend::SVGBackend<'b>,
-    Cartesian2d<RangedCoordf64, RangedCoordf64>,
-    Cartesian2d<RangedCoordf64, RangedCoordf64>,
->;
 use crate::inference::vague_env;
 use crate::model::{Dimension, FuzzySet, RuleBase};
 

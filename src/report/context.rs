@@ -6,8 +6,8 @@
 
 use serde::Serialize;
 
-use crate::language::{print_scaling, print_universe};
-use crate::model::{Dimension, FuzzySet, Rule, RuleBase, Term};
+use crate::language::{print_fuzzy_set, print_scaling, print_universe};
+use crate::model::{Dimension, Rule, RuleBase, Term};
 use crate::number;
 
 /// How close (absolutely) a value must be to a term's value to be read as that term: the
@@ -282,18 +282,9 @@ impl TermContext {
             value_text: display_number(t.value),
             label: t.display_label().to_string(),
             phrase: t.display_phrase().to_string(),
-            set: t.set.as_ref().map(set_text),
+            set: t.set.as_ref().map(print_fuzzy_set),
         }
     }
-}
-
-fn set_text(set: &FuzzySet) -> String {
-    let (kind, points): (&str, &[f64]) = match set {
-        FuzzySet::Triangle(p) => ("triangle", p),
-        FuzzySet::Trapezoid(p) => ("trapezoid", p),
-    };
-    let points: Vec<String> = points.iter().map(|v| number::format(*v)).collect();
-    format!("{kind}({})", points.join(", "))
 }
 
 impl RuleContext {
@@ -320,6 +311,11 @@ impl RuleContext {
             badness: badness(rb, r.q, quality.as_deref()),
             quality,
         }
+    }
+
+    /// The state cells, then the action cell.
+    fn cells(&self) -> impl Iterator<Item = &CellContext> {
+        self.states.iter().chain(std::iter::once(&self.action))
     }
 }
 
@@ -379,13 +375,6 @@ fn framed<T>(first: T, middle: impl Iterator<Item = T>, last: T) -> Vec<T> {
         .chain(middle)
         .chain(std::iter::once(last))
         .collect()
-}
-
-impl RuleContext {
-    /// The state cells, then the action cell.
-    fn cells(&self) -> impl Iterator<Item = &CellContext> {
-        self.states.iter().chain(std::iter::once(&self.action))
-    }
 }
 
 impl Table {
