@@ -135,9 +135,11 @@ fn build_chart<'a, 'b>(
 
 /// The axes, with numbers for reading, and a light mesh.
 fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
+    let x_span = axes.x.end - axes.x.start;
+    let y_span = axes.y.end - axes.y.start;
     let y_label = |y: &f64| {
         if axes.y_labelled.contains(y) {
-            display_number(*y)
+            tick_label(*y, y_span)
         } else {
             String::new()
         }
@@ -148,12 +150,22 @@ fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
         .bold_line_style(RGBColor(235, 235, 235))
         .label_style((FONT, LABEL_SIZE))
         .axis_desc_style((FONT, LABEL_SIZE))
-        .x_label_formatter(&|x| display_number(*x))
+        .x_label_formatter(&|x| tick_label(*x, x_span))
         .y_label_formatter(&y_label)
         .x_desc(axes.x_desc)
         .y_desc(axes.y_desc)
         .draw()?;
     Ok(())
+}
+
+/// A tick label: the number for reading, with rounding noise around 0 (`-2.2e-16` on an axis
+/// spanning 2) written as 0.
+fn tick_label(v: f64, span: f64) -> String {
+    if v.abs() < span.abs() * 1e-9 {
+        "0".into()
+    } else {
+        display_number(v)
+    }
 }
 
 /// A row of legend entries: a colour swatch and its label each.

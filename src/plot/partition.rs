@@ -8,11 +8,12 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{
     Area, Axes, Chart, Dual, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, draw_mesh,
-    estimated_width, legend, padded, with_legend,
+    estimated_width, legend, padded, tick_label, with_legend,
 };
 use crate::error::Error;
 use crate::inference::vague_env;
-use crate::model::{Dimension, FuzzySet, RuleBase};
+use crate::model::{Dimension, FuzzySet, RuleBase, Scaling};
+use crate::report::display_number;
 
 /// The plot size in pixels.
 const SIZE: (u32, u32) = (900, 440);
@@ -218,7 +219,7 @@ impl<'a> Partition<'a> {
             .y_desc("scaling")
             .y_label_formatter(&|s| {
                 if (0.0..=k).contains(s) {
-                    crate::report::display_number(*s)
+                    tick_label(*s, k)
                 } else {
                     String::new()
                 }
@@ -237,7 +238,11 @@ impl<'a> Partition<'a> {
         if self.dim.terms.iter().any(|t| t.set.is_some()) {
             entries.push(("fuzzy sets".to_string(), SET));
         }
-        entries.push(("scaling (right axis)".to_string(), SCALING));
+        let scaling = match self.dim.scaling {
+            Scaling::Constant(s) => format!("scaling {} (right axis)", display_number(s)),
+            Scaling::Terms => "scaling from the sets (right axis)".to_string(),
+        };
+        entries.push((scaling, SCALING));
         entries.push(("terms".to_string(), TERM));
         let mut rules = "rule positions".to_string();
         if self.dont_care > 0 {
