@@ -1,0 +1,358 @@
+//! `friq infer FILE --at "dim=value,..." | --csv QUERIES`: ask a rule-base for q.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use crate::error::{Error, ErrorKind, did_you_mean, list_words};
+use crate::inference::{Interpolator, Path};
+use crate::model::RuleBase;
+use crate::{language, number, output};
+
+/// Interpolate q with FIVE.
+///
+/// With a state (`--at "shift=1,speed=0,pole=0.05,fall=-1"`) it prints q for every action, the
+/// best action and the rules that carry the answer, with their normalised weights. When `--at`
+/// names the action too (`...,force=0.35`) it prints the one interpolated q at that point, by the
+/// general path. Values are numbers or term names; `any` means "don't care". With `--csv` it
+/// answers a batch: a header of dimension names and one query per row; the output has q per
+/// action (or the one q) per row.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The `.frb` file.
+    file: PathBuf,
+    /// One query: `DIM=VALUE` pairs separated by commas.
+    #[arg(long, conflicts_with = "csv", required_unless_present = "csv")]
+    at: Option<String>,
+    /// A csv file of queries (header: dimension names).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Output file (default: standard output).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    format: OutFormat,
+    /// How many contributing rules to show.
+    #[arg(long, default_value_t = 5)]
+    top: usize,
+    /// The FIVE path: the fast one needs fixed-step universes and constant scaling.
+    #[arg(long, value_enum, default_value = "auto")]
+    path: PathArg,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum OutFormat {
+    /// Readable text (csv for `--csv` batches).
+    Text,
+    Json,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PathArg {
+    Auto,
+    General,
+    Fast,
+}
+
+impl From<PathArg> for Path {
+    fn from(p: PathArg) -> Path {
+        match p {
+            PathArg::Auto => Path::Auto,
+            PathArg::General => Path::General,
+            PathArg::Fast => Path::Fast,
+        }
+    }
+}
+
+/// A query: one value per state dimension, plus the action if given.
+struct Query {
+    states: Vec<f64>,
+    action: Option<f64>,
+}
+
+pub fn run(args: Args) -> i32 {
+    match answer(&args) {
+        Ok(text) => match output::write_or_stdout(args.output.as_deref(), &text) {
+            Ok(()) => super::SUCCESS,
+            Err(e) => super::fail(&e),
+        },
+        Err(e) => super::fail(&e),
+    }
+}
+
+fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
+    let rb = language::load(&args.file)?;
+    match (&args.at, &args.csv) {
+        (Some(at), _) => {
+            let query = parse_query(&rb, at.split(',').map(|p| p.split_once('=').ok_or(p)))?;
+            Ok(single(&rb, &query, args)?)
+        }
+        (None, Some(path)) => Ok(batch(&rb, path, args)?),
+        (None, None) => Err(Error::new(ErrorKind::Missing, "give `--at` or `--csv`").into()),
+    }
+}
+
+/// Resolve `name=value` pairs against the rule-base's dimensions.
+fn parse_query<'a>(
+    rb: &RuleBase,
+    pairs: impl Iterator<Item = Result<(&'a str, &'a str), &'a str>>,
+) -> Result<Query, Error> {
+    let n = rb.states.len();
+    let mut values: Vec<Option<f64>> = vec![None; n + 1];
+    for pair in pairs {
+        let (name, text) = pair.map_err(|p| {
+            Error::new(
+                ErrorKind::Syntax,
+                format!("expected `DIM=VALUE`, got `{p}`"),
+            )
+            .hint("e.g. `--at \"shift=1,speed=0\"`")
+        })?;
+        let (name, text) = (name.trim(), text.trim());
+        let Some((k, dim)) = rb.dimension_named(name) else {
+            let names: Vec<&str> = rb.dimensions().map(|d| d.name.as_str()).collect();
+            let e = Error::new(
+                ErrorKind::UnknownName,
+                format!("unknown dimension `{name}`"),
+            );
+            return Err(match did_you_mean(name, names.iter().copied()) {
+                Some(s) => e.hint(format!("did you mean `{s}`?")),
+                None => e.hint(format!("the dimensions are {}", list_words(&names))),
+            });
+        };
+        let value = match (text, number::parse(text), dim.term_named(text)) {
+            ("any", _, _) if k < n => f64::NAN,
+            (_, _, Some(t)) => t.value,
+            (_, Some(v), _) if v.is_finite() => v,
+            _ => {
+                let names: Vec<&str> = dim.terms.iter().map(|t| t.name.as_str()).collect();
+                let e = Error::new(
+                    ErrorKind::UnknownName,
+                    format!("`{text}` is neither a number nor a term of `{name}`"),
+                );
+                return Err(match did_you_mean(text, names.iter().copied()) {
+                    Some(s) => e.hint(format!("did you mean `{s}`?")),
+                    None => e.hint(format!("the terms of `{name}` are {}", list_words(&names))),
+                });
+            }
+        };
+        values[k] = Some(value);
+    }
+    let mut states = Vec::with_capacity(n);
+    for (d, v) in rb.states.iter().zip(&values) {
+        states.push(v.ok_or_else(|| {
+            Error::new(
+                ErrorKind::Missing,
+                format!("the query gives no value for `{}`", d.name),
+            )
+            .hint(format!(
+                "add `{}=VALUE` (a number, a term or `any`)",
+                d.name
+            ))
+        })?);
+    }
+    Ok(Query {
+        states,
+        action: values[n],
+    })
+}
+
+#[derive(Serialize)]
+struct ActionQ<'a> {
+    action: &'a str,
+    value: f64,
+    q: f64,
+}
+
+#[derive(Serialize)]
+struct RuleShare {
+    rule: usize,
+    weight: f64,
+    text: String,
+}
+
+#[derive(Serialize)]
+struct SingleAnswer<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    q: Option<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    actions: Vec<ActionQ<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    best: Option<&'a str>,
+    rules: Vec<RuleShare>,
+}
+
+fn single(rb: &RuleBase, query: &Query, args: &Args) -> Result<String, Error> {
+    let answer = match query.action {
+        // A full point: the one interpolated q, by the general path.
+        Some(a) => {
+            let fi = Interpolator::new(rb, Path::General)?;
+            let mut ws = fi.workspace();
+            let mut point = query.states.clone();
+            point.push(a);
+            let q = fi.q_at(&point, &mut ws)?;
+            let rules = shares(rb, &fi.contributions(&point, args.top, &mut ws)?);
+            SingleAnswer {
+                q: Some(q),
+                actions: Vec::new(),
+                best: None,
+                rules,
+            }
+        }
+        None => {
+            let fi = Interpolator::new(rb, args.path.into())?;
+            let mut ws = fi.workspace();
+            let ans = fi.at_state(&query.states, args.top, &mut ws)?;
+            let actions = rb
+                .action
+                .terms
+                .iter()
+                .zip(&ans.q)
+                .map(|(t, q)| ActionQ {
+                    action: &t.name,
+                    value: t.value,
+                    q: *q,
+                })
+                .collect();
+            let best = Some(rb.action.terms[ans.best].name.as_str());
+            SingleAnswer {
+                q: None,
+                actions,
+                best,
+                rules: shares(rb, &ans.contributions),
+            }
+        }
+    };
+    Ok(match args.format {
+        OutFormat::Json => serde_json::to_string_pretty(&answer).expect("serializable") + "\n",
+        OutFormat::Text => single_text(rb, &answer),
+    })
+}
+
+fn shares(rb: &RuleBase, list: &[crate::inference::Contribution]) -> Vec<RuleShare> {
+    list.iter()
+        .map(|c| RuleShare {
+            rule: c.rule + 1,
+            weight: c.weight,
+            text: language::print_rule(rb, &rb.rules[c.rule]),
+        })
+        .collect()
+}
+
+fn single_text(rb: &RuleBase, a: &SingleAnswer<'_>) -> String {
+    let mut out = String::new();
+    if let Some(q) = a.q {
+        let _ = writeln!(out, "q = {}", number::format(q));
+    }
+    if !a.actions.is_empty() {
+        let width = a.actions.iter().map(|x| x.action.len()).max().unwrap_or(0);
+        let _ = writeln!(out, "{:width$}  q", rb.action.name);
+        for x in &a.actions {
+            let mark = if Some(x.action) == a.best {
+                "  <- best"
+            } else {
+                ""
+            };
+            let _ = writeln!(out, "{:width$}  {}{mark}", x.action, number::format(x.q));
+        }
+    }
+    if let Some(best) = a.best {
+        let _ = writeln!(out, "\nbest action: {best}");
+    }
+    let _ = writeln!(out, "\nrules carrying the answer (normalised weight):");
+    for r in &a.rules {
+        let _ = writeln!(out, "  R{:<4} {:>8.4}  {}", r.rule, r.weight, r.text);
+    }
+    out
+}
+
+/// Answer every row of a csv of queries.
+fn batch(rb: &RuleBase, path: &std::path::Path, args: &Args) -> Result<String, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| Error::new(ErrorKind::Missing, format!("{}: no header", path.display())))?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let fast = Interpolator::new(rb, args.path.into())?;
+    let general = Interpolator::new(rb, Path::General)?;
+    let mut ws = fast.workspace();
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut full_points = None;
+    for (i, line) in lines {
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != names.len() {
+            return Err(Error::new(
+                ErrorKind::Import,
+                format!(
+                    "{}:{}: expected {} fields, found {}",
+                    path.display(),
+                    i + 1,
+                    names.len(),
+                    fields.len()
+                ),
+            ));
+        }
+        let query = parse_query(
+            rb,
+            names.iter().copied().zip(fields.iter().copied()).map(Ok),
+        )
+        .map_err(|e| {
+            Error::new(
+                e.kind(),
+                format!("{}:{}: {}", path.display(), i + 1, e.message()),
+            )
+        })?;
+        if *full_points.get_or_insert(query.action.is_some()) != query.action.is_some() {
+            return Err(Error::new(
+                ErrorKind::Import,
+                format!(
+                    "{}:{}: every row must give the action, or none",
+                    path.display(),
+                    i + 1
+                ),
+            ));
+        }
+        rows.push(match query.action {
+            Some(a) => {
+                let mut point = query.states;
+                point.push(a);
+                vec![general.q_at(&point, &mut ws)?]
+            }
+            None => fast.at_state(&query.states, 0, &mut ws)?.q,
+        });
+    }
+    let columns: Vec<String> = if full_points == Some(true) {
+        vec!["q".into()]
+    } else {
+        rb.action.terms.iter().map(|t| t.name.clone()).collect()
+    };
+    Ok(match args.format {
+        OutFormat::Json => {
+            let objects: Vec<indexmap::IndexMap<&str, f64>> = rows
+                .iter()
+                .map(|r| {
+                    columns
+                        .iter()
+                        .map(String::as_str)
+                        .zip(r.iter().copied())
+                        .collect()
+                })
+                .collect();
+            serde_json::to_string_pretty(&objects).expect("serializable") + "\n"
+        }
+        OutFormat::Text => {
+            let mut out = columns.join(",") + "\n";
+            for r in rows {
+                let cells: Vec<String> = r.iter().map(|v| number::format(*v)).collect();
+                out.push_str(&cells.join(","));
+                out.push('\n');
+            }
+            out
+        }
+    })
+}

@@ -1,0 +1,247 @@
+//! The `friq` binary: exit codes, outputs, and that inputs are never overwritten unasked.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use crate::common::{reference_dir, root};
+
+pub fn friq(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_friq"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the friq binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn check_exit_codes() {
+    let ok = friq(&[
+        "check",
+        "rulebases/cartpole.frb",
+        "rulebases/mountaincar.frb",
+        "rulebases/acrobot.frb",
+    ]);
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    assert!(
+        stdout(&ok).contains("rulebases/cartpole.frb: ok: 4 state dimensions"),
+        "{}",
+        stdout(&ok)
+    );
+    assert!(
+        stdout(&ok).contains("32 rules, grid of 2268 points"),
+        "{}",
+        stdout(&ok)
+    );
+    let bad = friq(&["check", "tests/fixtures/diagnostics/unknown_term.frb"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(
+        stderr(&bad).contains("unknown_term.frb:41:38"),
+        "{}",
+        stderr(&bad)
+    );
+    assert!(stderr(&bad).contains("did you mean `fast`?"));
+    let missing = friq(&["check", "no/such/file.frb"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(
+        stderr(&missing).contains("cannot read `no/such/file.frb`"),
+        "{}",
+        stderr(&missing)
+    );
+    assert_eq!(friq(&["check", "--no-such-flag"]).status.code(), Some(2));
+}
+
+#[test]
+fn fmt_check_write_and_stdout() {
+    let dir = tempfile::tempdir().unwrap();
+    let messy = dir.path().join("messy.frb");
+    let canonical =
+        std::fs::read_to_string(root().join("tests/fixtures/valid/variants.frb")).unwrap();
+    std::fs::write(&messy, canonical.replace("    universe", "  universe")).unwrap();
+    let p = messy.to_str().unwrap();
+    assert_eq!(
+        friq(&["fmt", "--check", "rulebases/cartpole.frb"])
+            .status
+            .code(),
+        Some(0)
+    );
+    let check = friq(&["fmt", "--check", p]);
+    assert_eq!(check.status.code(), Some(1));
+    assert!(stdout(&check).contains("not in canonical form"));
+    let before = std::fs::read(&messy).unwrap();
+    let printed = friq(&["fmt", p]);
+    assert_eq!(printed.status.code(), Some(0));
+    assert_eq!(
+        std::fs::read(&messy).unwrap(),
+        before,
+        "fmt without --write leaves the file alone"
+    );
+    assert_eq!(friq(&["fmt", "--write", p]).status.code(), Some(0));
+    assert_eq!(std::fs::read_to_string(&messy).unwrap(), stdout(&printed));
+    assert_eq!(friq(&["fmt", "--check", p]).status.code(), Some(0));
+    assert_eq!(
+        friq(&["fmt", "tests/fixtures/diagnostics/nan_number.frb"])
+            .status
+            .code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn export_and_import_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = dir.path().join("cp.yaml");
+    let back = dir.path().join("cp.frb");
+    assert_eq!(
+        friq(&[
+            "export",
+            "rulebases/cartpole.frb",
+            "--format",
+            "yaml",
+            "-o",
+            yaml.to_str().unwrap()
+        ])
+        .status
+        .code(),
+        Some(0)
+    );
+    assert_eq!(
+        friq(&[
+            "import",
+            yaml.to_str().unwrap(),
+            "-o",
+            back.to_str().unwrap()
+        ])
+        .status
+        .code(),
+        Some(0)
+    );
+    assert_eq!(
+        std::fs::read(&back).unwrap(),
+        std::fs::read(root().join("rulebases/cartpole.frb")).unwrap()
+    );
+    let no_seed = friq(&["import", "tests/fixtures/valid/tiny.frb"]);
+    assert_eq!(no_seed.status.code(), Some(2));
+    assert!(stderr(&no_seed).contains("--like"), "{}", stderr(&no_seed));
+}
+
+fn reference_cartpole(dir: &Path) -> Option<std::path::PathBuf> {
+    let reference = reference_dir()?;
+    let out = dir.join("cp182.frb");
+    let table = reference.join("frirl_example_cartpole.frirlrb.txt");
+    let o = friq(&[
+        "import",
+        table.to_str().unwrap(),
+        "--like",
+        "rulebases/cartpole.frb",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    Some(out)
+}
+
+#[test]
+fn infer_answers_a_state_a_point_and_a_batch() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(rb) = reference_cartpole(dir.path()) else {
+        return;
+    };
+    let rb = rb.to_str().unwrap();
+    let at = friq(&["infer", rb, "--at", "shift=1,speed=0,pole=0.05,fall=-1"]);
+    assert_eq!(at.status.code(), Some(0), "{}", stderr(&at));
+    let text = stdout(&at);
+    assert!(text.contains("best action: right10"), "{text}");
+    assert!(text.contains("rules carrying the answer"), "{text}");
+    // A rule position is an exact hit: the answer is that rule's own q (FRIQ-SPEC.md 2.9).
+    let parsed = friq::language::load(Path::new(rb)).unwrap();
+    let r = &parsed.rules[40];
+    let at_rule = format!(
+        "shift={},speed={},pole={},fall={},force={}",
+        r.states[0], r.states[1], r.states[2], r.states[3], r.action
+    );
+    let json = friq(&["infer", rb, "--at", &at_rule, "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["q"].as_f64().unwrap().to_bits(), r.q.to_bits());
+    assert_eq!(v["rules"][0]["rule"], 41);
+    assert_eq!(v["rules"][0]["weight"], 1.0);
+    let queries = dir.path().join("q.csv");
+    std::fs::write(
+        &queries,
+        "shift,speed,pole,fall\n1,0,0.05,-1\nleft,stands,upright,right\n",
+    )
+    .unwrap();
+    let batch = friq(&["infer", rb, "--csv", queries.to_str().unwrap()]);
+    assert_eq!(batch.status.code(), Some(0), "{}", stderr(&batch));
+    let lines: Vec<String> = stdout(&batch).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), 3);
+    assert!(lines[0].starts_with("left10,left9,"));
+    assert_eq!(lines[1].split(',').count(), 21);
+    let bad = friq(&["infer", rb, "--at", "shift=1,sped=0,pole=0,fall=1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("did you mean `speed`?"),
+        "{}",
+        stderr(&bad)
+    );
+    let missing = friq(&["infer", rb, "--at", "shift=1"]);
+    assert!(
+        stderr(&missing).contains("no value for `speed`"),
+        "{}",
+        stderr(&missing)
+    );
+}
+
+#[test]
+fn general_and_fast_paths_agree_on_the_reference_rulebase() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(rb) = reference_cartpole(dir.path()) else {
+        return;
+    };
+    let rb = rb.to_str().unwrap();
+    let queries = dir.path().join("q.csv");
+    let mut text = String::from("shift,speed,pole,fall\n");
+    for i in 0..50 {
+        let f = i as f64;
+        text.push_str(&format!(
+            "{},{},{},{}\n",
+            (f * 0.37).sin() * 2.0,
+            (f * 0.11).cos(),
+            (f * 0.05).sin() * 0.3,
+            f * 0.1 - 2.5
+        ));
+    }
+    std::fs::write(&queries, text).unwrap();
+    let general = friq(&[
+        "infer",
+        rb,
+        "--csv",
+        queries.to_str().unwrap(),
+        "--path",
+        "general",
+    ]);
+    let fast = friq(&[
+        "infer",
+        rb,
+        "--csv",
+        queries.to_str().unwrap(),
+        "--path",
+        "fast",
+    ]);
+    assert_eq!(general.status.code(), Some(0));
+    assert_eq!(stdout(&general), stdout(&fast));
+}
+
+#[test]
+fn completions_are_generated() {
+    let o = friq(&["completions", "bash"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("friq"));
+}
