@@ -116,22 +116,18 @@ fn keyword(r: Rule) -> Option<&'static str> {
     })
 }
 
-/// The token at a byte offset, for "found `...`".
-fn found_at(text: &str, pos: usize) -> String {
-    let rest = &text[pos.min(text.len())..];
+/// The token at a byte offset, for "found `...`", and its length in bytes.
+fn found_at(text: &str, pos: usize) -> (String, usize) {
+    let rest = text.get(pos..).unwrap_or("");
     let token: String = rest
         .chars()
         .take_while(|c| !c.is_whitespace())
         .take(24)
         .collect();
-    if token.is_empty() {
-        if rest.is_empty() {
-            "the end of the file".into()
-        } else {
-            "a line break".into()
-        }
-    } else {
-        format!("`{token}`")
+    match (token.is_empty(), rest.is_empty()) {
+        (false, _) => (format!("`{token}`"), token.len()),
+        (true, true) => ("the end of the file".into(), 0),
+        (true, false) => ("a line break".into(), 0),
     }
 }
 
@@ -150,20 +146,15 @@ fn syntax_error(source: &Arc<Source>, err: pest::error::Error<Rule>) -> Error {
             keywords.extend(keyword(*r));
         }
     }
-    let found = found_at(&source.text, pos);
+    let (found, found_len) = found_at(&source.text, pos);
     let message = if expected.is_empty() {
         format!("unexpected {found}")
     } else {
         format!("expected {}, found {found}", join_prose(&expected))
     };
-    let end = pos
-        + found
-            .trim_matches('`')
-            .len()
-            .min(source.text.len() - pos.min(source.text.len()));
     let mut error = Error::new(ErrorKind::Syntax, message).at(Location {
         source: source.clone(),
-        span: pos..end.max(pos),
+        span: pos..pos + found_len,
     });
     let word = found.trim_matches('`');
     if let Some(k) = did_you_mean(word, keywords.iter().copied()).filter(|k| *k != word) {

@@ -144,3 +144,75 @@ fn set_assignments_are_checked() {
     assert!(parse_assignment("compat=clean").is_ok());
     assert!(parse_assignment("alpha").is_err());
 }
+
+mod never_panics {
+    use proptest::prelude::*;
+
+    fn seed_text() -> String {
+        std::fs::read_to_string(crate::common::root().join("tests/fixtures/valid/variants.frb"))
+            .unwrap()
+    }
+
+    #[derive(Debug, Clone)]
+    enum Edit {
+        Delete(usize, usize),
+        Insert(usize, String),
+        Swap(usize, usize),
+    }
+
+    fn edit() -> impl Strategy<Value = Edit> {
+        prop_oneof![
+            (any::<usize>(), 1usize..40).prop_map(|(a, n)| Edit::Delete(a, n)),
+            (any::<usize>(), "[a-z0-9 .,=(){}\"#\\n\\-é∞]{1,8}")
+                .prop_map(|(a, s)| Edit::Insert(a, s)),
+            (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Edit::Swap(a, b)),
+        ]
+    }
+
+    fn apply(text: &str, edits: &[Edit]) -> String {
+        let mut chars: Vec<char> = text.chars().collect();
+        for e in edits {
+            let n = chars.len().max(1);
+            match e {
+                Edit::Delete(a, len) => {
+                    let start = a % n;
+                    let end = (start + len).min(chars.len());
+                    chars.drain(start.min(end)..end);
+                }
+                Edit::Insert(a, s) => {
+                    let at = a % (chars.len() + 1);
+                    chars.splice(at..at, s.chars());
+                }
+                Edit::Swap(a, b) => {
+                    let len = chars.len();
+                    if len > 0 {
+                        chars.swap(a % len, b % len);
+                    }
+                }
+            }
+        }
+        chars.into_iter().collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        /// Bad input never panics: it parses, or every error renders with its excerpt.
+        #[test]
+        fn mutated_files_parse_or_report(edits in proptest::collection::vec(edit(), 1..6)) {
+            let text = apply(&seed_text(), &edits);
+            match friq::language::parse_str("mutated.frb", &text) {
+                Ok(rb) => {
+                    let printed = friq::language::print(&rb);
+                    let again = friq::language::parse_str("printed.frb", &printed);
+                    prop_assert!(again.is_ok(), "canonical text of a parsed file must parse");
+                }
+                Err(d) => {
+                    prop_assert!(!d.errors().is_empty());
+                    let rendered = format!("{d:#}");
+                    prop_assert!(rendered.contains("mutated.frb:"));
+                }
+            }
+        }
+    }
+}
