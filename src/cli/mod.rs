@@ -10,6 +10,7 @@ mod diff;
 mod export;
 mod fmt;
 mod import;
+mod infer;
 mod plot;
 mod sentences;
 mod table;
@@ -40,6 +41,7 @@ enum Command {
     Fmt(fmt::Args),
     Export(export::Args),
     Import(import::Args),
+    Infer(infer::Args),
     Table(table::Args),
     Sentences(sentences::Args),
     Diff(diff::Args),
@@ -62,10 +64,11 @@ pub fn main() -> i32 {
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
+        Command::Infer(a) => infer::run(a),
         Command::Table(a) => table::run(a),
+        Command::Sentences(a) => sentences::run(a),
         Command::Diff(a) => diff::run(a),
         Command::Plot(a) => plot::run(a),
-        Command::Sentences(a) => sentences::run(a),
         Command::Completions(a) => completions::run(a),
     }
 }

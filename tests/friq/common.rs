@@ -51,11 +51,6 @@ pub fn valid_fixture(name: &str) -> PathBuf {
     root().join("tests/fixtures/valid").join(name)
 }
 
-/// The `friq` binary, ready for arguments.
-pub fn friq() -> std::process::Command {
-    std::process::Command::new(env!("CARGO_BIN_EXE_friq"))
-}
-
 /// The file stem, for snapshot names.
 pub fn stem(path: &Path) -> String {
     path.file_stem()

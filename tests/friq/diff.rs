@@ -1,6 +1,7 @@
 //! Diffs of rule-bases: matching by position, tolerance, output formats and exit codes.
 
-use crate::common::{friq, load, valid_fixture};
+use crate::cli::friq;
+use crate::common::{load, valid_fixture};
 use friq::diff::{self, DimensionChange, RuleChange, TermChange};
 use friq::language::parse_str;
 use friq::model::Rule;
@@ -181,49 +182,31 @@ fn text_markdown_and_json() {
 
 #[test]
 fn exit_codes() {
-    let table2 = valid_fixture("table2.frb");
+    let table2 = "tests/fixtures/valid/table2.frb";
     let dir = tempfile::tempdir().unwrap();
     let b = dir.path().join("b.frb");
     std::fs::write(&b, modified_text()).unwrap();
-    let run = |args: &[&std::ffi::OsStr]| friq().arg("diff").args(args).output().unwrap();
+    let b = b.to_str().unwrap();
 
-    let same = run(&[table2.as_os_str(), table2.as_os_str()]);
+    let same = friq(&["diff", table2, table2]);
     assert_eq!(same.status.code(), Some(0));
-    assert!(
-        String::from_utf8(same.stdout)
-            .unwrap()
-            .contains("no differences")
-    );
+    assert!(String::from_utf8_lossy(&same.stdout).contains("no differences"));
 
-    let different = run(&[table2.as_os_str(), b.as_os_str()]);
+    let different = friq(&["diff", table2, b]);
     assert_eq!(different.status.code(), Some(1));
-    let out = String::from_utf8(different.stdout).unwrap();
+    let out = String::from_utf8_lossy(&different.stdout);
     assert!(out.contains("- R4: if shift is right"), "{out}");
     assert!(!out.contains('\x1b'), "no colour when not on a terminal");
 
-    let json = run(&[
-        table2.as_os_str(),
-        b.as_os_str(),
-        "--format".as_ref(),
-        "json".as_ref(),
-    ]);
+    let json = friq(&["diff", table2, b, "--format", "json"]);
     assert_eq!(json.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     assert_eq!(v["unchanged_rules"], 3);
 
-    let missing = run(&[table2.as_os_str(), dir.path().join("none.frb").as_os_str()]);
+    let missing = friq(&["diff", table2, "tests/fixtures/valid/none.frb"]);
     assert_eq!(missing.status.code(), Some(2));
-    assert!(
-        String::from_utf8(missing.stderr)
-            .unwrap()
-            .contains("cannot read")
-    );
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot read"));
 
-    let bad = run(&[
-        table2.as_os_str(),
-        table2.as_os_str(),
-        "--tolerance".as_ref(),
-        "-1".as_ref(),
-    ]);
+    let bad = friq(&["diff", table2, table2, "--tolerance", "-1"]);
     assert_eq!(bad.status.code(), Some(2));
 }

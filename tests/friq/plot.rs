@@ -2,7 +2,8 @@
 
 use std::collections::HashMap;
 
-use crate::common::{friq, load, valid_fixture};
+use crate::cli::friq;
+use crate::common::{load, valid_fixture};
 use friq::logs::{ReductionLog, TrainingLog};
 use friq::plot;
 use friq::source::Source;
@@ -231,73 +232,58 @@ fn the_reduction_history_marks_accepted_and_rejected_trials() {
     );
 }
 
+/// Run `friq` and require exit code 0.
+fn succeed(args: &[&str]) {
+    let out = friq(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+}
+
 #[test]
 fn the_plot_commands_write_svgs_and_report_located_log_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let out = friq()
-        .args(["plot", "partitions"])
-        .arg(valid_fixture("table2.frb"))
-        .arg("-o")
-        .arg(dir.path().join("plots"))
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let table2 = "tests/fixtures/valid/table2.frb";
+    succeed(&["plot", "partitions", table2, "-o", &path("plots")]);
     for name in ["shift", "speed", "pole", "fall", "force"] {
-        let svg = std::fs::read_to_string(dir.path().join(format!("plots/{name}.svg"))).unwrap();
-        elements(&svg);
+        elements(&std::fs::read_to_string(path(&format!("plots/{name}.svg"))).unwrap());
     }
 
-    let log = dir.path().join("train.csv");
-    std::fs::write(&log, TRAINING).unwrap();
-    let svg = dir.path().join("curve.svg");
-    let out = friq()
-        .args(["plot", "curve"])
-        .arg(&log)
-        .arg("-o")
-        .arg(&svg)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    elements(&std::fs::read_to_string(&svg).unwrap());
+    std::fs::write(path("train.csv"), TRAINING).unwrap();
+    succeed(&[
+        "plot",
+        "curve",
+        &path("train.csv"),
+        "-o",
+        &path("curve.svg"),
+    ]);
+    elements(&std::fs::read_to_string(path("curve.svg")).unwrap());
 
-    let red = dir.path().join("red.csv");
-    std::fs::write(&red, REDUCTION).unwrap();
-    let out = friq()
-        .args(["plot", "reduction"])
-        .arg(&red)
-        .args(["--initial-rules", "10", "-o"])
-        .arg(dir.path().join("red.svg"))
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    std::fs::write(path("red.csv"), REDUCTION).unwrap();
+    let (log, out) = (path("red.csv"), path("red.svg"));
+    succeed(&[
+        "plot",
+        "reduction",
+        &log,
+        "--initial-rules",
+        "10",
+        "-o",
+        &out,
+    ]);
+    elements(&std::fs::read_to_string(path("red.svg")).unwrap());
 
-    std::fs::write(&log, TRAINING.replace("2,51,", "2,5x1,")).unwrap();
-    let out = friq()
-        .args(["plot", "curve"])
-        .arg(&log)
-        .arg("-o")
-        .arg(&svg)
-        .output()
-        .unwrap();
+    std::fs::write(path("train.csv"), TRAINING.replace("2,51,", "2,5x1,")).unwrap();
+    let out = friq(&[
+        "plot",
+        "curve",
+        &path("train.csv"),
+        "-o",
+        &path("curve.svg"),
+    ]);
     assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains(&format!("{}:3:3", log.display()))
+        err.contains(&format!("{}:3:3", path("train.csv")))
             && err.contains("`steps` must be a whole number from 0, got `5x1`"),
         "{err}"
     );

@@ -1,7 +1,8 @@
 //! Reports: tables, labels and sentences through the shipped templates, the Markdown report,
 //! and templates replaced from a folder.
 
-use crate::common::{friq, load, root, shipped_rulebases, stem, valid_fixture};
+use crate::cli::friq;
+use crate::common::{load, root, shipped_rulebases, stem, valid_fixture};
 use friq::logs::{ReductionLog, TrainingLog};
 use friq::report::{
     self, LearningContext, ReductionContext, ReportContext, RuleBaseContext, Stage, TableStyle,
@@ -304,32 +305,22 @@ fn bad_syntax_is_reported_when_the_folder_is_loaded() {
 
 #[test]
 fn the_cli_prints_tables_and_sentences_and_reports_template_errors() {
-    let table2 = valid_fixture("table2.frb");
-    let out = friq()
-        .args(["table", "--labels", "--format", "md"])
-        .arg(&table2)
-        .output()
-        .unwrap();
+    let table2 = "tests/fixtures/valid/table2.frb";
+    let out = friq(&["table", "--labels", "--format", "md", table2]);
     assert_eq!(out.status.code(), Some(0));
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.starts_with("| R# | shift | speed  | pole pos"),
         "{text}"
     );
-    let out = friq().arg("sentences").arg(&table2).output().unwrap();
+    let out = friq(&["sentences", table2]);
     assert_eq!(out.status.code(), Some(0));
-    assert_eq!(String::from_utf8(out.stdout).unwrap().lines().count(), 5);
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 5);
 
     let dir = folder_with("table.txt.j2", "{{ nope }}\n");
-    let out = friq()
-        .arg("table")
-        .arg(&table2)
-        .arg("--templates")
-        .arg(dir.path())
-        .output()
-        .unwrap();
+    let out = friq(&["table", table2, "--templates", dir.path().to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("error: template `table.txt.j2`: undefined value"),
         "{err}"
