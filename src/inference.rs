@@ -18,9 +18,9 @@ pub enum Path {
     /// steepness), else the general one.
     #[default]
     Auto,
-    /// [M] general snapping: any universe and scaling.
+    /// \[M\] general snapping: any universe and scaling.
     General,
-    /// [C] fixres snapping, as the reference implementation.
+    /// \[C\] fixres snapping, as the reference implementation.
     Fast,
 }
 

@@ -15,6 +15,17 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
         .map_err(|e| Error::io(path, "create a temporary file next to", e))?;
     tmp.write_all(contents)
         .map_err(|e| Error::io(path, "write", e))?;
+    // A temp file is created owner-only; give the output the permissions of the file it
+    // replaces, or those of an ordinary new file.
+    let permissions = std::fs::metadata(path)
+        .map(|m| m.permissions())
+        .ok()
+        .or_else(new_file_permissions);
+    if let Some(p) = permissions {
+        tmp.as_file()
+            .set_permissions(p)
+            .map_err(|e| Error::io(path, "set the permissions of", e))?;
+    }
     tmp.as_file()
         .sync_all()
         .map_err(|e| Error::io(path, "write", e))?;
@@ -33,5 +44,44 @@ pub fn write_or_stdout(path: Option<&Path>, contents: &str) -> Result<(), Error>
                 .and_then(|_| out.flush())
                 .map_err(|e| Error::io(Path::new("<stdout>"), "write", e))
         }
+    }
+}
+
+/// The permissions of an ordinary new file (`rw-r--r--`) on Unix; elsewhere the temp file's
+/// own are fine.
+fn new_file_permissions() -> Option<std::fs::Permissions> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        Some(std::fs::Permissions::from_mode(0o644))
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn replaced_files_keep_their_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.txt");
+        write_atomic(&path, b"one").unwrap();
+        assert_eq!(
+            std::fs::metadata(&path).unwrap().permissions().mode() & 0o777,
+            0o644
+        );
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        assert_eq!(
+            std::fs::metadata(&path).unwrap().permissions().mode() & 0o777,
+            0o600
+        );
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! The grammar is `grammar/friq.pest` (documented there for humans). [`parse`] runs pest,
 //! lowers the pairs into the model (one function per grammar rule, `lower.rs`) and reports every
-//! syntax or semantic error of the file with its location. [`print`] writes the canonical form.
+//! syntax or semantic error of the file with its location. [`print()`] writes the canonical form.
 
 mod comments;
 mod lower;
