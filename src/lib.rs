@@ -1,5 +1,6 @@
 //! friq: fuzzy rule-bases learned by FRIQ-learning on top of FIVE.
 pub mod cli;
+pub mod diff;
 pub mod env;
 pub mod error;
 pub mod exchange;
@@ -7,9 +8,12 @@ pub mod five;
 pub mod inference;
 pub mod language;
 pub mod learn;
+pub mod logs;
 pub mod model;
 pub mod number;
 pub mod output;
+pub mod plot;
+pub mod report;
 pub mod source;
 
 pub use error::{Diagnostics, Error, ErrorKind};

@@ -2,7 +2,7 @@
 //!
 //! The grammar is `grammar/friq.pest` (documented there for humans). [`parse`] runs pest,
 //! lowers the pairs into the model (one function per grammar rule, `lower.rs`) and reports every
-//! syntax or semantic error of the file with its location. [`print`] writes the canonical form.
+//! syntax or semantic error of the file with its location. [`print()`] writes the canonical form.
 
 mod comments;
 mod lower;
@@ -13,7 +13,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 pub use lower::{quote_name, quote_string};
-pub use print::{print, rule as print_rule, value as print_value};
+pub use print::{
+    fuzzy_set as print_fuzzy_set, position as print_position, print, rule as print_rule,
+    scaling as print_scaling, universe as print_universe, value as print_value,
+};
 
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::{RuleBase, SettingName, SettingValue};

@@ -6,12 +6,13 @@ use std::cell::Cell;
 use std::io::{BufRead, BufReader};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 use approx::assert_abs_diff_eq;
 use friq::RuleBase;
 use friq::learn::{Backend, EpisodeReport, Evaluator, Learner, Problem, TrainSummary, evaluate};
 
+use crate::cli::{friq, stderr, stdout};
 use crate::common::{load, reference_dir, root};
 
 // ----- allocation counting (this test binary's allocator) -----
@@ -390,21 +391,6 @@ fn warm_episodes_do_not_allocate() {
 
 // ----- the command line -----
 
-fn friq(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_friq"))
-        .args(args)
-        .output()
-        .expect("friq runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 fn seed_path(file: &str) -> String {
     root().join("rulebases").join(file).display().to_string()
 }
@@ -500,6 +486,27 @@ fn trained_files_check_replay_and_train_on() {
         let text = std::fs::read_to_string(&again).unwrap();
         assert_eq!(text.matches("# Learned by friq ").count(), 2);
     }
+}
+
+#[test]
+fn train_creates_the_output_folder_and_names_the_log_after_the_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("new/folder/mc.frb");
+    let seed = seed_path("mountaincar.frb");
+    let o = friq(&[
+        "train",
+        &seed,
+        "-o",
+        out.to_str().unwrap(),
+        "--max-episodes",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.is_file());
+    let log = std::fs::read_to_string(dir.path().join("new/folder/mc.log.csv")).unwrap();
+    assert_eq!(log_rows(&log, 1), ["1,1000,-10000,20,0"]);
+    assert!(stdout(&o).contains("1 episode (stop test not met), 20 rules (12 learned)"));
+    assert!(stderr(&o).starts_with("episode 1: 20 rules, 1000 steps, reward -10000.000000\n"));
 }
 
 #[test]
