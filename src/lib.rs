@@ -15,6 +15,7 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod source;
+pub mod usage;
 
 pub use error::{Diagnostics, Error, ErrorKind};
 pub use model::RuleBase;

@@ -58,6 +58,16 @@ pub struct Trial {
     pub reward: f64,
 }
 
+/// The training log written next to a learned rule-base: `OUT.log.csv` for `OUT.frb`.
+pub fn training_log_path(rulebase: &Path) -> std::path::PathBuf {
+    rulebase.with_extension("log.csv")
+}
+
+/// The reduction log written next to a reduced rule-base: `OUT.reduce.csv` for `OUT.frb`.
+pub fn reduction_log_path(rulebase: &Path) -> std::path::PathBuf {
+    rulebase.with_extension("reduce.csv")
+}
+
 /// A training log: the construction episodes in order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainingLog {

@@ -14,6 +14,7 @@ mod fmt;
 mod import;
 mod infer;
 mod plot;
+mod report;
 mod run;
 mod sentences;
 mod table;
@@ -50,6 +51,7 @@ enum Command {
     Sentences(sentences::Args),
     Diff(diff::Args),
     Plot(plot::Args),
+    Report(report::Args),
     Train(train::Args),
     Run(run::Args),
     Bench(bench::Args),
@@ -76,6 +78,7 @@ pub fn main() -> i32 {
         Command::Sentences(a) => sentences::run(a),
         Command::Diff(a) => diff::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Report(a) => report::run(a),
         Command::Train(a) => train::run(a),
         Command::Run(a) => run::run(a),
         Command::Bench(a) => bench::run(a),

@@ -57,11 +57,6 @@ pub fn run(args: Args) -> i32 {
     }
 }
 
-/// The episode log next to `out`: `OUT.log.csv` for `OUT.frb`.
-pub fn log_path(out: &Path) -> PathBuf {
-    out.with_extension("log.csv")
-}
-
 fn train(args: &Args) -> Result<(), Diagnostics> {
     let started = Instant::now();
     let seed = language::load(&args.input)?;
@@ -95,7 +90,7 @@ fn train(args: &Args) -> Result<(), Diagnostics> {
     // What we write must read back: `check` accepts it and `train` can continue from it.
     language::parse_str(&args.output.display().to_string(), &text)?;
     output::write_atomic(&args.output, text.as_bytes())?;
-    let log_file = log_path(&args.output);
+    let log_file = crate::logs::training_log_path(&args.output);
     output::write_atomic(&log_file, log.as_bytes())?;
     if !args.quiet {
         print_summary(&learned, &seed, &summary, &args.output, &log_file, started);

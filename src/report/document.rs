@@ -11,6 +11,7 @@ use super::RuleBaseContext;
 use crate::error::Error;
 use crate::logs::{Episode, ReductionLog, TrainingLog, Trial};
 use crate::model::{RuleBase, SettingName, SettingValue};
+use crate::usage::Usage;
 
 /// The context of the `report` template.
 #[derive(Debug, Clone, Serialize)]
@@ -68,6 +69,12 @@ pub struct Stage {
 pub struct UsageContext {
     /// One row per rule, in rule-base order.
     pub rows: Vec<UsageRow>,
+    /// Number of greedy selections measured.
+    pub selections: usize,
+    /// Steps of the measured episode.
+    pub steps: usize,
+    /// Reward of the measured episode.
+    pub reward: f64,
 }
 
 /// The usage of one rule.
@@ -81,6 +88,8 @@ pub struct UsageRow {
     pub percent: f64,
     /// The usage label of u_r/max u ([`usage_label`]).
     pub label: &'static str,
+    /// How many selections the rule carried the largest weight at the chosen action.
+    pub decisive: usize,
 }
 
 /// A construction run.
@@ -164,21 +173,29 @@ impl Summary {
 }
 
 impl UsageContext {
-    /// Usage rows from the per-rule sums u_r, in rule-base order.
-    pub fn new(usage: &[f64]) -> UsageContext {
-        let max = usage.iter().copied().fold(0.0, f64::max);
-        let total: f64 = usage.iter().sum();
+    /// Usage rows from a measured greedy episode, in rule-base order.
+    pub fn new(usage: &Usage) -> UsageContext {
+        let max = usage.weight.iter().copied().fold(0.0, f64::max);
+        let total: f64 = usage.weight.iter().sum();
         let rows = usage
+            .weight
             .iter()
+            .zip(&usage.decisive)
             .enumerate()
-            .map(|(i, &u)| UsageRow {
+            .map(|(i, (&u, &decisive))| UsageRow {
                 rule: i + 1,
                 usage: u,
                 percent: if total > 0.0 { 100.0 * u / total } else { 0.0 },
                 label: usage_label(if max > 0.0 { u / max } else { 0.0 }),
+                decisive,
             })
             .collect();
-        UsageContext { rows }
+        UsageContext {
+            rows,
+            selections: usage.selections,
+            steps: usage.outcome.steps,
+            reward: usage.outcome.reward,
+        }
     }
 }
 
@@ -234,13 +251,27 @@ impl ReductionContext {
 mod tests {
     use super::*;
 
+    /// A measured usage with the given weights, no decisive counts.
+    pub fn usage(weight: &[f64]) -> Usage {
+        Usage {
+            weight: weight.to_vec(),
+            decisive: vec![0; weight.len()],
+            selections: 1,
+            outcome: crate::learn::EpisodeOutcome {
+                steps: 1,
+                reward: 0.0,
+                success: false,
+            },
+        }
+    }
+
     #[test]
     fn usage_labels_follow_the_reference() {
         assert_eq!(usage_label(0.0), "zero");
         assert_eq!(usage_label(0.007), "negligible");
         assert_eq!(usage_label(0.5), "medium");
         assert_eq!(usage_label(0.85), "very high");
-        let u = UsageContext::new(&[1.0, 3.0, 0.0]);
+        let u = UsageContext::new(&usage(&[1.0, 3.0, 0.0]));
         assert_eq!(u.rows[1].label, "very high");
         assert_eq!(u.rows[0].percent, 25.0);
         assert_eq!(u.rows[2].label, "zero");

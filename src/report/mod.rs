@@ -14,6 +14,7 @@
 
 mod context;
 mod document;
+pub mod folder;
 mod templates;
 
 pub use context::{
@@ -72,7 +73,15 @@ pub fn sentences(rb: &RuleBase, templates: &Templates) -> Result<String, Error> 
     templates.render(Template::Sentences, &RuleBaseContext::new(rb))
 }
 
-/// The Markdown report.
-pub fn report(context: &ReportContext, templates: &Templates) -> Result<String, Error> {
-    templates.render(Template::Report, context)
+/// The report, as Markdown or plain text.
+pub fn report(
+    context: &ReportContext,
+    format: TextFormat,
+    templates: &Templates,
+) -> Result<String, Error> {
+    let template = match format {
+        TextFormat::Markdown => Template::Report,
+        TextFormat::Text => Template::ReportText,
+    };
+    templates.render(template, context)
 }

@@ -33,6 +33,8 @@ pub enum Template {
     Sentences,
     /// `report.md.j2`: the Markdown report of a run.
     Report,
+    /// `report.txt.j2`: the same as plain text.
+    ReportText,
 }
 
 /// The shipped templates by file name; `macros.j2` holds the macros the others import.
@@ -50,6 +52,10 @@ const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../templates/sentences.txt.j2"),
     ),
     ("report.md.j2", include_str!("../../templates/report.md.j2")),
+    (
+        "report.txt.j2",
+        include_str!("../../templates/report.txt.j2"),
+    ),
 ];
 
 impl Template {
@@ -61,6 +67,7 @@ impl Template {
         Template::LabelsMarkdown,
         Template::Sentences,
         Template::Report,
+        Template::ReportText,
     ];
 
     /// The file name.
@@ -72,6 +79,7 @@ impl Template {
             Template::LabelsMarkdown => "labels.md.j2",
             Template::Sentences => "sentences.txt.j2",
             Template::Report => "report.md.j2",
+            Template::ReportText => "report.txt.j2",
         }
     }
 }

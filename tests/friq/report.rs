@@ -34,7 +34,12 @@ fn tables_labels_and_sentences_snapshots() {
         }
         let text = report::sentences(&rb, &templates).unwrap();
         insta::assert_snapshot!(format!("sentences@{name}"), text);
-        let text = report::report(&ReportContext::new(&rb), &templates).unwrap();
+        let text = report::report(
+            &ReportContext::new(&rb),
+            report::TextFormat::Markdown,
+            &templates,
+        )
+        .unwrap();
         insta::assert_snapshot!(format!("report@{name}"), text);
     }
 }
@@ -157,7 +162,9 @@ fn every_shipped_template_is_loaded_and_renders() {
     for &t in Template::ALL {
         assert!(embedded.contains(&t.file_name()));
         let text = match t {
-            Template::Report => templates.render(t, &ReportContext::new(&rb)),
+            Template::Report | Template::ReportText => {
+                templates.render(t, &ReportContext::new(&rb))
+            }
             _ => templates.render(t, &RuleBaseContext::new(&rb)),
         }
         .unwrap_or_else(|e| panic!("{}: {e:#}", t.file_name()));
@@ -192,7 +199,16 @@ fn a_full_report_has_its_optional_sections() {
         .map(|f| format!("plots/{f}"))
         .collect();
     ctx.set_partition_plots(&paths);
-    ctx.usage = Some(UsageContext::new(&[120.0, 3.5, 40.0, 0.0, 1.0]));
+    ctx.usage = Some(UsageContext::new(&friq::usage::Usage {
+        weight: vec![120.0, 3.5, 40.0, 0.0, 1.0],
+        decisive: vec![30, 0, 12, 0, 1],
+        selections: 43,
+        outcome: friq::learn::EpisodeOutcome {
+            steps: 42,
+            reward: 1234.5,
+            success: true,
+        },
+    }));
     let training = TrainingLog::parse(&Source::new(
         "t.csv",
         "episode,steps,reward,rules,max_dq,seconds\n1,32,-14310.823782,33,200,0.01\n2,1000,5010.575158,42,3,0.5\n",
@@ -206,7 +222,7 @@ fn a_full_report_has_its_optional_sections() {
     .unwrap();
     ctx.reduction =
         Some(ReductionContext::new(&reduction, 6, Some("reduction.svg".into())).unwrap());
-    let text = report::report(&ctx, &Templates::embedded()).unwrap();
+    let text = report::report(&ctx, report::TextFormat::Markdown, &Templates::embedded()).unwrap();
     for needle in [
         "| rules | seed 32 → constructed 182 → reduced 5 |",
         "![partition of pole pos](plots/pole.svg)",
@@ -225,7 +241,12 @@ fn a_full_report_has_its_optional_sections() {
 #[test]
 fn a_minimal_report_leaves_the_optional_sections_out() {
     let rb = load(&valid_fixture("tiny.frb"));
-    let text = report::report(&ReportContext::new(&rb), &Templates::embedded()).unwrap();
+    let text = report::report(
+        &ReportContext::new(&rb),
+        report::TextFormat::Markdown,
+        &Templates::embedded(),
+    )
+    .unwrap();
     for absent in [
         "## Rule usage",
         "## Learning",
@@ -326,4 +347,103 @@ fn the_cli_prints_tables_and_sentences_and_reports_template_errors() {
         "{err}"
     );
     assert!(err.contains("table.txt.j2:1:4"), "{err}");
+}
+
+mod folder {
+    use crate::common::root;
+    use friq::report::folder::{Inputs, write};
+    use friq::report::{Templates, TextFormat};
+
+    /// Every image a report refers to, `![..](FILE)`.
+    fn images(report: &str) -> Vec<String> {
+        report
+            .match_indices("](")
+            .map(|(i, _)| report[i + 2..].split(')').next().unwrap().to_string())
+            .collect()
+    }
+
+    #[test]
+    fn a_trained_rulebase_reports_usage_learning_and_every_plot() {
+        let seed = friq::language::load(&root().join("rulebases/mountaincar.frb")).unwrap();
+        let (learned, _) = friq::learn::train(&seed, friq::learn::Backend::Cached).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let rb_path = dir.path().join("mc.frb");
+        std::fs::write(&rb_path, friq::language::print(&learned)).unwrap();
+        let usage = friq::usage::measure(&learned).unwrap();
+        // Every normalised weight vector sums to 1, and every choice has one decisive rule.
+        let total: f64 = usage.weight.iter().sum();
+        let actions = learned.action.terms.len() as f64;
+        approx::assert_relative_eq!(
+            total,
+            usage.selections as f64 * actions,
+            max_relative = 1e-9
+        );
+        assert_eq!(usage.decisive.iter().sum::<usize>(), usage.selections);
+        assert_eq!(usage.selections, usage.outcome.steps + 1);
+
+        let out = dir.path().join("report");
+        let inputs = Inputs {
+            usage: true,
+            ..Inputs::default()
+        };
+        let path = write(
+            &learned,
+            &out,
+            TextFormat::Markdown,
+            &Templates::embedded(),
+            &inputs,
+        )
+        .unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("## Rule usage"), "{text}");
+        let pictures = images(&text);
+        assert_eq!(
+            pictures.len(),
+            3,
+            "one partition plot per dimension: {pictures:?}"
+        );
+        for p in pictures {
+            assert!(out.join(&p).is_file(), "{p} is referenced but missing");
+        }
+        let txt = write(
+            &learned,
+            &out,
+            TextFormat::Text,
+            &Templates::embedded(),
+            &inputs,
+        )
+        .unwrap();
+        assert!(std::fs::read_to_string(txt).unwrap().contains("Rule usage"));
+    }
+
+    #[test]
+    fn report_command_finds_the_training_log() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("mc.frb");
+        let o = crate::cli::friq(&[
+            "train",
+            "rulebases/mountaincar.frb",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let rep = dir.path().join("rep");
+        let o = crate::cli::friq(&["report", out.to_str().unwrap(), "-o", rep.to_str().unwrap()]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let text = std::fs::read_to_string(rep.join("report.md")).unwrap();
+        assert!(text.contains("## Learning"), "{text}");
+        assert!(text.contains("![learning curve](learning.svg)"));
+        assert!(rep.join("learning.svg").is_file());
+    }
 }

@@ -1,0 +1,68 @@
+//! `friq report RB.frb -o DIR [--format md|txt]`: a report folder.
+
+use std::path::PathBuf;
+
+use super::TemplatesArg;
+use super::table::FormatArg;
+use crate::report::folder::{self, Inputs};
+use crate::{language, logs};
+
+/// Write a report of a rule-base: `report.md` (or `report.txt`) and the SVGs it shows.
+///
+/// The report has the summary (environment, settings, seed), every dimension with its
+/// partition plot, the rules as tables (term names, then labels and quality words) and as
+/// sentences, and the rule usage of one greedy episode when the file names an environment.
+/// The learning curve and the reduction history are added when their logs are found: by
+/// default `RB.log.csv` and `RB.reduce.csv` next to the rule-base, as `train` and `reduce`
+/// write them.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The `.frb` file.
+    file: PathBuf,
+    /// The folder to write (created if needed).
+    #[arg(long, short)]
+    output: PathBuf,
+    /// Markdown (`report.md`) or plain text (`report.txt`).
+    #[arg(long, short, value_enum, default_value = "md")]
+    format: FormatArg,
+    /// The training log (default: RB.log.csv if it exists).
+    #[arg(long)]
+    training_log: Option<PathBuf>,
+    /// The reduction log (default: RB.reduce.csv if it exists).
+    #[arg(long)]
+    reduction_log: Option<PathBuf>,
+    /// Skip the greedy episode that measures rule usage.
+    #[arg(long)]
+    no_usage: bool,
+    #[command(flatten)]
+    templates: TemplatesArg,
+}
+
+pub fn run(args: Args) -> i32 {
+    let rb = match language::load(&args.file) {
+        Ok(rb) => rb,
+        Err(d) => return super::fail(&d),
+    };
+    let templates = match args.templates.load() {
+        Ok(t) => t,
+        Err(e) => return super::fail(&e),
+    };
+    let existing = |p: PathBuf| p.is_file().then_some(p);
+    let inputs = Inputs {
+        training_log: args
+            .training_log
+            .or_else(|| existing(logs::training_log_path(&args.file))),
+        reduction_log: args
+            .reduction_log
+            .or_else(|| existing(logs::reduction_log_path(&args.file))),
+        stages: Vec::new(),
+        usage: !args.no_usage,
+    };
+    match folder::write(&rb, &args.output, args.format.into(), &templates, &inputs) {
+        Ok(path) => {
+            println!("wrote {}", path.display());
+            super::SUCCESS
+        }
+        Err(d) => super::fail(&d),
+    }
+}

@@ -1,0 +1,117 @@
+//! Rule usage in a greedy run (FRIQ-SPEC.md 6, "Measure RB usage").
+//!
+//! One greedy episode without updates. At every greedy selection (the first one and one per
+//! step), for every candidate action, the normalised weight vector of FIVE (2.10; an exact hit
+//! gives 1 to each hitting rule) is added to a per-rule sum u_r. Beside the reference's sums,
+//! friq counts how often each rule carries the largest weight at the action actually chosen:
+//! the rule that "decided" that step.
+
+use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::five::Hit;
+use crate::inference::{Interpolator, Path};
+use crate::learn::{Backend, EpisodeOutcome, Evaluator, Problem};
+use crate::model::RuleBase;
+
+/// What one greedy episode says about each rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Usage {
+    /// Σ of the rule's normalised weight over every selection and candidate action.
+    pub weight: Vec<f64>,
+    /// How many selections the rule carried the largest weight at the chosen action.
+    pub decisive: Vec<usize>,
+    /// Number of greedy selections.
+    pub selections: usize,
+    /// The episode that was measured.
+    pub outcome: EpisodeOutcome,
+}
+
+/// Run one greedy episode of the rule-base's environment and measure each rule's usage.
+/// O(selections × actions × rules).
+pub fn measure(rb: &RuleBase) -> Result<Usage, Diagnostics> {
+    let problem = Problem::new(rb)?;
+    let mut evaluator = Evaluator::new(&problem, rb, Backend::Cached)?;
+    // The states each selection saw, and the action it chose.
+    let mut selections: Vec<(Vec<f64>, usize)> = Vec::new();
+    let mut last_next = None;
+    let mut trace = |r: &crate::learn::StepRecord<'_>| {
+        selections.push((r.quantized.to_vec(), r.action));
+        last_next = Some((r.state.to_vec(), r.action_value));
+    };
+    let outcome = evaluator.run_traced(&problem, None, Some(&mut trace));
+    let fi = Interpolator::new(rb, Path::Auto)?;
+    // The selection after the last step (3.4 selects a2 even on a terminal step).
+    if let Some((state, action)) = last_next {
+        let env = problem.env();
+        let mut next = vec![0.0; state.len()];
+        let mut quantized = vec![0.0; state.len()];
+        env.step(&state, action, &mut next);
+        env.quantize(&next, &mut quantized);
+        let mut ws = fi.workspace();
+        let best = fi.at_state(&quantized, 0, &mut ws)?.best;
+        selections.push((quantized, best));
+    }
+    accumulate(&fi, rb.rules.len(), &selections, outcome).map_err(Diagnostics::from)
+}
+
+fn accumulate(
+    fi: &Interpolator,
+    rules: usize,
+    selections: &[(Vec<f64>, usize)],
+    outcome: EpisodeOutcome,
+) -> Result<Usage, Error> {
+    let mut usage = Usage {
+        weight: vec![0.0; rules],
+        decisive: vec![0; rules],
+        selections: selections.len(),
+        outcome,
+    };
+    let mut ws = fi.workspace();
+    let mut w = Vec::with_capacity(rules);
+    let mut point = Vec::new();
+    for (state, chosen) in selections {
+        for (i, &a) in fi.actions().values().iter().enumerate() {
+            point.clear();
+            point.extend_from_slice(state);
+            point.push(a);
+            let hit = fi
+                .engine()
+                .normalized_weights(&point, &mut ws, &mut w)
+                .map_err(|e| Error::new(ErrorKind::InvalidValue, format!("usage: {e}")))?;
+            for (u, x) in usage.weight.iter_mut().zip(&w) {
+                *u += x;
+            }
+            if i == *chosen {
+                let top = match hit {
+                    Hit::Exact { first, .. } => Some(first),
+                    Hit::Interpolated { .. } => first_max(&w),
+                };
+                if let Some(r) = top {
+                    usage.decisive[r] += 1;
+                }
+            }
+        }
+    }
+    Ok(usage)
+}
+
+/// Index of the first largest positive weight.
+fn first_max(w: &[f64]) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (i, x) in w.iter().enumerate() {
+        if *x > 0.0 && best.is_none_or(|b| *x > w[b]) {
+            best = Some(i);
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_max_takes_the_first_of_equals() {
+        assert_eq!(first_max(&[0.2, 0.4, 0.4]), Some(1));
+        assert_eq!(first_max(&[0.0, 0.0]), None);
+    }
+}
