@@ -3,13 +3,15 @@
 //! [`Interpolator`] builds the per-dimension vague environments from the model (universe,
 //! scaling, FRIQ-SPEC.md 2.1-2.5), loads the rules in rule-base order and answers: q for every
 //! action at a state with the best action and the rules that carry the answer, or the one
-//! interpolated q at a full state-action point.
+//! interpolated q at a full state-action point. [`parse_point`] reads the values a user gives
+//! by name (`shift=1,pole=upright`), as `friq infer --at` and `friq plot surface --fix` do.
 
 use serde::Serialize;
 
-use crate::error::{Error, ErrorKind};
+use crate::error::{Error, ErrorKind, did_you_mean, list_words};
 use crate::five::{self, ActionSet, Engine, ExactHit, Hit, SnapPath, VagueEnv, Workspace};
 use crate::model::{Dimension, FuzzySet, RuleBase, Scaling, UniverseSpec};
+use crate::number;
 
 /// Which FIVE path answers queries (FRIQ-SPEC.md 2.6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -213,4 +215,170 @@ impl Interpolator {
 
 fn query_error(e: five::FiveError) -> Error {
     Error::new(ErrorKind::InvalidValue, format!("query: {e}"))
+}
+
+/// Values given by name for some of a rule-base's dimensions (`shift=1,pole=upright`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartialPoint {
+    /// One entry per dimension, the states then the action: the value (NaN for `any`), or
+    /// `None` where none was given.
+    pub values: Vec<Option<f64>>,
+}
+
+impl PartialPoint {
+    /// Resolve `(name, value)` pairs against the rule-base's dimensions: a value is a number,
+    /// a term name of that dimension, or `any` (don't care, states only). Names and values are
+    /// trimmed; a dimension given twice is an error.
+    pub fn from_pairs<'a>(
+        rb: &RuleBase,
+        pairs: impl IntoIterator<Item = (&'a str, &'a str)>,
+    ) -> Result<PartialPoint, Error> {
+        let n = rb.states.len();
+        let mut values: Vec<Option<f64>> = vec![None; n + 1];
+        for (name, text) in pairs {
+            let (name, text) = (name.trim(), text.trim());
+            let Some((k, dim)) = rb.dimension_named(name) else {
+                let names: Vec<&str> = rb.dimensions().map(|d| d.name.as_str()).collect();
+                let e = Error::new(
+                    ErrorKind::UnknownName,
+                    format!("unknown dimension `{name}`"),
+                );
+                return Err(match did_you_mean(name, names.iter().copied()) {
+                    Some(s) => e.hint(format!("did you mean `{s}`?")),
+                    None => e.hint(format!("the dimensions are {}", list_words(&names))),
+                });
+            };
+            if values[k].is_some() {
+                return Err(
+                    Error::new(ErrorKind::Duplicate, format!("`{name}` is given twice"))
+                        .hint("give each dimension one value"),
+                );
+            }
+            values[k] = Some(dimension_value(dim, text, k < n)?);
+        }
+        Ok(PartialPoint { values })
+    }
+
+    /// The value of every state dimension; a state without one is an error that asks for it.
+    pub fn states(&self, rb: &RuleBase) -> Result<Vec<f64>, Error> {
+        rb.states
+            .iter()
+            .zip(&self.values)
+            .map(|(d, v)| {
+                v.ok_or_else(|| {
+                    Error::new(
+                        ErrorKind::Missing,
+                        format!("the query gives no value for `{}`", d.name),
+                    )
+                    .hint(format!(
+                        "add `{}=VALUE` (a number, a term or `any`)",
+                        d.name
+                    ))
+                })
+            })
+            .collect()
+    }
+
+    /// The action's value, if given.
+    pub fn action(&self) -> Option<f64> {
+        self.values.last().copied().flatten()
+    }
+}
+
+/// Read `NAME=VALUE` pairs separated by commas (`shift=1,speed=0,pole=upright`) against the
+/// rule-base's dimensions; see [`PartialPoint::from_pairs`].
+pub fn parse_point(rb: &RuleBase, text: &str) -> Result<PartialPoint, Error> {
+    let pairs = text
+        .split(',')
+        .map(|p| {
+            p.split_once('=').ok_or_else(|| {
+                let example: Vec<String> = rb
+                    .states
+                    .iter()
+                    .take(2)
+                    .map(|d| match d.terms.first() {
+                        Some(t) => format!("{}={}", d.name, t.name),
+                        None => format!("{}=0", d.name),
+                    })
+                    .collect();
+                Error::new(
+                    ErrorKind::Syntax,
+                    format!("expected `DIM=VALUE`, got `{}`", p.trim()),
+                )
+                .hint(format!(
+                    "write `DIM=VALUE` pairs separated by commas, e.g. `{}`",
+                    example.join(",")
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    PartialPoint::from_pairs(rb, pairs)
+}
+
+/// One dimension's value from text: a term name, a finite number, or `any` (NaN, "don't
+/// care") when `any_allowed`.
+fn dimension_value(dim: &Dimension, text: &str, any_allowed: bool) -> Result<f64, Error> {
+    match (text, number::parse(text), dim.term_named(text)) {
+        ("any", _, _) if any_allowed => Ok(f64::NAN),
+        (_, _, Some(t)) => Ok(t.value),
+        (_, Some(v), _) if v.is_finite() => Ok(v),
+        _ => {
+            let names: Vec<&str> = dim.terms.iter().map(|t| t.name.as_str()).collect();
+            let e = Error::new(
+                ErrorKind::UnknownName,
+                format!("`{text}` is neither a number nor a term of `{}`", dim.name),
+            );
+            Err(match did_you_mean(text, names.iter().copied()) {
+                Some(s) => e.hint(format!("did you mean `{s}`?")),
+                None => e.hint(format!(
+                    "the terms of `{}` are {}",
+                    dim.name,
+                    list_words(&names)
+                )),
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RB: &str = "rulebase t\n\
+        state shift {\n universe -2 .. 2 step 0.5\n scaling 1\n term left = -1\n term right = 1\n}\n\
+        state speed {\n universe -2 .. 2 step 0.5\n scaling 1\n term slow = 0\n}\n\
+        action force {\n universe -1 .. 1 step 0.5\n scaling 1\n term push = 1\n}\n\
+        if shift is right then push (q = 1)\n";
+
+    #[test]
+    fn points_are_read_by_name() {
+        let rb = crate::language::parse_str("t.frb", RB).unwrap();
+        let p = parse_point(&rb, " shift = right , speed=any,force=0.5").unwrap();
+        assert_eq!(p.values[0], Some(1.0));
+        assert!(p.values[1].unwrap().is_nan());
+        assert_eq!(p.action(), Some(0.5));
+        assert_eq!(p.states(&rb).unwrap()[0], 1.0);
+        let p = parse_point(&rb, "speed=-0.25").unwrap();
+        assert_eq!(
+            (p.values[0], p.values[1], p.action()),
+            (None, Some(-0.25), None)
+        );
+        let e = p.states(&rb).unwrap_err();
+        assert_eq!(e.message(), "the query gives no value for `shift`");
+        let e = |text: &str| parse_point(&rb, text).unwrap_err();
+        assert_eq!(e("shift=1,shift=2").message(), "`shift` is given twice");
+        assert_eq!(e("shfit=1").hint_text(), Some("did you mean `shift`?"));
+        assert_eq!(e("shift=rigth").hint_text(), Some("did you mean `right`?"));
+        assert_eq!(e("shift").message(), "expected `DIM=VALUE`, got `shift`");
+        assert!(
+            e("force=any")
+                .message()
+                .contains("neither a number nor a term")
+        );
+        assert!(
+            e("speed=inf")
+                .message()
+                .contains("neither a number nor a term")
+        );
+    }
 }

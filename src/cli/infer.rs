@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::error::{Error, ErrorKind, did_you_mean, list_words};
-use crate::inference::{Interpolator, Path};
+use crate::error::{Error, ErrorKind};
+use crate::inference::{Interpolator, PartialPoint, Path, parse_point};
 use crate::model::RuleBase;
 use crate::{language, number, output};
 
@@ -72,6 +72,15 @@ struct Query {
     action: Option<f64>,
 }
 
+impl Query {
+    fn new(rb: &RuleBase, point: &PartialPoint) -> Result<Query, Error> {
+        Ok(Query {
+            states: point.states(rb)?,
+            action: point.action(),
+        })
+    }
+}
+
 pub fn run(args: Args) -> i32 {
     match answer(&args) {
         Ok(text) => match output::write_or_stdout(args.output.as_deref(), &text) {
@@ -86,76 +95,12 @@ fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
     let rb = language::load(&args.file)?;
     match (&args.at, &args.csv) {
         (Some(at), _) => {
-            let query = parse_query(&rb, at.split(',').map(|p| p.split_once('=').ok_or(p)))?;
+            let query = Query::new(&rb, &parse_point(&rb, at)?)?;
             Ok(single(&rb, &query, args)?)
         }
         (None, Some(path)) => Ok(batch(&rb, path, args)?),
         (None, None) => Err(Error::new(ErrorKind::Missing, "give `--at` or `--csv`").into()),
     }
-}
-
-/// Resolve `name=value` pairs against the rule-base's dimensions.
-fn parse_query<'a>(
-    rb: &RuleBase,
-    pairs: impl Iterator<Item = Result<(&'a str, &'a str), &'a str>>,
-) -> Result<Query, Error> {
-    let n = rb.states.len();
-    let mut values: Vec<Option<f64>> = vec![None; n + 1];
-    for pair in pairs {
-        let (name, text) = pair.map_err(|p| {
-            Error::new(
-                ErrorKind::Syntax,
-                format!("expected `DIM=VALUE`, got `{p}`"),
-            )
-            .hint("e.g. `--at \"shift=1,speed=0\"`")
-        })?;
-        let (name, text) = (name.trim(), text.trim());
-        let Some((k, dim)) = rb.dimension_named(name) else {
-            let names: Vec<&str> = rb.dimensions().map(|d| d.name.as_str()).collect();
-            let e = Error::new(
-                ErrorKind::UnknownName,
-                format!("unknown dimension `{name}`"),
-            );
-            return Err(match did_you_mean(name, names.iter().copied()) {
-                Some(s) => e.hint(format!("did you mean `{s}`?")),
-                None => e.hint(format!("the dimensions are {}", list_words(&names))),
-            });
-        };
-        let value = match (text, number::parse(text), dim.term_named(text)) {
-            ("any", _, _) if k < n => f64::NAN,
-            (_, _, Some(t)) => t.value,
-            (_, Some(v), _) if v.is_finite() => v,
-            _ => {
-                let names: Vec<&str> = dim.terms.iter().map(|t| t.name.as_str()).collect();
-                let e = Error::new(
-                    ErrorKind::UnknownName,
-                    format!("`{text}` is neither a number nor a term of `{name}`"),
-                );
-                return Err(match did_you_mean(text, names.iter().copied()) {
-                    Some(s) => e.hint(format!("did you mean `{s}`?")),
-                    None => e.hint(format!("the terms of `{name}` are {}", list_words(&names))),
-                });
-            }
-        };
-        values[k] = Some(value);
-    }
-    let mut states = Vec::with_capacity(n);
-    for (d, v) in rb.states.iter().zip(&values) {
-        states.push(v.ok_or_else(|| {
-            Error::new(
-                ErrorKind::Missing,
-                format!("the query gives no value for `{}`", d.name),
-            )
-            .hint(format!(
-                "add `{}=VALUE` (a number, a term or `any`)",
-                d.name
-            ))
-        })?);
-    }
-    Ok(Query {
-        states,
-        action: values[n],
-    })
 }
 
 #[derive(Serialize)]
@@ -297,16 +242,14 @@ fn batch(rb: &RuleBase, path: &std::path::Path, args: &Args) -> Result<String, E
                 ),
             ));
         }
-        let query = parse_query(
-            rb,
-            names.iter().copied().zip(fields.iter().copied()).map(Ok),
-        )
-        .map_err(|e| {
-            Error::new(
-                e.kind(),
-                format!("{}:{}: {}", path.display(), i + 1, e.message()),
-            )
-        })?;
+        let query = PartialPoint::from_pairs(rb, names.iter().copied().zip(fields.iter().copied()))
+            .and_then(|p| Query::new(rb, &p))
+            .map_err(|e| {
+                Error::new(
+                    e.kind(),
+                    format!("{}:{}: {}", path.display(), i + 1, e.message()),
+                )
+            })?;
         if *full_points.get_or_insert(query.action.is_some()) != query.action.is_some() {
             return Err(Error::new(
                 ErrorKind::Import,

@@ -1,12 +1,16 @@
-//! `friq plot partitions|curve|reduction ...`: SVG plots of a rule-base or a run.
+//! `friq plot partitions|surface|curve|reduction ...`: SVG plots of a rule-base or a run.
 
 use std::path::{Path, PathBuf};
 
+use crate::error::{Error, ErrorKind, did_you_mean, list_words};
+use crate::inference::parse_point;
 use crate::logs::{ReductionLog, TrainingLog};
 use crate::model::RuleBase;
+use crate::plot::{SurfaceSpec, SurfaceValue};
 use crate::{language, output, plot};
 
-/// Draw SVG plots of a rule-base's partitions, a learning curve or a reduction history.
+/// Draw SVG plots of a rule-base's partitions or policy surface, a learning curve or a
+/// reduction history.
 ///
 /// The same input always gives the same bytes.
 #[derive(clap::Args)]
@@ -24,6 +28,37 @@ enum What {
         file: PathBuf,
         /// The folder to write into (created if missing).
         #[arg(long, short, value_name = "DIR")]
+        output: PathBuf,
+    },
+    /// A heat map over two state dimensions, the others fixed: each cell coloured by the
+    /// greedy action at its centre (a legend of the actions that occur) or by the best q there
+    /// (a colour bar).
+    ///
+    /// Each axis spans the dimension's terms and rule positions, padded by one grid step (its
+    /// `resolution`, else its smallest term gap) on each side, within the universe. The cells
+    /// are answered as `friq infer --at` answers their centres.
+    Surface {
+        /// The `.frb` file.
+        file: PathBuf,
+        /// The state dimension on the x axis.
+        #[arg(long, value_name = "DIM")]
+        x: String,
+        /// The state dimension on the y axis.
+        #[arg(long, value_name = "DIM")]
+        y: String,
+        /// Values of every other state dimension: `DIM=VALUE` pairs separated by commas (or
+        /// repeat `--fix`); a value is a number, a term name or `any`.
+        #[arg(long, value_name = "DIM=VALUE,...")]
+        fix: Vec<String>,
+        /// What colours a cell: the greedy action or the best q.
+        #[arg(long, value_enum, default_value = "action")]
+        value: ValueArg,
+        /// Cells per axis (the plot has N×N).
+        #[arg(long, value_name = "N", default_value_t = 60,
+              value_parser = clap::value_parser!(u16).range(1..=1000))]
+        resolution: u16,
+        /// The SVG file to write.
+        #[arg(long, short, value_name = "OUT.svg")]
         output: PathBuf,
     },
     /// The learning curve of a training log (`episode,steps,reward,rules,max_dq,seconds`):
@@ -49,10 +84,32 @@ enum What {
     },
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ValueArg {
+    /// The greedy action (categorical colours).
+    Action,
+    /// The best q (a continuous colour scale).
+    Q,
+}
+
 pub fn run(args: Args) -> i32 {
     let done = match args.what {
         What::Partitions { file, output } => match language::load(&file) {
             Ok(rb) => partitions(&rb, &output),
+            Err(d) => return super::fail(&d),
+        },
+        What::Surface {
+            file,
+            x,
+            y,
+            fix,
+            value,
+            resolution,
+            output,
+        } => match language::load(&file) {
+            Ok(rb) => surface_spec(&rb, &x, &y, &fix, value, resolution.into())
+                .and_then(|spec| plot::surface(&rb, &spec))
+                .and_then(|svg| output::write_atomic(&output, svg.as_bytes())),
             Err(d) => return super::fail(&d),
         },
         What::Curve { log, output } => TrainingLog::read(&log)
@@ -80,4 +137,109 @@ fn partitions(rb: &RuleBase, dir: &Path) -> Result<(), crate::Error> {
         output::write_atomic(&dir.join(name), svg.as_bytes())?;
     }
     Ok(())
+}
+
+/// Resolve `--x`, `--y` and `--fix` against the rule-base: two different state dimensions on
+/// the axes, every other one fixed.
+fn surface_spec(
+    rb: &RuleBase,
+    x: &str,
+    y: &str,
+    fix: &[String],
+    value: ValueArg,
+    cells: usize,
+) -> Result<SurfaceSpec, Error> {
+    let x = state_named(rb, "--x", x)?;
+    let y = state_named(rb, "--y", y)?;
+    if x == y {
+        return Err(Error::new(
+            ErrorKind::InvalidValue,
+            format!("`--x` and `--y` are both `{}`", rb.states[x].name),
+        )
+        .hint("plot two different state dimensions"));
+    }
+    let fixed = if fix.is_empty() {
+        vec![None; rb.states.len() + 1]
+    } else {
+        parse_point(rb, &fix.join(","))?.values
+    };
+    let n = rb.states.len();
+    if fixed[n].is_some() {
+        return Err(Error::new(
+            ErrorKind::InvalidValue,
+            format!("`{}` is the action and cannot be fixed", rb.action.name),
+        )
+        .hint("the plot shows the greedy action (or the best q) over all actions; leave it out of `--fix`"));
+    }
+    for (k, axis) in [(x, "x"), (y, "y")] {
+        if fixed[k].is_some() {
+            let name = &rb.states[k].name;
+            return Err(Error::new(
+                ErrorKind::InvalidValue,
+                format!("`{name}` is plotted on the {axis} axis and cannot be fixed too"),
+            )
+            .hint(format!("leave `{name}` out of `--fix`")));
+        }
+    }
+    let missing: Vec<&str> = (0..n)
+        .filter(|k| *k != x && *k != y && fixed[*k].is_none())
+        .map(|k| rb.states[k].name.as_str())
+        .collect();
+    if !missing.is_empty() {
+        let pairs: Vec<String> = missing.iter().map(|m| format!("{m}=VALUE")).collect();
+        let (verb, them) = if missing.len() == 1 {
+            ("is", "a number, a term name or `any`")
+        } else {
+            ("are", "numbers, term names or `any`")
+        };
+        return Err(Error::new(
+            ErrorKind::Missing,
+            format!("{} {verb} neither plotted nor fixed", all_of(&missing)),
+        )
+        .hint(format!("add `--fix {}` ({them})", pairs.join(","))));
+    }
+    let state = (0..n).map(|k| fixed[k].unwrap_or(0.0)).collect();
+    Ok(SurfaceSpec {
+        x,
+        y,
+        state,
+        value: match value {
+            ValueArg::Action => SurfaceValue::Action,
+            ValueArg::Q => SurfaceValue::Q,
+        },
+        cells,
+    })
+}
+
+/// The state dimension called `name` (for `flag`), or an error that says which there are.
+fn state_named(rb: &RuleBase, flag: &str, name: &str) -> Result<usize, Error> {
+    let names: Vec<&str> = rb.states.iter().map(|d| d.name.as_str()).collect();
+    let list = format!("the state dimensions are {}", list_words(&names));
+    if let Some(k) = names.iter().position(|s| *s == name) {
+        return Ok(k);
+    }
+    if name == rb.action.name {
+        return Err(Error::new(
+            ErrorKind::InvalidValue,
+            format!("`{name}` is the action, not a state dimension"),
+        )
+        .hint(format!("`{flag}` takes a state dimension; {list}")));
+    }
+    let e = Error::new(
+        ErrorKind::UnknownName,
+        format!("`{flag}`: unknown state dimension `{name}`"),
+    );
+    Err(match did_you_mean(name, names.iter().copied()) {
+        Some(s) => e.hint(format!("did you mean `{s}`?")),
+        None => e.hint(list),
+    })
+}
+
+/// "`a`, `b` and `c`".
+fn all_of(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    match quoted.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => quoted.concat(),
+    }
 }

@@ -2,13 +2,16 @@
 //!
 //! - [`partition`]: one dimension's terms, fuzzy sets, scaling function and rule positions;
 //! - [`learning_curve`]: reward, steps and rules per construction episode (a training log);
-//! - [`reduction_history`]: rules left and reward per reduction trial, accepted or rejected.
+//! - [`reduction_history`]: rules left and reward per reduction trial, accepted or rejected;
+//! - [`surface`]: a heat map of the greedy action or the best q over two state dimensions, the
+//!   others fixed.
 //!
 //! Text is written as SVG `<text>` elements for the viewer to lay out; plotters only estimates
 //! its size, so no font files or system libraries are involved.
 
 mod curve;
 mod partition;
+mod surface;
 
 use std::ops::{Range, RangeInclusive};
 
@@ -18,8 +21,10 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 pub use curve::{learning_curve, reduction_history};
 pub use partition::{file_names, partition};
+pub use surface::{SurfaceSpec, SurfaceValue, surface, surface_axis};
 
 use crate::error::{Error, ErrorKind};
+use crate::model::Dimension;
 use crate::report::display_number;
 
 /// The font family of every text.
@@ -97,6 +102,8 @@ struct Axes<'a> {
     y_labelled: RangeInclusive<f64>,
     /// Leave room for a secondary axis on the right.
     right_axis: bool,
+    /// Draw the light grid lines (not under a heat map).
+    grid: bool,
 }
 
 impl<'a> Axes<'a> {
@@ -109,6 +116,7 @@ impl<'a> Axes<'a> {
             x_desc,
             y_desc,
             right_axis: false,
+            grid: true,
         }
     }
 }
@@ -144,9 +152,11 @@ fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
             String::new()
         }
     };
-    chart
-        .configure_mesh()
-        .max_light_lines(0)
+    let mut mesh = chart.configure_mesh();
+    if !axes.grid {
+        mesh.disable_mesh();
+    }
+    mesh.max_light_lines(0)
         .bold_line_style(RGBColor(235, 235, 235))
         .label_style((FONT, LABEL_SIZE))
         .axis_desc_style((FONT, LABEL_SIZE))
@@ -156,6 +166,15 @@ fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
         .y_desc(axes.y_desc)
         .draw()?;
     Ok(())
+}
+
+/// A dimension's axis description: its label, with the name in parentheses when they differ.
+fn dimension_desc(dim: &Dimension) -> String {
+    if dim.display_label() == dim.name {
+        dim.name.clone()
+    } else {
+        format!("{} ({})", dim.display_label(), dim.name)
+    }
 }
 
 /// A tick label: the number for reading, with rounding noise around 0 (`-2.2e-16` on an axis

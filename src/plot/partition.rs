@@ -7,8 +7,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{
-    Area, Axes, Chart, Dual, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, draw_mesh,
-    estimated_width, legend, padded, tick_label, with_legend,
+    Area, Axes, Chart, Dual, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart,
+    dimension_desc, draw_mesh, estimated_width, legend, padded, tick_label, with_legend,
 };
 use crate::error::Error;
 use crate::inference::vague_env;
@@ -117,11 +117,7 @@ impl<'a> Partition<'a> {
             self.positions.iter().map(|(_, n)| n).sum::<usize>() + self.dont_care,
             self.positions.len()
         );
-        let x_desc = if self.dim.display_label() == self.dim.name {
-            self.dim.name.clone()
-        } else {
-            format!("{} ({})", self.dim.display_label(), self.dim.name)
-        };
+        let x_desc = dimension_desc(self.dim);
         let axes = Axes {
             y_labelled: 0.0..=1.0,
             right_axis: true,

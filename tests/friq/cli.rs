@@ -132,7 +132,7 @@ fn export_and_import_commands() {
     assert!(stderr(&no_seed).contains("--like"), "{}", stderr(&no_seed));
 }
 
-fn reference_cartpole(dir: &Path) -> Option<std::path::PathBuf> {
+pub fn reference_cartpole(dir: &Path) -> Option<std::path::PathBuf> {
     let reference = reference_dir()?;
     let out = dir.join("cp182.frb");
     let table = reference.join("frirl_example_cartpole.frirlrb.txt");

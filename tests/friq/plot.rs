@@ -288,3 +288,279 @@ fn the_plot_commands_write_svgs_and_report_located_log_errors() {
         "{err}"
     );
 }
+
+/// A surface's cells and legend, read back from its SVG.
+struct SurfaceSvg {
+    /// The cells' fill colours, row by row from the bottom, left to right.
+    cells: Vec<String>,
+    /// The legend: swatch colour and text per entry.
+    legend: Vec<(String, String)>,
+}
+
+/// Read a surface SVG of `n`×`n` cells: the cells are the `n * n` largest coloured rectangles
+/// (legend swatches are 14×10 and followed by their text, colour bar steps are thin).
+fn surface_svg(svg: &str, n: usize) -> SurfaceSvg {
+    let els = elements(svg);
+    let px = |e: &Element, k: &str| e.attr(k).parse::<i32>().unwrap();
+    let mut legend = Vec::new();
+    let mut cells: Vec<(i32, i32, String)> = Vec::new();
+    for (i, e) in els.iter().enumerate() {
+        if e.name != "rect" || e.attr("fill") == "#FFFFFF" {
+            continue;
+        }
+        if px(e, "width") == 14 && px(e, "height") == 10 && els[i + 1].name == "text" {
+            legend.push((e.attr("fill").to_string(), els[i + 1].text.clone()));
+        } else if px(e, "width") >= 20 && px(e, "height") >= 20 {
+            cells.push((-px(e, "y"), px(e, "x"), e.attr("fill").to_string()));
+        }
+    }
+    assert_eq!(cells.len(), n * n, "one rectangle per cell");
+    cells.sort();
+    SurfaceSvg {
+        cells: cells.into_iter().map(|(_, _, c)| c).collect(),
+        legend,
+    }
+}
+
+#[test]
+fn a_surface_has_one_rectangle_per_cell_and_a_legend_entry_per_action_that_occurs() {
+    let rb = load(&valid_fixture("table2.frb"));
+    // pole × fall at shift = right, speed = stands.
+    let mut spec = plot::SurfaceSpec {
+        x: 2,
+        y: 3,
+        state: vec![1.0, 0.0, f64::NAN, f64::NAN],
+        value: plot::SurfaceValue::Action,
+        cells: 12,
+    };
+    let svg = plot::surface(&rb, &spec).unwrap();
+    assert_eq!(svg, plot::surface(&rb, &spec).unwrap(), "same bytes");
+    let s = surface_svg(&svg, 12);
+    let used: std::collections::BTreeSet<&String> = s.cells.iter().collect();
+    let swatches: std::collections::BTreeSet<&String> = s.legend.iter().map(|(c, _)| c).collect();
+    assert_eq!(
+        used, swatches,
+        "a legend entry per colour used, and no other"
+    );
+    assert_eq!(s.legend.len(), used.len());
+    assert!(used.len() >= 2, "{used:?}");
+    for (_, text) in &s.legend {
+        let name = text.split(" (").next().unwrap();
+        assert!(rb.action.term_named(name).is_some(), "{text}");
+    }
+    let els = elements(&svg);
+    for text in [
+        "greedy force at shift = right, speed = stands (12×12 cells)",
+        "pole pos (pole)",
+        "pole fall (fall)",
+        "right10 (full right)",
+    ] {
+        assert!(els.iter().any(|e| e.text == text), "{text}");
+    }
+    // The axes: the terms (and rules), padded by one grid step, within the universe.
+    assert_eq!(
+        plot::surface_axis(&rb, 2),
+        -0.2094 - 0.0524..0.2094 + 0.0524
+    );
+    assert_eq!(plot::surface_axis(&rb, 3), -3.0..3.0);
+
+    spec.value = plot::SurfaceValue::Q;
+    let svg = plot::surface(&rb, &spec).unwrap();
+    assert_eq!(svg, plot::surface(&rb, &spec).unwrap(), "same bytes");
+    let s = surface_svg(&svg, 12);
+    assert!(s.legend.is_empty());
+    let shades: std::collections::BTreeSet<&String> = s.cells.iter().collect();
+    assert!(shades.len() > 12, "a continuous scale: {}", shades.len());
+    let els = elements(&svg);
+    assert!(els.iter().any(|e| e.name == "text" && e.text == "best q"));
+    let ticks = els
+        .iter()
+        .filter(|e| e.name == "text" && e.text.parse::<f64>().is_ok())
+        .count();
+    assert!(ticks > 12, "labelled axes and colour bar: {ticks}");
+
+    spec.y = 2;
+    assert!(
+        plot::surface(&rb, &spec).is_err(),
+        "the same dimension twice"
+    );
+}
+
+#[test]
+fn the_greedy_action_of_each_cell_is_what_infer_answers_at_its_centre() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(cp) = crate::cli::reference_cartpole(dir.path()) else {
+        return;
+    };
+    let rb = load(&cp);
+    let (cp, svg) = (cp.to_str().unwrap(), dir.path().join("s.svg"));
+    let n = 10;
+    let args = [
+        "plot",
+        "surface",
+        cp,
+        "--x",
+        "pole",
+        "--y",
+        "fall",
+        "--fix",
+        "shift=right,speed=0",
+        "--resolution",
+        "10",
+        "-o",
+        svg.to_str().unwrap(),
+    ];
+    succeed(&args);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    succeed(&args);
+    assert_eq!(text, std::fs::read_to_string(&svg).unwrap(), "same bytes");
+    let s = surface_svg(&text, n);
+    let action_of: HashMap<&str, &str> = s
+        .legend
+        .iter()
+        .map(|(c, t)| (c.as_str(), t.split(" (").next().unwrap()))
+        .collect();
+    assert!(action_of.len() >= 3, "{action_of:?}");
+    let plotted: Vec<&str> = s.cells.iter().map(|c| action_of[c.as_str()]).collect();
+    // The cell centres, as documented: start + (i + 0.5) · (end - start) / n.
+    let centre = |k: usize, i: usize| {
+        let r = plot::surface_axis(&rb, k);
+        r.start + (i as f64 + 0.5) * (r.end - r.start) / n as f64
+    };
+    let mut csv = String::from("shift,speed,pole,fall\n");
+    for j in 0..n {
+        for i in 0..n {
+            csv.push_str(&format!("1,0,{},{}\n", centre(2, i), centre(3, j)));
+        }
+    }
+    let queries = dir.path().join("q.csv");
+    std::fs::write(&queries, csv).unwrap();
+    let out = friq(&["infer", cp, "--csv", queries.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0));
+    let answers = String::from_utf8(out.stdout).unwrap();
+    let mut lines = answers.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for (k, line) in lines.enumerate() {
+        let q: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        let best = (0..q.len()).fold(0, |b, a| if q[a] > q[b] { a } else { b });
+        assert_eq!(plotted[k], names[best], "cell {k}");
+    }
+    for (i, j) in [(0, 0), (4, 4), (5, 2), (7, 8), (9, 9), (2, 6)] {
+        let at = format!(
+            "shift=1,speed=stands,pole={},fall={}",
+            centre(2, i),
+            centre(3, j)
+        );
+        let out = friq(&["infer", cp, "--at", &at]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        let cell = plotted[j * n + i];
+        assert!(
+            text.contains(&format!("best action: {cell}\n")),
+            "cell ({i}, {j}) shows {cell}; infer --at {at}:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn surface_arguments_are_checked_with_helpful_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.svg");
+    let out = out.to_str().unwrap();
+    let fails = |extra: &[&str], wanted: &[&str]| {
+        let mut args = vec![
+            "plot",
+            "surface",
+            "tests/fixtures/valid/table2.frb",
+            "-o",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        let o = friq(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        for w in wanted {
+            assert!(err.contains(w), "{args:?}: wanted {w:?} in\n{err}");
+        }
+    };
+    let fix = ["--fix", "shift=right,speed=0"];
+    fails(
+        &[&["--x", "polee", "--y", "fall"][..], &fix].concat(),
+        &["unknown state dimension `polee`", "did you mean `pole`?"],
+    );
+    fails(
+        &[&["--x", "force", "--y", "fall"][..], &fix].concat(),
+        &[
+            "`force` is the action",
+            "`shift`, `speed`, `pole` or `fall`",
+        ],
+    );
+    fails(
+        &["--x", "pole", "--y", "fall"],
+        &[
+            "`shift` and `speed` are neither plotted nor fixed",
+            "add `--fix shift=VALUE,speed=VALUE`",
+        ],
+    );
+    fails(
+        &["--x", "pole", "--y", "fall", "--fix", "shift=1"],
+        &[
+            "`speed` is neither plotted nor fixed",
+            "add `--fix speed=VALUE`",
+        ],
+    );
+    fails(
+        &[
+            "--x",
+            "pole",
+            "--y",
+            "fall",
+            "--fix",
+            "shift=1,speed=0,fall=1",
+        ],
+        &["`fall` is plotted on the y axis and cannot be fixed too"],
+    );
+    fails(
+        &["--x", "pole", "--y", "fall", "--fix", "shift=1,sped=0"],
+        &["unknown dimension `sped`", "did you mean `speed`?"],
+    );
+    fails(
+        &["--x", "pole", "--y", "fall", "--fix", "shift=1,speed=stand"],
+        &[
+            "`stand` is neither a number nor a term of `speed`",
+            "did you mean `stands`?",
+        ],
+    );
+    fails(
+        &[
+            "--x",
+            "pole",
+            "--y",
+            "pole",
+            "--fix",
+            "shift=1,speed=0,fall=1",
+        ],
+        &["`--x` and `--y` are both `pole`"],
+    );
+    assert!(!std::path::Path::new(out).exists(), "nothing written");
+    // Repeated `--fix` adds up.
+    succeed(&[
+        "plot",
+        "surface",
+        "tests/fixtures/valid/table2.frb",
+        "--x",
+        "pole",
+        "--y",
+        "fall",
+        "--fix",
+        "shift=right",
+        "--fix",
+        "speed=0",
+        "--value",
+        "q",
+        "--resolution",
+        "5",
+        "-o",
+        out,
+    ]);
+    surface_svg(&std::fs::read_to_string(out).unwrap(), 5);
+}
