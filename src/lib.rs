@@ -9,6 +9,7 @@ pub mod language;
 pub mod model;
 pub mod number;
 pub mod output;
+pub mod reduce;
 pub mod source;
 
 pub use error::{Diagnostics, Error, ErrorKind};

@@ -12,6 +12,8 @@ mod settings;
 
 pub use dimension::{Dimension, DimensionComments, FuzzySet, Scaling, Term, UniverseSpec};
 pub use quality::{QualityWord, humanize, word_for};
-pub use rule::Rule;
+pub use rule::{Rule, same_value};
 pub use rulebase::RuleBase;
-pub use settings::{Compat, Setting, SettingName, SettingValue, Settings};
+pub use settings::{
+    COMPAT_WORDS, Compat, STRATEGY_WORDS, Setting, SettingName, SettingValue, Settings,
+};

@@ -1,0 +1,304 @@
+//! The frame of FRIQ-SPEC.md 5: the baseline iteration, the accept test, the iteration cap,
+//! and the driver that runs a strategy's plan against the evaluation oracle.
+//!
+//! A strategy is a [`Plan`]: a state machine that proposes the next candidate rule-base from the
+//! current (last accepted) one and learns the verdict. Because a rejected candidate leaves the
+//! current rule-base unchanged, the candidates that would follow a run of rejections are known
+//! in advance: the driver clones the plan, lets the clone assume rejections, evaluates those
+//! candidates at once on rayon, and then replays the verdicts in order, discarding everything
+//! after the first accept. Decisions are therefore exactly the sequential ones, for any thread
+//! count; only wasted work varies (the width starts at 1 and doubles after a batch without an
+//! accept, up to twice the thread count).
+
+use rayon::prelude::*;
+
+use super::report::{Change, Event, Trial, Verdict};
+use super::rules::RuleList;
+use super::strategy::{AcceptTest, Strategy};
+use super::{Criteria, Evaluator, Outcome, Progress};
+use crate::error::Error;
+use crate::model::Compat;
+
+/// What a plan does next.
+pub(crate) enum Step {
+    /// Test this candidate.
+    Test(Candidate),
+    /// Reorder the current rule-base without a test (the |q| sorts of strategies 7, 8, 11, 12).
+    Reorder(RuleList, String),
+    /// The strategy has finished.
+    Done,
+}
+
+/// A candidate rule-base and what it changes.
+#[derive(Debug, Clone)]
+pub(crate) struct Candidate {
+    pub rules: RuleList,
+    pub change: Change,
+}
+
+/// Read-only inputs every plan may use.
+#[derive(Debug, Clone)]
+pub(crate) struct Context {
+    /// The k-means seed (reseeded for every clustering, FRIQ-SPEC.md 5 "rng(3)").
+    pub seed: u64,
+    /// Universe bounds of every antecedent dimension (states, then action), for clipping.
+    pub bounds: Vec<(f64, f64)>,
+    /// The similar-rule distance (0.1 in the framework).
+    pub similar: f64,
+    /// The strategy (6-13) antecedent-redundancy hands over to.
+    pub secondary: Option<Strategy>,
+    /// The first id free for rules a strategy creates (the input length).
+    pub first_new_id: usize,
+}
+
+/// A strategy as a state machine. `propose` must be a pure function of the plan's state and
+/// the current rule-base, so that a clone replays the same proposals (see the module docs).
+pub(crate) trait Plan: PlanClone + Send + Sync {
+    /// The next step, given the current (last accepted) rule-base.
+    fn propose(&mut self, current: &RuleList, ctx: &Context) -> Step;
+    /// The verdict on the candidate of the last `Step::Test`.
+    fn resolve(&mut self, accepted: bool);
+}
+
+/// Cloning a boxed plan.
+pub(crate) trait PlanClone {
+    fn boxed(&self) -> Box<dyn Plan>;
+}
+
+impl<T: Plan + Clone + 'static> PlanClone for T {
+    fn boxed(&self) -> Box<dyn Plan> {
+        Box::new(self.clone())
+    }
+}
+
+/// The state of one reduction run.
+pub(crate) struct Frame<'a> {
+    evaluator: &'a dyn Evaluator,
+    progress: Option<&'a Progress>,
+    test: AcceptTest,
+    equal_steps: bool,
+    criteria: Criteria,
+    cap: usize,
+    pub current: RuleList,
+    /// Whether `current` was tested as it stands (a reorder makes it untested).
+    tested: bool,
+    /// The last tested rule-base while `current` is an untested reorder of it.
+    fallback: RuleList,
+    prev: f64,
+    steps_inc: usize,
+    pub before: Outcome,
+    pub after: Outcome,
+    pub trials: Vec<Trial>,
+    pub events: Vec<Event>,
+}
+
+impl<'a> Frame<'a> {
+    /// Iteration 1: run the unchanged rule-base to set prev and steps_inc (\[C\], FRIQ-SPEC.md 5).
+    pub fn start(
+        strategy: Strategy,
+        criteria: Criteria,
+        input: RuleList,
+        evaluator: &'a dyn Evaluator,
+        progress: Option<&'a Progress>,
+    ) -> Result<Frame<'a>, Error> {
+        let before = evaluator.evaluate(input.rules())?;
+        let mut frame = Frame {
+            evaluator,
+            progress,
+            test: strategy.accept_test(),
+            equal_steps: criteria.compat == Compat::Reference && strategy.c_equal_steps(),
+            criteria,
+            cap: strategy.iteration_cap(input.len()),
+            fallback: RuleList::default(),
+            current: input,
+            tested: true,
+            prev: before.reward,
+            steps_inc: before.steps,
+            before,
+            after: before,
+            trials: Vec::new(),
+            events: Vec::new(),
+        };
+        let n = frame.current.len();
+        frame.record(Change::Baseline, n, n, Some(before), Verdict::Baseline);
+        Ok(frame)
+    }
+
+    /// Drive a plan to its end (or the iteration cap), then check an untested result.
+    pub fn run(&mut self, mut plan: Box<dyn Plan>, ctx: &Context) -> Result<(), Error> {
+        let max_width = match rayon::current_num_threads() {
+            1 => 1,
+            n => 2 * n,
+        };
+        let mut width = 1;
+        loop {
+            let remaining = self.cap.saturating_sub(self.trials.len());
+            if remaining == 0 {
+                self.events.push(Event::CapReached(self.cap));
+                break;
+            }
+            let batch = self.next_batch(&mut plan, ctx, width.min(remaining));
+            if batch.is_empty() {
+                break;
+            }
+            let outcomes = self.evaluate(&batch);
+            let mut accepted = false;
+            for ((candidate, state), outcome) in batch.into_iter().zip(outcomes) {
+                accepted = self.decide(candidate, outcome?);
+                plan = state;
+                plan.resolve(accepted);
+                if accepted {
+                    break;
+                }
+            }
+            width = if accepted {
+                1
+            } else {
+                (2 * width).min(max_width)
+            };
+        }
+        self.check_untested()
+    }
+
+    /// Up to `width` candidates: the plan's next one, then those that follow if each is rejected.
+    /// A reorder at the head is applied to the current rule-base and taken by the real plan.
+    fn next_batch(
+        &mut self,
+        plan: &mut Box<dyn Plan>,
+        ctx: &Context,
+        width: usize,
+    ) -> Vec<(Candidate, Box<dyn Plan>)> {
+        let mut batch = Vec::new();
+        let mut sim = plan.boxed();
+        while batch.len() < width {
+            match sim.propose(&self.current, ctx) {
+                Step::Done => break,
+                Step::Reorder(_, _) if !batch.is_empty() => break,
+                Step::Reorder(list, why) => {
+                    if self.tested {
+                        self.fallback = std::mem::take(&mut self.current);
+                    }
+                    self.current = list;
+                    self.tested = false;
+                    self.events.push(Event::Reordered {
+                        after_trial: self.trials.len(),
+                        why,
+                    });
+                    *plan = sim.boxed();
+                }
+                Step::Test(candidate) => {
+                    batch.push((candidate, sim.boxed()));
+                    sim.resolve(false);
+                }
+            }
+        }
+        batch
+    }
+
+    /// The episodes of a batch, in parallel when there is more than one. An empty rule-base is
+    /// not run: it fails (FRIQ-SPEC.md 5).
+    fn evaluate(
+        &self,
+        batch: &[(Candidate, Box<dyn Plan>)],
+    ) -> Vec<Result<Option<Outcome>, Error>> {
+        let one = |(c, _): &(Candidate, Box<dyn Plan>)| -> Result<Option<Outcome>, Error> {
+            if c.rules.is_empty() {
+                Ok(None)
+            } else {
+                self.evaluator.evaluate(c.rules.rules()).map(Some)
+            }
+        };
+        if batch.len() == 1 {
+            vec![one(&batch[0])]
+        } else {
+            batch.par_iter().map(one).collect()
+        }
+    }
+
+    /// Judge one candidate, log the trial and, on accept, make it current.
+    fn decide(&mut self, candidate: Candidate, outcome: Option<Outcome>) -> bool {
+        let verdict = match outcome {
+            None => Verdict::Empty,
+            Some(o) => self.judge(o),
+        };
+        let before = self.current.len();
+        let after = candidate.rules.len();
+        let accepted = verdict == Verdict::Accepted;
+        if accepted {
+            let o = outcome.expect("an accepted candidate ran");
+            self.current = candidate.rules;
+            self.tested = true;
+            self.prev = o.reward;
+            self.after = o;
+        }
+        self.record(candidate.change, before, after, outcome, verdict);
+        accepted
+    }
+
+    /// The accept test of FRIQ-SPEC.md 5 (and Q19 for strategy 22, Q20 for \[C\]'s steps).
+    fn judge(&self, o: Outcome) -> Verdict {
+        let c = &self.criteria;
+        if self.test == AcceptTest::RewardOnly {
+            return if o.reward >= c.success_above {
+                Verdict::Accepted
+            } else {
+                Verdict::Failed
+            };
+        }
+        if o.reward <= c.success_above || o.reward.is_nan() {
+            return Verdict::Failed;
+        }
+        if self.equal_steps && o.steps != self.steps_inc {
+            return Verdict::StepsChanged;
+        }
+        if o.steps > self.steps_inc {
+            return Verdict::StepsExceeded;
+        }
+        let better = self.test == AcceptTest::AllowBetter && self.prev <= o.reward;
+        if better || (self.prev - o.reward).abs() <= c.tolerance {
+            Verdict::Accepted
+        } else {
+            Verdict::RewardChanged
+        }
+    }
+
+    fn record(
+        &mut self,
+        change: Change,
+        rules_before: usize,
+        rules: usize,
+        outcome: Option<Outcome>,
+        verdict: Verdict,
+    ) {
+        let trial = Trial {
+            number: self.trials.len() + 1,
+            change,
+            rules_before,
+            rules,
+            outcome,
+            verdict,
+        };
+        if let Some(p) = self.progress {
+            p(&trial, self.current.len());
+        }
+        self.trials.push(trial);
+    }
+
+    /// \[M\] runs one more test episode after saving; the port does so only when the result was
+    /// reordered after its last test, and keeps the last tested rule-base if it fails.
+    fn check_untested(&mut self) -> Result<(), Error> {
+        if self.tested {
+            return Ok(());
+        }
+        let candidate = Candidate {
+            rules: self.current.clone(),
+            change: Change::Check,
+        };
+        let outcome = self.evaluator.evaluate(candidate.rules.rules())?;
+        if !self.decide(candidate, Some(outcome)) {
+            self.current = std::mem::take(&mut self.fallback);
+            self.events.push(Event::KeptLastTested);
+        }
+        Ok(())
+    }
+}

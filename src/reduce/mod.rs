@@ -1,0 +1,217 @@
+//! Rule-base reduction (FRIQ-SPEC.md 5): shrink a constructed rule-base to the rules that matter.
+//!
+//! This module owns the reduction frame and the 22 strategies; it does not run episodes. A
+//! reduction asks an [`Evaluator`] (the oracle) how a candidate rule list performs. For the
+//! benchmarks that is the greedy, non-learning episode of FRIQ-SPEC.md 3.4; tests use fake
+//! oracles. Files:
+//!
+//! - `frame`: baseline, accept test, iteration cap, the (speculatively parallel) driver;
+//! - `rules`: the ordered rule list with rule identities, distances, means;
+//! - `report`: trials, verdicts, the CSV log and the rule-level story;
+//! - one file per strategy family, each implementing the `Plan` trait: `by_q` (1, 2),
+//!   `half_group` (3), `build_extremes` (4), `antecedent_redundancy` (5), `eliminate` (6-13),
+//!   `cluster_removal` (14-17), `cluster_build` (18-21), `hierarchical` (22); `kmeans` is the
+//!   seeded k-means they share;
+//! - `unused`: removing dimensions and terms no rule uses ("Remove unnecessary MFs").
+//!
+//! **Several exact hits.** Strategies 5 and 9-13 can leave rules with `any` antecedents or at
+//! the same position, so one query can hit several rules exactly (Q9). The episode runner
+//! answers with the mean q in clean mode (`ExactHit::Mean`) and with the first hitting rule in
+//! reference mode (`ExactHit::First`, as \[C\]).
+
+mod antecedent_redundancy;
+mod build_extremes;
+mod by_q;
+mod cluster_build;
+mod cluster_removal;
+mod eliminate;
+mod frame;
+mod half_group;
+mod hierarchical;
+pub mod kmeans;
+mod report;
+mod rules;
+mod strategy;
+mod unused;
+
+#[cfg(test)]
+mod tests;
+
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+pub use report::{Change, Event, Report, Survivor, Trial, Verdict};
+pub use rules::{RuleId, RuleList};
+pub use strategy::{AcceptTest, Strategy};
+pub use unused::{Pruned, remove_unused};
+
+use crate::error::{Error, ErrorKind};
+use crate::model::{Compat, Rule, RuleBase, SettingName};
+use frame::{Context, Frame, Plan};
+
+/// How one episode went.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    pub steps: usize,
+    pub reward: f64,
+}
+
+/// The oracle: how a rule list performs. It must be deterministic, because the frame compares
+/// candidates with the baseline and may evaluate several candidates at once on rayon (each
+/// call gets its own rule list; keep per-call state such as FIVE workspaces inside the call).
+pub trait Evaluator: Sync {
+    fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error>;
+}
+
+impl<F: Fn(&[Rule]) -> Outcome + Sync> Evaluator for F {
+    fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error> {
+        Ok(self(rules))
+    }
+}
+
+/// Called after every trial with the number of rules left.
+pub type Progress = dyn Fn(&Trial, usize) + Sync;
+
+/// The accept thresholds (FRIQ-SPEC.md 5, Q20).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Criteria {
+    /// R_good: a successful episode has a reward above it.
+    pub success_above: f64,
+    /// The accepted reward change; `inf` accepts any reward above R_good.
+    pub tolerance: f64,
+    /// Reference mode applies \[C\]'s equal-steps test to strategies 1-2; clean mode uses
+    /// steps <= steps_inc everywhere.
+    pub compat: Compat,
+}
+
+/// Everything a reduction needs besides the rules and the oracle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    pub criteria: Criteria,
+    /// The k-means seed (strategies 14-21).
+    pub seed: u64,
+    /// Universe bounds of every antecedent dimension, states then action (centroid clipping).
+    pub bounds: Vec<(f64, f64)>,
+    /// The similar-rule distance of strategies 5 and 10-13 (0.1 in the framework).
+    pub similar_distance: f64,
+    /// The strategy (6-13) that antecedent-redundancy hands over to; none stops after the walk.
+    pub then: Option<Strategy>,
+}
+
+impl Setup {
+    /// The setup a rule file's settings give: `success_above`, `reduction_tolerance`,
+    /// `compat`, `seed`, and the dimensions' universes.
+    pub fn from_rulebase(rb: &RuleBase) -> Result<Setup, Error> {
+        let s = &rb.settings;
+        let success_above = s.number(SettingName::SuccessAbove).ok_or_else(|| {
+            Error::new(
+                ErrorKind::Missing,
+                "reduction needs the setting `success_above` (R_good)",
+            )
+        })?;
+        Ok(Setup {
+            criteria: Criteria {
+                success_above,
+                tolerance: s.number(SettingName::ReductionTolerance).unwrap_or(0.0),
+                compat: s.compat(),
+            },
+            seed: s.number(SettingName::Seed).unwrap_or(0.0) as u64,
+            bounds: rb.dimensions().map(|d| d.bounds()).collect(),
+            similar_distance: 0.1,
+            then: None,
+        })
+    }
+}
+
+/// Reduce `rules` with `strategy`, asking `evaluator` about every candidate.
+///
+/// # Errors
+/// No rules, a secondary strategy outside 6-13, or an error of the evaluator.
+pub fn run(
+    rules: &[Rule],
+    strategy: Strategy,
+    setup: &Setup,
+    evaluator: &dyn Evaluator,
+    progress: Option<&Progress>,
+) -> Result<Report, Error> {
+    if rules.is_empty() {
+        return Err(Error::new(
+            ErrorKind::InvalidValue,
+            "the rule-base has no rules to reduce",
+        ));
+    }
+    if let Some(t) = setup.then.filter(|t| !t.is_secondary()) {
+        return Err(Error::new(
+            ErrorKind::InvalidValue,
+            format!("antecedent-redundancy can hand over to strategies 6-13, not `{t}`"),
+        ));
+    }
+    let ctx = Context {
+        seed: setup.seed,
+        bounds: setup.bounds.clone(),
+        similar: setup.similar_distance,
+        secondary: setup.then,
+        first_new_id: rules.len(),
+    };
+    let input = RuleList::numbered(rules);
+    let mut frame = Frame::start(strategy, setup.criteria, input, evaluator, progress)?;
+    frame.run(plan(strategy, &ctx), &ctx)?;
+    Ok(Report {
+        strategy,
+        secondary: setup
+            .then
+            .filter(|_| strategy == Strategy::AntecedentRedundancy),
+        input_rules: rules.len(),
+        result: frame.current,
+        before: frame.before,
+        after: frame.after,
+        trials: frame.trials,
+        events: frame.events,
+    })
+}
+
+/// Run every strategy on the same input, in parallel; reports in number order with the wall
+/// time of each run.
+pub fn run_all(
+    rules: &[Rule],
+    setup: &Setup,
+    evaluator: &dyn Evaluator,
+) -> Vec<(Strategy, Result<Report, Error>, Duration)> {
+    Strategy::ALL
+        .par_iter()
+        .map(|&s| {
+            let start = Instant::now();
+            let report = run(rules, s, setup, evaluator, None);
+            (s, report, start.elapsed())
+        })
+        .collect()
+}
+
+/// The plan of a strategy.
+fn plan(strategy: Strategy, ctx: &Context) -> Box<dyn Plan> {
+    use Strategy::*;
+    match strategy {
+        MinQ | MaxQ => Box::new(by_q::ByQ::new(strategy == MaxQ)),
+        HalfGroupRemoval => Box::new(half_group::HalfGroup::new()),
+        BuildMinAndMaxQ => Box::new(build_extremes::BuildExtremes::default()),
+        AntecedentRedundancy => Box::new(antecedent_redundancy::AntecedentRedundancy::new(
+            ctx.secondary.map(|s| eliminate::Eliminate::new(s, ctx)),
+        )),
+        EliminateDuplicatedFirst
+        | EliminateDuplicatedMinQ
+        | EliminateDuplicatedMaxQ
+        | EliminateDuplicatedMergeMean
+        | EliminateSimilarFirst
+        | EliminateSimilarMinQ
+        | EliminateSimilarMaxQ
+        | EliminateSimilarMergeMean => Box::new(eliminate::Eliminate::new(strategy, ctx)),
+        KmeansRemoveOne | KmeansRemoveMany | KmeansReplaceOne | KmeansReplaceMany => {
+            Box::new(cluster_removal::ClusterRemoval::new(strategy, ctx))
+        }
+        KmeansBuildCentroid | KmeansBuildMinAndMaxQ | KmeansBuildMaxAbsQ | KmeansBuildMinAbsQ => {
+            Box::new(cluster_build::ClusterBuild::new(strategy, ctx))
+        }
+        ClusterHierarchical => Box::new(hierarchical::Hierarchical::default()),
+    }
+}

@@ -1,0 +1,244 @@
+//! What a reduction did: every trial with its verdict, and the rule-level story of which rules
+//! survived and why.
+
+use std::fmt::Write;
+
+use super::Outcome;
+use super::rules::{RuleId, RuleList};
+use super::strategy::Strategy;
+use crate::model::Rule;
+use crate::number::format as num;
+
+/// What a trial changed, relative to the current rule-base.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Change {
+    /// Iteration 1: the unchanged input.
+    Baseline,
+    /// Rules taken out, and rules created in their place (merged means, centroids).
+    Remove {
+        removed: Vec<RuleId>,
+        added: Vec<RuleId>,
+    },
+    /// The antecedent of state dimension `dim` set to "don't care" in these rules.
+    DontCare { dim: usize, rules: Vec<RuleId> },
+    /// A rule-base built from these input rules and these created ones.
+    Build {
+        kept: Vec<RuleId>,
+        added: Vec<RuleId>,
+    },
+    /// The final test of a result that was reordered after its last test.
+    Check,
+}
+
+/// The verdict on a trial (FRIQ-SPEC.md 5 "Accept").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The baseline run that sets prev and steps_inc.
+    Baseline,
+    Accepted,
+    /// An empty rule-base fails without an episode.
+    Empty,
+    /// The reward is not above R_good (strategy 22: below R_good).
+    Failed,
+    /// More steps than steps_inc.
+    StepsExceeded,
+    /// \[C\] strategies 1-2 in reference mode: steps differ from steps_inc.
+    StepsChanged,
+    /// |prev - reward| is above the tolerance (and the reward is not better, where that counts).
+    RewardChanged,
+}
+
+impl Verdict {
+    /// Why a candidate failed, in words.
+    pub fn reason(self) -> &'static str {
+        match self {
+            Verdict::Baseline => "the input",
+            Verdict::Accepted => "accepted",
+            Verdict::Empty => "no rules left",
+            Verdict::Failed => "not successful (reward not above the success threshold)",
+            Verdict::StepsExceeded => "more steps than the input",
+            Verdict::StepsChanged => "a different number of steps than the input",
+            Verdict::RewardChanged => "the reward moved by more than the tolerance",
+        }
+    }
+}
+
+/// One iteration of the frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// 1-based; trial 1 is the baseline.
+    pub number: usize,
+    pub change: Change,
+    /// Rules in the current rule-base when the trial ran.
+    pub rules_before: usize,
+    /// Rules in the candidate.
+    pub rules: usize,
+    /// The episode; `None` for an empty rule-base.
+    pub outcome: Option<Outcome>,
+    pub verdict: Verdict,
+}
+
+impl Trial {
+    /// Whether the candidate became (or, for the baseline, is) the current rule-base.
+    pub fn accepted(&self) -> bool {
+        matches!(self.verdict, Verdict::Accepted | Verdict::Baseline)
+    }
+
+    /// How many rules the candidate has fewer than the current rule-base (negative when a
+    /// build strategy's candidate is larger).
+    pub fn rules_removed(&self) -> isize {
+        self.rules_before as isize - self.rules as isize
+    }
+
+    /// Whether the trial tried to take this rule out or change it.
+    pub fn touches(&self, id: RuleId) -> bool {
+        match &self.change {
+            Change::Remove { removed, .. } => removed.contains(&id),
+            Change::DontCare { rules, .. } => rules.contains(&id),
+            _ => false,
+        }
+    }
+
+    /// "412 steps, reward -10311.2" or "no episode".
+    pub fn outcome_text(&self) -> String {
+        match self.outcome {
+            Some(o) => format!("{} steps, reward {}", o.steps, num(o.reward)),
+            None => "no episode".into(),
+        }
+    }
+}
+
+/// Something the frame did besides trials.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// The iteration cap stopped the strategy.
+    CapReached(usize),
+    /// The current rule-base was reordered without a test.
+    Reordered { after_trial: usize, why: String },
+    /// A reordered result failed its final check; the last tested rule-base was kept.
+    KeptLastTested,
+}
+
+/// The result of a reduction run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    pub strategy: Strategy,
+    /// The strategy antecedent-redundancy handed over to.
+    pub secondary: Option<Strategy>,
+    /// The number of input rules.
+    pub input_rules: usize,
+    /// The reduced rule-base, with the identity of every rule.
+    pub result: RuleList,
+    /// The baseline episode (the input).
+    pub before: Outcome,
+    /// The episode of the result (its last accepted trial).
+    pub after: Outcome,
+    pub trials: Vec<Trial>,
+    pub events: Vec<Event>,
+}
+
+/// Why a rule of the result is there.
+#[derive(Debug, Clone)]
+pub struct Survivor<'a> {
+    pub id: RuleId,
+    /// Its index in the result.
+    pub index: usize,
+    /// The rejected trials that tried to remove or change it.
+    pub rejected: Vec<&'a Trial>,
+    /// The accepted trial that created it or built it in, if any.
+    pub origin: Option<&'a Trial>,
+}
+
+impl Report {
+    /// The reduced rules.
+    pub fn rules(&self) -> &[Rule] {
+        self.result.rules()
+    }
+
+    /// The trial log as CSV, header `trial,rules_removed,accepted,steps,reward`.
+    pub fn csv(&self) -> String {
+        let mut out = String::from("trial,rules_removed,accepted,steps,reward\n");
+        for t in &self.trials {
+            let (steps, reward) = t.outcome.map_or((0, f64::NAN), |o| (o.steps, o.reward));
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{}",
+                t.number,
+                t.rules_removed(),
+                t.accepted(),
+                steps,
+                num(reward)
+            );
+        }
+        out
+    }
+
+    /// Every rule of the result with the trials that explain it.
+    pub fn survivors(&self) -> Vec<Survivor<'_>> {
+        self.result
+            .ids()
+            .iter()
+            .enumerate()
+            .map(|(index, &id)| Survivor {
+                id,
+                index,
+                rejected: self
+                    .trials
+                    .iter()
+                    .filter(|t| !t.accepted() && t.touches(id))
+                    .collect(),
+                origin: self.trials.iter().rev().find(|t| {
+                    t.verdict == Verdict::Accepted
+                        && match &t.change {
+                            Change::Remove { added, .. } => added.contains(&id),
+                            Change::Build { kept, added } => {
+                                kept.contains(&id) || added.contains(&id)
+                            }
+                            _ => false,
+                        }
+                }),
+            })
+            .collect()
+    }
+
+    /// The rule-level story, one line per rule of the result; `dims` names the state
+    /// dimensions.
+    pub fn story(&self, dims: &[String]) -> String {
+        let mut out = String::new();
+        for s in self.survivors() {
+            let _ = write!(out, "rule {} (now {}): ", s.id, s.index + 1);
+            if let Some(t) = s.origin {
+                let how = match t.change {
+                    Change::Build { .. } => "built in",
+                    _ => "created",
+                };
+                let _ = write!(out, "{how} at trial {} ({}); ", t.number, t.outcome_text());
+            }
+            if s.rejected.is_empty() {
+                out.push_str("no trial tried to remove it");
+            } else {
+                let tries: Vec<String> = s
+                    .rejected
+                    .iter()
+                    .map(|t| {
+                        let what = match &t.change {
+                            Change::DontCare { dim, .. } => {
+                                format!("`any` for {}", dims.get(*dim).map_or("?", String::as_str))
+                            }
+                            _ => "removal".into(),
+                        };
+                        format!(
+                            "{what} rejected at trial {} ({}: {})",
+                            t.number,
+                            t.outcome_text(),
+                            t.verdict.reason()
+                        )
+                    })
+                    .collect();
+                out.push_str(&tries.join("; "));
+            }
+            out.push('\n');
+        }
+        out
+    }
+}

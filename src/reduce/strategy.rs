@@ -1,0 +1,198 @@
+//! The 22 reduction strategies of FRIQ-SPEC.md 5: names, numbers, descriptions and the frame
+//! parameters each one runs with (accept test, iteration cap).
+
+use std::fmt;
+
+use crate::model::STRATEGY_WORDS;
+
+/// A reduction strategy, numbered as in the framework (FRIQ-SPEC.md 5). The kebab-case names
+/// are [`STRATEGY_WORDS`] (index + 1 = number), the words of the `reduction_strategy` setting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Strategy {
+    MinQ,
+    MaxQ,
+    HalfGroupRemoval,
+    BuildMinAndMaxQ,
+    AntecedentRedundancy,
+    EliminateDuplicatedFirst,
+    EliminateDuplicatedMinQ,
+    EliminateDuplicatedMaxQ,
+    EliminateDuplicatedMergeMean,
+    EliminateSimilarFirst,
+    EliminateSimilarMinQ,
+    EliminateSimilarMaxQ,
+    EliminateSimilarMergeMean,
+    KmeansRemoveOne,
+    KmeansRemoveMany,
+    KmeansReplaceOne,
+    KmeansReplaceMany,
+    KmeansBuildCentroid,
+    KmeansBuildMinAndMaxQ,
+    KmeansBuildMaxAbsQ,
+    KmeansBuildMinAbsQ,
+    ClusterHierarchical,
+}
+
+/// How a candidate's episode is judged (FRIQ-SPEC.md 5 "Accept").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AcceptTest {
+    /// Strategies 1-3: reward > R_good, steps <= steps_inc, |prev - reward| <= tol.
+    Strict,
+    /// Strategies 4-21: as strict, but a reward at least prev also passes (allow_better).
+    AllowBetter,
+    /// Strategy 22 (Q19, kept): reward >= R_good and nothing else.
+    RewardOnly,
+}
+
+use Strategy::*;
+
+impl Strategy {
+    /// Every strategy, in number order.
+    pub const ALL: [Strategy; 22] = [
+        MinQ,
+        MaxQ,
+        HalfGroupRemoval,
+        BuildMinAndMaxQ,
+        AntecedentRedundancy,
+        EliminateDuplicatedFirst,
+        EliminateDuplicatedMinQ,
+        EliminateDuplicatedMaxQ,
+        EliminateDuplicatedMergeMean,
+        EliminateSimilarFirst,
+        EliminateSimilarMinQ,
+        EliminateSimilarMaxQ,
+        EliminateSimilarMergeMean,
+        KmeansRemoveOne,
+        KmeansRemoveMany,
+        KmeansReplaceOne,
+        KmeansReplaceMany,
+        KmeansBuildCentroid,
+        KmeansBuildMinAndMaxQ,
+        KmeansBuildMaxAbsQ,
+        KmeansBuildMinAbsQ,
+        ClusterHierarchical,
+    ];
+
+    /// The framework's number, 1-22.
+    pub fn number(self) -> usize {
+        self as usize + 1
+    }
+
+    /// The kebab-case name (the `reduction_strategy` word).
+    pub fn name(self) -> &'static str {
+        STRATEGY_WORDS[self as usize]
+    }
+
+    /// Look a name up.
+    pub fn parse(name: &str) -> Option<Strategy> {
+        Strategy::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// Whether the result depends only on the rule-base and settings. 14-21 use k-means with a
+    /// seeded random start (reproducible for a given `seed`, but not MATLAB's result).
+    pub fn deterministic(self) -> bool {
+        !(KmeansRemoveOne..=KmeansBuildMinAbsQ).contains(&self)
+    }
+
+    /// Whether this strategy may follow antecedent-redundancy (6-13).
+    pub fn is_secondary(self) -> bool {
+        (EliminateDuplicatedFirst..=EliminateSimilarMergeMean).contains(&self)
+    }
+
+    /// The accept test of the frame.
+    pub fn accept_test(self) -> AcceptTest {
+        match self {
+            MinQ | MaxQ | HalfGroupRemoval => AcceptTest::Strict,
+            ClusterHierarchical => AcceptTest::RewardOnly,
+            _ => AcceptTest::AllowBetter,
+        }
+    }
+
+    /// Whether \[C\]'s equal-steps test applies in reference mode (strategies 1-2 only).
+    pub fn c_equal_steps(self) -> bool {
+        matches!(self, MinQ | MaxQ)
+    }
+
+    /// The iteration cap, baseline included: |RB_in| + 1 for 1-2, 50000 for the others
+    /// (FRIQ-SPEC.md 5; Q4 fixed: the cap applies).
+    pub fn iteration_cap(self, input_rules: usize) -> usize {
+        if self.c_equal_steps() {
+            input_rules + 1
+        } else {
+            50_000
+        }
+    }
+
+    /// One line saying what the strategy does.
+    pub fn description(self) -> &'static str {
+        match self {
+            MinQ => "remove rules one at a time, smallest |q| first; keep each removal that passes",
+            MaxQ => "remove rules one at a time, largest |q| first; keep each removal that passes",
+            HalfGroupRemoval => {
+                "remove the group of rules with |q| in the lower part of the range, halving the \
+                 range on failure; MIN_Q on what is left"
+            }
+            BuildMinAndMaxQ => {
+                "build up from nothing, adding the largest and the smallest q each round, until \
+                 a rule-base passes"
+            }
+            AntecedentRedundancy => {
+                "turn antecedents into `any` for a rule and its close neighbours, one state at \
+                 a time; optionally hand over to strategies 6-13"
+            }
+            EliminateDuplicatedFirst => "remove rules at the same position as an earlier one",
+            EliminateDuplicatedMinQ => {
+                "sort by |q| ascending, then remove rules at the same position"
+            }
+            EliminateDuplicatedMaxQ => {
+                "sort by |q| descending, then remove rules at the same position"
+            }
+            EliminateDuplicatedMergeMean => {
+                "replace rules at the same position by their mean, appended at the end"
+            }
+            EliminateSimilarFirst => "remove rules whose states lie within 0.1 of a kept rule",
+            EliminateSimilarMinQ => "sort by |q| ascending, then remove rules within 0.1",
+            EliminateSimilarMaxQ => "sort by |q| descending, then remove rules within 0.1",
+            EliminateSimilarMergeMean => {
+                "replace a rule and the rules within 0.1 by their mean, appended at the end"
+            }
+            KmeansRemoveOne => "k-means on the rows; remove one cluster, re-cluster after a pass",
+            KmeansRemoveMany => "k-means on the rows; remove every cluster that can go in a pass",
+            KmeansReplaceOne => "k-means on the rows; replace one cluster by its centroid",
+            KmeansReplaceMany => "k-means on the rows; replace every cluster that can go",
+            KmeansBuildCentroid => "the k cluster centroids as the rule-base, k = 2, 3, ...",
+            KmeansBuildMinAndMaxQ => "per cluster the largest and the smallest q, k = 2, 3, ...",
+            KmeansBuildMaxAbsQ => "per cluster the rule with the largest |q|, k = 2, 3, ...",
+            KmeansBuildMinAbsQ => "per cluster the rule with the smallest |q|, k = 2, 3, ...",
+            ClusterHierarchical => {
+                "split recursively around two pivots, collecting each branch's extreme-q rules \
+                 until the collection succeeds"
+            }
+        }
+    }
+}
+
+impl fmt::Display for Strategy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_numbers_follow_the_setting_words() {
+        assert_eq!(STRATEGY_WORDS.len(), Strategy::ALL.len());
+        for (i, s) in Strategy::ALL.into_iter().enumerate() {
+            assert_eq!(s.number(), i + 1);
+            assert_eq!(Strategy::parse(s.name()), Some(s));
+        }
+        assert_eq!(MinQ.name(), "min-q");
+        assert_eq!(ClusterHierarchical.number(), 22);
+        assert!(!KmeansBuildMinAbsQ.deterministic() && ClusterHierarchical.deterministic());
+        assert_eq!(MinQ.iteration_cap(182), 183);
+        assert_eq!(HalfGroupRemoval.iteration_cap(182), 50_000);
+    }
+}
