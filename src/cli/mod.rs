@@ -9,6 +9,7 @@ mod completions;
 mod export;
 mod fmt;
 mod import;
+mod list;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +37,7 @@ enum Command {
     Fmt(fmt::Args),
     Export(export::Args),
     Import(import::Args),
+    List(list::Args),
     Completions(completions::Args),
 }
 
@@ -54,6 +56,7 @@ pub fn main() -> i32 {
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
+        Command::List(a) => list::run(a),
         Command::Completions(a) => completions::run(a),
     }
 }

@@ -156,10 +156,18 @@ impl Strategy {
             EliminateSimilarMergeMean => {
                 "replace a rule and the rules within 0.1 by their mean, appended at the end"
             }
-            KmeansRemoveOne => "k-means on the rows; remove one cluster, re-cluster after a pass",
-            KmeansRemoveMany => "k-means on the rows; remove every cluster that can go in a pass",
-            KmeansReplaceOne => "k-means on the rows; replace one cluster by its centroid",
-            KmeansReplaceMany => "k-means on the rows; replace every cluster that can go",
+            KmeansRemoveOne => {
+                "k-means on the rows; remove a cluster, re-clustering after every removal"
+            }
+            KmeansRemoveMany => {
+                "k-means on the rows; remove every cluster of a clustering that can go"
+            }
+            KmeansReplaceOne => {
+                "k-means on the rows; replace a cluster by its centroid, re-clustering after each"
+            }
+            KmeansReplaceMany => {
+                "k-means on the rows; replace every cluster of a clustering that can go"
+            }
             KmeansBuildCentroid => "the k cluster centroids as the rule-base, k = 2, 3, ...",
             KmeansBuildMinAndMaxQ => "per cluster the largest and the smallest q, k = 2, 3, ...",
             KmeansBuildMaxAbsQ => "per cluster the rule with the largest |q|, k = 2, 3, ...",
