@@ -64,3 +64,34 @@ pub fn remove_unused(rb: &RuleBase) -> Pruned {
 fn rb_uses(rules: &[crate::model::Rule], k: usize, v: f64) -> bool {
     rules.iter().any(|r| r.states[k] == v)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::language::{parse_str, print};
+
+    const TINY: &str = include_str!("../../tests/fixtures/valid/tiny.frb");
+
+    #[test]
+    fn dimensions_any_in_every_rule_and_unused_terms_go() {
+        let text = TINY
+            .replace("velocity is slow", "velocity is any")
+            .replace("velocity is fast", "velocity is any");
+        let rb = parse_str("t", &text).unwrap();
+        let p = remove_unused(&rb);
+        assert_eq!(p.dimensions, ["velocity"]);
+        assert_eq!(p.terms, [("position".to_string(), "middle".to_string())]);
+        assert_eq!(p.rulebase.states.len(), 1);
+        assert_eq!(p.rulebase.rules[1].states, [0.345]);
+        assert_eq!(p.rulebase.environment, None);
+        // It reads back as a rule file.
+        let back = parse_str("p", &print(&p.rulebase)).unwrap();
+        assert_eq!(print(&back), print(&p.rulebase));
+    }
+
+    #[test]
+    fn a_rule_base_that_uses_everything_is_unchanged() {
+        let rb = parse_str("t", &TINY.replace("    term middle = -0.475\n", "")).unwrap();
+        assert_eq!(remove_unused(&rb).rulebase, rb);
+    }
+}
