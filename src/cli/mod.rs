@@ -4,12 +4,15 @@
 //! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
 //! --check` would change a file), 2 the command could not do its job.
 
+mod bench;
 mod check;
 mod completions;
 mod export;
 mod fmt;
 mod import;
 mod list;
+mod run;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -38,6 +41,9 @@ enum Command {
     Export(export::Args),
     Import(import::Args),
     List(list::Args),
+    Train(train::Args),
+    Run(run::Args),
+    Bench(bench::Args),
     Completions(completions::Args),
 }
 
@@ -57,6 +63,9 @@ pub fn main() -> i32 {
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
         Command::List(a) => list::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Completions(a) => completions::run(a),
     }
 }
