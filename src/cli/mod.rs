@@ -11,6 +11,7 @@ mod export;
 mod fmt;
 mod import;
 mod list;
+mod reduce;
 mod run;
 mod train;
 
@@ -41,6 +42,7 @@ enum Command {
     Export(export::Args),
     Import(import::Args),
     List(list::Args),
+    Reduce(reduce::Args),
     Train(train::Args),
     Run(run::Args),
     Bench(bench::Args),
@@ -63,6 +65,7 @@ pub fn main() -> i32 {
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
         Command::List(a) => list::run(a),
+        Command::Reduce(a) => reduce::run(a),
         Command::Train(a) => train::run(a),
         Command::Run(a) => run::run(a),
         Command::Bench(a) => bench::run(a),

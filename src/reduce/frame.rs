@@ -74,7 +74,7 @@ impl<T: Plan + Clone + 'static> PlanClone for T {
 /// The state of one reduction run.
 pub(crate) struct Frame<'a> {
     evaluator: &'a dyn Evaluator,
-    progress: Option<&'a Progress>,
+    progress: Option<&'a Progress<'a>>,
     test: AcceptTest,
     equal_steps: bool,
     criteria: Criteria,
@@ -99,7 +99,7 @@ impl<'a> Frame<'a> {
         criteria: Criteria,
         input: RuleList,
         evaluator: &'a dyn Evaluator,
-        progress: Option<&'a Progress>,
+        progress: Option<&'a Progress<'a>>,
     ) -> Result<Frame<'a>, Error> {
         let before = evaluator.evaluate(input.rules())?;
         let mut frame = Frame {
@@ -134,7 +134,9 @@ impl<'a> Frame<'a> {
         loop {
             let remaining = self.cap.saturating_sub(self.trials.len());
             if remaining == 0 {
-                self.events.push(Event::CapReached(self.cap));
+                if !matches!(plan.boxed().propose(&self.current, ctx), Step::Done) {
+                    self.events.push(Event::CapReached(self.cap));
+                }
                 break;
             }
             let batch = self.next_batch(&mut plan, ctx, width.min(remaining));

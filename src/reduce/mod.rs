@@ -6,6 +6,7 @@
 //! oracles. Files:
 //!
 //! - `frame`: baseline, accept test, iteration cap, the (speculatively parallel) driver;
+//! - `episode`: the real oracle, greedy episodes through the learner's evaluator;
 //! - `rules`: the ordered rule list with rule identities, distances, means;
 //! - `report`: trials, verdicts, the CSV log and the rule-level story;
 //! - one file per strategy family, each implementing the `Plan` trait: `by_q` (1, 2),
@@ -14,10 +15,12 @@
 //!   seeded k-means they share;
 //! - `unused`: removing dimensions and terms no rule uses ("Remove unnecessary MFs").
 //!
-//! **Several exact hits.** Strategies 5 and 9-13 can leave rules with `any` antecedents or at
-//! the same position, so one query can hit several rules exactly (Q9). The episode runner
-//! answers with the mean q in clean mode (`ExactHit::Mean`) and with the first hitting rule in
-//! reference mode (`ExactHit::First`, as \[C\]).
+//! **Several exact hits.** Strategies 5 and 9-21 can leave rules with `any` antecedents or at
+//! the same position, so one query can hit several rules exactly (Q9). FRIQ-SPEC.md 7 asks the
+//! episode runner for the mean q of the hitting rules in clean mode (`ExactHit::Mean`) and for
+//! the first hitting rule in reference mode (`ExactHit::First`, as \[C\]). The learner's
+//! evaluator, which [`EpisodeOracle`] runs, answers with the first hitting rule in both modes
+//! so far; clean-mode reductions of such rule-bases follow \[C\] until it offers the mean.
 
 mod antecedent_redundancy;
 mod build_extremes;
@@ -25,6 +28,7 @@ mod by_q;
 mod cluster_build;
 mod cluster_removal;
 mod eliminate;
+mod episode;
 mod frame;
 mod half_group;
 mod hierarchical;
@@ -41,6 +45,7 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
+pub use episode::EpisodeOracle;
 pub use report::{Change, Event, Report, Survivor, Trial, Verdict};
 pub use rules::{RuleId, RuleList};
 pub use strategy::{AcceptTest, Strategy};
@@ -71,7 +76,7 @@ impl<F: Fn(&[Rule]) -> Outcome + Sync> Evaluator for F {
 }
 
 /// Called after every trial with the number of rules left.
-pub type Progress = dyn Fn(&Trial, usize) + Sync;
+pub type Progress<'a> = dyn Fn(&Trial, usize) + Sync + 'a;
 
 /// The accept thresholds (FRIQ-SPEC.md 5, Q20).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,7 +138,7 @@ pub fn run(
     strategy: Strategy,
     setup: &Setup,
     evaluator: &dyn Evaluator,
-    progress: Option<&Progress>,
+    progress: Option<&Progress<'_>>,
 ) -> Result<Report, Error> {
     if rules.is_empty() {
         return Err(Error::new(

@@ -4,3 +4,4 @@ mod common;
 mod exchange;
 mod language;
 mod learn;
+mod reduce;

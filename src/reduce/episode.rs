@@ -1,0 +1,94 @@
+//! The real oracle: greedy, non-learning episodes of a benchmark (FRIQ-SPEC.md 5 "Frame": the
+//! 3.4 episode with no updates and greedy selection), run by the learner's
+//! [`learn::evaluate::Evaluator`](crate::learn::evaluate::Evaluator).
+//!
+//! Most candidates are the input with some rules left out, in input order (MIN_Q, MAX_Q, the
+//! group and cluster removals, the builds from input rules). Those run on the input's engine
+//! with the other rules switched off, through the learner's Shepard-weight cache, so a state
+//! seen in any earlier episode costs no distance or power again. Candidates with new or changed
+//! rules (merged means, centroids, `any` antecedents, reorders) get an engine of their own.
+//!
+//! Evaluators are kept in a pool, one per concurrent caller, so rayon workers never share
+//! one; the answers are bit-identical whichever evaluator (and cache state) serves a call.
+
+use std::sync::Mutex;
+
+use super::{Evaluator, Outcome};
+use crate::error::{Diagnostics, Error};
+use crate::learn::Backend;
+use crate::learn::evaluate::Evaluator as Episodes;
+use crate::learn::problem::Problem;
+use crate::model::{Rule, RuleBase};
+
+/// Greedy episodes of a rule-base's environment.
+pub struct EpisodeOracle {
+    problem: Problem,
+    /// The rule-base the candidates come from (its rules are the input).
+    template: RuleBase,
+    prototype: Episodes,
+    pool: Mutex<Vec<Episodes>>,
+}
+
+impl EpisodeOracle {
+    /// The oracle for the rules of `rb` in its environment, with its settings.
+    ///
+    /// # Errors
+    /// No or an unknown environment, bad settings, or rules FIVE cannot load.
+    pub fn new(rb: &RuleBase) -> Result<EpisodeOracle, Diagnostics> {
+        let problem = Problem::new(rb)?;
+        let prototype = Episodes::new(&problem, rb, Backend::Cached)?;
+        Ok(EpisodeOracle {
+            problem,
+            template: rb.clone(),
+            prototype,
+            pool: Mutex::new(Vec::new()),
+        })
+    }
+
+    /// Run on an evaluator of the pool (or a fresh copy of the prototype).
+    fn with_pooled<T>(&self, f: impl FnOnce(&mut Episodes) -> T) -> T {
+        let taken = self.pool.lock().expect("no panics while locked").pop();
+        let mut ev = taken.unwrap_or_else(|| self.prototype.clone());
+        let out = f(&mut ev);
+        self.pool.lock().expect("no panics while locked").push(ev);
+        out
+    }
+}
+
+impl Evaluator for EpisodeOracle {
+    fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error> {
+        let o = match subset_of(&self.template.rules, rules) {
+            Some(active) => self.with_pooled(|ev| ev.run_subset(&self.problem, &active)),
+            None => {
+                let mut rb = self.template.clone();
+                rb.rules = rules.to_vec();
+                Episodes::new(&self.problem, &rb, Backend::Cached)?.run(&self.problem)
+            }
+        };
+        Ok(Outcome {
+            steps: o.steps,
+            reward: o.reward,
+        })
+    }
+}
+
+/// One flag per input rule when `rules` are input rules in input order (bit-equal
+/// antecedents and q), else `None`.
+fn subset_of(input: &[Rule], rules: &[Rule]) -> Option<Vec<bool>> {
+    let mut active = vec![false; input.len()];
+    let mut next = 0;
+    for r in rules {
+        let found = (next..input.len()).find(|&i| same_bits(&input[i], r))?;
+        active[found] = true;
+        next = found + 1;
+    }
+    Some(active)
+}
+
+fn same_bits(a: &Rule, b: &Rule) -> bool {
+    a.q.to_bits() == b.q.to_bits()
+        && a.states.len() == b.states.len()
+        && a.antecedents()
+            .zip(b.antecedents())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}

@@ -1,0 +1,297 @@
+//! Rule-base reduction on the three benchmarks (FRIQ-SPEC.md 5), through the library and the
+//! `friq reduce` command.
+//!
+//! Inputs are the constructed rule-bases: the reference files for cart-pole and mountain car
+//! (imported into the shipped seeds), and acrobot constructed here from its seed (the reference
+//! acrobot file is not shipped). Every reduced rule-base is run again to check that the
+//! strategy's accept test holds for it.
+
+use std::collections::BTreeMap;
+use std::ops::ControlFlow;
+use std::path::Path;
+use std::process::Command;
+use std::sync::OnceLock;
+
+use crate::common::{load, reference_dir, root};
+use friq::RuleBase;
+use friq::exchange::{Format, import};
+use friq::learn::{Backend, Learner};
+use friq::model::{SettingName, SettingValue};
+use friq::reduce::{self, AcceptTest, EpisodeOracle, Evaluator, Report, Setup, Strategy};
+
+/// The three benchmarks, by seed file name.
+const BENCHMARKS: [&str; 3] = ["cartpole", "mountaincar", "acrobot"];
+
+/// The constructed rule-base of a benchmark.
+fn constructed(name: &str) -> &'static RuleBase {
+    static CACHE: OnceLock<BTreeMap<&'static str, RuleBase>> = OnceLock::new();
+    &CACHE.get_or_init(|| BENCHMARKS.iter().map(|&n| (n, construct(n))).collect())[name]
+}
+
+fn construct(name: &str) -> RuleBase {
+    let seed = load(&root().join(format!("rulebases/{name}.frb")));
+    let reference = format!("frirl_example_{name}.frirlrb.txt");
+    if let Some(path) = reference_dir()
+        .map(|d| d.join(&reference))
+        .filter(|p| p.exists())
+    {
+        let table = std::fs::read_to_string(&path).unwrap();
+        return import(&reference, &table, Format::Csv, Some(&seed)).unwrap();
+    }
+    let mut learner = Learner::new(&seed, Backend::Cached).unwrap();
+    let summary = learner.train(|_| ControlFlow::Continue(()));
+    assert!(summary.stop_met, "{name}: construction stops");
+    learner.rulebase(&seed)
+}
+
+/// The rule-base with settings overridden.
+fn with(rb: &RuleBase, settings: &[(SettingName, SettingValue)]) -> RuleBase {
+    let mut rb = rb.clone();
+    for (name, value) in settings {
+        rb.settings.set(*name, value.clone());
+    }
+    rb
+}
+
+fn tolerance(v: f64) -> (SettingName, SettingValue) {
+    (SettingName::ReductionTolerance, SettingValue::Number(v))
+}
+
+fn compat(word: &str) -> (SettingName, SettingValue) {
+    (SettingName::CompatMode, SettingValue::Word(word.into()))
+}
+
+fn reduce_with(rb: &RuleBase, strategy: Strategy) -> (Report, EpisodeOracle, Setup) {
+    let setup = Setup::from_rulebase(rb).unwrap();
+    let oracle = EpisodeOracle::new(rb).unwrap();
+    let report = reduce::run(&rb.rules, strategy, &setup, &oracle, None).unwrap();
+    (report, oracle, setup)
+}
+
+/// Rerun the result and check the accept test against the input's episode.
+fn assert_accept_held(name: &str, report: &Report, oracle: &EpisodeOracle, setup: &Setup) {
+    let s = report.strategy;
+    let again = oracle.evaluate(report.rules()).unwrap();
+    assert_eq!(
+        again, report.after,
+        "{name} {s}: the result reruns as reported"
+    );
+    let (before, c) = (report.before, setup.criteria);
+    if s.accept_test() == AcceptTest::RewardOnly {
+        assert!(again.reward >= c.success_above, "{name} {s}: {again:?}");
+        return;
+    }
+    assert!(
+        again.reward > c.success_above,
+        "{name} {s}: success, {again:?}"
+    );
+    assert!(
+        again.steps <= before.steps,
+        "{name} {s}: steps {again:?} {before:?}"
+    );
+    if c.tolerance == 0.0 {
+        if s.accept_test() == AcceptTest::Strict {
+            assert_eq!(again.reward, before.reward, "{name} {s}: reward");
+        } else {
+            assert!(again.reward >= before.reward, "{name} {s}: reward");
+        }
+    }
+}
+
+#[test]
+fn min_q_reproduces_the_reference_reductions() {
+    for (name, input, output) in [
+        ("cartpole", 182, 7),
+        ("mountaincar", 110, 28),
+        ("acrobot", 367, 183),
+    ] {
+        let rb = with(constructed(name), &[compat("reference"), tolerance(0.0)]);
+        assert_eq!(rb.rules.len(), input, "{name}");
+        let (report, oracle, setup) = reduce_with(&rb, Strategy::MinQ);
+        assert_eq!(report.rules().len(), output, "{name}");
+        assert_eq!(report.trials.len(), input + 1, "{name}: one trial per rule");
+        assert_accept_held(name, &report, &oracle, &setup);
+        assert_eq!(report.after, report.before, "{name}: same steps and reward");
+    }
+}
+
+#[test]
+fn min_q_with_any_reward_change_reaches_the_papers_five_rules() {
+    let rb = with(constructed("cartpole"), &[tolerance(f64::INFINITY)]);
+    let (report, oracle, setup) = reduce_with(&rb, Strategy::MinQ);
+    assert_eq!(report.rules().len(), 5);
+    let again = oracle.evaluate(report.rules()).unwrap();
+    assert_eq!(again.steps, 1000);
+    assert!(again.reward > 0.0, "{again:?}");
+    assert_accept_held("cartpole", &report, &oracle, &setup);
+}
+
+/// Rules left by every deterministic strategy, per benchmark: regression values recorded from
+/// friq itself (FRIQ-SPEC.md gives reference counts for MIN_Q only), with the benchmark's
+/// settings (reference mode, tolerance 0).
+fn expected_rules(name: &str, s: Strategy) -> usize {
+    // Strategies 1-13 and 22, in number order.
+    let counts: [usize; 14] = match name {
+        "cartpole" => [7, 6, 7, 14, 182, 9, 8, 6, 9, 47, 47, 45, 15, 16],
+        "mountaincar" => [28, 52, 27, 18, 110, 25, 21, 20, 25, 27, 37, 45, 41, 33],
+        _ => [183, 138, 170, 6, 367, 60, 183, 91, 60, 130, 126, 132, 63, 8],
+    };
+    counts[s.number().min(14) - 1]
+}
+
+#[test]
+fn every_strategy_passes_its_accept_test_on_every_benchmark() {
+    for name in BENCHMARKS {
+        let rb = constructed(name);
+        let setup = Setup::from_rulebase(rb).unwrap();
+        let oracle = EpisodeOracle::new(rb).unwrap();
+        for (s, report, time) in reduce::run_all(&rb.rules, &setup, &oracle) {
+            let report = report.unwrap();
+            eprintln!(
+                "{name} {s}: {} rules, {:.2} s",
+                report.rules().len(),
+                time.as_secs_f64()
+            );
+            assert_accept_held(name, &report, &oracle, &setup);
+            if s.deterministic() {
+                assert_eq!(report.rules().len(), expected_rules(name, s), "{name} {s}");
+            }
+        }
+    }
+}
+
+#[test]
+fn benchmark_results_do_not_depend_on_the_thread_count() {
+    let rb = constructed("mountaincar");
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    for s in [
+        Strategy::MaxQ,
+        Strategy::EliminateSimilarFirst,
+        Strategy::KmeansBuildCentroid,
+    ] {
+        let one = pool(1).install(|| reduce_with(rb, s).0);
+        let two = pool(2).install(|| reduce_with(rb, s).0);
+        assert_eq!(format!("{one:?}"), format!("{two:?}"), "{s}");
+    }
+}
+
+fn friq(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_friq"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn write_input(dir: &Path, name: &str) -> String {
+    let path = dir.join(format!("{name}.frb"));
+    std::fs::write(&path, friq::language::print(constructed(name))).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn friq_reduce_writes_the_rule_base_and_the_trial_log_reproducibly() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(dir.path(), "cartpole");
+    let out = dir.path().join("out.frb");
+    let out_s = out.display().to_string();
+    let (code, stdout, stderr) = friq(&["reduce", &input, "--strategy", "min-q", "-o", &out_s]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("min-q: 182 -> 7 rules in 183 trials"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("why each rule is left:"), "{stdout}");
+    let first = std::fs::read(&out).unwrap();
+    let reduced = load(&out);
+    assert_eq!(reduced.rules.len(), 7);
+    assert_eq!(reduced.name, constructed("cartpole").name);
+    assert!(
+        reduced
+            .comments
+            .last()
+            .unwrap()
+            .contains("--strategy min-q")
+    );
+    let log = std::fs::read_to_string(dir.path().join("out.reduce.csv")).unwrap();
+    assert!(log.starts_with("trial,rules_removed,accepted,steps,reward\n1,0,true,1000,"));
+    assert_eq!(log.lines().count(), 1 + 183);
+    let (code, _, _) = friq(&["reduce", &input, "-s", "min-q", "-o", &out_s, "--quiet"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        first,
+        "same input, same bytes"
+    );
+    // Settings on the command line; the file records them.
+    let (code, stdout, stderr) = friq(&[
+        "reduce",
+        &input,
+        "-o",
+        &out_s,
+        "--set",
+        "reduction_tolerance=inf",
+        "--quiet",
+        "--remove-unused",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("182 -> 5 rules"), "{stdout}");
+    assert!(dir.path().join("out.mf-removed.frb").exists());
+    assert_eq!(
+        load(&out).settings.number(SettingName::ReductionTolerance),
+        Some(f64::INFINITY)
+    );
+}
+
+#[test]
+fn friq_reduce_usage_errors_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(dir.path(), "mountaincar");
+    let (code, _, stderr) = friq(&["reduce", &input, "-s", "min-qq", "-o", "x.frb"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("did you mean `min-q`?"), "{stderr}");
+    let (code, _, stderr) = friq(&["reduce", &input, "-s", "min-q"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("-o OUT.frb"), "{stderr}");
+}
+
+#[test]
+fn friq_reduce_all_compares_every_strategy_on_every_benchmark() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in BENCHMARKS {
+        let input = write_input(dir.path(), name);
+        let (code, stdout, stderr) =
+            friq(&["reduce", &input, "--strategy", "all", "--format", "md"]);
+        assert_eq!(code, 0, "{stderr}");
+        assert!(stdout.starts_with("| # "), "{stdout}");
+        for s in Strategy::ALL {
+            assert!(
+                stdout.contains(&format!("| {} ", s.name())),
+                "{name}: {s} missing\n{stdout}"
+            );
+        }
+    }
+}
+
+#[test]
+fn friq_list_strategies_numbers_them_as_the_spec() {
+    let (code, stdout, _) = friq(&["list", "strategies"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        stdout
+            .lines()
+            .filter(|l| l.contains("deterministic") || l.contains("seeded  "))
+            .count(),
+        22
+    );
+    assert!(stdout.starts_with(" 1  min-q"));
+}
