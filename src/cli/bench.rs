@@ -20,16 +20,44 @@ const SEEDS: [(&str, &str); 3] = [
 /// Time the construction of the cart-pole, mountain-car and acrobot rule-bases from their
 /// seeds (best of N runs), with the weight cache and, as the baseline measured in the same
 /// run, without it. Prints episodes/s and steps/s of the cached run and the speed-up; checks
-/// that both give the same rule-base.
+/// that both give the same rule-base. The reduction section times every strategy on every
+/// constructed rule-base as a ratio to uncached MIN_Q.
 #[derive(clap::Args)]
 pub struct Args {
+    /// The sections to run (default: all).
+    #[arg(value_enum)]
+    sections: Vec<Section>,
     /// Runs per measurement; the fastest counts.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     repeat: u32,
 }
 
+/// A part of the benchmark.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Section {
+    /// Rule-base construction, cached and uncached.
+    Construction,
+    /// Every reduction strategy (`friq reduce`).
+    Reduction,
+}
+
 pub fn run(args: Args) -> i32 {
-    match bench(args.repeat) {
+    let wants = |s| args.sections.is_empty() || args.sections.contains(&s);
+    let construction = || {
+        if wants(Section::Construction) {
+            bench(args.repeat)
+        } else {
+            Ok(())
+        }
+    };
+    let reduction = || {
+        if wants(Section::Reduction) {
+            super::bench_reduce::reduction(&SEEDS, args.repeat)
+        } else {
+            Ok(())
+        }
+    };
+    match construction().and_then(|()| reduction()) {
         Ok(()) => super::SUCCESS,
         Err(d) => super::fail(&d),
     }

@@ -5,6 +5,7 @@
 //! --check` would change a file), 2 the command could not do its job.
 
 mod bench;
+mod bench_reduce;
 mod check;
 mod completions;
 mod export;

@@ -25,6 +25,7 @@ pub struct EpisodeOracle {
     problem: Problem,
     /// The rule-base the candidates come from (its rules are the input).
     template: RuleBase,
+    backend: Backend,
     prototype: Episodes,
     pool: Mutex<Vec<Episodes>>,
 }
@@ -35,11 +36,21 @@ impl EpisodeOracle {
     /// # Errors
     /// No or an unknown environment, bad settings, or rules FIVE cannot load.
     pub fn new(rb: &RuleBase) -> Result<EpisodeOracle, Diagnostics> {
+        EpisodeOracle::with_backend(rb, Backend::Cached)
+    }
+
+    /// The oracle computing Q values by `backend` ([`Backend::Direct`] is the uncached
+    /// baseline of `friq bench`; both give the same bits).
+    ///
+    /// # Errors
+    /// As [`EpisodeOracle::new`].
+    pub fn with_backend(rb: &RuleBase, backend: Backend) -> Result<EpisodeOracle, Diagnostics> {
         let problem = Problem::new(rb)?;
-        let prototype = Episodes::new(&problem, rb, Backend::Cached)?;
+        let prototype = Episodes::new(&problem, rb, backend)?;
         Ok(EpisodeOracle {
             problem,
             template: rb.clone(),
+            backend,
             prototype,
             pool: Mutex::new(Vec::new()),
         })
@@ -62,7 +73,7 @@ impl Evaluator for EpisodeOracle {
             None => {
                 let mut rb = self.template.clone();
                 rb.rules = rules.to_vec();
-                Episodes::new(&self.problem, &rb, Backend::Cached)?.run(&self.problem)
+                Episodes::new(&self.problem, &rb, self.backend)?.run(&self.problem)
             }
         };
         Ok(Outcome {

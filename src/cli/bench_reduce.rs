@@ -1,0 +1,87 @@
+//! The reduction section of `friq bench`: every strategy on every benchmark, timed as a ratio
+//! to a baseline measured in the same run.
+//!
+//! The baseline is MIN_Q with uncached FIVE queries ([`Backend::Direct`]), which does the work
+//! of the reference C port's MIN_Q (about 5 s for cart-pole there); friq's target is at most a
+//! tenth of it, a cart-pole MIN_Q ratio of 0.1 or less. Both MIN_Q runs must leave the same
+//! rules.
+
+use std::time::{Duration, Instant};
+
+use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::language;
+use crate::learn::{self, Backend};
+use crate::model::RuleBase;
+use crate::reduce::{self, EpisodeOracle, Report, Setup, Strategy};
+
+/// Print the reduction table for the benchmark seeds `(name, text)`.
+pub fn reduction(seeds: &[(&str, &str)], repeat: u32) -> Result<(), Diagnostics> {
+    let mut columns = Vec::new();
+    for (name, text) in seeds {
+        let (rb, _) = learn::train(&language::parse_str(name, text)?, Backend::Cached)?;
+        columns.push(benchmark(name, &rb, repeat)?);
+    }
+    println!(
+        "\nreduction: seconds of the baseline (MIN_Q, uncached), then each strategy's time as a ratio to it (rules left)"
+    );
+    let mut header = format!("{:<36}", "strategy");
+    let mut base = format!("{:<36}", "baseline s");
+    for (name, baseline, _) in &columns {
+        header.push_str(&format!(" {name:>14}"));
+        base.push_str(&format!(" {:>14.4}", baseline.as_secs_f64()));
+    }
+    println!("{header}\n{base}");
+    for (i, s) in Strategy::ALL.iter().enumerate() {
+        let mut line = format!("{:>2}  {:<32}", s.number(), s.name());
+        for (_, baseline, cells) in &columns {
+            let (time, rules) = cells[i];
+            let ratio = time.as_secs_f64() / baseline.as_secs_f64();
+            line.push_str(&format!(" {:>14}", format!("{ratio:.4} ({rules})")));
+        }
+        println!("{line}");
+    }
+    Ok(())
+}
+
+/// The baseline time and, per strategy, the best time and the rules left.
+#[allow(clippy::type_complexity)]
+fn benchmark<'a>(
+    name: &'a str,
+    rb: &RuleBase,
+    repeat: u32,
+) -> Result<(&'a str, Duration, Vec<(Duration, usize)>), Diagnostics> {
+    let setup = Setup::from_rulebase(rb)?;
+    let (baseline, reference) = best_of(rb, Strategy::MinQ, &setup, Backend::Direct, repeat)?;
+    let mut cells = Vec::new();
+    for s in Strategy::ALL {
+        let (time, report) = best_of(rb, s, &setup, Backend::Cached, repeat)?;
+        if s == Strategy::MinQ && report.rules() != reference.rules() {
+            let message = format!("{name}: cached and uncached MIN_Q left different rules");
+            return Err(Error::new(ErrorKind::InvalidValue, message).into());
+        }
+        cells.push((time, report.rules().len()));
+    }
+    Ok((name, baseline, cells))
+}
+
+/// The fastest of `repeat` runs, each from a fresh oracle (cold caches, as `friq reduce`
+/// starts), with its report.
+fn best_of(
+    rb: &RuleBase,
+    s: Strategy,
+    setup: &Setup,
+    backend: Backend,
+    repeat: u32,
+) -> Result<(Duration, Report), Diagnostics> {
+    let mut best: Option<(Duration, Report)> = None;
+    for _ in 0..repeat {
+        let start = Instant::now();
+        let oracle = EpisodeOracle::with_backend(rb, backend)?;
+        let report = reduce::run(&rb.rules, s, setup, &oracle, None)?;
+        let took = start.elapsed();
+        if best.as_ref().is_none_or(|b| took < b.0) {
+            best = Some((took, report));
+        }
+    }
+    Ok(best.expect("at least one run"))
+}
