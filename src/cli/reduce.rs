@@ -77,6 +77,11 @@ fn reduce_file(args: &Args) -> Result<(), crate::Diagnostics> {
     let choice = choose(args.strategy.as_deref(), &rb)?;
     let mut setup = Setup::from_rulebase(&rb)?;
     setup.then = args.then.as_deref().map(parse_strategy).transpose()?;
+    if let (Some(_), Choice::One(s)) = (setup.then, &choice) {
+        if *s != Strategy::AntecedentRedundancy {
+            return Err(usage("`--then` goes with `--strategy antecedent-redundancy`").into());
+        }
+    }
     let oracle = EpisodeOracle::new(&rb)?;
     match choice {
         Choice::All => {

@@ -78,7 +78,10 @@ impl<F: Fn(&[Rule]) -> Outcome + Sync> Evaluator for F {
 /// Called after every trial with the number of rules left.
 pub type Progress<'a> = dyn Fn(&Trial, usize) + Sync + 'a;
 
-/// The accept thresholds (FRIQ-SPEC.md 5, Q20).
+/// The accept thresholds (FRIQ-SPEC.md 5, Q20). \[C\] hard-wires tolerance 0 for strategies
+/// 1-2; friq takes `reduction_tolerance` in both modes, and the benchmark seeds set 0, so the
+/// reference reductions come out as \[C\]'s. Rewards are compared at full precision (Q14:
+/// \[M\] saw q rounded to 5 digits).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Criteria {
     /// R_good: a successful episode has a reward above it.

@@ -55,7 +55,7 @@ impl Verdict {
             Verdict::Baseline => "the input",
             Verdict::Accepted => "accepted",
             Verdict::Empty => "no rules left",
-            Verdict::Failed => "not successful (reward not above the success threshold)",
+            Verdict::Failed => "not successful",
             Verdict::StepsExceeded => "more steps than the input",
             Verdict::StepsChanged => "a different number of steps than the input",
             Verdict::RewardChanged => "the reward moved by more than the tolerance",
@@ -212,7 +212,7 @@ impl Report {
                     Change::Build { .. } => "built in",
                     _ => "created",
                 };
-                let _ = write!(out, "{how} at trial {} ({}); ", t.number, t.outcome_text());
+                let _ = write!(out, "{how} at trial {}: {}; ", t.number, t.outcome_text());
             }
             if s.rejected.is_empty() {
                 out.push_str("no trial tried to remove it");
@@ -228,7 +228,7 @@ impl Report {
                             _ => "removal".into(),
                         };
                         format!(
-                            "{what} rejected at trial {} ({}: {})",
+                            "{what} rejected at trial {}: {}, {}",
                             t.number,
                             t.outcome_text(),
                             t.verdict.reason()

@@ -262,6 +262,38 @@ fn friq_reduce_usage_errors_exit_2() {
     let (code, _, stderr) = friq(&["reduce", &input, "-s", "min-q"]);
     assert_eq!(code, 2);
     assert!(stderr.contains("-o OUT.frb"), "{stderr}");
+    let (code, _, stderr) = friq(&["reduce", &input, "-s", "2", "--then", "9", "-o", "x.frb"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("`--then` goes with"), "{stderr}");
+}
+
+#[test]
+fn rules_made_equal_by_any_cannot_be_written_but_the_log_is_kept() {
+    // A rule file holds one rule per position; antecedent-redundancy makes several equal.
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(dir.path(), "mountaincar");
+    let out = dir.path().join("ar.frb");
+    let out_s = out.display().to_string();
+    let (code, _, stderr) = friq(&[
+        "reduce",
+        &input,
+        "-s",
+        "antecedent-redundancy",
+        "-o",
+        &out_s,
+        "-q",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("cannot be written as a rule file"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("--then eliminate-duplicated-merge-mean"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    assert!(dir.path().join("ar.reduce.csv").exists());
 }
 
 #[test]
