@@ -2,18 +2,24 @@
 //!
 //! Each subcommand parses its raw arguments (clap), validates them into what the library needs,
 //! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
-//! --check` would change a file), 2 the command could not do its job.
+//! --check` would change a file, `diff` found differences, `run` saw an episode fail), 2 the
+//! command could not do its job.
 
 mod bench;
 mod bench_reduce;
 mod check;
 mod completions;
+mod diff;
 mod export;
 mod fmt;
 mod import;
+mod infer;
 mod list;
+mod plot;
 mod reduce;
 mod run;
+mod sentences;
+mod table;
 mod train;
 
 use clap::{Parser, Subcommand};
@@ -44,6 +50,11 @@ enum Command {
     Import(import::Args),
     List(list::Args),
     Reduce(reduce::Args),
+    Infer(infer::Args),
+    Table(table::Args),
+    Sentences(sentences::Args),
+    Diff(diff::Args),
+    Plot(plot::Args),
     Train(train::Args),
     Run(run::Args),
     Bench(bench::Args),
@@ -67,6 +78,11 @@ pub fn main() -> i32 {
         Command::Import(a) => import::run(a),
         Command::List(a) => list::run(a),
         Command::Reduce(a) => reduce::run(a),
+        Command::Infer(a) => infer::run(a),
+        Command::Table(a) => table::run(a),
+        Command::Sentences(a) => sentences::run(a),
+        Command::Diff(a) => diff::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Train(a) => train::run(a),
         Command::Run(a) => run::run(a),
         Command::Bench(a) => bench::run(a),
@@ -78,4 +94,23 @@ pub fn main() -> i32 {
 pub(crate) fn fail(e: &dyn std::fmt::Display) -> i32 {
     eprintln!("{e:#}");
     FAILURE
+}
+
+/// `--templates DIR`, shared by the commands that render templates.
+#[derive(clap::Args)]
+pub(crate) struct TemplatesArg {
+    /// A folder of templates (`table.txt.j2`, `labels.md.j2`, `sentences.txt.j2`,
+    /// `macros.j2`, ...) that replace the shipped ones of the same name.
+    #[arg(long, value_name = "DIR")]
+    templates: Option<std::path::PathBuf>,
+}
+
+impl TemplatesArg {
+    /// The shipped templates with the folder's replacements.
+    pub(crate) fn load(&self) -> Result<crate::report::Templates, crate::Error> {
+        match &self.templates {
+            Some(dir) => crate::report::Templates::with_overrides(dir),
+            None => Ok(crate::report::Templates::embedded()),
+        }
+    }
 }

@@ -65,14 +65,16 @@ pub fn log_path(out: &Path) -> PathBuf {
 fn train(args: &Args) -> Result<(), Diagnostics> {
     let started = Instant::now();
     let seed = language::load(&args.input)?;
+    create_parent(&args.output)?;
     let mut rb = seed.clone();
     let changes = learn::apply_overrides(&mut rb.settings, &overrides(args)?);
     let mut learner = Learner::new(&rb, Backend::Cached)?;
     let stop = interrupt_flag();
     let progress = Progress::new(args.quiet, learner.problem().config().max_episodes);
     let mut log = format!("{LOG_HEADER}\n");
+    let training = Instant::now();
     let summary = learner.train(|r| {
-        log_row(&mut log, r, started);
+        log_row(&mut log, r, training);
         progress.episode(r);
         if stop.load(Ordering::SeqCst) {
             ControlFlow::Break(())
@@ -99,6 +101,16 @@ fn train(args: &Args) -> Result<(), Diagnostics> {
         print_summary(&learned, &seed, &summary, &args.output, &log_file, started);
     }
     Ok(())
+}
+
+/// Creates the output's folder before training, so that a run is not lost for want of it.
+fn create_parent(out: &Path) -> Result<(), Error> {
+    match out.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// `--set` assignments in order, then `--max-episodes` and `--seed`.
@@ -302,8 +314,9 @@ fn print_summary(
     } else {
         "stop test not met"
     };
+    let s = if summary.episodes == 1 { "" } else { "s" };
     println!(
-        "{}: {} episodes ({ending}), {} rules ({} learned)",
+        "{}: {} episode{s} ({ending}), {} rules ({} learned)",
         learned.name,
         summary.episodes,
         learned.rules.len(),

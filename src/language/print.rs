@@ -94,28 +94,9 @@ fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
         let _ = writeln!(out, "    label {}", quote_string(l));
     }
     comments(out, "    ", &c.universe);
-    match &d.universe {
-        UniverseSpec::Range { min, max, step } => {
-            let _ = writeln!(
-                out,
-                "    universe {} .. {} step {}",
-                num(*min),
-                num(*max),
-                num(*step)
-            );
-        }
-        UniverseSpec::Points(p) => {
-            let list: Vec<String> = p.iter().map(|v| num(*v)).collect();
-            let _ = writeln!(out, "    universe points {}", list.join(", "));
-        }
-    }
+    let _ = writeln!(out, "    universe {}", universe(&d.universe));
     comments(out, "    ", &c.scaling);
-    match d.scaling {
-        Scaling::Constant(s) => {
-            let _ = writeln!(out, "    scaling {}", num(s));
-        }
-        Scaling::Terms => out.push_str("    scaling terms\n"),
-    }
+    let _ = writeln!(out, "    scaling {}", scaling(&d.scaling));
     if let Some(r) = d.resolution {
         comments(out, "    ", &c.resolution);
         let _ = writeln!(out, "    resolution {}", num(r));
@@ -123,21 +104,8 @@ fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
     for t in &d.terms {
         comments(out, "    ", &t.comments);
         let _ = write!(out, "    term {} = {}", quote_name(&t.name), num(t.value));
-        match &t.set {
-            Some(FuzzySet::Triangle([a, b, c])) => {
-                let _ = write!(out, " triangle({}, {}, {})", num(*a), num(*b), num(*c));
-            }
-            Some(FuzzySet::Trapezoid([a, b, c, e])) => {
-                let _ = write!(
-                    out,
-                    " trapezoid({}, {}, {}, {})",
-                    num(*a),
-                    num(*b),
-                    num(*c),
-                    num(*e)
-                );
-            }
-            None => {}
+        if let Some(set) = &t.set {
+            let _ = write!(out, " {}", fuzzy_set(set));
         }
         if let Some(l) = &t.label {
             let _ = write!(out, " label {}", quote_string(l));
@@ -162,8 +130,50 @@ pub fn value(d: &Dimension, v: f64) -> String {
     }
 }
 
+/// A universe as a dimension block writes it after `universe`: `-8 .. 8 step 0.016` or
+/// `points -1, 0, 1`.
+pub fn universe(u: &UniverseSpec) -> String {
+    match u {
+        UniverseSpec::Range { min, max, step } => {
+            format!("{} .. {} step {}", num(*min), num(*max), num(*step))
+        }
+        UniverseSpec::Points(p) => {
+            let list: Vec<String> = p.iter().map(|v| num(*v)).collect();
+            format!("points {}", list.join(", "))
+        }
+    }
+}
+
+/// A term's fuzzy set as a term line writes it: `triangle(a, b, c)` or `trapezoid(a, b, c, d)`.
+pub fn fuzzy_set(set: &FuzzySet) -> String {
+    let (kind, points): (&str, &[f64]) = match set {
+        FuzzySet::Triangle(p) => ("triangle", p),
+        FuzzySet::Trapezoid(p) => ("trapezoid", p),
+    };
+    let points: Vec<String> = points.iter().map(|v| num(*v)).collect();
+    format!("{kind}({})", points.join(", "))
+}
+
+/// A scaling as a dimension block writes it after `scaling`: a steepness or `terms`.
+pub fn scaling(s: &Scaling) -> String {
+    match s {
+        Scaling::Constant(s) => num(*s),
+        Scaling::Terms => "terms".into(),
+    }
+}
+
 /// One rule in canonical form (without its comments). Don't-care conditions are left out.
 pub fn rule(rb: &RuleBase, r: &Rule) -> String {
+    let mut out = position(rb, r);
+    if let Some(word) = rb.quality_word(r.q) {
+        let _ = write!(out, " is {}", quote_name(word));
+    }
+    let _ = write!(out, " (q = {})", num(r.q));
+    out
+}
+
+/// A rule's position in canonical form, without quality word and q: `if .. then ACTION`.
+pub fn position(rb: &RuleBase, r: &Rule) -> String {
     let conditions: Vec<String> = rb
         .states
         .iter()
@@ -177,9 +187,5 @@ pub fn rule(rb: &RuleBase, r: &Rule) -> String {
         format!("if {}", conditions.join(" and "))
     };
     let _ = write!(out, " then {}", value(&rb.action, r.action));
-    if let Some(word) = rb.quality_word(r.q) {
-        let _ = write!(out, " is {}", quote_name(word));
-    }
-    let _ = write!(out, " (q = {})", num(r.q));
     out
 }

@@ -6,12 +6,13 @@ use std::cell::Cell;
 use std::io::{BufRead, BufReader};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 use approx::assert_abs_diff_eq;
 use friq::RuleBase;
 use friq::learn::{Backend, EpisodeReport, Evaluator, Learner, Problem, TrainSummary, evaluate};
 
+use crate::cli::{friq, stderr, stdout};
 use crate::common::{load, reference_dir, root};
 
 // ----- allocation counting (this test binary's allocator) -----
@@ -275,7 +276,76 @@ fn clean_mode_explores_reproducibly_with_its_seed() {
     assert_ne!(a.reports[..3], reference.reports[..3]);
 }
 
+#[test]
+fn a_fine_resolution_refines_the_grid_with_midpoints() {
+    // FRIQ-SPEC.md 3.7 with [M] semantics: ε = 0.007 is at most half the velocity gaps, so
+    // observations in the middle of a gap insert its midpoint.
+    let mut rb = seed("mountaincar.frb");
+    rb.states[1].resolution = Some(0.007);
+    rb.settings.set(
+        friq::model::SettingName::MaxEpisodes,
+        friq::model::SettingValue::Number(3.0),
+    );
+    let mut learner = Learner::new(&rb, Backend::Cached).unwrap();
+    learner.train(|_| ControlFlow::Continue(()));
+    let grid = &learner.insertion_grids().grids()[1].values;
+    assert!(grid.len() > 6, "the velocity grid grew: {grid:?}");
+    assert!(grid.windows(2).all(|w| w[0] < w[1]), "{grid:?}");
+    let learned = learner.rulebase(&rb);
+    let terms = rb.states[1].grid();
+    assert!(learned.rules.iter().any(|r| !terms.contains(&r.states[1])));
+    let text = friq::language::print(&learned);
+    friq::language::parse_str("refined", &text).unwrap_or_else(|d| panic!("{d:#}"));
+}
+
+/// Mountain car with crisp action sets: infinite steepness puts the action dimension in
+/// per-interval VE mode (FRIQ-SPEC.md 2.5), which the weight cache does not serve.
+fn crisp_actions() -> RuleBase {
+    use friq::model::{FuzzySet, Scaling};
+    let mut rb = seed("mountaincar.frb");
+    rb.action.scaling = Scaling::Terms;
+    let sets = [[-1.0, -1.0, 0.0], [-1.0, 0.0, 1.0], [0.0, 1.0, 1.0]];
+    for (t, set) in rb.action.terms.iter_mut().zip(sets) {
+        t.set = Some(FuzzySet::Triangle(set));
+    }
+    rb.settings.set(
+        friq::model::SettingName::MaxEpisodes,
+        friq::model::SettingValue::Number(5.0),
+    );
+    rb
+}
+
+#[test]
+fn per_interval_dimensions_fall_back_to_direct_queries() {
+    let rb = crisp_actions();
+    let learner = Learner::new(&rb, Backend::Cached).unwrap();
+    assert_eq!(learner.backend(), Backend::Direct);
+    let a = construct(&rb, Backend::Cached);
+    let b = construct(&rb, Backend::Direct);
+    assert_same_rules(&a.rb, &b.rb, "crisp actions");
+    let problem = Problem::new(&a.rb).unwrap();
+    let mut evaluator = Evaluator::new(&problem, &a.rb, Backend::Cached).unwrap();
+    let keep: Vec<bool> = (0..a.rb.rules.len()).map(|r| r % 2 == 0).collect();
+    let smaller = keep_rules(&a.rb, &keep);
+    let got = evaluator.run_subset(&problem, &keep);
+    let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
+    assert_eq!(
+        (got.steps, got.reward.to_bits()),
+        (expected.steps, expected.reward.to_bits())
+    );
+}
+
 // ----- greedy evaluation -----
+
+/// `rb` with only the rules whose flag is set, in order.
+fn keep_rules(rb: &RuleBase, keep: &[bool]) -> RuleBase {
+    let mut smaller = rb.clone();
+    smaller.rules = (rb.rules.iter().zip(keep))
+        .filter(|(_, k)| **k)
+        .map(|(r, _)| r.clone())
+        .collect();
+    smaller
+}
 
 #[test]
 fn evaluation_replays_the_last_episode_and_subsets_match_smaller_rule_bases() {
@@ -288,11 +358,7 @@ fn evaluation_replays_the_last_episode_and_subsets_match_smaller_rule_bases() {
     assert_eq!(evaluator.run_subset(&problem, &[true; 182]), full);
     // Drop every third rule: the same bits as a rule-base without them.
     let keep: Vec<bool> = (0..trained.rules.len()).map(|r| r % 3 != 1).collect();
-    let mut smaller = trained.clone();
-    smaller.rules = (trained.rules.iter().zip(&keep))
-        .filter(|(_, k)| **k)
-        .map(|(r, _)| r.clone())
-        .collect();
+    let smaller = keep_rules(&trained, &keep);
     let got = evaluator.run_subset(&problem, &keep);
     let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
     assert_eq!(got.steps, expected.steps);
@@ -324,21 +390,6 @@ fn warm_episodes_do_not_allocate() {
 }
 
 // ----- the command line -----
-
-fn friq(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_friq"))
-        .args(args)
-        .output()
-        .expect("friq runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 fn seed_path(file: &str) -> String {
     root().join("rulebases").join(file).display().to_string()
@@ -438,6 +489,27 @@ fn trained_files_check_replay_and_train_on() {
 }
 
 #[test]
+fn train_creates_the_output_folder_and_names_the_log_after_the_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("new/folder/mc.frb");
+    let seed = seed_path("mountaincar.frb");
+    let o = friq(&[
+        "train",
+        &seed,
+        "-o",
+        out.to_str().unwrap(),
+        "--max-episodes",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.is_file());
+    let log = std::fs::read_to_string(dir.path().join("new/folder/mc.log.csv")).unwrap();
+    assert_eq!(log_rows(&log, 1), ["1,1000,-10000,20,0"]);
+    assert!(stdout(&o).contains("1 episode (stop test not met), 20 rules (12 learned)"));
+    assert!(stderr(&o).starts_with("episode 1: 20 rules, 1000 steps, reward -10000.000000\n"));
+}
+
+#[test]
 fn run_writes_one_trace_row_per_step() {
     let dir = tempfile::tempdir().unwrap();
     let trace = dir.path().join("trace.csv");
@@ -519,6 +591,17 @@ fn bad_settings_are_refused_with_the_shared_messages() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}");
         assert!(stderr(&o).contains(message), "{extra:?}: {}", stderr(&o));
         assert!(!out.exists());
+    }
+}
+
+#[test]
+fn bench_times_all_three_benchmarks_against_the_uncached_baseline() {
+    let o = friq(&["bench", "--repeat", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for name in ["cartpole", "mountaincar", "acrobot"] {
+        let row = out.lines().find(|l| l.starts_with(name)).expect(name);
+        assert!(row.ends_with('x'), "{row}");
     }
 }
 

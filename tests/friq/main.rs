@@ -1,7 +1,11 @@
 //! The integration tests of friq: one binary, a module per area.
 
+mod cli;
 mod common;
+mod diff;
 mod exchange;
 mod language;
 mod learn;
+mod plot;
 mod reduce;
+mod report;

@@ -225,6 +225,12 @@ fn friq_reduce_writes_the_rule_base_and_the_trial_log_reproducibly() {
     let log = std::fs::read_to_string(dir.path().join("out.reduce.csv")).unwrap();
     assert!(log.starts_with("trial,rules_removed,accepted,steps,reward\n1,0,true,1000,"));
     assert_eq!(log.lines().count(), 1 + 183);
+    let read = friq::logs::ReductionLog::read(&dir.path().join("out.reduce.csv")).unwrap();
+    assert_eq!(
+        read.rules_left(182).unwrap().last(),
+        Some(&7),
+        "the plot's reader agrees"
+    );
     let (code, _, _) = friq(&["reduce", &input, "-s", "min-q", "-o", &out_s, "--quiet"]);
     assert_eq!(code, 0);
     assert_eq!(
