@@ -495,8 +495,8 @@ fn hierarchical_collects_extremes_until_the_reward_is_good() {
 }
 
 #[test]
-fn the_iteration_cap_stops_a_run() {
-    // Everything passes, but min-q may run |RB| + 1 iterations only.
+fn min_q_ends_exactly_at_its_iteration_cap() {
+    // |RB| + 1 iterations are exactly enough: the cap is not what stopped it.
     let oracle = |_: &[Rule]| Outcome {
         steps: 1,
         reward: 1.0,
@@ -508,5 +508,6 @@ fn the_iteration_cap_stops_a_run() {
         &oracle,
     );
     assert_eq!(r.trials.len(), 9);
-    assert!(r.events.is_empty() || r.events == [Event::CapReached(9)]);
+    assert_eq!(r.rules().len(), 1);
+    assert!(r.events.is_empty(), "{:?}", r.events);
 }
