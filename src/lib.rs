@@ -13,6 +13,7 @@ pub mod model;
 pub mod number;
 pub mod output;
 pub mod plot;
+pub mod reduce;
 pub mod report;
 pub mod source;
 pub mod usage;

@@ -6,6 +6,7 @@
 //! command could not do its job.
 
 mod bench;
+mod bench_reduce;
 mod check;
 mod completions;
 mod diff;
@@ -13,7 +14,9 @@ mod export;
 mod fmt;
 mod import;
 mod infer;
+mod list;
 mod plot;
+mod reduce;
 mod report;
 mod run;
 mod sentences;
@@ -46,6 +49,8 @@ enum Command {
     Fmt(fmt::Args),
     Export(export::Args),
     Import(import::Args),
+    List(list::Args),
+    Reduce(reduce::Args),
     Infer(infer::Args),
     Table(table::Args),
     Sentences(sentences::Args),
@@ -73,6 +78,8 @@ pub fn main() -> i32 {
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
         Command::Import(a) => import::run(a),
+        Command::List(a) => list::run(a),
+        Command::Reduce(a) => reduce::run(a),
         Command::Infer(a) => infer::run(a),
         Command::Table(a) => table::run(a),
         Command::Sentences(a) => sentences::run(a),

@@ -7,4 +7,5 @@ mod exchange;
 mod language;
 mod learn;
 mod plot;
+mod reduce;
 mod report;
