@@ -11,6 +11,7 @@ mod check;
 mod completions;
 mod diff;
 mod export;
+mod extract;
 mod fmt;
 mod import;
 mod infer;
@@ -57,6 +58,7 @@ enum Command {
     Diff(diff::Args),
     Plot(plot::Args),
     Report(report::Args),
+    Extract(extract::Args),
     Train(train::Args),
     Run(run::Args),
     Bench(bench::Args),
@@ -86,10 +88,28 @@ pub fn main() -> i32 {
         Command::Diff(a) => diff::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Report(a) => report::run(a),
+        Command::Extract(a) => extract::run(a),
         Command::Train(a) => train::run(a),
         Command::Run(a) => run::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Completions(a) => completions::run(a),
+    }
+}
+
+/// `--set NAME=VALUE` arguments, checked; every bad one is reported.
+pub(crate) fn parse_sets(
+    sets: &[String],
+) -> Result<Vec<(crate::model::SettingName, crate::model::SettingValue)>, crate::Diagnostics> {
+    let (ok, errors): (Vec<_>, Vec<_>) = sets
+        .iter()
+        .map(|t| crate::language::parse_assignment(t))
+        .partition(Result::is_ok);
+    if errors.is_empty() {
+        Ok(ok.into_iter().map(Result::unwrap).collect())
+    } else {
+        Err(crate::Diagnostics(
+            errors.into_iter().filter_map(Result::err).collect(),
+        ))
     }
 }
 

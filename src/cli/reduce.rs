@@ -70,8 +70,7 @@ pub fn run(args: Args) -> i32 {
 
 fn reduce_file(args: &Args) -> Result<(), crate::Diagnostics> {
     let mut rb = language::load(&args.file)?;
-    for text in &args.set {
-        let (name, value) = language::parse_assignment(text)?;
+    for (name, value) in super::parse_sets(&args.set)? {
         rb.settings.set(name, value);
     }
     let choice = choose(args.strategy.as_deref(), &rb)?;
@@ -119,7 +118,7 @@ fn choose(arg: Option<&str>, rb: &RuleBase) -> Result<Choice, Error> {
 }
 
 /// A strategy by name or number.
-fn parse_strategy(name: &str) -> Result<Strategy, Error> {
+pub(crate) fn parse_strategy(name: &str) -> Result<Strategy, Error> {
     let by_number = name
         .parse::<usize>()
         .ok()
@@ -151,7 +150,43 @@ fn one(
     args: &Args,
 ) -> Result<(), crate::Diagnostics> {
     let start = Instant::now();
-    let progress = Progress::new(args.quiet);
+    let reduced = reduce_to(rb, strategy, setup, oracle, out, args.quiet)?;
+    let mut written = vec![out.to_path_buf(), reduced.log.clone()];
+    if args.remove_unused {
+        let pruned = reduce::remove_unused(&reduced.rulebase);
+        let path = out.with_extension("mf-removed.frb");
+        write_atomic(&path, language::print(&pruned.rulebase).as_bytes())?;
+        written.push(path);
+    }
+    print!("{}", summary(&reduced.report, start.elapsed(), &written));
+    if !args.quiet {
+        let dims: Vec<String> = rb.states.iter().map(|d| d.name.clone()).collect();
+        print!("\nwhy each rule is left:\n{}", reduced.report.story(&dims));
+    }
+    Ok(())
+}
+
+/// What [`reduce_to`] wrote.
+pub(crate) struct Reduced {
+    /// The reduced rule-base, as written.
+    pub rulebase: RuleBase,
+    /// Every trial and the survivors.
+    pub report: Report,
+    /// The trial log's path.
+    pub log: PathBuf,
+}
+
+/// Reduce `rb` with `strategy` and write the result to `out` and its trial log next to it;
+/// progress on stderr unless `quiet`. Shared with `extract`.
+pub(crate) fn reduce_to(
+    rb: &RuleBase,
+    strategy: Strategy,
+    setup: &Setup,
+    oracle: &EpisodeOracle,
+    out: &Path,
+    quiet: bool,
+) -> Result<Reduced, crate::Diagnostics> {
+    let progress = Progress::new(quiet);
     let report = reduce::run(
         &rb.rules,
         strategy,
@@ -160,28 +195,19 @@ fn one(
         Some(&|t: &Trial, left: usize| progress.trial(t, left)),
     )?;
     progress.finish();
-    let elapsed = start.elapsed();
     let reduced = reduced_rulebase(rb, &report, setup);
     let text = language::print(&reduced);
     // The log first: it is kept even when the rule-base cannot be written.
-    let log = out.with_extension("reduce.csv");
+    let log = crate::logs::reduction_log_path(out);
     write_atomic(&log, report.csv().as_bytes())?;
     // Same input, same bytes: the file holds no time. It must read back, too.
     language::parse_str(&out.display().to_string(), &text).map_err(|d| unwritable(&d, strategy))?;
     write_atomic(out, text.as_bytes())?;
-    let mut written = vec![out.to_path_buf(), log];
-    if args.remove_unused {
-        let pruned = reduce::remove_unused(&reduced);
-        let path = out.with_extension("mf-removed.frb");
-        write_atomic(&path, language::print(&pruned.rulebase).as_bytes())?;
-        written.push(path);
-    }
-    print!("{}", summary(&report, elapsed, &written));
-    if !args.quiet {
-        let dims: Vec<String> = rb.states.iter().map(|d| d.name.clone()).collect();
-        print!("\nwhy each rule is left:\n{}", report.story(&dims));
-    }
-    Ok(())
+    Ok(Reduced {
+        rulebase: reduced,
+        report,
+        log,
+    })
 }
 
 /// Why a reduced rule-base does not read back as a rule file (rules made equal by `any`).

@@ -60,12 +60,37 @@ pub fn run(args: Args) -> i32 {
 fn train(args: &Args) -> Result<(), Diagnostics> {
     let started = Instant::now();
     let seed = language::load(&args.input)?;
-    create_parent(&args.output)?;
+    let trained = learn_to(&seed, &overrides(args)?, &args.output, args.quiet)?;
+    if !args.quiet {
+        print_summary(&trained, &seed, &args.output, started);
+    }
+    Ok(())
+}
+
+/// What [`learn_to`] wrote.
+pub(crate) struct Trained {
+    /// The learned rule-base, as written.
+    pub learned: RuleBase,
+    /// How construction went.
+    pub summary: TrainSummary,
+    /// The episode log's path.
+    pub log: PathBuf,
+}
+
+/// Learn from `seed` with the settings `overrides`, write the learned rule-base to `out` and
+/// its episode log next to it; progress on stderr unless `quiet`. Shared with `extract`.
+pub(crate) fn learn_to(
+    seed: &RuleBase,
+    overrides: &[(SettingName, SettingValue)],
+    out: &Path,
+    quiet: bool,
+) -> Result<Trained, Diagnostics> {
+    create_parent(out)?;
     let mut rb = seed.clone();
-    let changes = learn::apply_overrides(&mut rb.settings, &overrides(args)?);
+    let changes = learn::apply_overrides(&mut rb.settings, overrides);
     let mut learner = Learner::new(&rb, Backend::Cached)?;
     let stop = interrupt_flag();
-    let progress = Progress::new(args.quiet, learner.problem().config().max_episodes);
+    let progress = Progress::new(quiet, learner.problem().config().max_episodes);
     let mut log = format!("{LOG_HEADER}\n");
     let training = Instant::now();
     let summary = learner.train(|r| {
@@ -81,21 +106,22 @@ fn train(args: &Args) -> Result<(), Diagnostics> {
     let mut learned = learner.rulebase(&rb);
     annotate(
         &mut learned,
-        &seed,
+        seed,
         &changes,
         &summary,
         learner.problem().config(),
     );
     let text = language::print(&learned);
     // What we write must read back: `check` accepts it and `train` can continue from it.
-    language::parse_str(&args.output.display().to_string(), &text)?;
-    output::write_atomic(&args.output, text.as_bytes())?;
-    let log_file = crate::logs::training_log_path(&args.output);
+    language::parse_str(&out.display().to_string(), &text)?;
+    output::write_atomic(out, text.as_bytes())?;
+    let log_file = crate::logs::training_log_path(out);
     output::write_atomic(&log_file, log.as_bytes())?;
-    if !args.quiet {
-        print_summary(&learned, &seed, &summary, &args.output, &log_file, started);
-    }
-    Ok(())
+    Ok(Trained {
+        learned,
+        summary,
+        log: log_file,
+    })
 }
 
 /// Creates the output's folder before training, so that a run is not lost for want of it.
@@ -110,14 +136,7 @@ fn create_parent(out: &Path) -> Result<(), Error> {
 
 /// `--set` assignments in order, then `--max-episodes` and `--seed`.
 fn overrides(args: &Args) -> Result<Vec<(SettingName, SettingValue)>, Diagnostics> {
-    let mut list = Vec::new();
-    let mut errors = Vec::new();
-    for text in &args.sets {
-        match language::parse_assignment(text) {
-            Ok(pair) => list.push(pair),
-            Err(e) => errors.push(e),
-        }
-    }
+    let mut list = super::parse_sets(&args.sets)?;
     let flags = [
         (SettingName::MaxEpisodes, args.max_episodes),
         (SettingName::Seed, args.seed),
@@ -125,16 +144,11 @@ fn overrides(args: &Args) -> Result<Vec<(SettingName, SettingValue)>, Diagnostic
     for (name, value) in flags {
         let Some(v) = value else { continue };
         let value = SettingValue::Number(v as f64);
-        match name.check(&value) {
-            Ok(()) => list.push((name, value)),
-            Err(m) => errors.push(Error::new(ErrorKind::InvalidValue, m)),
-        }
+        name.check(&value)
+            .map_err(|m| Error::new(ErrorKind::InvalidValue, m))?;
+        list.push((name, value));
     }
-    if errors.is_empty() {
-        Ok(list)
-    } else {
-        Err(Diagnostics(errors))
-    }
+    Ok(list)
 }
 
 /// A flag set by Ctrl-C; a second Ctrl-C exits at once.
@@ -294,14 +308,8 @@ fn compat_word(c: crate::model::Compat) -> &'static str {
     }
 }
 
-fn print_summary(
-    learned: &RuleBase,
-    seed: &RuleBase,
-    summary: &TrainSummary,
-    out: &Path,
-    log: &Path,
-    started: Instant,
-) {
+fn print_summary(trained: &Trained, seed: &RuleBase, out: &Path, started: Instant) {
+    let (learned, summary, log) = (&trained.learned, &trained.summary, &trained.log);
     let ending = if summary.stop_met {
         "stop test met"
     } else if summary.interrupted {

@@ -4,6 +4,7 @@ mod cli;
 mod common;
 mod diff;
 mod exchange;
+mod extract;
 mod language;
 mod learn;
 mod plot;

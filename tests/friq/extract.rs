@@ -1,0 +1,158 @@
+//! `friq extract`: the whole job on every shipped seed, and what a user compares afterwards.
+
+use crate::cli::friq;
+use crate::common::{load, shipped_rulebases};
+use friq::diff::{RuleChange, compare};
+
+/// Every image a Markdown report refers to, `![..](FILE)`.
+fn images(report: &str) -> Vec<String> {
+    report
+        .match_indices("](")
+        .map(|(i, _)| report[i + 2..].split(')').next().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn extract_runs_the_whole_job_on_every_seed() {
+    for seed in shipped_rulebases() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("run");
+        let o = friq(&[
+            "extract",
+            seed.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}: {}",
+            seed.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let reduced = load(&out.join("reduced.frb"));
+        let learned = load(&out.join("learned.frb"));
+        assert!(reduced.rules.len() < learned.rules.len());
+        let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+        // The reduced rules, as both tables and sentences.
+        let rows = report
+            .lines()
+            .filter(|l| l.starts_with("| ") && l.contains(" | "))
+            .count();
+        assert!(
+            rows >= 2 * reduced.rules.len(),
+            "{}: tables of {} rules",
+            seed.display(),
+            reduced.rules.len()
+        );
+        let sentences = report
+            .lines()
+            .filter(|l| l.contains(". If ") || l.contains(". In any state"))
+            .count();
+        assert_eq!(sentences, reduced.rules.len(), "{}", seed.display());
+        for section in [
+            "## Rule usage",
+            "## Learning",
+            "## Reduction",
+            "constructed",
+        ] {
+            assert!(report.contains(section), "{}: no {section}", seed.display());
+        }
+        let pictures = images(&report);
+        assert_eq!(
+            pictures.len(),
+            reduced.antecedent_dims() + 2,
+            "{pictures:?}"
+        );
+        for p in pictures {
+            assert!(
+                out.join(&p).is_file(),
+                "{}: {p} is referenced but missing",
+                seed.display()
+            );
+        }
+        for f in ["learned.log.csv", "reduced.reduce.csv"] {
+            assert!(out.join(f).is_file(), "{f}");
+        }
+    }
+}
+
+#[test]
+fn diff_of_learned_and_reduced_lists_exactly_the_removed_rules() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cp");
+    let o = friq(&[
+        "extract",
+        "rulebases/cartpole.frb",
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let learned = load(&out.join("learned.frb"));
+    let reduced = load(&out.join("reduced.frb"));
+    let d = compare(&learned, &reduced, 1e-9);
+    let removed: Vec<usize> = d
+        .rules
+        .iter()
+        .map(|c| match c {
+            RuleChange::Removed { a, .. } => *a,
+            other => panic!("only removals expected, got {other:?}"),
+        })
+        .collect();
+    let kept: Vec<usize> = (1..=learned.rules.len())
+        .filter(|i| !removed.contains(i))
+        .collect();
+    assert_eq!(kept.len(), reduced.rules.len());
+    for (i, r) in kept.iter().zip(&reduced.rules) {
+        assert!(learned.rules[i - 1].same_position(r) && learned.rules[i - 1].q == r.q);
+    }
+    assert!(d.settings.is_empty() && d.dimensions.is_empty(), "{d:?}");
+    let cli = friq(&[
+        "diff",
+        out.join("learned.frb").to_str().unwrap(),
+        out.join("reduced.frb").to_str().unwrap(),
+    ]);
+    assert_eq!(cli.status.code(), Some(1));
+    let same = friq(&[
+        "diff",
+        out.join("reduced.frb").to_str().unwrap(),
+        out.join("reduced.frb").to_str().unwrap(),
+    ]);
+    assert_eq!(same.status.code(), Some(0));
+}
+
+#[test]
+fn paper_rules_with_tolerance_inf() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cp");
+    let o = friq(&[
+        "extract",
+        "rulebases/cartpole.frb",
+        "-o",
+        out.to_str().unwrap(),
+        "--set",
+        "reduction_tolerance=inf",
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let table = friq(&[
+        "table",
+        out.join("reduced.frb").to_str().unwrap(),
+        "--labels",
+    ]);
+    insta::assert_snapshot!(String::from_utf8_lossy(&table.stdout));
+    let sentences = friq(&["sentences", out.join("reduced.frb").to_str().unwrap()]);
+    insta::assert_snapshot!(String::from_utf8_lossy(&sentences.stdout));
+}
