@@ -50,6 +50,7 @@ pub struct Error {
     location: Option<Location>,
     hint: Option<String>,
     notes: Vec<(Option<Location>, String)>,
+    warning: bool,
 }
 
 impl Error {
@@ -61,7 +62,20 @@ impl Error {
             location: None,
             hint: None,
             notes: Vec::new(),
+            warning: false,
         }
+    }
+
+    /// Make this a warning: something worth a look that does not stop the input from being
+    /// used. `{:#}` prints it as `warning:`.
+    pub fn warning(mut self) -> Error {
+        self.warning = true;
+        self
+    }
+
+    /// Whether this is a warning rather than an error.
+    pub fn is_warning(&self) -> bool {
+        self.warning
     }
 
     /// Attach the place the error points at.
@@ -143,7 +157,8 @@ impl fmt::Display for Error {
             }
             return f.write_str(&self.message);
         }
-        write!(f, "error: {}", self.message)?;
+        let severity = if self.warning { "warning" } else { "error" };
+        write!(f, "{severity}: {}", self.message)?;
         if let Some(loc) = &self.location {
             writeln!(f)?;
             excerpt(f, loc)?;

@@ -6,7 +6,8 @@ use crate::language;
 
 /// Check rule files and print a one-line summary of each (dimensions, rules, grid size).
 ///
-/// Every error of a file is reported with its location. Exit code 1 when any file has errors.
+/// Every error and warning of a file is reported with its location. Exit code 1 when any file
+/// has errors; warnings (such as duplicate rules, which FIVE allows) do not fail the check.
 #[derive(clap::Args)]
 pub struct Args {
     /// The `.frb` files to check.
@@ -17,14 +18,22 @@ pub struct Args {
 pub fn run(args: Args) -> i32 {
     let mut code = super::SUCCESS;
     for path in &args.files {
-        match language::load(path) {
-            Ok(rb) => {
+        match language::load_with_warnings(path) {
+            Ok((rb, warnings)) => {
+                for w in &warnings {
+                    eprintln!("{w:#}\n");
+                }
                 let dims: Vec<String> = rb
                     .dimensions()
                     .map(|d| format!("{} ({})", d.name, d.terms.len()))
                     .collect();
+                let noted = match warnings.len() {
+                    0 => String::new(),
+                    1 => " (1 warning)".into(),
+                    n => format!(" ({n} warnings)"),
+                };
                 println!(
-                    "{}: ok: {} state dimensions and 1 action [{}], {} rules, grid of {} points",
+                    "{}: ok{noted}: {} state dimensions and 1 action [{}], {} rules, grid of {} points",
                     path.display(),
                     rb.states.len(),
                     dims.join(", "),

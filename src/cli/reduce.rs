@@ -210,24 +210,16 @@ pub(crate) fn reduce_to(
     })
 }
 
-/// Why a reduced rule-base does not read back as a rule file (rules made equal by `any`).
+/// A reduced rule-base that does not read back as a rule file: a bug, reported with the
+/// first error.
 fn unwritable(d: &crate::Diagnostics, strategy: Strategy) -> Error {
     let errors = d.errors();
-    let mut e = Error::new(
-        ErrorKind::Duplicate,
-        format!(
-            "the reduced rule-base cannot be written as a rule file ({} error{})",
-            errors.len(),
-            if errors.len() == 1 { "" } else { "s" }
-        ),
+    Error::new(
+        ErrorKind::InvalidValue,
+        format!("the rule-base reduced by `{strategy}` does not read back as a rule file"),
     )
-    .note(None, format!("first: {}", errors[0]));
-    if strategy == Strategy::AntecedentRedundancy {
-        e = e.hint(
-            "`any` made rules equal: hand over with `--then eliminate-duplicated-merge-mean`",
-        );
-    }
-    e
+    .note(None, format!("first: {}", errors[0]))
+    .hint("please report this with the input file")
 }
 
 /// The input rule-base with the reduced rules, the settings used and a provenance comment.

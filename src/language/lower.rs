@@ -17,15 +17,21 @@ use crate::number;
 use crate::source::{Location, Source};
 
 /// Lower a parsed `file` pair into a rule-base, or every error found.
-pub fn file(source: &Arc<Source>, pair: Pair<'_, G>) -> Result<RuleBase, Diagnostics> {
+/// Warnings come with the rule-base: they do not stop it from being used.
+pub fn file(
+    source: &Arc<Source>,
+    pair: Pair<'_, G>,
+) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
     let mut l = Lowerer {
         source,
         comments: CommentIndex::new(&source.text),
         errors: Vec::new(),
+        warnings: Vec::new(),
     };
     let rb = l.file(pair);
     if l.errors.is_empty() {
-        Ok(rb.expect("a rule-base is built whenever no error was recorded"))
+        let rb = rb.expect("a rule-base is built whenever no error was recorded");
+        Ok((rb, l.warnings))
     } else {
         l.errors
             .sort_by_key(|e| e.location().map_or(usize::MAX, |loc| loc.span.start));
@@ -58,6 +64,7 @@ struct Lowerer<'s> {
     source: &'s Arc<Source>,
     comments: CommentIndex,
     errors: Vec<Error>,
+    warnings: Vec<Error>,
 }
 
 /// A dimension under construction, with the spans later checks point at.
@@ -167,15 +174,26 @@ impl<'s> Lowerer<'s> {
         let mut rules: Vec<(Rule, Pair<'_, G>)> = Vec::new();
         for pair in rule_pairs {
             if let Some(rule) = self.rule(pair.clone(), &state_dims, &action.dim, &quality) {
-                if let Some((_, first)) = rules.iter().find(|(r, _)| r.same_position(&rule)) {
-                    let note = Some(self.loc(first));
-                    self.error(
+                if let Some(i) = rules.iter().position(|(r, _)| r.same_position(&rule)) {
+                    // FIVE defines several rules at one position (FRIQ-SPEC.md 2.9, Q9), and
+                    // reduction by antecedent redundancy makes them, so this only warns.
+                    let note = Some(self.loc(&rules[i].1));
+                    let warning = Error::new(
                         ErrorKind::Duplicate,
-                        &pair,
-                        "duplicate rule: the same conditions and action as an earlier rule",
+                        format!(
+                            "duplicate rule: the same conditions and action as rule {}",
+                            i + 1
+                        ),
                     )
-                    .note_mut(note, "first given here")
-                    .hint_mut("remove one of them, or change a condition");
+                    .at(self.loc(&pair))
+                    .note(note, "first given here")
+                    .note(
+                        None,
+                        "an exact hit answers with the first of them; elsewhere both count",
+                    )
+                    .hint("remove one of them, or change a condition")
+                    .warning();
+                    self.warnings.push(warning);
                 }
                 rules.push((rule, pair));
             }

@@ -22,8 +22,14 @@ use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::{RuleBase, SettingName, SettingValue};
 use crate::source::{Location, Source};
 
-/// Parse a source into a rule-base, or every error of the file.
+/// Parse a source into a rule-base, or every error of the file. Warnings are dropped; see
+/// [`parse_with_warnings`].
 pub fn parse(source: &Arc<Source>) -> Result<RuleBase, Diagnostics> {
+    parse_with_warnings(source).map(|(rb, _)| rb)
+}
+
+/// Parse a source into a rule-base and its warnings (such as duplicate rules), or every error.
+pub fn parse_with_warnings(source: &Arc<Source>) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
     let pair = syntax::parse_file(source)?;
     lower::file(source, pair)
 }
@@ -35,8 +41,13 @@ pub fn parse_str(name: &str, text: &str) -> Result<RuleBase, Diagnostics> {
 
 /// Read and parse a file.
 pub fn load(path: &Path) -> Result<RuleBase, Diagnostics> {
+    load_with_warnings(path).map(|(rb, _)| rb)
+}
+
+/// Read and parse a file, keeping its warnings.
+pub fn load_with_warnings(path: &Path) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
-    parse(&Source::new(path.display().to_string(), text))
+    parse_with_warnings(&Source::new(path.display().to_string(), text))
 }
 
 /// Parse `NAME=VALUE` as `--set` gives it and check the value.

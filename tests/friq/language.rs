@@ -216,3 +216,26 @@ mod never_panics {
         }
     }
 }
+
+#[test]
+fn duplicate_rules_are_warnings() {
+    insta::glob!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures"),
+        "warnings/*.frb",
+        |path| {
+            let text = std::fs::read_to_string(path).unwrap();
+            let name = path.file_name().unwrap().to_string_lossy();
+            let source = friq::source::Source::new(name.to_string(), text);
+            let (rb, warnings) =
+                friq::language::parse_with_warnings(&source).unwrap_or_else(|d| panic!("{d:#}"));
+            assert!(!warnings.is_empty() && warnings.iter().all(|w| w.is_warning()));
+            assert_eq!(rb.rules.len(), 3, "both duplicates are kept, in order");
+            let rendered: Vec<String> = warnings.iter().map(|w| format!("{w:#}")).collect();
+            insta::assert_snapshot!(rendered.join("\n\n"));
+        }
+    );
+    let o = crate::cli::friq(&["check", "tests/fixtures/warnings/duplicate_rule.frb"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ok (1 warning)"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: duplicate rule"));
+}

@@ -274,13 +274,14 @@ fn friq_reduce_usage_errors_exit_2() {
 }
 
 #[test]
-fn rules_made_equal_by_any_cannot_be_written_but_the_log_is_kept() {
-    // A rule file holds one rule per position; antecedent-redundancy makes several equal.
+fn rules_made_equal_by_any_are_written_and_rerun_the_same() {
+    // Antecedent-redundancy makes several rules equal; the rule file keeps them (a warning)
+    // and FIVE answers their position with the first, as during reduction.
     let dir = tempfile::tempdir().unwrap();
     let input = write_input(dir.path(), "mountaincar");
     let out = dir.path().join("ar.frb");
     let out_s = out.display().to_string();
-    let (code, _, stderr) = friq(&[
+    let (code, stdout, stderr) = friq(&[
         "reduce",
         &input,
         "-s",
@@ -289,17 +290,24 @@ fn rules_made_equal_by_any_cannot_be_written_but_the_log_is_kept() {
         &out_s,
         "-q",
     ]);
-    assert_eq!(code, 2);
-    assert!(
-        stderr.contains("cannot be written as a rule file"),
-        "{stderr}"
-    );
-    assert!(
-        stderr.contains("--then eliminate-duplicated-merge-mean"),
-        "{stderr}"
-    );
-    assert!(!out.exists());
+    assert_eq!(code, 0, "{stderr}");
     assert!(dir.path().join("ar.reduce.csv").exists());
+    let (rb, warnings) = friq::language::load_with_warnings(&out).unwrap();
+    assert!(
+        !warnings.is_empty(),
+        "antecedent-redundancy made rules equal"
+    );
+    assert!(rb.rules.iter().any(|r| r.states.iter().any(|v| v.is_nan())));
+    let after = stdout
+        .lines()
+        .find(|l| l.starts_with("after:"))
+        .expect("a summary line");
+    let (_, run_out, run_err) = friq(&["run", &out_s]);
+    let steps_reward = after.trim_start_matches("after:").trim();
+    assert!(
+        run_out.contains(steps_reward.split(',').next().unwrap().trim()),
+        "{run_out}{run_err} vs {after}"
+    );
 }
 
 #[test]
