@@ -13,6 +13,13 @@ pub fn friq(args: &[&str]) -> Output {
         .expect("the friq binary runs")
 }
 
+/// Run friq and require success, showing its stderr otherwise.
+pub fn friq_ok(args: &[&str]) -> Output {
+    let o = friq(args);
+    assert_eq!(o.status.code(), Some(0), "friq {args:?}: {}", stderr(&o));
+    o
+}
+
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }

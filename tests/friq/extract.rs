@@ -1,6 +1,6 @@
 //! `friq extract`: the whole job on every shipped seed, and what a user compares afterwards.
 
-use crate::cli::friq;
+use crate::cli::{friq, friq_ok};
 use crate::common::{load, shipped_rulebases};
 use friq::diff::{RuleChange, compare};
 
@@ -17,20 +17,13 @@ fn extract_runs_the_whole_job_on_every_seed() {
     for seed in shipped_rulebases() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("run");
-        let o = friq(&[
+        friq_ok(&[
             "extract",
             seed.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
             "--quiet",
         ]);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}: {}",
-            seed.display(),
-            String::from_utf8_lossy(&o.stderr)
-        );
         let reduced = load(&out.join("reduced.frb"));
         let learned = load(&out.join("learned.frb"));
         assert!(reduced.rules.len() < learned.rules.len());
@@ -82,19 +75,13 @@ fn extract_runs_the_whole_job_on_every_seed() {
 fn diff_of_learned_and_reduced_lists_exactly_the_removed_rules() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cp");
-    let o = friq(&[
+    friq_ok(&[
         "extract",
         "rulebases/cartpole.frb",
         "-o",
         out.to_str().unwrap(),
         "--quiet",
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     let learned = load(&out.join("learned.frb"));
     let reduced = load(&out.join("reduced.frb"));
     let d = compare(&learned, &reduced, 1e-9);
@@ -132,7 +119,7 @@ fn diff_of_learned_and_reduced_lists_exactly_the_removed_rules() {
 fn paper_rules_with_tolerance_inf() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cp");
-    let o = friq(&[
+    friq_ok(&[
         "extract",
         "rulebases/cartpole.frb",
         "-o",
@@ -141,12 +128,6 @@ fn paper_rules_with_tolerance_inf() {
         "reduction_tolerance=inf",
         "--quiet",
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     let table = friq(&[
         "table",
         out.join("reduced.frb").to_str().unwrap(),

@@ -420,27 +420,15 @@ mod folder {
     fn report_command_finds_the_training_log() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("mc.frb");
-        let o = crate::cli::friq(&[
+        crate::cli::friq_ok(&[
             "train",
             "rulebases/mountaincar.frb",
             "-o",
             out.to_str().unwrap(),
             "--quiet",
         ]);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
         let rep = dir.path().join("rep");
-        let o = crate::cli::friq(&["report", out.to_str().unwrap(), "-o", rep.to_str().unwrap()]);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        crate::cli::friq_ok(&["report", out.to_str().unwrap(), "-o", rep.to_str().unwrap()]);
         let text = std::fs::read_to_string(rep.join("report.md")).unwrap();
         assert!(text.contains("## Learning"), "{text}");
         assert!(text.contains("![learning curve](learning.svg)"));
