@@ -215,11 +215,16 @@ impl From<Error> for Diagnostics {
 
 /// "`a`, `b` or `c`".
 pub fn list_words<S: AsRef<str>>(words: &[S]) -> String {
+    list_joined(words, "or")
+}
+
+/// "`a`, `b` and `c`" (`last` is the word before the last item).
+pub fn list_joined<S: AsRef<str>>(words: &[S], last: &str) -> String {
     let quoted: Vec<String> = words.iter().map(|w| format!("`{}`", w.as_ref())).collect();
     match quoted.split_last() {
         None => String::new(),
-        Some((last, [])) => last.clone(),
-        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        Some((only, [])) => only.clone(),
+        Some((end, rest)) => format!("{} {last} {end}", rest.join(", ")),
     }
 }
 

@@ -7,6 +7,9 @@ use crate::error::Error;
 
 /// Write `contents` to `path` atomically: readers see the old file or the new one, never half.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
+    // Write through a symbolic link rather than replacing it.
+    let resolved = std::fs::canonicalize(path).ok();
+    let path = resolved.as_deref().unwrap_or(path);
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -31,6 +34,28 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
         .map_err(|e| Error::io(path, "write", e))?;
     tmp.persist(path)
         .map_err(|e| Error::io(path, "replace", e.error))?;
+    Ok(())
+}
+
+/// Refuse to write `out` when it is one of the `inputs`: an input is never overwritten
+/// unless the user asks for it (`fmt --write`).
+pub fn ensure_not_input(out: &Path, inputs: &[&Path]) -> Result<(), Error> {
+    let Ok(target) = std::fs::canonicalize(out) else {
+        return Ok(()); // a new file is no input
+    };
+    for input in inputs {
+        if std::fs::canonicalize(input).is_ok_and(|i| i == target) {
+            return Err(Error::new(
+                crate::ErrorKind::InvalidValue,
+                format!(
+                    "the output `{}` is the input `{}`",
+                    out.display(),
+                    input.display()
+                ),
+            )
+            .hint("write to another file; only `friq fmt --write` rewrites its input"));
+        }
+    }
     Ok(())
 }
 

@@ -32,13 +32,15 @@ pub fn run(args: Args) -> i32 {
                     1 => " (1 warning)".into(),
                     n => format!(" ({n} warnings)"),
                 };
+                let grid = rb
+                    .grid_size()
+                    .map_or("more than 2^64".to_string(), |n| n.to_string());
                 println!(
-                    "{}: ok{noted}: {} state dimensions and 1 action [{}], {} rules, grid of {} points",
+                    "{}: ok{noted}: {} [{}], {}, grid of {grid} points",
                     path.display(),
-                    rb.states.len(),
+                    plural(rb.states.len(), "state dimension") + " and 1 action",
                     dims.join(", "),
-                    rb.rules.len(),
-                    rb.grid_size()
+                    plural(rb.rules.len(), "rule"),
                 );
             }
             Err(d) => {
@@ -59,4 +61,13 @@ pub fn run(args: Args) -> i32 {
         }
     }
     code
+}
+
+/// "1 rule", "2 rules".
+fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
 }

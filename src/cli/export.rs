@@ -38,6 +38,9 @@ impl From<FormatArg> for Format {
 }
 
 pub fn run(args: Args) -> i32 {
+    if let Err(e) = super::guard(args.output.as_deref(), &[&args.file]) {
+        return super::fail(&e);
+    }
     let rb = match language::load(&args.file) {
         Ok(rb) => rb,
         Err(d) => return super::fail(&d),

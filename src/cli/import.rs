@@ -24,6 +24,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> i32 {
+    let like: Vec<&std::path::Path> = args.like.iter().map(|p| p.as_path()).collect();
+    if let Err(e) = super::guard(
+        args.output.as_deref(),
+        &[&[args.table.as_path()], &like[..]].concat(),
+    ) {
+        return super::fail(&e);
+    }
     let format = args.format.map(Format::from).unwrap_or_else(|| {
         match args.table.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Format::Yaml,

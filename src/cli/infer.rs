@@ -82,6 +82,13 @@ impl Query {
 }
 
 pub fn run(args: Args) -> i32 {
+    let csv: Vec<&std::path::Path> = args.csv.iter().map(|p| p.as_path()).collect();
+    if let Err(e) = super::guard(
+        args.output.as_deref(),
+        &[&[args.file.as_path()], &csv[..]].concat(),
+    ) {
+        return super::fail(&e);
+    }
     match answer(&args) {
         Ok(text) => match output::write_or_stdout(args.output.as_deref(), &text) {
             Ok(()) => super::SUCCESS,
@@ -93,6 +100,17 @@ pub fn run(args: Args) -> i32 {
 
 fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
     let rb = language::load(&args.file)?;
+    if rb.rules.is_empty() {
+        return Err(Error::new(
+            ErrorKind::Missing,
+            format!(
+                "{}: the rule-base has no rules to interpolate",
+                args.file.display()
+            ),
+        )
+        .hint("add a rule such as `if ... then ... (q = 0)`")
+        .into());
+    }
     match (&args.at, &args.csv) {
         (Some(at), _) => {
             let query = Query::new(&rb, &parse_point(&rb, at)?)?;

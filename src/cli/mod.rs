@@ -96,6 +96,17 @@ pub fn main() -> i32 {
     }
 }
 
+/// Refuse an output that is one of the inputs (`None` is standard output).
+pub(crate) fn guard(
+    out: Option<&std::path::Path>,
+    inputs: &[&std::path::Path],
+) -> Result<(), crate::Error> {
+    match out {
+        Some(o) if o.as_os_str() != "-" => crate::output::ensure_not_input(o, inputs),
+        _ => Ok(()),
+    }
+}
+
 /// `--set NAME=VALUE` arguments, checked; every bad one is reported.
 pub(crate) fn parse_sets(
     sets: &[String],

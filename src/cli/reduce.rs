@@ -69,6 +69,7 @@ pub fn run(args: Args) -> i32 {
 }
 
 fn reduce_file(args: &Args) -> Result<(), crate::Diagnostics> {
+    super::guard(args.output.as_deref(), &[&args.file])?;
     let mut rb = language::load(&args.file)?;
     for (name, value) in super::parse_sets(&args.set)? {
         rb.settings.set(name, value);
@@ -89,8 +90,7 @@ fn reduce_file(args: &Args) -> Result<(), crate::Diagnostics> {
                     usage("`--strategy all` compares strategies and writes no rule-base").into(),
                 );
             }
-            compare(&rb, &setup, &oracle, args.format);
-            Ok(())
+            compare(&rb, &setup, &oracle, args.format)
         }
         Choice::One(strategy) => {
             let out = args
@@ -293,7 +293,14 @@ fn event_text(e: &reduce::Event) -> String {
 }
 
 /// Run every strategy and print the comparison table.
-fn compare(rb: &RuleBase, setup: &Setup, oracle: &EpisodeOracle, format: TableFormat) {
+/// Every strategy on `rb`; a strategy that could not run makes the command fail (exit 2) after
+/// the table is printed.
+fn compare(
+    rb: &RuleBase,
+    setup: &Setup,
+    oracle: &EpisodeOracle,
+    format: TableFormat,
+) -> Result<(), crate::Diagnostics> {
     let start = Instant::now();
     let runs = reduce::run_all(&rb.rules, setup, oracle);
     let mut rows = Vec::new();
@@ -319,6 +326,18 @@ fn compare(rb: &RuleBase, setup: &Setup, oracle: &EpisodeOracle, format: TableFo
         runs.len(),
         start.elapsed().as_secs_f64()
     );
+    let failed: Vec<Error> = runs
+        .into_iter()
+        .filter_map(|(s, r, _)| {
+            r.err()
+                .map(|e| Error::new(e.kind(), format!("{s}: {}", e.message())))
+        })
+        .collect();
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(crate::Diagnostics(failed))
+    }
 }
 
 fn table(header: &[&str], rows: &[Vec<String>], format: TableFormat) -> String {

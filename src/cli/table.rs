@@ -32,7 +32,8 @@ pub struct Args {
 /// A text format on the command line.
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum FormatArg {
-    /// Plain text, aligned for a terminal.
+    /// Plain text, aligned for a terminal (also `txt`).
+    #[value(alias = "txt")]
     Text,
     /// Markdown.
     Md,
@@ -48,6 +49,9 @@ impl From<FormatArg> for TextFormat {
 }
 
 pub fn run(args: Args) -> i32 {
+    if let Err(e) = super::guard(args.output.as_deref(), &[&args.file]) {
+        return super::fail(&e);
+    }
     let style = if args.labels {
         TableStyle::Labels
     } else {

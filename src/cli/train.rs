@@ -58,6 +58,7 @@ pub fn run(args: Args) -> i32 {
 }
 
 fn train(args: &Args) -> Result<(), Diagnostics> {
+    super::guard(Some(&args.output), &[&args.input])?;
     let started = Instant::now();
     let seed = language::load(&args.input)?;
     let trained = learn_to(&seed, &overrides(args)?, &args.output, args.quiet)?;

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use super::comments::CommentIndex;
 use super::syntax::Rule as G;
-use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_words};
+use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_joined, list_words};
 use crate::model::{
     Dimension, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting, SettingName, SettingValue,
     Settings, Term, UniverseSpec,
@@ -279,7 +279,7 @@ impl<'s> Lowerer<'s> {
                 env_pair,
                 format!(
                     "a runnable experiment needs the {plural} {}",
-                    list_words(&missing)
+                    list_joined(&missing, "and")
                 ),
             )
             .hint_mut(format!(
@@ -679,6 +679,30 @@ impl<'s> Lowerer<'s> {
                     ),
                 )
                 .note_mut(note, "the universe is declared here");
+            }
+            let points: &[f64] = match &term.set {
+                Some(FuzzySet::Triangle(p)) => p,
+                Some(FuzzySet::Trapezoid(p)) => p,
+                None => &[],
+            };
+            // The scaling function is sampled on the universe: a set reaching past it has no
+            // meaning there (and would not plot).
+            if let Some(p) = points.iter().find(|p| **p < lo || **p > hi) {
+                let note = Some(self.loc(universe));
+                self.error(
+                    ErrorKind::OutOfUniverse,
+                    pair,
+                    format!(
+                        "the fuzzy set of term `{}` reaches {} outside the universe {} .. {} of `{}`",
+                        term.name,
+                        number::format(*p),
+                        number::format(lo),
+                        number::format(hi),
+                        dim.name
+                    ),
+                )
+                .note_mut(note, "the universe is declared here")
+                .hint_mut("keep the set's points inside the universe");
             }
         }
     }

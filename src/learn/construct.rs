@@ -11,7 +11,7 @@ use std::ops::ControlFlow;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
-use crate::error::{Diagnostics, Error};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::{ActionSet, Engine};
 use crate::inference::{Interpolator, Path};
 use crate::model::{Compat, Rule, RuleBase};
@@ -123,6 +123,18 @@ impl Learner {
     /// # Errors
     /// As [`Problem::new`], or a rule-base FIVE cannot load.
     pub fn new(rb: &RuleBase, backend: Backend) -> Result<Learner, Diagnostics> {
+        if rb.rules.is_empty() {
+            // FIVE has nothing to interpolate: every Q is NaN and no ΔQ ever triggers an insertion.
+            return Err(Error::new(
+                ErrorKind::Missing,
+                format!(
+                    "rule-base `{}` has no rules to start learning from",
+                    rb.name
+                ),
+            )
+            .hint("start from the 2^(n+1) corner rules (FRIQ-SPEC.md 3.3), as the shipped seeds do")
+            .into());
+        }
         let problem = Problem::new(rb)?;
         Ok(Learner::with_problem(problem, rb, backend)?)
     }

@@ -39,6 +39,8 @@ impl Problem {
     /// Bad settings ([`LearnConfig::from_settings`]), fewer than two terms in a dimension, no
     /// or an unknown environment, or state grids the environment cannot use.
     pub fn new(rb: &RuleBase) -> Result<Problem, Diagnostics> {
+        // Without an environment the settings do not matter: say that first.
+        environment_name(rb)?;
         let config = LearnConfig::from_settings(&rb.settings);
         let dims = check_dimensions(rb);
         match (config, dims) {
@@ -53,16 +55,7 @@ impl Problem {
     /// # Errors
     /// No or an unknown environment, or state grids the environment cannot use.
     pub fn with_config(rb: &RuleBase, config: LearnConfig) -> Result<Problem, Diagnostics> {
-        let name = rb.environment.as_deref().ok_or_else(|| {
-            Error::new(
-                ErrorKind::Missing,
-                format!("rule-base `{}` names no environment to learn in", rb.name),
-            )
-            .hint(format!(
-                "add a line such as `environment {}`",
-                env::NAMES[0]
-            ))
-        })?;
+        let name = environment_name(rb)?;
         let grids: Vec<StateGrid> = rb
             .states
             .iter()
@@ -169,4 +162,18 @@ mod tests {
             "{err}"
         );
     }
+}
+
+/// The environment a rule-base names.
+fn environment_name(rb: &RuleBase) -> Result<&str, Error> {
+    rb.environment.as_deref().ok_or_else(|| {
+        Error::new(
+            ErrorKind::Missing,
+            format!("rule-base `{}` names no environment to run in", rb.name),
+        )
+        .hint(format!(
+            "add a line such as `environment {}`",
+            env::NAMES[0]
+        ))
+    })
 }

@@ -66,8 +66,10 @@ impl RuleBase {
     }
 
     /// Number of grid points of the state-action space (the size of a covering rule-base).
-    pub fn grid_size(&self) -> usize {
-        self.dimensions().map(|d| d.terms.len().max(1)).product()
+    /// `None` when the count does not fit in a `usize`.
+    pub fn grid_size(&self) -> Option<usize> {
+        self.dimensions()
+            .try_fold(1usize, |n, d| n.checked_mul(d.terms.len().max(1)))
     }
 
     /// The dimension called `name`, with its index (the action is index n).

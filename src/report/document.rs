@@ -108,7 +108,7 @@ pub struct LearningContext {
 pub struct ReductionContext {
     /// Every trial, in order.
     pub trials: Vec<Trial>,
-    /// How many trials were accepted.
+    /// How many candidates were accepted (trial 1, the run of the unchanged input, is not one).
     pub accepted: usize,
     /// How many were rejected.
     pub rejected: usize,
@@ -235,11 +235,14 @@ impl ReductionContext {
         plot: Option<String>,
     ) -> Result<ReductionContext, Error> {
         let left = log.rules_left(initial)?;
-        let accepted = log.trials.iter().filter(|t| t.accepted).count();
+        // Trial 1 runs the unchanged input (FRIQ-SPEC.md 5): it is no candidate.
+        let candidates = log.trials.iter().filter(|t| t.trial != 1);
+        let accepted = candidates.clone().filter(|t| t.accepted).count();
+        let tested = candidates.count();
         Ok(ReductionContext {
             trials: log.trials.clone(),
             accepted,
-            rejected: log.trials.len() - accepted,
+            rejected: tested - accepted,
             rules_before: initial,
             rules_after: left.last().copied().unwrap_or(initial),
             plot,

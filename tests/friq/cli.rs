@@ -252,3 +252,97 @@ fn completions_are_generated() {
     assert_eq!(o.status.code(), Some(0));
     assert!(stdout(&o).contains("friq"));
 }
+
+#[test]
+fn outputs_never_overwrite_inputs_and_write_through_links() {
+    let dir = tempfile::tempdir().unwrap();
+    let seed = dir.path().join("seed.frb");
+    std::fs::copy(root().join("rulebases/mountaincar.frb"), &seed).unwrap();
+    let before = std::fs::read(&seed).unwrap();
+    let s = seed.to_str().unwrap();
+    for args in [
+        vec!["train", s, "-o", s, "--quiet"],
+        vec!["reduce", s, "-o", s, "--quiet"],
+        vec!["export", s, "--format", "yaml", "-o", s],
+        vec!["table", s, "-o", s],
+    ] {
+        let o = friq(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&o).contains("is the input"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+        assert_eq!(
+            std::fs::read(&seed).unwrap(),
+            before,
+            "{args:?} changed its input"
+        );
+    }
+    // `fmt --write` through a symbolic link rewrites the file it points to.
+    #[cfg(unix)]
+    {
+        let messy = dir.path().join("messy.frb");
+        std::fs::write(
+            &messy,
+            String::from_utf8(before.clone())
+                .unwrap()
+                .replace("    universe", "  universe"),
+        )
+        .unwrap();
+        let link = dir.path().join("link.frb");
+        std::os::unix::fs::symlink(&messy, &link).unwrap();
+        assert_eq!(
+            friq(&["fmt", "--write", link.to_str().unwrap()])
+                .status
+                .code(),
+            Some(0)
+        );
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(&messy).unwrap(), before);
+    }
+}
+
+#[test]
+fn a_rulebase_without_rules_is_refused_where_it_cannot_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join("rulebases/mountaincar.frb")).unwrap();
+    let empty = dir.path().join("empty.frb");
+    std::fs::write(&empty, &text[..text.find("\nif ").unwrap() + 1]).unwrap();
+    let e = empty.to_str().unwrap();
+    assert_eq!(friq(&["check", e]).status.code(), Some(0));
+    let infer = friq(&["infer", e, "--at", "position=0,velocity=0"]);
+    assert_eq!(infer.status.code(), Some(2));
+    assert!(stderr(&infer).contains("no rules"), "{}", stderr(&infer));
+    let train = friq(&[
+        "train",
+        e,
+        "-o",
+        dir.path().join("o.frb").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(train.status.code(), Some(2));
+    assert!(
+        stderr(&train).contains("no rules to start learning from"),
+        "{}",
+        stderr(&train)
+    );
+    assert_eq!(
+        friq(&["reduce", e, "--strategy", "all"]).status.code(),
+        Some(2)
+    );
+    let no_env = dir.path().join("noenv.frb");
+    std::fs::write(&no_env, text.replace("environment mountaincar\n", "")).unwrap();
+    let run = friq(&["run", no_env.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(
+        stderr(&run).contains("names no environment"),
+        "{}",
+        stderr(&run)
+    );
+}

@@ -72,3 +72,24 @@ fn a_table_that_does_not_fit_is_an_error() {
     let err = import("t.txt", "9 0 1 4\n", Format::Csv, Some(&seed)).unwrap_err();
     assert!(err.to_string().contains("outside the universe"), "{err}");
 }
+
+#[test]
+fn learned_rulebases_round_trip_through_yaml_and_json_bit_for_bit() {
+    let Some(dir) = reference_dir() else { return };
+    let table = std::fs::read_to_string(dir.join("frirl_example_cartpole.frirlrb.txt")).unwrap();
+    let seed = load(&root().join("rulebases/cartpole.frb"));
+    let rb = import("cp", &table, Format::Csv, Some(&seed)).unwrap();
+    for format in [Format::Yaml, Format::Json] {
+        let back = import("doc", &export(&rb, format), format, None).unwrap();
+        for (a, b) in rb.rules.iter().zip(&back.rules) {
+            assert_eq!(
+                a.q.to_bits(),
+                b.q.to_bits(),
+                "{format}: q {} came back as {}",
+                a.q,
+                b.q
+            );
+        }
+        assert_eq!(print(&back), print(&rb), "{format}");
+    }
+}

@@ -137,3 +137,34 @@ fn paper_rules_with_tolerance_inf() {
     let sentences = friq(&["sentences", out.join("reduced.frb").to_str().unwrap()]);
     insta::assert_snapshot!(String::from_utf8_lossy(&sentences.stdout));
 }
+
+#[test]
+fn the_same_seed_gives_the_same_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<std::path::PathBuf> =
+        (0..2).map(|i| dir.path().join(format!("run{i}"))).collect();
+    for out in &runs {
+        friq_ok(&[
+            "extract",
+            "rulebases/mountaincar.frb",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+    }
+    for f in [
+        "learned.frb",
+        "reduced.frb",
+        "reduced.reduce.csv",
+        "report.md",
+        "position.svg",
+        "learning.svg",
+        "reduction.svg",
+    ] {
+        assert_eq!(
+            std::fs::read(runs[0].join(f)).unwrap(),
+            std::fs::read(runs[1].join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}

@@ -231,7 +231,7 @@ fn a_full_report_has_its_optional_sections() {
         "## Learning",
         "![learning curve](learning.svg)",
         "## Reduction",
-        "3 trials, 2 accepted and 1 rejected: from 6 to 5 rules.",
+        "3 trials, 1 accepted and 1 rejected: from 6 to 5 rules.",
     ] {
         assert!(text.contains(needle), "`{needle}` not in\n{text}");
     }
