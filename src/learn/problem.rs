@@ -106,6 +106,20 @@ impl Problem {
     }
 }
 
+/// The environment a rule-base names.
+fn environment_name(rb: &RuleBase) -> Result<&str, Error> {
+    rb.environment.as_deref().ok_or_else(|| {
+        Error::new(
+            ErrorKind::Missing,
+            format!("rule-base `{}` names no environment to run in", rb.name),
+        )
+        .hint(format!(
+            "add a line such as `environment {}`",
+            env::NAMES[0]
+        ))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -162,18 +176,4 @@ mod tests {
             "{err}"
         );
     }
-}
-
-/// The environment a rule-base names.
-fn environment_name(rb: &RuleBase) -> Result<&str, Error> {
-    rb.environment.as_deref().ok_or_else(|| {
-        Error::new(
-            ErrorKind::Missing,
-            format!("rule-base `{}` names no environment to run in", rb.name),
-        )
-        .hint(format!(
-            "add a line such as `environment {}`",
-            env::NAMES[0]
-        ))
-    })
 }
