@@ -31,20 +31,18 @@ pub fn write(
     templates: &Templates,
     inputs: &Inputs,
 ) -> Result<PathBuf, Diagnostics> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))?;
+    // Everything is made in memory first, so a failing template or log leaves no half folder.
     let mut ctx = ReportContext::new(rb);
     let names = plot::file_names(rb);
+    let mut files: Vec<(String, String)> = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        output::write_atomic(&dir.join(name), plot::partition(rb, i)?.as_bytes())?;
+        files.push((name.clone(), plot::partition(rb, i)?));
     }
     ctx.set_partition_plots(&names);
     if let Some(path) = &inputs.training_log {
         let log = TrainingLog::read(path)?;
         if !log.episodes.is_empty() {
-            output::write_atomic(
-                &dir.join("learning.svg"),
-                plot::learning_curve(&log)?.as_bytes(),
-            )?;
+            files.push(("learning.svg".into(), plot::learning_curve(&log)?));
             ctx.learning = Some(LearningContext::new(&log, Some("learning.svg".into())));
         }
     }
@@ -58,10 +56,10 @@ pub fn write(
             .map(|t| t.rules_removed)
             .sum();
         let initial = u64::try_from(rb.rules.len() as i64 + removed).unwrap_or(0);
-        output::write_atomic(
-            &dir.join("reduction.svg"),
-            plot::reduction_history(&log, initial)?.as_bytes(),
-        )?;
+        files.push((
+            "reduction.svg".into(),
+            plot::reduction_history(&log, initial)?,
+        ));
         ctx.reduction = Some(ReductionContext::new(
             &log,
             initial,
@@ -72,11 +70,14 @@ pub fn write(
         ctx.usage = Some(super::UsageContext::new(&usage::measure(rb)?));
     }
     ctx.summary.stages = inputs.stages.clone();
-    let (name, text) = match format {
-        TextFormat::Markdown => ("report.md", super::report(&ctx, format, templates)?),
-        TextFormat::Text => ("report.txt", super::report(&ctx, format, templates)?),
+    let name = match format {
+        TextFormat::Markdown => "report.md",
+        TextFormat::Text => "report.txt",
     };
-    let path = dir.join(name);
-    output::write_atomic(&path, text.as_bytes())?;
-    Ok(path)
+    files.push((name.into(), super::report(&ctx, format, templates)?));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))?;
+    for (file, text) in &files {
+        output::write_atomic(&dir.join(file), text.as_bytes())?;
+    }
+    Ok(dir.join(name))
 }

@@ -239,3 +239,15 @@ fn duplicate_rules_are_warnings() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("ok (1 warning)"));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: duplicate rule"));
 }
+
+#[test]
+fn the_readme_example_rule_file_checks() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = &readme[readme
+        .find("## The rule file")
+        .expect("a rule file section")..];
+    let start = section.find("```text\n").unwrap() + 8;
+    let example = &section[start..start + section[start..].find("```").unwrap()];
+    let rb = parse_str("README.md", example).unwrap_or_else(|d| panic!("{d:#}"));
+    assert_eq!(rb.rules.len(), 2);
+}
