@@ -391,7 +391,11 @@ impl<'s> Lowerer<'s> {
         for item in inner {
             let item_comments = self.comments_above(&item);
             match item.as_rule() {
-                G::string => dim.phrase = Some(self.string(item)),
+                G::string => {
+                    let phrase = self.string(item.clone());
+                    self.check_phrase(&phrase, &item);
+                    dim.phrase = Some(phrase);
+                }
                 G::label => {
                     dim.item_comments.label = item_comments;
                     dim.label = Some(self.string(first(item)));
@@ -454,6 +458,19 @@ impl<'s> Lowerer<'s> {
             }
         }
         DimensionDraft { dim, name_pair }
+    }
+
+    /// A phrase may hold `{term}` and no other placeholder.
+    fn check_phrase(&mut self, phrase: &str, pair: &Pair<'_, G>) {
+        let rest = phrase.replace("{term}", "");
+        if rest.contains('{') || rest.contains('}') {
+            self.error(
+                ErrorKind::InvalidValue,
+                pair,
+                "a dimension's phrase knows only the placeholder `{term}`",
+            )
+            .hint_mut("write `{term}` where the term's phrase goes, e.g. \"the cart is {term}\"");
+        }
     }
 
     /// Report a second `what` in one block; true if this is the first.
