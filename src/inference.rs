@@ -165,15 +165,7 @@ impl Interpolator {
             .action_values(state, &self.actions, self.policy, ws)
             .map_err(query_error)?
             .to_vec();
-        // First maximum; NaN never wins (FRIQ-SPEC.md 3.5).
-        let mut best = 0;
-        let mut best_q = f64::NEG_INFINITY;
-        for (i, v) in q.iter().enumerate() {
-            if *v > best_q {
-                best = i;
-                best_q = *v;
-            }
-        }
+        let (best, _) = five::first_max(&q);
         let mut point = state.to_vec();
         point.push(self.actions.values()[best]);
         let contributions = self.contributions(&point, top, ws)?;

@@ -7,7 +7,7 @@
 //! the rule that "decided" that step.
 
 use crate::error::{Diagnostics, Error, ErrorKind};
-use crate::five::Hit;
+use crate::five::{Hit, first_max};
 use crate::inference::{Interpolator, Path};
 use crate::learn::{Backend, EpisodeOutcome, Evaluator, Problem};
 use crate::model::RuleBase;
@@ -83,7 +83,7 @@ fn accumulate(
             if i == *chosen {
                 let top = match hit {
                     Hit::Exact { first, .. } => Some(first),
-                    Hit::Interpolated { .. } => first_max(&w),
+                    Hit::Interpolated { .. } => decisive_rule(&w),
                 };
                 if let Some(r) = top {
                     usage.decisive[r] += 1;
@@ -94,15 +94,10 @@ fn accumulate(
     Ok(usage)
 }
 
-/// Index of the first largest positive weight.
-fn first_max(w: &[f64]) -> Option<usize> {
-    let mut best: Option<usize> = None;
-    for (i, x) in w.iter().enumerate() {
-        if *x > 0.0 && best.is_none_or(|b| *x > w[b]) {
-            best = Some(i);
-        }
-    }
-    best
+/// The rule with the first largest weight, if any rule has weight at all.
+fn decisive_rule(w: &[f64]) -> Option<usize> {
+    let (r, x) = first_max(w);
+    (x > 0.0).then_some(r)
 }
 
 #[cfg(test)]
@@ -110,8 +105,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn first_max_takes_the_first_of_equals() {
-        assert_eq!(first_max(&[0.2, 0.4, 0.4]), Some(1));
-        assert_eq!(first_max(&[0.0, 0.0]), None);
+    fn the_decisive_rule_is_the_first_of_equals() {
+        assert_eq!(decisive_rule(&[0.2, 0.4, 0.4]), Some(1));
+        assert_eq!(decisive_rule(&[0.0, 0.0]), None);
     }
 }

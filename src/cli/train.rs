@@ -278,7 +278,7 @@ fn provenance(
         format!("Settings changed: {changed}."),
         format!(
             "compat = {}, random seed {}.",
-            compat_word(config.compat),
+            config.compat.as_str(),
             config.seed
         ),
         format!(
@@ -300,13 +300,6 @@ fn provenance(
         ));
     }
     lines
-}
-
-fn compat_word(c: crate::model::Compat) -> &'static str {
-    match c {
-        crate::model::Compat::Reference => "reference",
-        crate::model::Compat::Clean => "clean",
-    }
 }
 
 fn print_summary(trained: &Trained, seed: &RuleBase, out: &Path, started: Instant) {

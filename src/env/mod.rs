@@ -144,13 +144,7 @@ pub fn by_name(name: &str, grids: &[StateGrid]) -> Result<Box<dyn Environment>, 
 /// The known name closest to `name`, if it is close enough to be a likely
 /// typo (e.g. `cart-pole`, `MountainCar`, `acrobat`).
 fn suggest(name: &str) -> Option<&'static str> {
-    let lower = name.to_lowercase();
-    NAMES
-        .iter()
-        .map(|&known| (known, strsim::normalized_damerau_levenshtein(&lower, known)))
-        .filter(|&(_, score)| score >= 0.6)
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(known, _)| known)
+    crate::error::did_you_mean(&name.to_lowercase(), NAMES.iter().copied())
 }
 
 /// Checks that the rule-base has as many state grids as the environment has

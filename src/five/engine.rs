@@ -11,6 +11,24 @@
 use super::error::FiveError;
 use super::vague::{SnapPath, VagueEnv, VeMode};
 
+/// The greedy choice (FRIQ-SPEC.md 3.5): the index and value of the first maximum, replaced
+/// only by a strictly greater value, so NaN never wins; `(0, NaN)` when every value is NaN.
+/// O(len).
+///
+/// # Panics
+/// On an empty slice.
+pub fn first_max(values: &[f64]) -> (usize, f64) {
+    let mut best = 0;
+    let mut best_q = f64::NEG_INFINITY;
+    for (i, &q) in values.iter().enumerate() {
+        if q > best_q {
+            best = i;
+            best_q = q;
+        }
+    }
+    (best, values[best])
+}
+
 /// Index marking a "don't care" (NaN) coordinate in [`SnappedPoint::indices`] and
 /// [`Engine::snapped_column`] (FRIQ-SPEC.md 2.11).
 pub const DONT_CARE: usize = usize::MAX;
@@ -743,16 +761,7 @@ impl Engine {
         policy: ExactHit,
         ws: &mut Workspace,
     ) -> Result<(usize, f64), FiveError> {
-        let qs = self.action_values(state, actions, policy, ws)?;
-        let mut best = 0;
-        let mut best_q = f64::NEG_INFINITY;
-        for (i, &q) in qs.iter().enumerate() {
-            if q > best_q {
-                best = i;
-                best_q = q;
-            }
-        }
-        Ok((best, qs[best]))
+        Ok(first_max(self.action_values(state, actions, policy, ws)?))
     }
 
     // ----- internals -----

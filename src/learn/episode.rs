@@ -151,19 +151,7 @@ pub(crate) fn run(
     }
 }
 
-/// The greedy choice (FRIQ-SPEC.md 3.5): the first maximum, replaced only by a strictly
-/// greater value, so NaN never wins; `(0, NaN)` when every value is NaN.
-pub(crate) fn first_max(values: &[f64]) -> (usize, f64) {
-    let mut best = 0;
-    let mut best_q = f64::NEG_INFINITY;
-    for (i, &q) in values.iter().enumerate() {
-        if q > best_q {
-            best = i;
-            best_q = q;
-        }
-    }
-    (best, values[best])
-}
+pub(crate) use crate::five::first_max;
 
 #[cfg(test)]
 mod tests {

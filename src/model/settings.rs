@@ -31,6 +31,16 @@ pub enum Compat {
     Clean,
 }
 
+impl Compat {
+    /// The word of the `compat` setting.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Compat::Reference => COMPAT_WORDS[0],
+            Compat::Clean => COMPAT_WORDS[1],
+        }
+    }
+}
+
 /// The allowed range of a setting.
 #[derive(Debug, Clone, Copy)]
 enum Range {

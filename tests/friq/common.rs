@@ -58,3 +58,11 @@ pub fn stem(path: &Path) -> String {
         .to_string_lossy()
         .into_owned()
 }
+
+/// Every image a Markdown report refers to, `![..](FILE)`.
+pub fn images(report: &str) -> Vec<String> {
+    report
+        .match_indices("](")
+        .map(|(i, _)| report[i + 2..].split(')').next().unwrap().to_string())
+        .collect()
+}

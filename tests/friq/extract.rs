@@ -1,16 +1,8 @@
 //! `friq extract`: the whole job on every shipped seed, and what a user compares afterwards.
 
 use crate::cli::{friq, friq_ok};
-use crate::common::{load, shipped_rulebases};
+use crate::common::{images, load, shipped_rulebases};
 use friq::diff::{RuleChange, compare};
-
-/// Every image a Markdown report refers to, `![..](FILE)`.
-fn images(report: &str) -> Vec<String> {
-    report
-        .match_indices("](")
-        .map(|(i, _)| report[i + 2..].split(')').next().unwrap().to_string())
-        .collect()
-}
 
 #[test]
 fn extract_runs_the_whole_job_on_every_seed() {
@@ -166,5 +158,37 @@ fn the_same_seed_gives_the_same_folder() {
             std::fs::read(runs[1].join(f)).unwrap(),
             "{f} differs"
         );
+    }
+}
+
+#[test]
+fn snapshots_of_what_users_read_for_the_benchmarks() {
+    for bench in ["cartpole", "mountaincar"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join(bench);
+        let seed = format!("rulebases/{bench}.frb");
+        friq_ok(&["extract", &seed, "-o", out.to_str().unwrap(), "--quiet"]);
+        let reduced = out.join("reduced.frb");
+        let learned = out.join("learned.frb");
+        let r = reduced.to_str().unwrap();
+        for (what, args) in [
+            ("table", vec!["table", r]),
+            ("labels", vec!["table", r, "--labels"]),
+            ("sentences", vec!["sentences", r]),
+        ] {
+            let o = friq_ok(&args);
+            insta::assert_snapshot!(
+                format!("{what}@{bench}"),
+                String::from_utf8_lossy(&o.stdout)
+            );
+        }
+        let diff = friq(&["diff", learned.to_str().unwrap(), r]);
+        assert_eq!(diff.status.code(), Some(1));
+        // The file names are temporary; the rest is what a user reads.
+        let text =
+            String::from_utf8_lossy(&diff.stdout).replace(&dir.path().display().to_string(), "DIR");
+        insta::assert_snapshot!(format!("diff@{bench}"), text);
+        let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+        insta::assert_snapshot!(format!("report@{bench}"), report);
     }
 }

@@ -350,17 +350,9 @@ fn the_cli_prints_tables_and_sentences_and_reports_template_errors() {
 }
 
 mod folder {
-    use crate::common::root;
+    use crate::common::{images, root};
     use friq::report::folder::{Inputs, write};
     use friq::report::{Templates, TextFormat};
-
-    /// Every image a report refers to, `![..](FILE)`.
-    fn images(report: &str) -> Vec<String> {
-        report
-            .match_indices("](")
-            .map(|(i, _)| report[i + 2..].split(')').next().unwrap().to_string())
-            .collect()
-    }
 
     #[test]
     fn a_trained_rulebase_reports_usage_learning_and_every_plot() {
