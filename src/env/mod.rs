@@ -16,10 +16,12 @@ pub mod acrobot;
 pub mod cartpole;
 pub mod gymnasium;
 pub mod mountaincar;
+pub mod session;
 
 pub use acrobot::Acrobot;
 pub use cartpole::CartPole;
 pub use mountaincar::MountainCar;
+pub use session::{Outcome, Session};
 
 /// The names of the known environments, in the order of spec 4.1–4.3.
 pub const NAMES: &[&str] = &[cartpole::NAME, mountaincar::NAME, acrobot::NAME];

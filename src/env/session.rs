@@ -1,0 +1,72 @@
+//! The running side of an environment: a [`Session`] is what an episode drives, Gymnasium's
+//! interface (`reset(seed)`, then `step(action)` until `terminated` or `truncated`).
+//!
+//! Three kinds of environment sit behind it:
+//! - **models**: a pure [`Environment`](super::Environment) (the paper's benchmarks, Pong)
+//!   wrapped in a [`Model`], which holds the state and can be restored to any earlier
+//!   snapshot (reduction by replay resumes episodes there);
+//! - **presets**: the Gymnasium-exact built-ins, which keep their own seeded generator;
+//! - **processes**: an environment in another program, spoken to over JSON Lines
+//!   (README "Environment protocol"); they cannot be restored.
+//!
+//! A session is used by one thread at a time; callers running episodes in parallel open one
+//! session each ([`crate::learn::Problem::open`]).
+
+use std::fmt;
+
+use super::EnvError;
+
+/// What one step of a [`Session`] reports besides the new observation (Gymnasium's
+/// `step` return without `info`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// The reward of the step.
+    pub reward: f64,
+    /// The task ended (success or failure): in `compat = clean` nothing is bootstrapped
+    /// beyond this step.
+    pub terminated: bool,
+    /// A time limit ended the episode; the task itself did not end.
+    pub truncated: bool,
+}
+
+/// A running environment (see the module docs).
+///
+/// Errors are the environment's: a process that died, hung or sent nonsense. The caller adds
+/// the episode and the step.
+pub trait Session: Send + fmt::Debug {
+    /// The number of observation values: the rule-base's state dimensions.
+    fn observation_dims(&self) -> usize;
+
+    /// Starts an episode and writes its first observation into `obs`. A `seed` makes the start
+    /// reproducible: the same seed gives the same start; `None` asks for the environment's
+    /// default start.
+    ///
+    /// # Errors
+    /// The environment failed or replied with something that is not an observation.
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError>;
+
+    /// Takes the action value `action` (a value of the rule-base's action grid) and writes the
+    /// next observation into `obs`.
+    ///
+    /// # Errors
+    /// The environment failed or replied with something that is not a step.
+    fn step(&mut self, action: f64, obs: &mut [f64]) -> Result<Outcome, EnvError>;
+
+    /// The full internal state, when the environment shares it (shown in traces).
+    fn state(&self) -> Option<&[f64]> {
+        None
+    }
+
+    /// Writes everything needed to [`restore`](Session::restore) the session to where it is
+    /// now into `out` (replaced), and says whether the session can be restored at all.
+    fn snapshot(&self, out: &mut Vec<f64>) -> bool {
+        out.clear();
+        false
+    }
+
+    /// Returns the session to a state written by [`snapshot`](Session::snapshot); `false` when
+    /// it cannot (then nothing changed).
+    fn restore(&mut self, _snapshot: &[f64]) -> bool {
+        false
+    }
+}
