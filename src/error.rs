@@ -41,6 +41,8 @@ pub enum ErrorKind {
     Template,
     /// A plot could not be drawn.
     Plot,
+    /// An environment failed: a process that died, hung or answered nonsense.
+    Environment,
 }
 
 /// A located, explained error.

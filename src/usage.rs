@@ -35,21 +35,13 @@ pub fn measure(rb: &RuleBase) -> Result<Usage, Diagnostics> {
     let mut last_next = None;
     let mut trace = |r: &crate::learn::StepRecord<'_>| {
         selections.push((r.quantized.to_vec(), r.action));
-        last_next = Some((r.state.to_vec(), r.action_value));
+        last_next = Some((r.next_quantized.to_vec(), r.next_action));
     };
-    let outcome = evaluator.run_traced(&problem, None, Some(&mut trace));
+    let outcome =
+        evaluator.run_traced(&problem, None, problem.episode_seed(0), Some(&mut trace))?;
     let fi = Interpolator::new(rb, EnginePath::Auto)?;
     // The selection after the last step (3.4 selects a2 even on a terminal step).
-    if let Some((state, action)) = last_next {
-        let env = problem.env();
-        let mut next = vec![0.0; state.len()];
-        let mut quantized = vec![0.0; state.len()];
-        env.step(&state, action, &mut next);
-        env.quantize(&next, &mut quantized);
-        let mut ws = fi.workspace();
-        let best = fi.at_state(&quantized, 0, &mut ws)?.best;
-        selections.push((quantized, best));
-    }
+    selections.extend(last_next);
     accumulate(&fi, rb.rules.len(), &selections, outcome).map_err(Diagnostics::from)
 }
 

@@ -94,7 +94,7 @@ fn episodes(seed_text: &str) -> Result<(), Diagnostics> {
         let problem = Problem::new(&rb)?;
         let time = |backend| -> Result<(f64, usize), Diagnostics> {
             let start = Instant::now();
-            let o = Evaluator::new(&problem, &rb, backend)?.run(&problem);
+            let o = Evaluator::new(&problem, &rb, backend)?.run(&problem)?;
             Ok((start.elapsed().as_secs_f64(), o.steps))
         };
         let (cached, steps) = time(Backend::Cached)?;

@@ -43,13 +43,15 @@ fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
     let mut trace = args.trace.as_ref().map(|_| trace_header(&rb));
     let mut all = true;
     for episode in 1..=args.episodes {
+        // Episode k starts where learning's episode k started (the run's seeded starts).
+        let seed = problem.episode_seed(episode as usize - 1);
         let outcome = match trace.as_mut() {
             Some(text) => {
                 let mut row = |s: &StepRecord<'_>| trace_row(text, episode, s);
-                evaluator.run_traced(&problem, None, Some(&mut row))
+                evaluator.run_traced(&problem, None, seed, Some(&mut row))
             }
-            None => evaluator.run(&problem),
-        };
+            None => evaluator.run_traced(&problem, None, seed, None),
+        }?;
         all &= outcome.success;
         outln!(
             "episode {episode}: {} steps, reward {:.6}, {}",

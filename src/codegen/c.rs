@@ -437,6 +437,30 @@ fn quantise_rule(s: &mut String, k: usize, rule: &Rule) {
                 eps = literal::c(g.step),
             )
         }
+        // The file's grid, as env::FileGrid snaps (docs/friq-spec.md 9).
+        Rule::Snap(a) => {
+            let n = a.terms.len();
+            format!(
+                "{{ static const double t[{n}] = {{ {vals} }};
+        double v = o[{k}], k, lat, below, above, term;
+        int32_t lo = 0, hi = {n}, mid;
+        if (!(v > t[0])) x[{k}] = t[0];
+        else if (v >= t[{last}]) x[{k}] = t[{last}];
+        else {{
+            k = round((v - t[0]) / {eps}); if (k > {steps}) k = {steps};
+            lat = t[0] + k * {eps};
+            while (lo < hi) {{ mid = lo + (hi - lo) / 2; if (t[mid] < v) lo = mid + 1; else hi = mid; }}
+            below = t[lo - 1]; above = t[lo];
+            term = v - below < above - v ? below : above;
+            x[{k}] = (fabs(v - term) < fabs(v - lat) || fabs(term - lat) <= {tol}) ? term : lat;
+        }} }}",
+                vals = a.terms.iter().map(|v| literal::c(*v)).collect::<Vec<_>>().join(", "),
+                last = n - 1,
+                eps = literal::c(a.step),
+                steps = literal::c(a.steps),
+                tol = literal::c(a.on_term),
+            )
+        }
     };
     let _ = writeln!(s, "    {line}");
 }

@@ -32,6 +32,9 @@ pub enum Rule {
     /// Spec 4.2: `i = round((v + |G[0]|)/ε)`, half away from zero, clamped to `[0, len-1]`
     /// in f64 (NaN goes to 0); the value is `G[i]`.
     Grid(StateGrid),
+    /// The file's grid (docs/friq-spec.md 9, [`env::FileGrid`]): the nearest of the terms and
+    /// the `resolution` lattice from the first term.
+    Snap(env::grid::SnapAxis),
 }
 
 /// The quantiser of every state dimension, or none.
@@ -57,7 +60,9 @@ impl Quantiser {
         let problem =
             Problem::new(rb).map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
         let grids = problem.grids().to_vec();
-        let name = problem.env().name();
+        let Some(name) = problem.reference_quantizer() else {
+            return Ok(file_grid(&problem));
+        };
         Ok(Quantiser::PerDimension(match name {
             env::cartpole::NAME => vec![
                 Rule::Sign,
@@ -80,4 +85,14 @@ impl Quantiser {
             }
         }))
     }
+}
+
+/// The file's grid (docs/friq-spec.md 9): every dimension snaps onto its terms and lattice.
+fn file_grid(problem: &Problem) -> Quantiser {
+    let grid = env::FileGrid::new("file", problem.grids());
+    Quantiser::PerDimension(match grid {
+        Ok(grid) => (0..grid.dims()).map(|k| Rule::Snap(grid.axis(k))).collect(),
+        // The problem's own grid was built from the same grids.
+        Err(_) => unreachable!("the problem checked its grids"),
+    })
 }

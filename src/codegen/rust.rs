@@ -414,6 +414,31 @@ fn quantise_rule(k: usize, rule: &Rule) -> String {
                 eps = literal::rust(g.step),
             )
         }
+        // The file's grid, as env::FileGrid snaps (docs/friq-spec.md 9).
+        Rule::Snap(a) => {
+            let n = a.terms.len();
+            format!(
+                "{{
+        const T: [f64; {n}] = [{vals}];
+        let v = o[{k}];
+        x[{k}] = if !(v > T[0]) {{
+            T[0]
+        }} else if v >= T[{last}] {{
+            T[{last}]
+        }} else {{
+            let lat = T[0] + ((v - T[0]) / {eps}).round().min({steps}) * {eps};
+            let i = T.partition_point(|t| *t < v);
+            let term = if v - T[i - 1] < T[i] - v {{ T[i - 1] }} else {{ T[i] }};
+            if (v - term).abs() < (v - lat).abs() || (term - lat).abs() <= {tol} {{ term }} else {{ lat }}
+        }};
+    }}",
+                vals = a.terms.iter().map(|v| literal::rust(*v)).collect::<Vec<_>>().join(", "),
+                last = n - 1,
+                eps = literal::rust(a.step),
+                steps = literal::rust(a.steps),
+                tol = literal::rust(a.on_term),
+            )
+        }
     }
 }
 

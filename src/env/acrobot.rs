@@ -127,12 +127,12 @@ impl Environment for Acrobot {
         if reached_goal(t1, t2) {
             Step {
                 reward: 1000.0,
-                terminal: true,
+                terminated: true,
             }
         } else {
             Step {
                 reward: -10.0,
-                terminal: false,
+                terminated: false,
             }
         }
     }
@@ -206,7 +206,7 @@ mod tests {
             r,
             Step {
                 reward: -10.0,
-                terminal: false
+                terminated: false
             }
         );
     }
@@ -224,7 +224,7 @@ mod tests {
             ],
             "{next:?}"
         );
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         assert_eq!(r.reward, -10.0);
     }
 
@@ -246,7 +246,7 @@ mod tests {
             ],
             "{next:?}"
         );
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         let (next, r) = step([2.191, -1.156, 1.988, -5.923], -1.0);
         assert_eq!(
             bits(next),
@@ -258,7 +258,7 @@ mod tests {
             ],
             "{next:?}"
         );
-        assert!(!r.terminal);
+        assert!(!r.terminated);
     }
 
     /// States where using this machine's glibc `cos`/`sin` (what
@@ -297,7 +297,7 @@ mod tests {
         // t2 = 4·(9π·0.05) ≈ 5.65, clamped to π.
         assert_eq!(bits(next), bits([t1, PI, w1, w2]), "{next:?}");
         assert_eq!(t1, 0.4867258771281655);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
     }
 
     #[test]
@@ -324,7 +324,7 @@ mod tests {
             r,
             Step {
                 reward: 1000.0,
-                terminal: true
+                terminated: true
             }
         );
     }

@@ -132,13 +132,13 @@ impl Environment for CartPole {
         if failed(x2, th2) {
             Step {
                 reward: (-10000.0 - 50.0 * x2.abs()) - 100.0 * th2.abs(),
-                terminal: true,
+                terminated: true,
             }
         } else {
             Step {
                 // 10·θd, not 10·|θd|: the spec's form, signed.
                 reward: ((10.0 - (1000.0 * th2) * th2) - 5.0 * x2.abs()) - 10.0 * thd2,
-                terminal: false,
+                terminated: false,
             }
         }
     }
@@ -206,7 +206,7 @@ mod tests {
         let (hand, hand_r) = by_hand_from_start(1.0);
         assert_eq!(next, hand);
         assert_eq!(r.reward, hand_r);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         // Bit patterns from an independent evaluation (Python + mpmath).
         assert_bits(
             &next,
@@ -229,7 +229,7 @@ mod tests {
         let (hand, hand_r) = by_hand_from_start(a);
         assert_eq!(next, hand);
         assert_eq!(r.reward, hand_r);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         assert_bits(
             &next,
             &[
@@ -275,7 +275,7 @@ mod tests {
         let hand_r = ((10.0 - (1000.0 * hand[2]) * hand[2]) - 5.0 * hand[0]) - 10.0 * hand[3];
         assert_eq!(r.reward, hand_r);
         assert_bits(&[r.reward], &[0xc00c82556092f674]);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
     }
 
     /// States chosen so that every plausible re-association of the spec 4.1
@@ -309,7 +309,7 @@ mod tests {
             let mut got = next.to_vec();
             got.push(r.reward);
             assert_bits(&got, &want);
-            assert_eq!(r.terminal, terminal, "{s:?}");
+            assert_eq!(r.terminated, terminal, "{s:?}");
         }
     }
 
@@ -349,13 +349,13 @@ mod tests {
                 0x4001b0c7f1bb27a3,
             ],
         );
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, (-10000.0 - 50.0 * 0.5) - 100.0 * next[2]);
         assert_eq!(r.reward, -10107.0);
         // Falling the other way: θ' = -0.82.
         let (next, r) = step([-0.5, 0.0, -0.78, -2.0], 0.0);
         assert!(next[2] < -PI / 4.0);
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, -10107.0);
     }
 
@@ -364,11 +364,11 @@ mod tests {
         // x' = 3.99 + 0.02·1 = 4.01 > 4.
         let (next, r) = step([3.99, 1.0, 0.0, 0.0], 0.0);
         assert_eq!(next, [3.99 + 0.02, 1.0, 0.0, 0.0]);
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, -10000.0 - 50.0 * (3.99 + 0.02));
         assert_eq!(r.reward, -10200.5);
         let (_, r) = step([-3.99, -1.0, 0.0, 0.0], 0.0);
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, -10200.5);
     }
 
@@ -377,17 +377,17 @@ mod tests {
         // x' = 4 exactly: not terminal, ordinary reward (10 - 0) - 5·4.
         let (next, r) = step([4.0, 0.0, 0.0, 0.0], 0.0);
         assert_eq!(next, [4.0, 0.0, 0.0, 0.0]);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         assert_eq!(r.reward, -10.0);
         // θ' = π/4 exactly (θd = 0): not terminal.
         let (next, r) = step([0.0, 0.0, PI / 4.0, 0.0], 0.0);
         assert_eq!(next[2], PI / 4.0);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         assert_bits(&[r.reward], &[0xc083080534997cd2]);
         // And the negative bounds: x' = -4, θ' = -π/4.
         let (next, r) = step([-4.0, 0.0, -PI / 4.0, 0.0], 0.0);
         assert_eq!([next[0], next[2]], [-4.0, -PI / 4.0]);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
     }
 
     fn quantize(s: [f64; 4]) -> [f64; 4] {

@@ -14,12 +14,17 @@ use std::fmt;
 
 pub mod acrobot;
 pub mod cartpole;
+pub mod command;
+pub mod grid;
 pub mod gymnasium;
+pub mod model;
 pub mod mountaincar;
 pub mod session;
 
 pub use acrobot::Acrobot;
 pub use cartpole::CartPole;
+pub use grid::FileGrid;
+pub use model::{Model, episode_seed};
 pub use mountaincar::MountainCar;
 pub use session::{Outcome, Session};
 
@@ -40,9 +45,25 @@ pub trait Environment: Send + Sync + fmt::Debug {
     /// The number of state dimensions n (spec 1); the action is not counted.
     fn state_dims(&self) -> usize;
 
-    /// The start state s0 of every episode (spec 4.1–4.3), of length
-    /// [`state_dims`](Environment::state_dims).
+    /// The default start state s0 (spec 4.1–4.3), of length
+    /// [`state_dims`](Environment::state_dims): every episode's start unless
+    /// [`reset`](Environment::reset) draws one.
     fn start(&self) -> &[f64];
+
+    /// Writes the start state of an episode into `state`. An environment with random
+    /// starts (e.g. Pong's serves) draws it from a generator seeded by `seed` alone, so the
+    /// same seed gives the same start; `None` gives the default start. The paper's benchmarks
+    /// always start at [`start`](Environment::start).
+    fn reset(&self, seed: Option<u64>, state: &mut [f64]) {
+        let _ = seed;
+        state.copy_from_slice(self.start());
+    }
+
+    /// Whether every episode starts at [`start`](Environment::start) (construction then
+    /// uses the stop test of spec 3.9; random starts use the window test).
+    fn fixed_start(&self) -> bool {
+        true
+    }
 
     /// One step of the dynamics from `state` under the action value `action`
     /// (a value of the action grid, before the environment's own action
@@ -68,9 +89,9 @@ pub trait Environment: Send + Sync + fmt::Debug {
 pub struct Step {
     /// The reward r of the step, computed on the successor state.
     pub reward: f64,
-    /// Whether the episode ends after this step. A terminal step still
+    /// Whether the task ends after this step. In `compat = reference` a terminal step still
     /// bootstraps (spec 3.4, Q7); that is the learning loop's business.
-    pub terminal: bool,
+    pub terminated: bool,
 }
 
 /// The grid of one state dimension as the rule file defines it (spec 3.1):
@@ -284,6 +305,31 @@ fn check_dims(env: &'static str, expected: usize, grids: &[StateGrid]) -> Result
     }
 }
 
+/// Checks that a grid can be quantised onto: values present, finite and strictly increasing,
+/// and a positive finite step.
+fn check_grid(env: &'static str, dim: usize, grid: &StateGrid) -> Result<(), EnvError> {
+    let invalid = |reason: String| EnvError::InvalidGrid { env, dim, reason };
+    if grid.values.is_empty() {
+        return Err(invalid("the grid has no values".to_owned()));
+    }
+    if let Some(v) = grid.values.iter().find(|v| !v.is_finite()) {
+        return Err(invalid(format!("grid value {v} is not finite")));
+    }
+    if let Some(w) = grid.values.windows(2).find(|w| w[0] >= w[1]) {
+        return Err(invalid(format!(
+            "grid values must be strictly increasing, found {} before {}",
+            w[0], w[1]
+        )));
+    }
+    if !(grid.step.is_finite() && grid.step > 0.0) {
+        return Err(invalid(format!(
+            "grid step must be positive and finite, got {}",
+            grid.step
+        )));
+    }
+    Ok(())
+}
+
 /// The generic grid quantiser of spec 4.2, shared by mountain car and acrobot.
 #[derive(Debug, Clone, PartialEq)]
 struct GridQuantizer {
@@ -295,25 +341,7 @@ impl GridQuantizer {
     fn new(env: &'static str, dims: usize, grids: &[StateGrid]) -> Result<Self, EnvError> {
         check_dims(env, dims, grids)?;
         for (dim, grid) in grids.iter().enumerate() {
-            let invalid = |reason: String| EnvError::InvalidGrid { env, dim, reason };
-            if grid.values.is_empty() {
-                return Err(invalid("the grid has no values".to_owned()));
-            }
-            if let Some(v) = grid.values.iter().find(|v| !v.is_finite()) {
-                return Err(invalid(format!("grid value {v} is not finite")));
-            }
-            if let Some(w) = grid.values.windows(2).find(|w| w[0] >= w[1]) {
-                return Err(invalid(format!(
-                    "grid values must be strictly increasing, found {} before {}",
-                    w[0], w[1]
-                )));
-            }
-            if !(grid.step.is_finite() && grid.step > 0.0) {
-                return Err(invalid(format!(
-                    "grid step must be positive and finite, got {}",
-                    grid.step
-                )));
-            }
+            check_grid(env, dim, grid)?;
         }
         Ok(Self {
             grids: grids.to_vec(),

@@ -94,12 +94,12 @@ impl Environment for MountainCar {
         if x2 >= X_GOAL {
             Step {
                 reward: 1000.0,
-                terminal: true,
+                terminated: true,
             }
         } else {
             Step {
                 reward: -10.0,
-                terminal: false,
+                terminated: false,
             }
         }
     }
@@ -147,7 +147,7 @@ mod tests {
                 r,
                 Step {
                     reward: -10.0,
-                    terminal: false
+                    terminated: false
                 }
             );
         }
@@ -186,7 +186,7 @@ mod tests {
         // (0.0799 + 0.001 - 0.0025)·0.999 = 0.0783 → 0.07.
         let (next, r) = step([0.0, 0.0799], 1.0);
         assert_eq!(next, [0.07, 0.07]);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         // (-0.08 - 0.001 - 0.0025)·0.999 = -0.0834 → -0.07.
         let (next, r) = step([0.0, -0.08], -1.0);
         assert_eq!(next, [-0.07, -0.07]);
@@ -199,7 +199,7 @@ mod tests {
         let (next, r) = step([-1.45, -0.07], -1.0);
         assert_eq!(bits(next), bits([-1.5, 0.0]));
         assert_eq!(r.reward, -10.0);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         // Landing exactly on the wall: -1.43 + -0.07 == -1.5 in f64, and the
         // test is ≤, so v is zeroed too.
         assert_eq!(-1.43 + -0.07, -1.5);
@@ -223,14 +223,14 @@ mod tests {
             r,
             Step {
                 reward: 1000.0,
-                terminal: true
+                terminated: true
             }
         );
         // x' = 0.45 exactly is already the goal (≥): 0.38 + 0.07 == 0.45.
         assert_eq!(0.38 + 0.07, 0.45);
         let (next, r) = step([0.38, 0.08], 1.0);
         assert_eq!(next, [0.45, 0.07]);
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, 1000.0);
     }
 

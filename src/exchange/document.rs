@@ -14,8 +14,8 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_words};
 use crate::language;
 use crate::model::{
-    Dimension, DimensionComments, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
-    SettingName, SettingValue, Settings, Term, UniverseSpec,
+    Dimension, DimensionComments, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling,
+    Setting, SettingName, SettingValue, Settings, Start, Term, UniverseSpec,
 };
 use crate::number;
 
@@ -123,6 +123,9 @@ pub struct DimensionDoc {
     pub scaling: Value,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution: Option<Num>,
+    /// `start`: one number (fixed) or two (a uniform range).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<Vec<Num>>,
     pub terms: Vec<TermDoc>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<String>,
@@ -142,6 +145,8 @@ pub struct ItemComments {
     pub scaling: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub resolution: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub start: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub end: Vec<String>,
 }
@@ -211,7 +216,7 @@ impl Document {
         Document {
             rulebase: rb.name.clone(),
             description: rb.description.clone(),
-            environment: rb.environment.clone(),
+            environment: rb.environment.as_ref().map(ToString::to_string),
             comments: rb.comments.clone(),
             settings: rb
                 .settings
@@ -291,13 +296,25 @@ impl Document {
                 rules.push(rule);
             }
         }
+        let environment = self.environment.as_deref().map(|text| {
+            EnvironmentDecl::parse(text).unwrap_or_else(|| {
+                errors.push(
+                    Error::new(
+                        ErrorKind::InvalidValue,
+                        format!("{name}: `environment` `{text}` is not a built-in name, `process \"COMMAND\"` or `gymnasium \"ID\"`"),
+                    )
+                    .hint("write it as in a rule file, e.g. `cartpole` or `process \"python3 env.py\"`"),
+                );
+                EnvironmentDecl::Builtin(text.to_owned())
+            })
+        });
         if !errors.is_empty() {
             return Err(Diagnostics(errors));
         }
         Ok(RuleBase {
             name: self.rulebase.clone(),
             description: self.description.clone(),
-            environment: self.environment.clone(),
+            environment,
             comments: self.comments.clone(),
             settings: Settings {
                 entries,
@@ -350,6 +367,10 @@ fn dimension_doc(d: &Dimension) -> DimensionDoc {
             Scaling::Terms => Value::Word("terms".into()),
         },
         resolution: d.resolution.map(Num),
+        start: d.start.map(|s| match s {
+            Start::Fixed(v) => vec![Num(v)],
+            Start::Uniform { low, high } => vec![Num(low), Num(high)],
+        }),
         terms: d
             .terms
             .iter()
@@ -375,6 +396,7 @@ fn dimension_doc(d: &Dimension) -> DimensionDoc {
             universe: c.universe.clone(),
             scaling: c.scaling.clone(),
             resolution: c.resolution.clone(),
+            start: c.start.clone(),
             end: c.end.clone(),
         },
     }
@@ -412,6 +434,25 @@ fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension
         },
         scaling,
         resolution: d.resolution.map(|r| r.0),
+        start: match d.start.as_deref() {
+            None => None,
+            Some([v]) => Some(Start::Fixed(v.0)),
+            Some([low, high]) => Some(Start::Uniform {
+                low: low.0,
+                high: high.0,
+            }),
+            Some(other) => {
+                errors.push(Error::new(
+                    ErrorKind::InvalidValue,
+                    format!(
+                        "{file}: `start` of `{}` must be one number or two, got {}",
+                        d.name,
+                        other.len()
+                    ),
+                ));
+                None
+            }
+        },
         terms: d
             .terms
             .iter()
@@ -434,6 +475,7 @@ fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension
             universe: c.universe.clone(),
             scaling: c.scaling.clone(),
             resolution: c.resolution.clone(),
+            start: c.start.clone(),
             end: c.end.clone(),
         },
     }

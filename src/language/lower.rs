@@ -12,8 +12,8 @@ use super::print::quote_name;
 use super::syntax::Rule as G;
 use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_joined, list_words};
 use crate::model::{
-    Dimension, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting, SettingName, SettingValue,
-    Settings, Term, UniverseSpec,
+    Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
+    SettingName, SettingValue, Settings, Start, Term, UniverseSpec,
 };
 use crate::number;
 use crate::source::{Location, Source};
@@ -80,6 +80,7 @@ struct DimensionDraft<'i> {
     dim: Dimension,
     name_pair: Pair<'i, G>,
     term_pairs: Vec<Pair<'i, G>>,
+    start_pair: Option<Pair<'i, G>>,
 }
 
 impl<'s> Lowerer<'s> {
@@ -144,7 +145,16 @@ impl<'s> Lowerer<'s> {
                         )
                         .note_mut(note, "the action is already declared");
                     }
-                    action = Some(self.dimension(item));
+                    let draft = self.dimension(item);
+                    if let Some(p) = &draft.start_pair {
+                        self.error(
+                            ErrorKind::InvalidValue,
+                            p,
+                            "the action dimension has no start: episodes start in a state",
+                        )
+                        .hint_mut("move `start` into a state dimension");
+                    }
+                    action = Some(draft);
                 }
                 G::quality => {
                     if quality.is_some() {
@@ -278,7 +288,7 @@ impl<'s> Lowerer<'s> {
     ) -> (
         String,
         Option<String>,
-        Option<(String, Pair<'i, G>)>,
+        Option<(EnvironmentDecl, Pair<'i, G>)>,
         Vec<String>,
     ) {
         let comments = self.comments_above(&pair);
@@ -290,15 +300,40 @@ impl<'s> Lowerer<'s> {
                 G::name_decl => name = self.name(first(item)),
                 G::description => description = Some(self.string(first(item))),
                 G::environment => {
-                    let id = first(item);
-                    let env = id.as_str().to_string();
-                    self.check_environment(&env, &id);
-                    environment = Some((env, id));
+                    let target = first(item);
+                    let env = self.environment(target.clone());
+                    environment = Some((env, target));
                 }
                 _ => {}
             }
         }
         (name, description, environment, comments)
+    }
+
+    /// The `environment` line's target: a built-in's name (checked here), a process's command
+    /// line or a Gymnasium id.
+    fn environment(&mut self, target: Pair<'_, G>) -> EnvironmentDecl {
+        match target.as_rule() {
+            G::env_process => {
+                let command = self.string(first(target.clone()));
+                if crate::env::command::split(&command).is_none_or(|argv| argv.is_empty()) {
+                    self.error(
+                        ErrorKind::InvalidValue,
+                        &target,
+                        "the process environment's command line is empty or has an unclosed quote",
+                    )
+                    .hint_mut("give the program and its arguments, e.g. `environment process \"python3 my_env.py\"`");
+                }
+                // `load` sets the folder of the file.
+                EnvironmentDecl::Process { command, dir: None }
+            }
+            G::env_gymnasium => EnvironmentDecl::Gymnasium(self.string(first(target))),
+            _ => {
+                let name = target.as_str().to_string();
+                self.check_environment(&name, &target);
+                EnvironmentDecl::Builtin(name)
+            }
+        }
     }
 
     fn check_environment(&mut self, name: &str, pair: &Pair<'_, G>) {
@@ -324,10 +359,14 @@ impl<'s> Lowerer<'s> {
     /// makes through [`crate::env::check_fit`], here with the location of what does not fit.
     fn check_fit(
         &mut self,
-        (name, env_pair): &(String, Pair<'_, G>),
+        (decl, env_pair): &(EnvironmentDecl, Pair<'_, G>),
         states: &[DimensionDraft<'_>],
         action: &DimensionDraft<'_>,
     ) {
+        // Process and Gymnasium environments are checked when they start and say what they take.
+        let Some(name) = decl.builtin() else {
+            return;
+        };
         if crate::env::shape(name).is_none() {
             return; // already reported as an unknown environment
         }
@@ -496,12 +535,14 @@ impl<'s> Lowerer<'s> {
             universe: UniverseSpec::Points(Vec::new()),
             scaling: Scaling::Constant(1.0),
             resolution: None,
+            start: None,
             terms: Vec::new(),
             comments,
             item_comments: Default::default(),
         };
         let mut universe_pair = None;
         let mut scaling_pair = None;
+        let mut start_pair = None;
         let mut term_pairs = Vec::new();
         for item in inner {
             let item_comments = self.comments_above(&item);
@@ -533,6 +574,13 @@ impl<'s> Lowerer<'s> {
                     dim.item_comments.resolution = item_comments;
                     let n = first(item);
                     dim.resolution = Some(self.positive(&n, "the resolution"));
+                }
+                G::start => {
+                    dim.item_comments.start = item_comments;
+                    if self.once(&start_pair, &item, "start") {
+                        dim.start = Some(self.start(item.clone()));
+                    }
+                    start_pair = Some(item);
                 }
                 G::term => {
                     let term = self.term(item.clone());
@@ -576,6 +624,7 @@ impl<'s> Lowerer<'s> {
             dim,
             name_pair,
             term_pairs,
+            start_pair,
         }
     }
 
@@ -1186,6 +1235,29 @@ impl<'s> Lowerer<'s> {
             }
         }
         out
+    }
+
+    /// `start V` or `start LOW .. HIGH`: finite, and `LOW <= HIGH`.
+    fn start(&mut self, pair: Pair<'_, G>) -> Start {
+        let numbers: Vec<Pair<'_, G>> = pair.clone().into_inner().collect();
+        let low = self.finite(&numbers[0], "a start");
+        let Some(high_pair) = numbers.get(1) else {
+            return Start::Fixed(low);
+        };
+        let high = self.finite(high_pair, "a start");
+        if low > high {
+            self.error(
+                ErrorKind::InvalidValue,
+                &pair,
+                format!(
+                    "the start range {} .. {} is empty",
+                    number::format(low),
+                    number::format(high)
+                ),
+            )
+            .hint_mut("give the smaller value first");
+        }
+        Start::Uniform { low, high }
     }
 
     fn number(&mut self, pair: &Pair<'_, G>) -> f64 {

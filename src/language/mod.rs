@@ -47,7 +47,13 @@ pub fn load(path: &Path) -> Result<RuleBase, Diagnostics> {
 /// Read and parse a file, keeping its warnings.
 pub fn load_with_warnings(path: &Path) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
-    parse_with_warnings(&Source::new(path.display().to_string(), text))
+    let (mut rb, warnings) = parse_with_warnings(&Source::new(path.display().to_string(), text))?;
+    // A process environment starts in the rule file's folder (README "Environment protocol").
+    if let Some(crate::model::EnvironmentDecl::Process { dir, .. }) = &mut rb.environment {
+        let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+        *dir = Some(folder.map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf));
+    }
+    Ok((rb, warnings))
 }
 
 /// Parse `NAME=VALUE` as `--set` gives it and check the value.

@@ -6,7 +6,7 @@
 
 use std::fmt::Write;
 
-use crate::model::{Dimension, FuzzySet, Rule, RuleBase, Scaling, UniverseSpec};
+use crate::model::{Dimension, EnvironmentDecl, FuzzySet, Rule, RuleBase, Scaling, UniverseSpec};
 use crate::number::format as num;
 
 /// The canonical text.
@@ -17,8 +17,17 @@ pub fn print(rb: &RuleBase) -> String {
     if let Some(d) = &rb.description {
         let _ = writeln!(out, "description {}", quote_string(d));
     }
-    if let Some(e) = &rb.environment {
-        let _ = writeln!(out, "environment {e}");
+    match &rb.environment {
+        Some(EnvironmentDecl::Builtin(name)) => {
+            let _ = writeln!(out, "environment {name}");
+        }
+        Some(EnvironmentDecl::Process { command, .. }) => {
+            let _ = writeln!(out, "environment process {}", quote_string(command));
+        }
+        Some(EnvironmentDecl::Gymnasium(id)) => {
+            let _ = writeln!(out, "environment gymnasium {}", quote_string(id));
+        }
+        None => {}
     }
     if !rb.settings.entries.is_empty() {
         out.push('\n');
@@ -99,6 +108,10 @@ fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
     if let Some(r) = d.resolution {
         comments(out, "    ", &c.resolution);
         let _ = writeln!(out, "    resolution {}", num(r));
+    }
+    if let Some(start) = d.start {
+        comments(out, "    ", &c.start);
+        let _ = writeln!(out, "    start {start}");
     }
     for t in &d.terms {
         comments(out, "    ", &t.comments);

@@ -38,6 +38,10 @@ pub struct LearnConfig {
     seed: u64,
     /// Reproduce the reference, or the documented fixed behaviour (docs/friq-spec.md 7).
     compat: Compat,
+    /// W: with random starts, the stop test needs W good episodes in a row (spec 9).
+    stop_window: usize,
+    /// How long a process environment may take per reply.
+    reply_timeout: std::time::Duration,
 }
 
 /// One `--set` override that changed a setting, for the provenance of a trained file.
@@ -135,6 +139,16 @@ impl LearnConfig {
         self.compat
     }
 
+    /// W: the episodes in a row the stop test for random starts needs.
+    pub fn stop_window(&self) -> usize {
+        self.stop_window
+    }
+
+    /// How long a process environment may take to answer one request.
+    pub fn reply_timeout(&self) -> std::time::Duration {
+        self.reply_timeout
+    }
+
     /// Check every setting (given or defaulted) and build the configuration. All problems are
     /// reported at once.
     ///
@@ -174,6 +188,11 @@ impl LearnConfig {
             max_episodes: num(SettingName::MaxEpisodes) as usize,
             seed: num(SettingName::Seed) as u64,
             compat: settings.compat(),
+            stop_window: num(SettingName::StopWindow) as usize,
+            // Positive and finite, checked above; a year at most keeps the Duration in range.
+            reply_timeout: std::time::Duration::from_secs_f64(
+                num(SettingName::ReplyTimeout).min(3.2e7),
+            ),
         };
         if config.insert_below >= config.insert_above {
             return Err(Error::new(

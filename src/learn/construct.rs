@@ -5,12 +5,19 @@
 //! when the rule count and the steps are unchanged, the reward is above R_good and equal
 //! (exact `==`) to the previous episode's, and no saved q moved by T or more. The result is
 //! the rule-base as it stands after that episode.
+//!
+//! That test only holds when every episode starts in the same state. With random starts
+//! (a file's `start` ranges, Pong's serves, process and Gymnasium environments) episode i
+//! starts from `reset(episode_seed(seed, i))`, and construction stops when the last W
+//! (`stop_window`) episodes in a row each succeeded, inserted no rule and moved no q by T or
+//! more (docs/friq-spec.md 9).
 
 use std::ops::ControlFlow;
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
+use crate::env::Session;
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::{ActionSet, Engine};
 use crate::inference::{EnginePath, Interpolator};
@@ -45,6 +52,16 @@ pub struct EpisodeReport {
     pub max_dq: f64,
     /// Whether the stop test of docs/friq-spec.md 3.9 holds after this episode.
     pub stop: bool,
+}
+
+/// A construction run that the environment ended: how far it got, and why it stopped. The
+/// learner keeps what it had learned ([`Learner::rulebase`]).
+#[derive(Debug, Clone)]
+pub struct Stopped {
+    /// The episodes that completed.
+    pub summary: TrainSummary,
+    /// What the environment did, naming the episode and the step.
+    pub error: Error,
 }
 
 /// How a construction run ended.
@@ -110,10 +127,13 @@ impl Policy for Agent {
 #[derive(Debug)]
 pub struct Learner {
     problem: Problem,
+    session: Box<dyn Session>,
     agent: Agent,
     buffers: Buffers,
     episodes: usize,
     prev: Option<(usize, f64)>,
+    /// Good episodes in a row, for the window test of random starts.
+    streak: usize,
     prev_q: Vec<f64>,
 }
 
@@ -142,7 +162,7 @@ impl Learner {
     /// A learner for `problem`, which was made from `rb`, starting from the rules of `rb`.
     ///
     /// # Errors
-    /// A rule-base FIVE cannot load.
+    /// A rule-base FIVE cannot load, or an environment that cannot be started.
     pub fn with_problem(
         problem: Problem,
         rb: &RuleBase,
@@ -173,10 +193,12 @@ impl Learner {
         Ok(Learner {
             buffers: Buffers::new(problem.state_dims()),
             prev_q: Vec::with_capacity(agent.engine.len() + RESERVED_RULES),
+            session: problem.open()?,
             problem,
             agent,
             episodes: 0,
             prev: None,
+            streak: 0,
         })
     }
 
@@ -207,12 +229,25 @@ impl Learner {
     }
 
     /// One learning episode followed by the stop test. O(max_steps) updates.
-    pub fn episode(&mut self) -> EpisodeReport {
+    ///
+    /// # Errors
+    /// The environment failed (the error names the episode and the step). The updates of the
+    /// steps before stay learned, and the episode counts as run.
+    pub fn episode(&mut self) -> Result<EpisodeReport, Error> {
         let rules_before = self.agent.engine.len();
         self.prev_q.clear();
         self.prev_q.extend_from_slice(self.agent.engine.qs());
-        let outcome = episode::run(&self.problem, &mut self.agent, &mut self.buffers, None);
+        let seed = self.problem.episode_seed(self.episodes);
+        let outcome = episode::run(
+            &self.problem,
+            &mut *self.session,
+            &mut self.agent,
+            &mut self.buffers,
+            seed,
+            None,
+        );
         self.episodes += 1;
+        let outcome = outcome.map_err(|f| f.into_error(self.episodes))?;
         let engine = &self.agent.engine;
         let max_dq = engine
             .qs()
@@ -221,32 +256,45 @@ impl Learner {
             .map(|(q, p)| (q - p).abs())
             .fold(0.0, |m, d| if d > m { d } else { m });
         let config = &self.problem.config();
-        let stop = engine.len() == rules_before
-            && self
-                .prev
-                .is_some_and(|(s, r)| s == outcome.steps && r == outcome.reward)
-            && outcome.reward > config.success_above()
-            && max_dq < config.stop_tolerance();
+        let settled = engine.len() == rules_before && max_dq < config.stop_tolerance();
+        let stop = if self.problem.fixed_start() {
+            settled
+                && self
+                    .prev
+                    .is_some_and(|(s, r)| s == outcome.steps && r == outcome.reward)
+                && outcome.reward > config.success_above()
+        } else {
+            self.streak = if settled && outcome.success {
+                self.streak + 1
+            } else {
+                0
+            };
+            self.streak >= config.stop_window()
+        };
         self.prev = Some((outcome.steps, outcome.reward));
         if let Some(x) = self.agent.explore.as_mut() {
             x.epsilon *= EPSILON_DECAY;
         }
-        EpisodeReport {
+        Ok(EpisodeReport {
             episode: self.episodes,
             outcome,
             rules_before,
             rules: engine.len(),
             max_dq,
             stop,
-        }
+        })
     }
 
     /// Episodes until the stop test holds, `max_episodes` episodes have run in total, or
     /// `on_episode` (called after every episode) breaks.
+    ///
+    /// # Errors
+    /// The environment failed: [`Stopped`] says how far construction got; what was learned
+    /// stays in the learner.
     pub fn train(
         &mut self,
         mut on_episode: impl FnMut(&EpisodeReport) -> ControlFlow<()>,
-    ) -> TrainSummary {
+    ) -> Result<TrainSummary, Box<Stopped>> {
         let mut summary = TrainSummary {
             episodes: 0,
             steps: 0,
@@ -255,7 +303,10 @@ impl Learner {
             last: None,
         };
         while self.episodes < self.problem.config().max_episodes() {
-            let report = self.episode();
+            let report = match self.episode() {
+                Ok(report) => report,
+                Err(error) => return Err(Box::new(Stopped { summary, error })),
+            };
             summary.episodes += 1;
             summary.steps += report.outcome.steps;
             summary.last = Some(report);
@@ -269,7 +320,7 @@ impl Learner {
                 break;
             }
         }
-        summary
+        Ok(summary)
     }
 
     /// `seed` with the learned rules: its own rules keep their comments and take the learned

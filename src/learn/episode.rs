@@ -1,18 +1,20 @@
 //! One episode (docs/friq-spec.md 3.4), shared by learning and greedy evaluation.
 //!
 //! ```text
-//! s = s0; sq = s0 (unquantised, Q6; quantised in clean mode); a = select(sq)
+//! s = reset(seed); sq = quantise(s) (the reference's benchmarks: s itself, Q6); a = select(sq)
 //! for t in 1..=max_steps:
-//!     s2 = step(s, a); total += r; sq2 = quantise(s2); a2 = select(sq2)
+//!     s2, r, terminated, truncated = step(a); total += r; sq2 = quantise(s2); a2 = select(sq2)
 //!     observe(sq, a, r, sq2, a2)        # the learner's update, nothing when evaluating
 //!     s = s2; sq = sq2; a = a2; steps += 1
-//!     if terminal: break
+//!     if terminated or truncated: break
 //! ```
 //!
-//! The rewards are summed step by step in order. The buffers are allocated once per runner,
-//! so an episode itself does not allocate.
+//! The environment is a [`Session`]; its failures end the episode with a [`Failure`] naming
+//! the step. The rewards are summed step by step in order. The buffers are allocated once per
+//! runner, so an episode itself does not allocate (a process session's I/O aside).
 
-use crate::model::Compat;
+use crate::env::{EnvError, Session};
+use crate::error::{Error, ErrorKind};
 
 use super::problem::Problem;
 
@@ -31,8 +33,8 @@ pub struct Transition<'a> {
     pub next_action: usize,
     /// `Qp = Q(sq2, a2)`, computed while choosing `a2` (docs/friq-spec.md 3.5).
     pub next_q: f64,
-    /// Whether the episode ends with this step.
-    pub terminal: bool,
+    /// Whether the task ended with this step (not a time limit).
+    pub terminated: bool,
 }
 
 /// One step as a trace records it.
@@ -40,7 +42,7 @@ pub struct Transition<'a> {
 pub struct StepRecord<'a> {
     /// 1-based step number.
     pub step: usize,
-    /// The state before the step.
+    /// The observation before the step.
     pub state: &'a [f64],
     /// The state the action was chosen in: quantised, except the reference's first step (Q6).
     pub quantized: &'a [f64],
@@ -50,8 +52,12 @@ pub struct StepRecord<'a> {
     pub action_value: f64,
     /// The reward of the step.
     pub reward: f64,
-    /// Whether the episode ends with this step.
+    /// Whether the episode ends with this step (the task ended or a time limit struck).
     pub terminal: bool,
+    /// The quantised observation after the step.
+    pub next_quantized: &'a [f64],
+    /// The action chosen there (taken next, unless the episode ends).
+    pub next_action: usize,
 }
 
 /// The result of one episode.
@@ -65,23 +71,68 @@ pub struct EpisodeOutcome {
     pub success: bool,
 }
 
+/// An environment failure inside an episode.
+#[derive(Debug, Clone)]
+pub enum Failure {
+    /// A request failed.
+    At {
+        /// The 1-based step whose `step` request failed; 0 for the `reset`.
+        step: usize,
+        /// What the environment did.
+        error: EnvError,
+    },
+    /// The session could not be opened or restored.
+    Session(Error),
+}
+
+impl Failure {
+    fn at(step: usize) -> impl FnOnce(EnvError) -> Failure {
+        move |error| Failure::At { step, error }
+    }
+
+    /// The failure as a friq error naming episode `episode` (1-based) and the step.
+    pub fn into_error(self, episode: usize) -> Error {
+        let (step, error) = match self {
+            Failure::At { step, error } => (step, error),
+            Failure::Session(e) => return e,
+        };
+        let at = match step {
+            0 => "the reset".to_owned(),
+            s => format!("step {s}"),
+        };
+        let err = Error::new(
+            ErrorKind::Environment,
+            format!("episode {episode}, {at}: {error}"),
+        );
+        match error.hint() {
+            Some(h) => err.hint(h),
+            None => err,
+        }
+    }
+}
+
 /// Chooses actions and, when learning, updates after every step.
 pub(crate) trait Policy {
     /// The action for `state` and its Q (the `Qp` of the update).
     fn select(&mut self, state: &[f64]) -> (usize, f64);
     /// Called after every step.
     fn observe(&mut self, t: &Transition<'_>);
-    /// Called before every [`Policy::select`] with the unquantised state and the reward
-    /// summed so far (a replay records them to resume there, [`super::replay`]).
-    fn before_select(&mut self, _raw: &[f64], _total: f64) {}
+    /// Whether [`Policy::before_select`] wants the session's snapshots.
+    fn wants_snapshots(&self) -> bool {
+        false
+    }
+    /// Called before every [`Policy::select`] with the session's snapshot and the reward
+    /// summed so far, when [`Policy::wants_snapshots`] (a replay records them to resume
+    /// there, [`super::replay`]).
+    fn before_select(&mut self, _snapshot: &[f64], _total: f64) {}
 }
 
 /// Where a resumed episode picks up: the episode as it stood before `select` at the state
-/// reached after `steps` steps, with the action chosen there. Since an environment's step is
-/// a function of the state alone, this restores the episode exactly.
+/// reached after `steps` steps, with the action chosen there. A restored session continues
+/// exactly as the original did, so this restores the episode exactly.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Resume<'a> {
-    /// The unquantised state `s`.
+    /// The session's snapshot there.
     pub raw: &'a [f64],
     /// The state `sq` the action was chosen in.
     pub quantized: &'a [f64],
@@ -100,6 +151,7 @@ pub(crate) struct Buffers {
     s2: Vec<f64>,
     sq: Vec<f64>,
     sq2: Vec<f64>,
+    snapshot: Vec<f64>,
 }
 
 impl Buffers {
@@ -109,61 +161,90 @@ impl Buffers {
             s2: vec![0.0; n],
             sq: vec![0.0; n],
             sq2: vec![0.0; n],
+            snapshot: Vec::with_capacity(n + 1),
         }
     }
 }
 
-/// Runs one episode of `problem` under `policy`. O(max_steps) policy calls.
+/// Runs one episode of `problem` in `session` under `policy`, from `reset(seed)`.
+/// O(max_steps) policy calls.
+///
+/// # Errors
+/// The session failed; the episode's work so far (the policy's updates) stays done.
 pub(crate) fn run(
     problem: &Problem,
+    session: &mut dyn Session,
     policy: &mut impl Policy,
     b: &mut Buffers,
+    seed: Option<u64>,
     trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
-) -> EpisodeOutcome {
-    let env = problem.env();
-    b.s.copy_from_slice(env.start());
-    match problem.config().compat() {
-        Compat::Reference => b.sq.copy_from_slice(env.start()),
-        Compat::Clean => env.quantize(&b.s, &mut b.sq),
+) -> Result<EpisodeOutcome, Failure> {
+    session.reset(seed, &mut b.s).map_err(Failure::at(0))?;
+    if problem.unquantized_first_step() {
+        b.sq.copy_from_slice(&b.s);
+    } else {
+        problem.quantize(&b.s, &mut b.sq);
     }
-    policy.before_select(&b.s, 0.0);
+    if policy.wants_snapshots() {
+        session.snapshot(&mut b.snapshot);
+        policy.before_select(&b.snapshot, 0.0);
+    }
     let (a, _) = policy.select(&b.sq);
-    finish(problem, policy, b, trace, a, 0, 0.0)
+    finish(problem, session, policy, b, trace, a, 0, 0.0)
 }
 
 /// Runs the rest of an episode from `at` (see [`Resume`]): the same bits as the whole
 /// episode whose first `at.steps` steps led there. O(max_steps − at.steps) policy calls.
+///
+/// # Errors
+/// The session failed, or cannot be restored to `at`.
 pub(crate) fn resume(
     problem: &Problem,
+    session: &mut dyn Session,
     policy: &mut impl Policy,
     b: &mut Buffers,
     at: Resume<'_>,
-) -> EpisodeOutcome {
-    b.s.copy_from_slice(at.raw);
+) -> Result<EpisodeOutcome, Failure> {
+    if !session.restore(at.raw) {
+        return Err(Failure::Session(Error::new(
+            ErrorKind::Environment,
+            "the environment cannot be restored to a recorded state, so reduction cannot replay episodes in it",
+        )));
+    }
     b.sq.copy_from_slice(at.quantized);
-    finish(problem, policy, b, None, at.action, at.steps, at.total)
+    finish(
+        problem, session, policy, b, None, at.action, at.steps, at.total,
+    )
 }
 
 /// The loop of [`run`] from the state in `b`, with `a` chosen there.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     problem: &Problem,
+    session: &mut dyn Session,
     policy: &mut impl Policy,
     b: &mut Buffers,
     mut trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
     mut a: usize,
     mut steps: usize,
     mut total: f64,
-) -> EpisodeOutcome {
-    let env = problem.env();
+) -> Result<EpisodeOutcome, Failure> {
     let config = problem.config();
     let actions = problem.actions();
+    let snapshots = policy.wants_snapshots();
     while steps < config.max_steps() {
-        let step = env.step(&b.s, actions[a], &mut b.s2);
+        let step = session
+            .step(actions[a], &mut b.s2)
+            .map_err(Failure::at(steps + 1))?;
         total += step.reward;
-        env.quantize(&b.s2, &mut b.sq2);
-        policy.before_select(&b.s2, total);
+        problem.quantize(&b.s2, &mut b.sq2);
+        if snapshots {
+            session.snapshot(&mut b.snapshot);
+            policy.before_select(&b.snapshot, total);
+        }
         let (a2, q2) = policy.select(&b.sq2);
         steps += 1;
+        let ends = step.terminated || step.truncated;
         if let Some(f) = trace.as_mut() {
             f(&StepRecord {
                 step: steps,
@@ -172,7 +253,9 @@ fn finish(
                 action: a,
                 action_value: actions[a],
                 reward: step.reward,
-                terminal: step.terminal,
+                terminal: ends,
+                next_quantized: &b.sq2,
+                next_action: a2,
             });
         }
         policy.observe(&Transition {
@@ -182,20 +265,20 @@ fn finish(
             next: &b.sq2,
             next_action: a2,
             next_q: q2,
-            terminal: step.terminal,
+            terminated: step.terminated,
         });
         std::mem::swap(&mut b.s, &mut b.s2);
         std::mem::swap(&mut b.sq, &mut b.sq2);
         a = a2;
-        if step.terminal {
+        if ends {
             break;
         }
     }
-    EpisodeOutcome {
+    Ok(EpisodeOutcome {
         steps,
         reward: total,
         success: total > config.success_above(),
-    }
+    })
 }
 
 pub(crate) use crate::five::first_max;

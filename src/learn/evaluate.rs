@@ -8,13 +8,16 @@
 //! allocate. Consequents may be changed freely between episodes ([`Evaluator::qs_mut`]);
 //! other changes go through [`Evaluator::set_engine`].
 
+use crate::env::Session;
 use crate::error::Error;
 use crate::five::{ActionSet, Engine, ExactHit};
 use crate::inference::{EnginePath, Interpolator};
 use crate::model::RuleBase;
 
 use super::cache::Rules;
-use super::episode::{self, Buffers, EpisodeOutcome, Policy, StepRecord, Transition, first_max};
+use super::episode::{
+    self, Buffers, EpisodeOutcome, Failure, Policy, StepRecord, Transition, first_max,
+};
 use super::problem::Problem;
 use super::qvalues::{Backend, QValues};
 use super::replay::{self, Generation, Run, Trajectory};
@@ -31,7 +34,10 @@ impl<F: FnMut(&[f64]) -> (usize, f64)> Policy for Greedy<F> {
 }
 
 /// Runs greedy episodes on a rule-base and its subsets, reusing caches across calls.
-#[derive(Debug, Clone)]
+///
+/// An evaluator opens its environment session on first use and keeps it; a clone opens its
+/// own.
+#[derive(Debug)]
 pub struct Evaluator {
     engine: Engine,
     actions: ActionSet,
@@ -43,6 +49,34 @@ pub struct Evaluator {
     buffers: Buffers,
     /// The consequents' identity: a trajectory replays only on the q it was recorded with.
     generation: Generation,
+    session: Option<Box<dyn Session>>,
+}
+
+impl Clone for Evaluator {
+    fn clone(&self) -> Evaluator {
+        Evaluator {
+            engine: self.engine.clone(),
+            actions: self.actions.clone(),
+            backend: self.backend,
+            policy: self.policy,
+            q: self.q.clone(),
+            active: self.active.clone(),
+            buffers: self.buffers.clone(),
+            generation: self.generation,
+            session: None,
+        }
+    }
+}
+
+/// The evaluator's session, opened on first use.
+fn session<'s>(
+    slot: &'s mut Option<Box<dyn Session>>,
+    problem: &Problem,
+) -> Result<&'s mut dyn Session, Error> {
+    if slot.is_none() {
+        *slot = Some(problem.open()?);
+    }
+    Ok(&mut **slot.as_mut().expect("just opened"))
 }
 
 impl Evaluator {
@@ -74,6 +108,7 @@ impl Evaluator {
             backend,
             engine,
             actions,
+            session: None,
         }
     }
 
@@ -102,6 +137,12 @@ impl Evaluator {
     /// ([`replay`](mod@replay)). Without the weight cache there is nothing to replay with:
     /// the episode is simulated and not recorded.
     ///
+    /// Episodes start from `reset` with the seed of the run's first episode
+    /// ([`Problem::episode_seed`]), as every trajectory was recorded.
+    ///
+    /// # Errors
+    /// The environment failed.
+    ///
     /// # Panics
     /// If `keep` is not strictly increasing below the number of rules.
     pub fn run_recorded(
@@ -109,17 +150,22 @@ impl Evaluator {
         problem: &Problem,
         keep: &[usize],
         reference: Option<&Trajectory>,
-    ) -> (EpisodeOutcome, Option<Trajectory>) {
+    ) -> Result<(EpisodeOutcome, Option<Trajectory>), Error> {
         let n = self.engine.len();
         assert!(
             keep.windows(2).all(|p| p[0] < p[1]) && keep.last().is_none_or(|&r| r < n),
             "rule indices, strictly increasing"
         );
-        let QValues::Cached(cache) = &mut self.q else {
+        let replayable = problem.restorable() && matches!(self.q, QValues::Cached(_));
+        if !replayable {
             let mut active = vec![false; n];
             keep.iter().for_each(|&r| active[r] = true);
-            return (self.run_subset(problem, &active), None);
+            return Ok((self.run_subset(problem, &active)?, None));
+        }
+        let QValues::Cached(cache) = &mut self.q else {
+            unreachable!("checked above")
         };
+        let session = session(&mut self.session, problem)?;
         let mut run = Run {
             cache,
             engine: &self.engine,
@@ -133,28 +179,44 @@ impl Evaluator {
                 && t.removed_for(&bits, keep.len())
                     .is_some_and(|r| r < keep.len())
         });
+        let seed = problem.episode_seed(0);
         let t = match usable {
-            Some(t) => run.replay(problem, &mut self.buffers, t),
-            None => run.record(problem, &mut self.buffers),
-        };
-        (t.outcome(), Some(t))
+            Some(t) => run.replay(problem, session, &mut self.buffers, t),
+            None => run.record(problem, session, &mut self.buffers, seed),
+        }
+        .map_err(|f| f.into_error(1))?;
+        Ok((t.outcome(), Some(t)))
     }
 
-    /// One greedy episode on all rules.
-    pub fn run(&mut self, problem: &Problem) -> EpisodeOutcome {
-        self.run_traced(problem, None, None)
+    /// One greedy episode on all rules, from the start of the run's first episode.
+    ///
+    /// # Errors
+    /// The environment failed.
+    pub fn run(&mut self, problem: &Problem) -> Result<EpisodeOutcome, Error> {
+        self.run_traced(problem, None, problem.episode_seed(0), None)
     }
 
     /// One greedy episode on the rules whose `active` flag is set, in rule order: the same
     /// bits as an episode on a rule-base without the others.
     ///
+    /// # Errors
+    /// The environment failed.
+    ///
     /// # Panics
     /// If `active` does not have one flag per rule.
-    pub fn run_subset(&mut self, problem: &Problem, active: &[bool]) -> EpisodeOutcome {
-        self.run_traced(problem, Some(active), None)
+    pub fn run_subset(
+        &mut self,
+        problem: &Problem,
+        active: &[bool],
+    ) -> Result<EpisodeOutcome, Error> {
+        self.run_traced(problem, Some(active), problem.episode_seed(0), None)
     }
 
-    /// [`Evaluator::run`] or [`Evaluator::run_subset`], calling `trace` after every step.
+    /// One greedy episode from `reset(seed)` on all rules or those flagged in `active`,
+    /// calling `trace` after every step.
+    ///
+    /// # Errors
+    /// The environment failed (the error names the episode as 1).
     ///
     /// # Panics
     /// If `active` does not have one flag per rule.
@@ -162,13 +224,34 @@ impl Evaluator {
         &mut self,
         problem: &Problem,
         active: Option<&[bool]>,
+        seed: Option<u64>,
         trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
-    ) -> EpisodeOutcome {
+    ) -> Result<EpisodeOutcome, Error> {
+        self.run_episode(problem, active, seed, trace)
+            .map_err(|f| f.into_error(1))
+    }
+
+    /// [`Evaluator::run_traced`] with the failure as it is, for callers that number episodes.
+    pub(crate) fn run_episode(
+        &mut self,
+        problem: &Problem,
+        active: Option<&[bool]>,
+        seed: Option<u64>,
+        trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
+    ) -> Result<EpisodeOutcome, Failure> {
+        let session = session(&mut self.session, problem).map_err(Failure::Session)?;
         let (engine, actions) = (&self.engine, &self.actions);
         let Some(active) = active else {
             let q = &mut self.q;
             let mut greedy = Greedy(|s: &[f64]| first_max(q.action_values(engine, actions, s)));
-            return episode::run(problem, &mut greedy, &mut self.buffers, trace);
+            return episode::run(
+                problem,
+                session,
+                &mut greedy,
+                &mut self.buffers,
+                seed,
+                trace,
+            );
         };
         assert_eq!(active.len(), engine.len(), "one flag per rule");
         self.active.clear();
@@ -184,7 +267,14 @@ impl Evaluator {
                 let rules = Rules::Subset(&self.active);
                 let mut greedy =
                     Greedy(|s: &[f64]| first_max(cache.action_values(engine, actions, s, rules)));
-                episode::run(problem, &mut greedy, &mut self.buffers, trace)
+                episode::run(
+                    problem,
+                    session,
+                    &mut greedy,
+                    &mut self.buffers,
+                    seed,
+                    trace,
+                )
             }
             QValues::Direct { .. } => {
                 // No cache (per-interval VE): evaluate a copy without the inactive rules.
@@ -194,7 +284,14 @@ impl Evaluator {
                 }
                 let mut q = QValues::new(Backend::Direct, &sub, actions, self.policy);
                 let mut greedy = Greedy(|s: &[f64]| first_max(q.action_values(&sub, actions, s)));
-                episode::run(problem, &mut greedy, &mut self.buffers, trace)
+                episode::run(
+                    problem,
+                    session,
+                    &mut greedy,
+                    &mut self.buffers,
+                    seed,
+                    trace,
+                )
             }
         }
     }
@@ -203,11 +300,11 @@ impl Evaluator {
 /// One greedy episode on the rules of `rb` (a one-off [`Evaluator`]).
 ///
 /// # Errors
-/// A rule-base FIVE cannot load.
+/// A rule-base FIVE cannot load, or the environment failed.
 pub fn evaluate(
     problem: &Problem,
     rb: &RuleBase,
     backend: Backend,
 ) -> Result<EpisodeOutcome, Error> {
-    Ok(Evaluator::new(problem, rb, backend)?.run(problem))
+    Evaluator::new(problem, rb, backend)?.run(problem)
 }

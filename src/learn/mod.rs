@@ -60,11 +60,11 @@ mod tests;
 
 pub use cache::{QCache, Rules};
 pub use config::{AppliedOverride, LearnConfig, apply_overrides, check_dimensions};
-pub use construct::{EpisodeReport, Learner, TrainSummary};
-pub use episode::{EpisodeOutcome, StepRecord};
+pub use construct::{EpisodeReport, Learner, Stopped, TrainSummary};
+pub use episode::{EpisodeOutcome, Failure, StepRecord};
 pub use evaluate::{Evaluator, evaluate};
 pub use position::InsertionGrids;
-pub use problem::{Problem, resolution};
+pub use problem::{Problem, SessionFactory, has_reference_quantizer, resolution};
 pub use qvalues::Backend;
 pub use replay::Trajectory;
 
@@ -75,9 +75,11 @@ use crate::model::RuleBase;
 /// ended (a one-off [`Learner`]).
 ///
 /// # Errors
-/// As [`Learner::new`].
+/// As [`Learner::new`], or the environment failed.
 pub fn train(rb: &RuleBase, backend: Backend) -> Result<(RuleBase, TrainSummary), Diagnostics> {
     let mut learner = Learner::new(rb, backend)?;
-    let summary = learner.train(|_| std::ops::ControlFlow::Continue(()));
+    let summary = learner
+        .train(|_| std::ops::ControlFlow::Continue(()))
+        .map_err(|s| s.error)?;
     Ok((learner.rulebase(rb), summary))
 }

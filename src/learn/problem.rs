@@ -1,30 +1,91 @@
 //! The learning problem a rule-base describes (docs/friq-spec.md 3.1): its environment, the state
-//! grids G_k with their steps ε_k, the action values A with ε_a, and the checked settings.
+//! grids G_k with their steps ε_k, the action values A with ε_a, the start overrides, and the
+//! checked settings.
 //!
-//! The environment comes from the file's `environment` line via [`env::by_name`], quantising
-//! onto the state dimensions' term values. A dimension without a `resolution` line takes the
-//! smallest gap between consecutive term values as its step ε ([`resolution`]).
+//! The environment comes from the file's `environment` line: a built-in model
+//! ([`env::by_name`]), a process speaking the JSON Lines protocol, a Gymnasium task through the
+//! bridge, or sessions a caller supplies ([`Problem::with_sessions`], the Python package). A
+//! [`Problem`] opens [`Session`]s of it ([`Problem::open`]), one per thread that runs episodes.
+//!
+//! Observations are quantised onto the file's grid ([`FileGrid`], docs/friq-spec.md 9) except
+//! for the paper's benchmarks in `compat = reference`, which keep their reference quantisers
+//! (4.1, 4.2). A dimension without a `resolution` line takes the smallest gap between
+//! consecutive term values as its step ε ([`resolution`]).
 
-use crate::env::{self, Environment, StateGrid};
+use std::fmt;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::env::{self, Environment, FileGrid, Model, Session, StateGrid};
 use crate::error::{Diagnostics, Error, ErrorKind};
-use crate::model::{Dimension, RuleBase};
+use crate::model::{Compat, Dimension, EnvironmentDecl, RuleBase, Start};
 
 use super::config::{LearnConfig, check_dimensions};
 
+/// Opens sessions of an environment friq does not know by name (e.g. a Python object).
+pub type SessionFactory = Arc<dyn Fn() -> Result<Box<dyn Session>, Error> + Send + Sync>;
+
+/// Where sessions come from.
+#[derive(Clone)]
+enum Source {
+    /// A pure built-in, wrapped in [`Model`] sessions.
+    Model(Arc<dyn Environment>),
+    /// A program speaking the protocol, started in `dir`.
+    Process { argv: Vec<String>, dir: PathBuf },
+    /// The caller's sessions.
+    External(SessionFactory),
+}
+
+impl fmt::Debug for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Source::Model(env) => f.debug_tuple("Model").field(&env.name()).finish(),
+            Source::Process { argv, dir } => f
+                .debug_struct("Process")
+                .field("argv", argv)
+                .field("dir", dir)
+                .finish(),
+            Source::External(_) => f.write_str("External"),
+        }
+    }
+}
+
+/// How observations become the states rules are looked up at.
+#[derive(Debug, Clone)]
+enum Quantizer {
+    /// The reference quantiser of one of the paper's benchmarks (spec 4.1, 4.2).
+    Reference(Arc<dyn Environment>),
+    /// The file's grid.
+    Grid(FileGrid),
+}
+
 /// A rule-base's learning problem: what is fixed for the whole run.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Problem {
-    env: Box<dyn Environment>,
+    source: Source,
+    quantizer: Quantizer,
+    name: String,
     config: LearnConfig,
     grids: Vec<StateGrid>,
     actions: Vec<f64>,
     action_step: f64,
+    starts: Vec<Option<Start>>,
 }
 
 /// The grid step ε of a dimension (docs/friq-spec.md 3.1, 3.7): its `resolution`, or else the
 /// smallest gap between consecutive term values (NaN with fewer than two terms).
 pub fn resolution(d: &Dimension) -> f64 {
     d.grid_step().unwrap_or(f64::NAN)
+}
+
+/// The built-ins whose reference quantisers `compat = reference` keeps (spec 4.1, 4.2).
+pub fn has_reference_quantizer(name: &str) -> bool {
+    [
+        env::cartpole::NAME,
+        env::mountaincar::NAME,
+        env::acrobot::NAME,
+    ]
+    .contains(&name)
 }
 
 impl Problem {
@@ -35,7 +96,7 @@ impl Problem {
     /// or an unknown environment, or state grids the environment cannot use.
     pub fn new(rb: &RuleBase) -> Result<Problem, Diagnostics> {
         // Without an environment the settings do not matter: say that first.
-        environment_name(rb)?;
+        environment_decl(rb)?;
         let config = LearnConfig::from_settings(&rb.settings);
         let dims = check_dimensions(rb);
         match (config, dims) {
@@ -48,34 +109,182 @@ impl Problem {
     /// The problem of a rule-base with a configuration checked elsewhere.
     ///
     /// # Errors
-    /// No or an unknown environment, or state grids the environment cannot use.
+    /// No or an unknown environment, state grids the environment cannot use, or `start`
+    /// lines for an environment that draws its own starts.
     pub fn with_config(rb: &RuleBase, config: LearnConfig) -> Result<Problem, Diagnostics> {
-        let name = environment_name(rb)?;
-        let grids: Vec<StateGrid> = rb
-            .states
-            .iter()
-            .map(|d| StateGrid {
-                values: d.grid(),
-                step: resolution(d),
-            })
-            .collect();
-        let actions = rb.action.grid();
-        // The same check `friq check` makes with a location (language::lower).
-        let env = env::check_fit(name, grids.len(), &actions)
-            .and_then(|()| env::by_name(name, &grids))
-            .map_err(env_error)?;
+        let source = match environment_decl(rb)? {
+            EnvironmentDecl::Builtin(name) => builtin(name, rb)?,
+            EnvironmentDecl::Process { command, dir } => Source::Process {
+                argv: env::command::split(command)
+                    .filter(|argv| !argv.is_empty())
+                    .ok_or_else(|| {
+                        Error::new(
+                            ErrorKind::InvalidValue,
+                            format!("the process environment's command line `{command}` is empty or has an unclosed quote"),
+                        )
+                    })?,
+                dir: dir.clone().unwrap_or_else(|| PathBuf::from(".")),
+            },
+            EnvironmentDecl::Gymnasium(id) => {
+                // PENDING(merge): the bridge's argv (env::gymnasium::bridge_argv) lands with the bridge.
+                return Err(Error::new(
+                    ErrorKind::Environment,
+                    format!("the Gymnasium bridge for `{id}` is not in this build"),
+                )
+                .into());
+            }
+        };
+        Problem::assemble(rb, config, source)
+    }
+
+    /// The problem of a rule-base whose sessions `sessions` opens (an environment outside
+    /// friq's registry, e.g. a Python object with Gymnasium's interface). The file's
+    /// `environment` line, if any, is not used.
+    ///
+    /// # Errors
+    /// Bad settings, fewer than two terms in a dimension, or `start` lines.
+    pub fn with_sessions(rb: &RuleBase, sessions: SessionFactory) -> Result<Problem, Diagnostics> {
+        let config = LearnConfig::from_settings(&rb.settings)?;
+        check_dimensions(rb)?;
+        Problem::assemble(rb, config, Source::External(sessions))
+    }
+
+    fn assemble(
+        rb: &RuleBase,
+        config: LearnConfig,
+        source: Source,
+    ) -> Result<Problem, Diagnostics> {
+        let grids = state_grids(rb);
+        let starts: Vec<Option<Start>> = rb.states.iter().map(|d| d.start).collect();
+        let name = match &source {
+            Source::Model(env) => env.name().to_owned(),
+            _ => rb
+                .environment
+                .as_ref()
+                .map_or_else(|| "external".to_owned(), ToString::to_string),
+        };
+        if !matches!(source, Source::Model(_)) {
+            if let Some(d) = rb.states.iter().find(|d| d.start.is_some()) {
+                return Err(Error::new(
+                    ErrorKind::InvalidValue,
+                    format!("dimension `{}` gives a `start`, but environment `{name}` draws its own starts", d.name),
+                )
+                .hint("remove the `start` line: process and Gymnasium environments start where their `reset` puts them, seeded by the run's seed")
+                .into());
+            }
+        }
+        let quantizer = match &source {
+            Source::Model(env)
+                if config.compat() == Compat::Reference && has_reference_quantizer(env.name()) =>
+            {
+                Quantizer::Reference(Arc::clone(env))
+            }
+            _ => Quantizer::Grid(FileGrid::new("file", &grids).map_err(env_error)?),
+        };
         Ok(Problem {
-            env,
+            source,
+            quantizer,
+            name,
             config,
             grids,
-            actions,
+            actions: rb.action.grid(),
             action_step: resolution(&rb.action),
+            starts,
         })
     }
 
-    /// The environment.
-    pub fn env(&self) -> &dyn Environment {
-        &*self.env
+    /// Opens a session of the environment: a fresh [`Model`], a started process, or the
+    /// caller's session. Callers running episodes at the same time open one each.
+    ///
+    /// # Errors
+    /// A process that cannot start or whose `spec` does not fit the rule-base.
+    pub fn open(&self) -> Result<Box<dyn Session>, Error> {
+        match &self.source {
+            Source::Model(env) => Ok(Box::new(
+                Model::new(Arc::clone(env), self.starts.clone()).map_err(env_error)?,
+            )),
+            Source::Process { argv, dir } => self.spawn(argv, dir),
+            Source::External(open) => open(),
+        }
+    }
+
+    /// Starts a process environment.
+    fn spawn(&self, argv: &[String], dir: &std::path::Path) -> Result<Box<dyn Session>, Error> {
+        // PENDING(merge): env::process::Process::spawn lands with the process protocol.
+        let _ = (dir, self.config.reply_timeout());
+        Err(Error::new(
+            ErrorKind::Environment,
+            format!(
+                "process environments (`{}`) are not in this build",
+                argv.join(" ")
+            ),
+        ))
+    }
+
+    /// The environment's name as the file gives it (`cartpole`, `process "python3 env.py"`).
+    pub fn env_name(&self) -> &str {
+        &self.name
+    }
+
+    /// The pure built-in, if the environment is one.
+    pub fn model(&self) -> Option<&dyn Environment> {
+        match &self.source {
+            Source::Model(env) => Some(&**env),
+            _ => None,
+        }
+    }
+
+    /// Whether every episode starts in the same state, so the stop test of spec 3.9 can
+    /// hold (random starts use the window test, spec 9).
+    pub fn fixed_start(&self) -> bool {
+        match &self.source {
+            Source::Model(env) => {
+                env.fixed_start()
+                    && self
+                        .starts
+                        .iter()
+                        .all(|s| !matches!(s, Some(Start::Uniform { low, high }) if low < high))
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether sessions can be restored to a snapshot (reduction by replay).
+    pub fn restorable(&self) -> bool {
+        matches!(self.source, Source::Model(_))
+    }
+
+    /// The name of the benchmark whose reference quantiser is used (spec 4.1, 4.2), or `None`
+    /// when observations are quantised onto the file's grid.
+    pub fn reference_quantizer(&self) -> Option<&'static str> {
+        match &self.quantizer {
+            Quantizer::Reference(env) => Some(env.name()),
+            Quantizer::Grid(_) => None,
+        }
+    }
+
+    /// Whether the reference's first-step quirk applies: the first action is chosen on the
+    /// unquantised start (spec 3.4, Q6). Only the paper's benchmarks in reference mode.
+    pub fn unquantized_first_step(&self) -> bool {
+        matches!(self.quantizer, Quantizer::Reference(_))
+    }
+
+    /// Quantises an observation onto the states rules are looked up at: the reference
+    /// quantiser of the paper's benchmarks in `compat = reference`, else the file's grid.
+    ///
+    /// # Panics
+    /// If `obs` or `out` does not have one value per state dimension.
+    pub fn quantize(&self, obs: &[f64], out: &mut [f64]) {
+        match &self.quantizer {
+            Quantizer::Reference(env) => env.quantize(obs, out),
+            Quantizer::Grid(grid) => grid.quantize(obs, out),
+        }
+    }
+
+    /// The seed of episode `episode` (0-based) of this run: [`env::episode_seed`] of the
+    /// `seed` setting.
+    pub fn episode_seed(&self, episode: usize) -> Option<u64> {
+        Some(env::episode_seed(self.config.seed(), episode as u64))
     }
 
     /// The checked settings.
@@ -104,6 +313,28 @@ impl Problem {
     }
 }
 
+/// The state grids of a rule-base: term values and steps.
+fn state_grids(rb: &RuleBase) -> Vec<StateGrid> {
+    rb.states
+        .iter()
+        .map(|d| StateGrid {
+            values: d.grid(),
+            step: resolution(d),
+        })
+        .collect()
+}
+
+/// A built-in by name, checked against the rule-base as `friq check` checks it.
+fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
+    let grids = state_grids(rb);
+    let actions = rb.action.grid();
+    // The same check `friq check` makes with a location (language::lower).
+    let env = env::check_fit(name, grids.len(), &actions)
+        .and_then(|()| env::by_name(name, &grids))
+        .map_err(env_error)?;
+    Ok(Source::Model(Arc::from(env)))
+}
+
 /// An environment's refusal as a friq error, with the environment's hint.
 fn env_error(e: env::EnvError) -> Error {
     let err = Error::new(ErrorKind::InvalidValue, e.to_string());
@@ -114,8 +345,8 @@ fn env_error(e: env::EnvError) -> Error {
 }
 
 /// The environment a rule-base names.
-fn environment_name(rb: &RuleBase) -> Result<&str, Error> {
-    rb.environment.as_deref().ok_or_else(|| {
+fn environment_decl(rb: &RuleBase) -> Result<&EnvironmentDecl, Error> {
+    rb.environment.as_ref().ok_or_else(|| {
         Error::new(
             ErrorKind::Missing,
             format!("rule-base `{}` names no environment to run in", rb.name),
@@ -141,7 +372,7 @@ mod tests {
     #[test]
     fn the_cartpole_seed_gives_the_spec_configuration() {
         let p = Problem::new(&seed("cartpole.frb")).unwrap();
-        assert_eq!(p.env().name(), "cartpole");
+        assert_eq!(p.env_name(), "cartpole");
         assert_eq!(p.grids(), env::cartpole::reference_grids());
         assert_eq!(p.actions().len(), 21);
         assert_eq!(p.actions()[6], -0.3999999999999999);
@@ -170,7 +401,7 @@ mod tests {
         rb.environment = None;
         let err = Problem::new(&rb).unwrap_err();
         assert!(err.to_string().contains("names no environment"), "{err}");
-        rb.environment = Some("mountaincar".into());
+        rb.environment = Some(crate::model::EnvironmentDecl::Builtin("mountaincar".into()));
         rb.states[0].terms.truncate(1);
         rb.settings.set(
             crate::model::SettingName::Alpha,

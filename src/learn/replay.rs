@@ -62,8 +62,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use crate::five::{ActionSet, Engine};
 
 use super::cache::{QCache, Rules, Weights};
-use super::episode::{self, Buffers, EpisodeOutcome, Policy, Resume, Transition, first_max};
+use super::episode::{
+    self, Buffers, EpisodeOutcome, Failure, Policy, Resume, Transition, first_max,
+};
 use super::problem::Problem;
+use crate::env::Session;
 
 /// No exact hit.
 const NONE: usize = usize::MAX;
@@ -321,6 +324,10 @@ impl Policy for Recorder<'_, '_> {
 
     fn observe(&mut self, _: &Transition<'_>) {}
 
+    fn wants_snapshots(&self) -> bool {
+        true
+    }
+
     fn before_select(&mut self, raw: &[f64], total: f64) {
         self.out.push_state(raw, total);
     }
@@ -348,15 +355,36 @@ impl<'a> Run<'a> {
         )
     }
 
-    /// A full simulation of the candidate, recorded. O(steps·|keep|·N) once the cache is warm.
-    pub(crate) fn record(&mut self, problem: &Problem, buffers: &mut Buffers) -> Trajectory {
+    /// A full simulation of the candidate from `reset(seed)`, recorded. O(steps·|keep|·N) once
+    /// the cache is warm. The session must be restorable ([`Problem::restorable`]).
+    ///
+    /// # Errors
+    /// The session failed.
+    pub(crate) fn record(
+        &mut self,
+        problem: &Problem,
+        session: &mut dyn Session,
+        buffers: &mut Buffers,
+        seed: Option<u64>,
+    ) -> Result<Trajectory, Failure> {
         let mut out = self.empty(problem);
-        out.outcome = episode::run(problem, &mut self.recorder(&mut out), buffers, None);
-        out
+        out.outcome = episode::run(
+            problem,
+            session,
+            &mut self.recorder(&mut out),
+            buffers,
+            seed,
+            None,
+        )?;
+        Ok(out)
     }
 
     /// The candidate's episode by replay of `reference`, recorded: bit-identical to
-    /// [`Run::record`]. O(steps·|R|·N) up to the first divergence, a full simulation after.
+    /// [`Run::record`] from the start `reference` was recorded from. O(steps·|R|·N) up to the
+    /// first divergence, a full simulation in `session` (restored there) after.
+    ///
+    /// # Errors
+    /// The session failed.
     ///
     /// # Panics
     /// If `reference` was recorded with other consequents or does not contain every rule of
@@ -364,9 +392,10 @@ impl<'a> Run<'a> {
     pub(crate) fn replay(
         &mut self,
         problem: &Problem,
+        session: &mut dyn Session,
         buffers: &mut Buffers,
         reference: &Trajectory,
-    ) -> Trajectory {
+    ) -> Result<Trajectory, Failure> {
         assert!(reference.is_of(self.generation), "a trajectory of these q");
         let removed = difference(&reference.rules, self.keep);
         let mut out = self.empty(problem);
@@ -405,16 +434,16 @@ impl<'a> Run<'a> {
                         total: reference.totals[k],
                         action: chosen,
                     };
-                    episode::resume(problem, &mut self.recorder(&mut out), buffers, at)
+                    episode::resume(problem, session, &mut self.recorder(&mut out), buffers, at)?
                 } else {
                     // The last decision never acts: the episode ended before it.
                     reference.outcome
                 };
-                return out;
+                return Ok(out);
             }
         }
         out.outcome = reference.outcome;
-        out
+        Ok(out)
     }
 }
 
@@ -742,17 +771,17 @@ mod tests {
         let problem = Problem::new(rb).unwrap();
         let mut ev = Evaluator::new(&problem, rb, Backend::Cached).unwrap();
         let all: Vec<usize> = (0..rb.rules.len()).collect();
-        let (_, first) = ev.run_recorded(&problem, &all, None);
+        let (_, first) = ev.run_recorded(&problem, &all, None).unwrap();
         let mut reference = first.unwrap();
         for (round, &share) in shares.iter().enumerate() {
             let keep = thin(reference.rules(), &draws[round % draws.len()..], share);
             prop_assume!(!keep.is_empty());
             let mut active = vec![false; rb.rules.len()];
             keep.iter().for_each(|&r| active[r] = true);
-            let full = ev.run_subset(&problem, &active);
-            let (_, fresh) = ev.run_recorded(&problem, &keep, None);
+            let full = ev.run_subset(&problem, &active).unwrap();
+            let (_, fresh) = ev.run_recorded(&problem, &keep, None).unwrap();
             let fresh = fresh.unwrap();
-            let (outcome, replayed) = ev.run_recorded(&problem, &keep, Some(&reference));
+            let (outcome, replayed) = ev.run_recorded(&problem, &keep, Some(&reference)).unwrap();
             let replayed = replayed.unwrap();
             prop_assert_eq!(outcome.steps, full.steps);
             prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());
@@ -808,13 +837,14 @@ mod tests {
         let problem = Problem::new(rb).unwrap();
         let mut ev = Evaluator::new(&problem, rb, Backend::Cached).unwrap();
         let all: Vec<usize> = (0..rb.rules.len()).collect();
-        let reference = ev.run_recorded(&problem, &all, None).1.unwrap();
+        let reference = ev.run_recorded(&problem, &all, None).unwrap().1.unwrap();
         assert_eq!(reference.simulated(), reference.actions().len());
         let (mut decisions, mut simulated) = (0, 0);
         for r in 0..rb.rules.len() {
             let keep: Vec<usize> = all.iter().copied().filter(|&x| x != r).collect();
             let t = ev
                 .run_recorded(&problem, &keep, Some(&reference))
+                .unwrap()
                 .1
                 .unwrap();
             decisions += t.actions().len();

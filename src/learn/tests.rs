@@ -12,7 +12,7 @@ pub(super) fn seed(name: &str) -> RuleBase {
 
 fn reports(rb: &RuleBase, backend: Backend, episodes: usize) -> Vec<EpisodeReport> {
     let mut learner = Learner::new(rb, backend).unwrap();
-    (0..episodes).map(|_| learner.episode()).collect()
+    (0..episodes).map(|_| learner.episode().unwrap()).collect()
 }
 
 #[test]

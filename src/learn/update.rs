@@ -77,7 +77,7 @@ impl Updater {
     ) -> bool {
         let clean = config.compat() == Compat::Clean;
         let qn = q.value(engine, actions, t.state, t.action);
-        let target = if clean && t.terminal {
+        let target = if clean && t.terminated {
             t.reward
         } else {
             t.reward + config.gamma() * t.next_q
@@ -199,7 +199,7 @@ mod tests {
                 next: state,
                 next_action: 0,
                 next_q: 0.0,
-                terminal,
+                terminated: terminal,
             };
             self.updater.update(
                 &self.config,
@@ -303,7 +303,7 @@ mod tests {
             next: &CELL,
             next_action: 0,
             next_q: 100.0,
-            terminal: true,
+            terminated: true,
         };
         s.updater
             .update(&s.config, &mut s.engine, &mut s.q, &s.actions, &t);

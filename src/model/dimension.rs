@@ -80,6 +80,9 @@ pub struct Dimension {
     pub scaling: Scaling,
     /// The FRIQ-learning grid step ε_k (docs/friq-spec.md 3.1, 3.7).
     pub resolution: Option<f64>,
+    /// Where episodes start in this (state) dimension, overriding the environment's default
+    /// start; `None` keeps the environment's.
+    pub start: Option<super::Start>,
     /// Terms in ascending order of value.
     pub terms: Vec<Term>,
     /// Comment lines directly above the declaration.
@@ -88,7 +91,7 @@ pub struct Dimension {
     pub item_comments: DimensionComments,
 }
 
-/// Comment lines above a dimension's `label`, `universe`, `scaling` and `resolution` lines and
+/// Comment lines above a dimension's `label`, `universe`, `scaling`, `resolution` and `start` lines and
 /// above its closing `}`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct DimensionComments {
@@ -100,6 +103,8 @@ pub struct DimensionComments {
     pub scaling: Vec<String>,
     /// Above `resolution`.
     pub resolution: Vec<String>,
+    /// Above `start`.
+    pub start: Vec<String>,
     /// Above the closing `}`.
     pub end: Vec<String>,
 }

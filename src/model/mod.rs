@@ -5,12 +5,14 @@
 //! antecedents are numbers (NaN = don't care); term names are a presentation of those numbers.
 
 mod dimension;
+mod environment;
 mod quality;
 mod rule;
 mod rulebase;
 mod settings;
 
 pub use dimension::{Dimension, DimensionComments, FuzzySet, Scaling, Term, UniverseSpec};
+pub use environment::{EnvironmentDecl, Start};
 pub use quality::{QualityWord, humanize, word_for};
 pub use rule::{Rule, same_value};
 pub use rulebase::RuleBase;

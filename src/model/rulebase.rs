@@ -10,7 +10,7 @@ pub struct RuleBase {
     /// The `description` line, if any.
     pub description: Option<String>,
     /// The environment the rule-base runs in (`cartpole`, ...), if any.
-    pub environment: Option<String>,
+    pub environment: Option<super::EnvironmentDecl>,
     /// Comment lines at the top of the file, above `rulebase`.
     pub comments: Vec<String>,
     /// The settings, given or defaulted.

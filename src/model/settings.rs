@@ -109,6 +109,8 @@ settings! {
     CompatMode => "compat", Range::Words(COMPAT_WORDS), "`reference` reproduces the C port, `clean` fixes its quirks (docs/friq-spec.md 7)";
     ReductionStrategy => "reduction_strategy", Range::Words(crate::model::settings::STRATEGY_WORDS), "the reduction strategy (docs/friq-spec.md 5)";
     ReductionTolerance => "reduction_tolerance", Range::NonNegativeOrInf, "accepted reward change of a reduction step (docs/friq-spec.md 5)";
+    StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
+    ReplyTimeout => "reply_timeout", Range::Positive, "seconds a process environment may take to answer one request (README \"Environment protocol\")";
 }
 
 /// Reduction strategy names, in the numbering of docs/friq-spec.md 5 (index + 1), plus `all`.
@@ -169,6 +171,8 @@ impl SettingName {
             SettingName::CompatMode => Some(Word("reference".into())),
             SettingName::ReductionStrategy => Some(Word("min-q".into())),
             SettingName::ReductionTolerance => Some(Number(0.0)),
+            SettingName::StopWindow => Some(Number(10.0)),
+            SettingName::ReplyTimeout => Some(Number(5.0)),
             _ => None,
         }
     }

@@ -34,7 +34,9 @@ pub struct EpisodeOracle {
     /// The rule-base the candidates come from (its rules are the input).
     template: RuleBase,
     backend: Backend,
-    prototype: Episodes,
+    /// Cloned for every new pool member (behind a lock: evaluators hold sessions, which are
+    /// used by one thread at a time).
+    prototype: Mutex<Episodes>,
     pool: Mutex<Vec<Episodes>>,
     /// Recorded subset episodes, the most recently recorded or used first.
     trajectories: Mutex<Vec<Arc<Trajectory>>>,
@@ -67,7 +69,7 @@ impl EpisodeOracle {
             problem,
             template: rb.clone(),
             backend,
-            prototype,
+            prototype: Mutex::new(prototype),
             pool: Mutex::new(Vec::new()),
             trajectories: Mutex::new(Vec::new()),
             replay: true,
@@ -84,7 +86,12 @@ impl EpisodeOracle {
     /// Run on an evaluator of the pool (or a fresh copy of the prototype).
     fn with_pooled<T>(&self, f: impl FnOnce(&mut Episodes) -> T) -> T {
         let taken = self.pool.lock().expect("no panics while locked").pop();
-        let mut ev = taken.unwrap_or_else(|| self.prototype.clone());
+        let mut ev = taken.unwrap_or_else(|| {
+            self.prototype
+                .lock()
+                .expect("no panics while locked")
+                .clone()
+        });
         let out = f(&mut ev);
         self.pool.lock().expect("no panics while locked").push(ev);
         out
@@ -95,7 +102,7 @@ impl EpisodeOracle {
     /// The episode of the input rules flagged in `active`, by replay when a kept trajectory
     /// of a superset serves (see the module documentation). O(n/64) per kept trajectory to
     /// choose.
-    fn subset(&self, active: &[bool]) -> crate::learn::EpisodeOutcome {
+    fn subset(&self, active: &[bool]) -> Result<crate::learn::EpisodeOutcome, Error> {
         if !self.replay {
             return self.with_pooled(|ev| ev.run_subset(&self.problem, active));
         }
@@ -117,24 +124,24 @@ impl EpisodeOracle {
             })
         };
         let (outcome, recorded) =
-            self.with_pooled(|ev| ev.run_recorded(&self.problem, &keep, reference.as_deref()));
+            self.with_pooled(|ev| ev.run_recorded(&self.problem, &keep, reference.as_deref()))?;
         if let Some(t) = recorded {
             let mut kept = self.trajectories.lock().expect("no panics while locked");
             kept.insert(0, Arc::new(t));
             kept.truncate(TRAJECTORIES);
         }
-        outcome
+        Ok(outcome)
     }
 }
 
 impl Oracle for EpisodeOracle {
     fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error> {
         let o = match subset_of(&self.template.rules, rules) {
-            Some(active) => self.subset(&active),
+            Some(active) => self.subset(&active)?,
             None => {
                 let mut rb = self.template.clone();
                 rb.rules = rules.to_vec();
-                Episodes::new(&self.problem, &rb, self.backend)?.run(&self.problem)
+                Episodes::new(&self.problem, &rb, self.backend)?.run(&self.problem)?
             }
         };
         Ok(Outcome {

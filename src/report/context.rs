@@ -213,7 +213,7 @@ impl RuleBaseContext {
         RuleBaseContext {
             name: rb.name.clone(),
             description: rb.description.clone(),
-            environment: rb.environment.clone(),
+            environment: rb.environment.as_ref().map(ToString::to_string),
             states,
             action,
             quality_source: if rb.quality.is_empty() {

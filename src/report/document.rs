@@ -164,7 +164,7 @@ impl Summary {
             })
             .collect();
         Summary {
-            environment: rb.environment.clone(),
+            environment: rb.environment.as_ref().map(ToString::to_string),
             settings,
             seed: rb.settings.number(SettingName::Seed).map(|s| s as u64),
             stages: Vec::new(),

@@ -35,7 +35,9 @@ pub struct Trained {
 ///
 /// # Errors
 /// An output that cannot be written, a seed the learner refuses (settings, dimensions, a
-/// missing environment), or a result that does not read back.
+/// missing environment), a result that does not read back, or an environment that failed
+/// during training: then what was learned until then is written first, and the error says
+/// so.
 pub fn train_to_file(
     seed: &RuleBase,
     overrides: &[(SettingName, SettingValue)],
@@ -49,7 +51,7 @@ pub fn train_to_file(
     observer.training_started(learner.problem().config().max_episodes());
     let mut log = TrainingLog::default();
     let started = Instant::now();
-    let summary = learner.train(|r| {
+    let result = learner.train(|r| {
         log.episodes.push(EpisodeRecord {
             episode: r.episode as u64,
             steps: r.outcome.steps as u64,
@@ -66,6 +68,10 @@ pub fn train_to_file(
         }
     });
     observer.finished();
+    let (summary, failure) = match result {
+        Ok(summary) => (summary, None),
+        Err(stopped) => (stopped.summary, Some(stopped.error)),
+    };
     let mut learned = learner.rulebase(&rb);
     let config = learner.problem().config();
     provenance::annotate_training(&mut learned, seed, &changes, &summary, config, &log);
@@ -74,6 +80,19 @@ pub fn train_to_file(
     language::parse_str(&out.display().to_string(), &text)?;
     let log_path = logs::training_log_path(out);
     output::write_pair(out, &text, &log_path, &log.to_csv())?;
+    if let Some(error) = failure {
+        return Err(error
+            .note(
+                None,
+                format!(
+                    "what was learned in the {} episodes before was written to {} (log {})",
+                    summary.episodes,
+                    out.display(),
+                    log_path.display()
+                ),
+            )
+            .into());
+    }
     Ok(Trained {
         learned,
         summary,

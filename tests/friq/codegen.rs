@@ -415,7 +415,7 @@ fn expected(
     let (best, bq) = first_max(&q);
     let mut quantized = state.to_vec();
     if let Some(p) = problem {
-        p.env().quantize(state, &mut quantized);
+        p.quantize(state, &mut quantized);
     }
     let qq = engine
         .action_values(&quantized, fi.actions(), rule, &mut ws)

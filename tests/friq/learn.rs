@@ -69,10 +69,12 @@ struct Run {
 fn construct(rb: &RuleBase, backend: Backend) -> Run {
     let mut learner = Learner::new(rb, backend).unwrap_or_else(|d| panic!("{d:#}"));
     let mut reports = Vec::new();
-    let summary = learner.train(|r| {
-        reports.push(*r);
-        ControlFlow::Continue(())
-    });
+    let summary = learner
+        .train(|r| {
+            reports.push(*r);
+            ControlFlow::Continue(())
+        })
+        .unwrap_or_else(|s| panic!("{:#}", s.error));
     Run {
         rb: learner.rulebase(rb),
         reports,
@@ -287,7 +289,7 @@ fn a_fine_resolution_refines_the_grid_with_midpoints() {
         friq::model::SettingValue::Number(3.0),
     );
     let mut learner = Learner::new(&rb, Backend::Cached).unwrap();
-    learner.train(|_| ControlFlow::Continue(()));
+    learner.train(|_| ControlFlow::Continue(())).unwrap();
     let grid = &learner.insertion_grids().grids()[1].values;
     assert!(grid.len() > 6, "the velocity grid grew: {grid:?}");
     assert!(grid.windows(2).all(|w| w[0] < w[1]), "{grid:?}");
@@ -327,7 +329,7 @@ fn per_interval_dimensions_fall_back_to_direct_queries() {
     let mut evaluator = Evaluator::new(&problem, &a.rb, Backend::Cached).unwrap();
     let keep: Vec<bool> = (0..a.rb.rules.len()).map(|r| r % 2 == 0).collect();
     let smaller = keep_rules(&a.rb, &keep);
-    let got = evaluator.run_subset(&problem, &keep);
+    let got = evaluator.run_subset(&problem, &keep).unwrap();
     let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
     assert_eq!(
         (got.steps, got.reward.to_bits()),
@@ -352,14 +354,14 @@ fn evaluation_replays_the_last_episode_and_subsets_match_smaller_rule_bases() {
     let trained = construct(&seed("cartpole.frb"), Backend::Cached).rb;
     let problem = Problem::new(&trained).unwrap();
     let mut evaluator = Evaluator::new(&problem, &trained, Backend::Cached).unwrap();
-    let full = evaluator.run(&problem);
+    let full = evaluator.run(&problem).unwrap();
     assert_eq!((full.steps, full.success), (1000, true));
     assert_abs_diff_eq!(full.reward, 5010.575158, epsilon = 1e-6);
-    assert_eq!(evaluator.run_subset(&problem, &[true; 182]), full);
+    assert_eq!(evaluator.run_subset(&problem, &[true; 182]).unwrap(), full);
     // Drop every third rule: the same bits as a rule-base without them.
     let keep: Vec<bool> = (0..trained.rules.len()).map(|r| r % 3 != 1).collect();
     let smaller = keep_rules(&trained, &keep);
-    let got = evaluator.run_subset(&problem, &keep);
+    let got = evaluator.run_subset(&problem, &keep).unwrap();
     let expected = evaluate(&problem, &smaller, Backend::Direct).unwrap();
     assert_eq!(got.steps, expected.steps);
     assert_eq!(got.reward.to_bits(), expected.reward.to_bits());
@@ -370,10 +372,10 @@ fn evaluation_replays_the_last_episode_and_subsets_match_smaller_rule_bases() {
 fn warm_episodes_do_not_allocate() {
     let rb = seed("cartpole.frb");
     let mut learner = Learner::new(&rb, Backend::Cached).unwrap();
-    learner.train(|_| ControlFlow::Continue(()));
-    learner.episode();
+    learner.train(|_| ControlFlow::Continue(())).unwrap();
+    learner.episode().unwrap();
     let mut report = None;
-    let n = allocations_during(|| report = Some(learner.episode()));
+    let n = allocations_during(|| report = Some(learner.episode().unwrap()));
     let report = report.unwrap();
     assert_eq!(report.rules, report.rules_before, "a steady episode");
     assert_eq!(n, 0, "allocations in a steady learning episode");
@@ -382,9 +384,9 @@ fn warm_episodes_do_not_allocate() {
     let problem = Problem::new(&trained).unwrap();
     let mut evaluator = Evaluator::new(&problem, &trained, Backend::Cached).unwrap();
     let keep: Vec<bool> = (0..trained.rules.len()).map(|r| r % 5 != 0).collect();
-    evaluator.run_subset(&problem, &keep);
+    evaluator.run_subset(&problem, &keep).unwrap();
     let n = allocations_during(|| {
-        evaluator.run_subset(&problem, &keep);
+        evaluator.run_subset(&problem, &keep).unwrap();
     });
     assert_eq!(n, 0, "allocations in a warm evaluation episode");
 }

@@ -37,7 +37,7 @@ fn construct(name: &str) -> RuleBase {
         return import(&reference, &table, Format::Csv, Some(&seed)).unwrap();
     }
     let mut learner = Learner::new(&seed, Backend::Cached).unwrap();
-    let summary = learner.train(|_| ControlFlow::Continue(()));
+    let summary = learner.train(|_| ControlFlow::Continue(())).unwrap();
     assert!(summary.stop_met, "{name}: construction stops");
     learner.rulebase(&seed)
 }

@@ -1,0 +1,319 @@
+//! The rule file's own state grid (issue "the file owns the grid"; docs/friq-spec.md 9):
+//! how observations are quantised in `compat = clean` and for every environment without a
+//! reference quantiser (process, Gymnasium, Pong).
+//!
+//! A dimension's grid is its terms' values together with the lattice of `resolution` steps
+//! from the first term up to the last one. An observation snaps to the nearest point of that
+//! grid; below the first term it takes the first, above the last the last, NaN the first.
+//! With terms one `resolution` apart (the shipped seeds) the grid is the terms themselves and
+//! the rule is spec 4.2's `G[round((v + |G0|)/ε)]` for a non-positive first term, bit for bit.
+//! With a finer `resolution` observations land between the terms as well, and learning puts
+//! rules there; a term off the lattice is a grid point of its own (`check` warns about it).
+
+use super::{EnvError, StateGrid};
+
+/// How close (relative to the step) a lattice point must be to a term to be that term: the
+/// lattice is computed as `first + k·ε` in f64, decimal term values differ from it in the
+/// last bits (0.205 steps from -1.5 give -1.2949999999999999 for the term -1.295).
+const ON_TERM: f64 = 1e-9;
+
+/// One dimension's grid.
+#[derive(Debug, Clone, PartialEq)]
+struct Axis {
+    terms: Vec<f64>,
+    step: f64,
+    /// The number of whole steps from the first term that stay within the last.
+    steps: f64,
+}
+
+impl Axis {
+    fn first(&self) -> f64 {
+        self.terms[0]
+    }
+
+    fn last(&self) -> f64 {
+        self.terms[self.terms.len() - 1]
+    }
+
+    /// The grid point nearest to `v` (see the module docs). O(log terms).
+    fn snap(&self, v: f64) -> f64 {
+        let (first, last) = (self.first(), self.last());
+        // NaN lands on the first term too.
+        if v.is_nan() || v <= first {
+            return first;
+        }
+        if v >= last {
+            return last;
+        }
+        // Half away from zero, as spec 4.2 rounds; v - first > 0 here.
+        // Generated controllers print this function (src/codegen): keep the two in step.
+        let k = ((v - first) / self.step).round().min(self.steps);
+        let lattice = first + k * self.step;
+        let i = self.terms.partition_point(|t| *t < v);
+        let (below, above) = (self.terms[i - 1], self.terms[i]);
+        let term = if v - below < above - v { below } else { above };
+        if (v - term).abs() < (v - lattice).abs() || (term - lattice).abs() <= self.step * ON_TERM {
+            term
+        } else {
+            lattice
+        }
+    }
+
+    /// The first term (0-based) that is not on the lattice, if any.
+    fn off_lattice(&self) -> Option<usize> {
+        let first = self.first();
+        self.terms.iter().position(|&t| {
+            let k = ((t - first) / self.step).round();
+            (t - (first + k * self.step)).abs() > self.step * ON_TERM
+        })
+    }
+}
+
+/// The file's grid of every state dimension.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileGrid {
+    axes: Vec<Axis>,
+}
+
+impl FileGrid {
+    /// The grid of the state grids `grids` (terms' values and `resolution`, spec 3.1).
+    ///
+    /// # Errors
+    /// A grid with no values, a non-finite or unsorted value, or a step that is not positive
+    /// and finite (`env` names the environment in the message).
+    pub fn new(env: &'static str, grids: &[StateGrid]) -> Result<FileGrid, EnvError> {
+        let axes = grids
+            .iter()
+            .enumerate()
+            .map(|(dim, g)| {
+                super::check_grid(env, dim, g)?;
+                let span = g.values[g.values.len() - 1] - g.values[0];
+                Ok(Axis {
+                    terms: g.values.clone(),
+                    step: g.step,
+                    steps: (span / g.step * (1.0 + ON_TERM)).floor(),
+                })
+            })
+            .collect::<Result<_, EnvError>>()?;
+        Ok(FileGrid { axes })
+    }
+
+    /// The number of state dimensions.
+    pub fn dims(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// Snaps every observation value onto its dimension's grid. O(n log terms).
+    ///
+    /// # Panics
+    /// If `obs` or `out` does not have one value per dimension.
+    pub fn quantize(&self, obs: &[f64], out: &mut [f64]) {
+        assert_eq!(
+            obs.len(),
+            self.axes.len(),
+            "observation has the wrong length"
+        );
+        assert_eq!(out.len(), self.axes.len(), "output has the wrong length");
+        for ((o, &v), axis) in out.iter_mut().zip(obs).zip(&self.axes) {
+            *o = axis.snap(v);
+        }
+    }
+
+    /// For each dimension, the first term off its `resolution` lattice (`check` warns: the
+    /// term is a grid point of its own, between lattice points).
+    pub fn off_lattice(&self) -> Vec<Option<usize>> {
+        self.axes.iter().map(Axis::off_lattice).collect()
+    }
+}
+
+/// One dimension's grid as data, for code generation: [`SnapAxis::snap`] is what
+/// [`FileGrid::quantize`] does in that dimension, step by step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapAxis {
+    /// The term values, ascending.
+    pub terms: Vec<f64>,
+    /// The `resolution` ε.
+    pub step: f64,
+    /// Whole steps from the first term that stay within the last.
+    pub steps: f64,
+    /// `ε·1e-9`: how close a lattice point must be to a term to be that term.
+    pub on_term: f64,
+}
+
+impl FileGrid {
+    /// Dimension `k`'s grid as data.
+    pub fn axis(&self, k: usize) -> SnapAxis {
+        let a = &self.axes[k];
+        SnapAxis {
+            terms: a.terms.clone(),
+            step: a.step,
+            steps: a.steps,
+            on_term: a.step * ON_TERM,
+        }
+    }
+}
+
+/// Where the reference quantiser of a built-in ignores or reinterprets the file's grid, so
+/// that an edit of the terms or the `resolution` has no effect (or another one) in
+/// `compat = reference`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ignored {
+    /// The 0-based state dimension.
+    pub dim: usize,
+    /// The first term that differs, if a term is to blame (else the dimension itself).
+    pub term: Option<usize>,
+    /// What the reference quantiser does instead.
+    pub reason: String,
+}
+
+/// The dimensions of `grids` whose edits the reference quantiser of the built-in `env`
+/// ignores (docs/friq-spec.md 4.1, 4.2). Empty for environments without one.
+pub fn ignored_in_reference(env: &str, grids: &[StateGrid]) -> Vec<Ignored> {
+    match env {
+        super::cartpole::NAME => cartpole_ignored(grids),
+        super::mountaincar::NAME | super::acrobot::NAME => grids
+            .iter()
+            .enumerate()
+            .filter_map(|(dim, g)| spec_42_ignored(dim, g))
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// Cart-pole's quantiser (4.1) has fixed outputs: signs, rounded speeds and π/60 steps.
+fn cartpole_ignored(grids: &[StateGrid]) -> Vec<Ignored> {
+    let reference = super::cartpole::reference_grids();
+    grids
+        .iter()
+        .zip(&reference)
+        .enumerate()
+        .filter(|(_, (g, r))| g != r)
+        .map(|(dim, (g, r))| Ignored {
+            dim,
+            term: g.values.iter().zip(&r.values).position(|(a, b)| a != b).or_else(|| {
+                (g.values.len() != r.values.len()).then(|| g.values.len().min(r.values.len()).saturating_sub(1))
+            }),
+            reason: "cart-pole's reference quantiser has fixed outputs (docs/friq-spec.md 4.1): this dimension's terms and `resolution` do not change what it learns".to_owned(),
+        })
+        .collect()
+}
+
+/// Spec 4.2 indexes the terms by `resolution` steps from `|G0|`: it agrees with the file's
+/// grid only when the terms are one step apart and the first is not positive.
+fn spec_42_ignored(dim: usize, g: &StateGrid) -> Option<Ignored> {
+    let first = *g.values.first()?;
+    if first > 0.0 {
+        return Some(Ignored {
+            dim,
+            term: Some(0),
+            reason: "the reference quantiser offsets observations by |first term| (docs/friq-spec.md 4.2), so with a positive first term they land one or more terms too high".to_owned(),
+        });
+    }
+    let term = g
+        .values
+        .iter()
+        .enumerate()
+        .position(|(i, &t)| (t - (first + i as f64 * g.step)).abs() > g.step * ON_TERM)?;
+    Some(Ignored {
+        dim,
+        term: Some(term),
+        reason: "the reference quantiser takes the i-th term for i `resolution` steps from the first (docs/friq-spec.md 4.2), so with terms that are not one step apart observations land on other terms than the nearest".to_owned(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(values: &[f64], step: f64) -> FileGrid {
+        FileGrid::new(
+            "test",
+            &[StateGrid {
+                values: values.to_vec(),
+                step,
+            }],
+        )
+        .unwrap()
+    }
+
+    fn snap(g: &FileGrid, v: f64) -> f64 {
+        let mut out = [0.0];
+        g.quantize(&[v], &mut out);
+        out[0]
+    }
+
+    #[test]
+    fn observations_snap_to_the_nearest_grid_point() {
+        let g = grid(&[-1.0, 0.0, 1.0], 1.0);
+        assert_eq!(snap(&g, -0.4), 0.0);
+        assert_eq!(snap(&g, 0.5), 1.0); // half away from the first term
+        assert_eq!(snap(&g, -7.0), -1.0);
+        assert_eq!(snap(&g, 1e300), 1.0);
+        assert_eq!(snap(&g, f64::NAN), -1.0);
+        // A finer resolution puts lattice points between the terms (the issue's example:
+        // terms 1 apart, resolution 0.1; spec 4.2 would send 0.35 to the last term).
+        let g = grid(&[-1.0, 0.0, 1.0], 0.1);
+        assert_eq!(snap(&g, 0.34), -1.0 + 13.0 * 0.1);
+        assert_eq!(snap(&g, 0.02), 0.0);
+        assert_eq!(snap(&g, 0.96), 1.0);
+    }
+
+    #[test]
+    fn off_lattice_terms_are_grid_points_and_reported() {
+        let g = grid(&[0.0, 0.25, 1.0], 0.5);
+        assert_eq!(snap(&g, 0.3), 0.25);
+        assert_eq!(snap(&g, 0.45), 0.5);
+        assert_eq!(snap(&g, 0.8), 1.0);
+        assert_eq!(g.off_lattice(), vec![Some(1)]);
+        assert_eq!(
+            grid(&[-1.5, -1.295, -1.09], 0.205).off_lattice(),
+            vec![None]
+        );
+    }
+
+    #[test]
+    fn uniform_grids_match_spec_4_2_bit_for_bit() {
+        let values: Vec<f64> = "-1.5 -1.295 -1.09 -0.885 -0.68 -0.475 -0.27 -0.065 0.14 0.345"
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let sg = StateGrid {
+            values: values.clone(),
+            step: 0.205,
+        };
+        let g = FileGrid::new("test", std::slice::from_ref(&sg)).unwrap();
+        for i in 0..=4000 {
+            let v = -2.0 + i as f64 * 0.001;
+            assert_eq!(
+                snap(&g, v).to_bits(),
+                super::super::quantize_on_grid(v, &sg).to_bits(),
+                "{v}"
+            );
+        }
+        assert!(ignored_in_reference("mountaincar", &[sg]).is_empty());
+    }
+
+    #[test]
+    fn reference_quantisers_report_ignored_edits() {
+        let mut grids = super::super::cartpole::reference_grids();
+        assert!(ignored_in_reference("cartpole", &grids).is_empty());
+        grids[1].values.push(2.0);
+        let ignored = ignored_in_reference("cartpole", &grids);
+        assert_eq!(ignored.len(), 1);
+        assert_eq!((ignored[0].dim, ignored[0].term), (1, Some(2)));
+        let uneven = StateGrid {
+            values: vec![-1.0, 0.0, 2.0],
+            step: 1.0,
+        };
+        assert_eq!(ignored_in_reference("acrobot", &[uneven])[0].term, Some(2));
+        let positive = StateGrid {
+            values: vec![1.0, 2.0],
+            step: 1.0,
+        };
+        assert_eq!(
+            ignored_in_reference("mountaincar", &[positive])[0].term,
+            Some(0)
+        );
+        assert!(ignored_in_reference("pong", &grids).is_empty());
+    }
+}
