@@ -7,8 +7,8 @@ use super::TemplatesArg;
 use super::progress::{INTERRUPTED, Progress};
 use super::table::TextFormatArg;
 use super::train::RunArgs;
+use crate::Diagnostics;
 use crate::workflow::{self, ExtractPlan};
-use crate::{Diagnostics, language};
 
 /// Learn a rule-base from a seed, reduce it and report on it, all into one folder.
 ///
@@ -51,7 +51,7 @@ pub fn run(args: Args) -> i32 {
 
 fn extract(args: &Args) -> Result<i32, Diagnostics> {
     let started = Instant::now();
-    let seed = language::load(&args.input)?;
+    let seed = args.run.seed_file(&args.input)?;
     let templates = args.templates.load()?;
     let plan = ExtractPlan {
         overrides: args.run.overrides()?,

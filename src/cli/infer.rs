@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use crate::error::{Error, ErrorKind};
 use crate::inference::{EnginePath, Interpolator, PartialPoint, parse_point};
+use crate::learn::Problem;
 use crate::model::RuleBase;
 use crate::{language, number, output};
 
@@ -17,7 +18,10 @@ use crate::{language, number, output};
 /// names the action too (`...,force=0.35`) it prints the one interpolated q at that point, by the
 /// general path. Values are numbers or term names; `any` means "don't care". With `--csv` it
 /// answers a batch: a header of dimension names and one query per row; the output has q per
-/// action (or the one q) per row.
+/// action (or the one q) per row. With `--policy` the state is a raw observation: it is
+/// quantised as `friq train` and `friq run` do (the file's grid, or the reference quantiser of
+/// the paper's benchmarks in `compat = reference`) and the best action there is the one
+/// `friq run` takes.
 #[derive(clap::Args)]
 pub struct Args {
     /// The `.frb` file.
@@ -44,6 +48,10 @@ pub struct Args {
     /// The FIVE path: the fast one needs fixed-step universes and constant scaling.
     #[arg(long, value_enum, default_value = "auto")]
     path: PathArg,
+    /// Treat the state as a raw observation and quantise it as learning does first, so the
+    /// best action is the one `friq run` takes there (needs the file's environment).
+    #[arg(long)]
+    policy: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -77,11 +85,30 @@ struct Query {
 }
 
 impl Query {
-    fn new(rb: &RuleBase, point: &PartialPoint) -> Result<Query, Error> {
-        Ok(Query {
-            states: point.states(rb)?,
-            action: point.action(),
-        })
+    /// The query of `point`; with `policy`, its state quantised as learning does.
+    fn new(rb: &RuleBase, point: &PartialPoint, policy: Option<&Problem>) -> Result<Query, Error> {
+        let mut states = point.states(rb)?;
+        let action = point.action();
+        if let Some(problem) = policy {
+            if action.is_some() {
+                return Err(Error::new(
+                    ErrorKind::InvalidValue,
+                    "`--policy` answers for an observation: leave the action out",
+                ));
+            }
+            if let Some(k) = states.iter().position(|v| v.is_nan()) {
+                return Err(Error::new(
+                    ErrorKind::InvalidValue,
+                    format!(
+                        "`--policy` needs a value for every state dimension, `{}` is `any`",
+                        rb.states[k].name
+                    ),
+                ));
+            }
+            let raw = states.clone();
+            problem.quantize(&raw, &mut states);
+        }
+        Ok(Query { states, action })
     }
 }
 
@@ -104,6 +131,11 @@ pub fn run(args: Args) -> i32 {
 
 fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
     let rb = language::load(&args.file)?;
+    let problem = if args.policy {
+        Some(Problem::new(&rb)?)
+    } else {
+        None
+    };
     if rb.rules.is_empty() {
         return Err(Error::new(
             ErrorKind::Missing,
@@ -117,10 +149,10 @@ fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
     }
     match (&args.at, &args.csv) {
         (Some(at), _) => {
-            let query = Query::new(&rb, &parse_point(&rb, at)?)?;
+            let query = Query::new(&rb, &parse_point(&rb, at)?, problem.as_ref())?;
             Ok(single(&rb, &query, args)?)
         }
-        (None, Some(path)) => Ok(batch(&rb, path, args)?),
+        (None, Some(path)) => Ok(batch(&rb, path, args, problem.as_ref())?),
         (None, None) => Err(Error::new(ErrorKind::Missing, "give `--at` or `--csv`").into()),
     }
 }
@@ -240,7 +272,12 @@ fn single_text(rb: &RuleBase, a: &SingleAnswer<'_>) -> String {
 }
 
 /// Answer every row of a csv of queries.
-fn batch(rb: &RuleBase, path: &std::path::Path, args: &Args) -> Result<String, Error> {
+fn batch(
+    rb: &RuleBase,
+    path: &std::path::Path,
+    args: &Args,
+    policy: Option<&Problem>,
+) -> Result<String, Error> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
     let mut lines = text
         .lines()
@@ -271,7 +308,7 @@ fn batch(rb: &RuleBase, path: &std::path::Path, args: &Args) -> Result<String, E
             ));
         }
         let query = PartialPoint::from_pairs(rb, names.iter().copied().zip(fields.iter().copied()))
-            .and_then(|p| Query::new(rb, &p))
+            .and_then(|p| Query::new(rb, &p, policy))
             .map_err(|e| {
                 Error::new(
                     e.kind(),

@@ -30,6 +30,7 @@ mod check;
 mod codegen;
 mod completions;
 mod diff;
+mod evaluate;
 mod export;
 mod extract;
 mod fmt;
@@ -82,6 +83,7 @@ enum Command {
     Extract(extract::Args),
     Train(train::Args),
     Run(run::Args),
+    Evaluate(evaluate::Args),
     Bench(bench::Args),
     Completions(completions::Args),
     Codegen(codegen::Args),
@@ -114,6 +116,7 @@ pub fn main() -> i32 {
         Command::Extract(a) => extract::run(a),
         Command::Train(a) => train::run(a),
         Command::Run(a) => run::run(a),
+        Command::Evaluate(a) => evaluate::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Codegen(a) => codegen::run(a),

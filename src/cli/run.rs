@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use crate::error::Diagnostics;
 use crate::learn::{Backend, Evaluator, Problem, StepRecord};
-use crate::model::RuleBase;
+use crate::model::{RuleBase, SettingName};
 use crate::number::format as num;
-use crate::{language, output};
+use crate::{language, output, workflow};
 
 /// Run a rule-base greedily in its environment, without learning.
 ///
@@ -18,9 +18,16 @@ pub struct Args {
     /// The rule-base.
     #[arg(value_name = "RB.frb")]
     file: PathBuf,
-    /// Episodes to run (greedy episodes are deterministic, so they repeat).
+    /// Episodes to run. Episode k starts where learning's episode k started (from the
+    /// environment's `reset` seeded by the `seed` setting and k); with fixed starts they repeat.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     episodes: u64,
+    /// Seed of the starts (sets `seed` for this run).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Start overrides, e.g. `--start "shift=-1.5..1.5,pole=0"` (as `start` lines would).
+    #[arg(long, value_name = "NAME=V|NAME=LOW..HIGH,...")]
+    start: Option<String>,
     /// Write one row per step: episode, step, the state, the state the action was chosen in
     /// (quantised, except the reference's first step), the action and the reward.
     #[arg(long, value_name = "TRACE.csv")]
@@ -37,7 +44,14 @@ pub fn run(args: Args) -> i32 {
 
 /// Runs the episodes; whether all succeeded.
 fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
-    let rb = language::load(&args.file)?;
+    let mut rb = language::load(&args.file)?;
+    if let Some(text) = &args.start {
+        workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+    }
+    let overrides = workflow::overrides_with(Vec::new(), &[(SettingName::Seed, args.seed)])?;
+    for (name, value) in overrides {
+        rb.settings.set(name, value);
+    }
     let problem = Problem::new(&rb)?;
     let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
     let mut trace = args.trace.as_ref().map(|_| trace_header(&rb));

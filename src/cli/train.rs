@@ -46,9 +46,22 @@ pub struct RunArgs {
     /// Override a setting, e.g. `--set alpha=0.5`; may be repeated.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     sets: Vec<String>,
+    /// Start overrides, e.g. `--start "shift=-1.5..1.5,pole=0"`: as `start` lines in the
+    /// file, written into the result.
+    #[arg(long, value_name = "NAME=V|NAME=LOW..HIGH,...")]
+    start: Option<String>,
 }
 
 impl RunArgs {
+    /// The seed with the `--start` overrides applied.
+    pub fn seed_file(&self, path: &Path) -> Result<RuleBase, Diagnostics> {
+        let mut rb = language::load(path)?;
+        if let Some(text) = &self.start {
+            workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+        }
+        Ok(rb)
+    }
+
     /// `--set` assignments in order, then `--max-episodes` and `--seed`.
     pub fn overrides(&self) -> Result<Vec<(SettingName, SettingValue)>, Diagnostics> {
         let flags = [
@@ -72,7 +85,7 @@ pub fn run(args: Args) -> i32 {
 fn train(args: &Args) -> Result<i32, Diagnostics> {
     super::guard(Some(&args.output), &[&args.input])?;
     let started = Instant::now();
-    let seed = language::load(&args.input)?;
+    let seed = args.run.seed_file(&args.input)?;
     let overrides = args.run.overrides()?;
     let progress = Progress::new(args.quiet);
     let trained = workflow::train_to_file(&seed, &overrides, &args.output, &progress)?;

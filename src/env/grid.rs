@@ -13,9 +13,11 @@
 use super::{EnvError, StateGrid};
 
 /// How close (relative to the step) a lattice point must be to a term to be that term: the
-/// lattice is computed as `first + k·ε` in f64, decimal term values differ from it in the
-/// last bits (0.205 steps from -1.5 give -1.2949999999999999 for the term -1.295).
-const ON_TERM: f64 = 1e-9;
+/// lattice is computed as `first + k·ε` in f64, and decimal term values differ from it, in
+/// the last bits (0.205 steps from -1.5 give -1.2949999999999999 for the term -1.295) or in
+/// the last written digit (cart-pole's pole terms -0.2094, -0.1571, ... are kπ/60 to four
+/// places, 0.0001 off the lattice of 0.0524 steps).
+const ON_TERM: f64 = 0.01;
 
 /// One dimension's grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -190,8 +192,10 @@ fn cartpole_ignored(grids: &[StateGrid]) -> Vec<Ignored> {
         .filter(|(_, (g, r))| g != r)
         .map(|(dim, (g, r))| Ignored {
             dim,
+            // The first differing term, else the first extra one (or the last when one is missing).
             term: g.values.iter().zip(&r.values).position(|(a, b)| a != b).or_else(|| {
-                (g.values.len() != r.values.len()).then(|| g.values.len().min(r.values.len()).saturating_sub(1))
+                let (n, m) = (g.values.len(), r.values.len());
+                (n != m).then(|| if n > m { m } else { n.saturating_sub(1) })
             }),
             reason: "cart-pole's reference quantiser has fixed outputs (docs/friq-spec.md 4.1): this dimension's terms and `resolution` do not change what it learns".to_owned(),
         })
@@ -269,6 +273,15 @@ mod tests {
             grid(&[-1.5, -1.295, -1.09], 0.205).off_lattice(),
             vec![None]
         );
+        // Four-place decimals of kπ/60 are on the lattice of 0.0524 steps (within 1%).
+        let pole = [
+            -0.2094, -0.1571, -0.1047, -0.0524, 0.0, 0.0524, 0.1047, 0.1571, 0.2094,
+        ];
+        let g = grid(&pole, 0.0524);
+        assert_eq!(g.off_lattice(), vec![None]);
+        assert_eq!(snap(&g, -0.13), -0.1047);
+        assert_eq!(snap(&g, -0.14), -0.1571);
+        assert_eq!(snap(&g, 0.01), 0.0);
     }
 
     #[test]
@@ -300,7 +313,7 @@ mod tests {
         grids[1].values.push(2.0);
         let ignored = ignored_in_reference("cartpole", &grids);
         assert_eq!(ignored.len(), 1);
-        assert_eq!((ignored[0].dim, ignored[0].term), (1, Some(2)));
+        assert_eq!((ignored[0].dim, ignored[0].term), (1, Some(3)));
         let uneven = StateGrid {
             values: vec![-1.0, 0.0, 2.0],
             step: 1.0,

@@ -12,7 +12,7 @@ use super::print::quote_name;
 use super::syntax::Rule as G;
 use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_joined, list_words};
 use crate::model::{
-    Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
+    Compat, Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
     SettingName, SettingValue, Settings, Start, Term, UniverseSpec,
 };
 use crate::number;
@@ -190,6 +190,7 @@ impl<'s> Lowerer<'s> {
         }
         if let Some(env) = &environment {
             self.check_fit(env, &states, &action);
+            self.check_grids(&env.0, &settings, &states);
         }
         let (quality, quality_comments) = quality.unwrap_or_default();
         let state_dims: Vec<Dimension> = states.into_iter().map(|d| d.dim).collect();
@@ -393,6 +394,74 @@ impl<'s> Lowerer<'s> {
         }
         if let Some(h) = hint {
             err.hint_mut(h);
+        }
+    }
+
+    /// Warns where an edit of the grid would not do what the user expects (docs/friq-spec.md 9):
+    /// in `compat = reference` the paper's benchmarks quantise their own way, elsewhere a term
+    /// off the `resolution` lattice is a grid point of its own.
+    fn check_grids<'i>(
+        &mut self,
+        decl: &EnvironmentDecl,
+        settings: &Settings,
+        states: &[DimensionDraft<'i>],
+    ) {
+        let grids: Vec<crate::env::StateGrid> = states
+            .iter()
+            .map(|d| crate::env::StateGrid {
+                values: d.dim.grid(),
+                step: d.dim.grid_step().unwrap_or(f64::NAN),
+            })
+            .collect();
+        let reference = decl.builtin().filter(|n| {
+            settings.compat() == Compat::Reference && crate::learn::has_reference_quantizer(n)
+        });
+        let at = |d: &DimensionDraft<'i>, term: Option<usize>| -> Pair<'i, G> {
+            term.and_then(|t| d.term_pairs.get(t))
+                .unwrap_or(&d.name_pair)
+                .clone()
+        };
+        if let Some(name) = reference {
+            for ignored in crate::env::grid::ignored_in_reference(name, &grids) {
+                let d = &states[ignored.dim];
+                let w = Error::new(
+                    ErrorKind::InvalidValue,
+                    format!(
+                        "in `compat = reference` `{name}` does not quantise onto the grid of `{}`",
+                        d.dim.name
+                    ),
+                )
+                .at(self.loc(&at(d, ignored.term)))
+                .note(None, ignored.reason)
+                .hint("set `compat = clean` to learn on the file's own grid (docs/friq-spec.md 9)")
+                .warning();
+                self.warnings.push(w);
+            }
+            return;
+        }
+        let Ok(grid) = crate::env::FileGrid::new("file", &grids) else {
+            return; // the terms are reported elsewhere
+        };
+        for (k, off) in grid.off_lattice().into_iter().enumerate() {
+            let Some(t) = off else { continue };
+            let d = &states[k];
+            let term = &d.dim.terms[t];
+            let step = number::format(grids[k].step);
+            let w = Error::new(
+                ErrorKind::InvalidValue,
+                format!(
+                    "term `{}` = {} is not on the lattice of {} steps from the first term {}",
+                    term.name,
+                    number::format(term.value),
+                    if d.dim.resolution.is_some() { format!("`resolution` {step}") } else { format!("the smallest term gap {step}") },
+                    number::format(grids[k].values[0])
+                ),
+            )
+            .at(self.loc(&at(d, Some(t))))
+            .note(None, "observations snap to the nearest of the terms and the lattice points, so this term is a grid point of its own between lattice points (docs/friq-spec.md 9)")
+            .hint("move the term onto the lattice, or give a `resolution` that divides the gaps between the terms")
+            .warning();
+            self.warnings.push(w);
         }
     }
 

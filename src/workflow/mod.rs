@@ -12,20 +12,24 @@
 //! fingerprint ([`crate::logs`]), and [`write_report`] refuses a log that does not belong to
 //! the rule file it reports on (a stale log left from another run).
 
+mod evaluate;
 mod extract;
 mod observer;
 mod output;
 mod provenance;
 mod reduce;
 mod report;
+mod starts;
 mod strategy;
 mod train;
 
+pub use evaluate::{EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval};
 pub use extract::{ExtractPlan, Extracted, extract};
 pub use observer::{Observer, Phase, Silent};
 pub use provenance::check_log;
 pub use reduce::{Reduced, reduce_all, reduce_to_file};
 pub use report::{ReportInputs, write_report};
+pub use starts::{apply_starts, parse_starts};
 pub use strategy::file_strategy;
 
 #[cfg(feature = "cli")]

@@ -4,6 +4,7 @@ mod cli;
 mod codegen;
 mod common;
 mod diff;
+mod environments;
 mod exchange;
 mod extract;
 mod gymnasium;

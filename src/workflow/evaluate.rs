@@ -1,0 +1,255 @@
+//! Judging a rule-base by its behaviour: N greedy episodes from seeded starts, no learning
+//! (`friq evaluate`). Episode i starts from `reset(episode_seed(S, i))` (docs/friq-spec.md 9), so
+//! the same seed gives the same starts, the same episodes and the same figures, and a seed
+//! that training did not use gives starts it never saw.
+
+use serde::Serialize;
+
+use crate::env;
+use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::learn::{Backend, Evaluator, Problem, StepRecord};
+use crate::model::{RuleBase, SettingName, SettingValue};
+
+/// How to evaluate, checked: built with [`EvaluateOptions::new`] and its setters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateOptions {
+    episodes: usize,
+    seed: Option<u64>,
+    max_steps: Option<usize>,
+    worst: usize,
+}
+
+impl EvaluateOptions {
+    /// `episodes` episodes (at least 1) from the rule-base's own `seed` and `max_steps`,
+    /// listing the 5 worst starts.
+    ///
+    /// # Errors
+    /// No episodes.
+    pub fn new(episodes: usize) -> Result<EvaluateOptions, Error> {
+        if episodes == 0 {
+            return Err(Error::new(
+                ErrorKind::InvalidValue,
+                "`--episodes` must be at least 1",
+            ));
+        }
+        Ok(EvaluateOptions {
+            episodes,
+            seed: None,
+            max_steps: None,
+            worst: 5,
+        })
+    }
+
+    /// The seed S of the starts (default: the file's `seed` setting).
+    pub fn seed(mut self, seed: u64) -> EvaluateOptions {
+        self.seed = Some(seed);
+        self
+    }
+
+    /// The horizon H (default: the file's `max_steps`).
+    ///
+    /// # Errors
+    /// `0`.
+    pub fn max_steps(mut self, steps: usize) -> Result<EvaluateOptions, Error> {
+        if steps == 0 {
+            return Err(Error::new(
+                ErrorKind::InvalidValue,
+                "`--max-steps` must be at least 1",
+            ));
+        }
+        self.max_steps = Some(steps);
+        Ok(self)
+    }
+
+    /// How many of the worst starts to list.
+    pub fn worst(mut self, n: usize) -> EvaluateOptions {
+        self.worst = n;
+        self
+    }
+}
+
+/// The smallest, mean and largest of a quantity over the episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    /// The mean, summed in episode order.
+    pub mean: f64,
+    /// The smallest value.
+    pub min: f64,
+    /// The largest value.
+    pub max: f64,
+}
+
+/// One evaluated episode's start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EpisodeStart {
+    /// 1-based episode number.
+    pub episode: usize,
+    /// The seed its `reset` received.
+    pub seed: u64,
+    /// The first observation.
+    pub start: Vec<f64>,
+    /// Steps run.
+    pub steps: usize,
+    /// The episode's reward.
+    pub reward: f64,
+    /// Whether it succeeded (reward above `success_above`).
+    pub success: bool,
+}
+
+/// What `friq evaluate` reports (its JSON form, field for field).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// The rule-base's name.
+    pub rulebase: String,
+    /// The environment.
+    pub environment: String,
+    /// The seed S of the starts.
+    pub seed: u64,
+    /// The horizon.
+    pub max_steps: usize,
+    /// Episodes run.
+    pub episodes: usize,
+    /// Episodes that succeeded.
+    pub successes: usize,
+    /// `successes / episodes`.
+    pub success_rate: f64,
+    /// The 95% Wilson score interval of the success rate, `[low, high]`.
+    pub success_interval: [f64; 2],
+    /// Steps per episode.
+    pub steps: Stats,
+    /// Reward per episode.
+    pub reward: Stats,
+    /// The worst episodes: failures first, then the fewest steps, then the lowest reward.
+    pub worst: Vec<EpisodeStart>,
+}
+
+/// z for a two-sided 95% interval (the 0.975 quantile of the standard normal).
+const Z95: f64 = 1.959_963_984_540_054;
+
+/// The Wilson score interval for `successes` of `n` at z = [`Z95`] (Wilson 1927), clamped
+/// to [0, 1]. Unlike the normal approximation it stays inside [0, 1] and is not empty at 0%
+/// or 100%.
+pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let (s, n) = (successes as f64, n as f64);
+    let p = s / n;
+    let z2 = Z95 * Z95;
+    let denom = 1.0 + z2 / n;
+    let centre = (p + z2 / (2.0 * n)) / denom;
+    let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
+    // At 0% and 100% the bound is 0 or 1 exactly; rounding would leave 1 - 2^-53.
+    let low = if s == 0.0 { 0.0 } else { (centre - half).max(0.0) };
+    let high = if s == n { 1.0 } else { (centre + half).min(1.0) };
+    [low, high]
+}
+
+/// Runs the episodes. O(episodes × steps) greedy decisions.
+///
+/// # Errors
+/// A rule-base that cannot run (settings, environment, rules FIVE cannot load), or an
+/// environment that failed (naming the episode and step).
+pub fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
+    let mut rb = rb.clone();
+    if let Some(h) = options.max_steps {
+        rb.settings
+            .set(SettingName::MaxSteps, SettingValue::Number(h as f64));
+    }
+    let problem = Problem::new(&rb)?;
+    let seed = options.seed.unwrap_or(problem.config().seed());
+    let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
+    let mut runs = Vec::with_capacity(options.episodes);
+    for i in 0..options.episodes {
+        let episode_seed = env::episode_seed(seed, i as u64);
+        let mut start = Vec::new();
+        let mut first = |r: &StepRecord<'_>| {
+            if r.step == 1 {
+                start = r.state.to_vec();
+            }
+        };
+        let o = evaluator
+            .run_episode(&problem, None, Some(episode_seed), Some(&mut first))
+            .map_err(|f| f.into_error(i + 1))?;
+        runs.push(EpisodeStart {
+            episode: i + 1,
+            seed: episode_seed,
+            start,
+            steps: o.steps,
+            reward: o.reward,
+            success: o.success,
+        });
+    }
+    Ok(summarise(&rb, &problem, seed, runs, options.worst))
+}
+
+fn summarise(
+    rb: &RuleBase,
+    problem: &Problem,
+    seed: u64,
+    runs: Vec<EpisodeStart>,
+    worst: usize,
+) -> Evaluation {
+    let n = runs.len();
+    let successes = runs.iter().filter(|r| r.success).count();
+    let stats = |f: &dyn Fn(&EpisodeStart) -> f64| {
+        let (mut sum, mut min, mut max) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for r in &runs {
+            let v = f(r);
+            sum += v;
+            min = min.min(v);
+            max = max.max(v);
+        }
+        Stats {
+            mean: sum / n as f64,
+            min,
+            max,
+        }
+    };
+    let steps = stats(&|r| r.steps as f64);
+    let reward = stats(&|r| r.reward);
+    let mut order: Vec<&EpisodeStart> = runs.iter().collect();
+    order.sort_by(|a, b| {
+        (a.success, a.steps)
+            .cmp(&(b.success, b.steps))
+            .then(a.reward.total_cmp(&b.reward))
+            .then(a.episode.cmp(&b.episode))
+    });
+    Evaluation {
+        rulebase: rb.name.clone(),
+        environment: problem.env_name().to_owned(),
+        seed,
+        max_steps: problem.config().max_steps(),
+        episodes: n,
+        successes,
+        success_rate: successes as f64 / n as f64,
+        success_interval: wilson_interval(successes, n),
+        steps,
+        reward,
+        worst: order.into_iter().take(worst).cloned().collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_intervals_match_published_values() {
+        // Newcombe (1998), table I: 81/263 → 0.2553 .. 0.3662; 15/148 → 0.0624 .. 0.1605.
+        let [lo, hi] = wilson_interval(81, 263);
+        assert!(
+            (lo - 0.2553).abs() < 5e-5 && (hi - 0.3662).abs() < 5e-5,
+            "{lo} {hi}"
+        );
+        let [lo, hi] = wilson_interval(15, 148);
+        assert!(
+            (lo - 0.0624).abs() < 5e-5 && (hi - 0.1605).abs() < 5e-5,
+            "{lo} {hi}"
+        );
+        let [lo, hi] = wilson_interval(0, 20);
+        assert_eq!(lo, 0.0);
+        assert!((hi - 0.1611).abs() < 5e-5, "{hi}");
+        assert_eq!(wilson_interval(10, 10)[1], 1.0);
+    }
+}
