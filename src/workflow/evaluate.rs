@@ -140,8 +140,16 @@ pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
     let centre = (p + z2 / (2.0 * n)) / denom;
     let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
     // At 0% and 100% the bound is 0 or 1 exactly; rounding would leave 1 - 2^-53.
-    let low = if s == 0.0 { 0.0 } else { (centre - half).max(0.0) };
-    let high = if s == n { 1.0 } else { (centre + half).min(1.0) };
+    let low = if s == 0.0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let high = if s == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
     [low, high]
 }
 
