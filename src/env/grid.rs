@@ -128,8 +128,8 @@ impl FileGrid {
     }
 }
 
-/// One dimension's grid as data, for code generation: [`SnapAxis::snap`] is what
-/// [`FileGrid::quantize`] does in that dimension, step by step.
+/// One dimension's grid as data, for code generation: the numbers with which
+/// [`FileGrid::quantize`] snaps in that dimension, step by step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SnapAxis {
     /// The term values, ascending.

@@ -3,7 +3,7 @@
 //!
 //! Three kinds of environment sit behind it:
 //! - **models**: a pure [`Environment`](super::Environment) (the paper's benchmarks, Pong)
-//!   wrapped in a [`Model`], which holds the state and can be restored to any earlier
+//!   wrapped in a [`Model`](super::Model), which holds the state and can be restored to any earlier
 //!   snapshot (reduction by replay resumes episodes there);
 //! - **presets**: the Gymnasium-exact built-ins, which keep their own seeded generator;
 //! - **processes**: an environment in another program, spoken to over JSON Lines
