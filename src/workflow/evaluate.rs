@@ -126,7 +126,7 @@ pub struct Evaluation {
 /// z for a two-sided 95% interval (the 0.975 quantile of the standard normal).
 const Z95: f64 = 1.959_963_984_540_054;
 
-/// The Wilson score interval for `successes` of `n` at z = [`Z95`] (Wilson 1927), clamped
+/// The Wilson score interval for `successes` of `n` at z = 1.96 (Wilson 1927), clamped
 /// to [0, 1]. Unlike the normal approximation it stays inside [0, 1] and is not empty at 0%
 /// or 100%.
 pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
