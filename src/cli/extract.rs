@@ -51,7 +51,7 @@ pub fn run(args: Args) -> i32 {
 
 fn extract(args: &Args) -> Result<i32, Diagnostics> {
     let started = Instant::now();
-    let seed = args.run.seed_file(&args.input)?;
+    let seed = args.run.seed_file(&args.input, args.quiet)?;
     let templates = args.templates.load()?;
     let plan = ExtractPlan {
         overrides: args.run.overrides()?,

@@ -53,9 +53,15 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    /// The seed with the `--start` overrides applied.
-    pub fn seed_file(&self, path: &Path) -> Result<RuleBase, Diagnostics> {
-        let mut rb = language::load(path)?;
+    /// The seed with the `--start` overrides applied; its warnings (e.g. a grid edit
+    /// `compat = reference` ignores) go to stderr unless `quiet`.
+    pub fn seed_file(&self, path: &Path, quiet: bool) -> Result<RuleBase, Diagnostics> {
+        let (mut rb, warnings) = language::load_with_warnings(path)?;
+        if !quiet {
+            for w in &warnings {
+                eprintln!("{w:#}\n");
+            }
+        }
         if let Some(text) = &self.start {
             workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
         }
@@ -85,7 +91,7 @@ pub fn run(args: Args) -> i32 {
 fn train(args: &Args) -> Result<i32, Diagnostics> {
     super::guard(Some(&args.output), &[&args.input])?;
     let started = Instant::now();
-    let seed = args.run.seed_file(&args.input)?;
+    let seed = args.run.seed_file(&args.input, args.quiet)?;
     let overrides = args.run.overrides()?;
     let progress = Progress::new(args.quiet);
     let trained = workflow::train_to_file(&seed, &overrides, &args.output, &progress)?;

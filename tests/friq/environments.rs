@@ -62,6 +62,21 @@ fn editing_a_term_changes_clean_learning_and_warns_in_reference() {
         err.contains("fast.frb:56:5"),
         "located on the new term: {err}"
     );
+    let out = dir.path().join("out.frb");
+    let edited = edited.to_str().unwrap();
+    let o = friq_ok(&[
+        "train",
+        edited,
+        "-o",
+        out.to_str().unwrap(),
+        "--max-episodes",
+        "1",
+    ]);
+    assert!(
+        stderr(&o).contains("does not quantise onto the grid of `speed`"),
+        "train warns too: {}",
+        stderr(&o)
+    );
     // Clean mode quantises onto the file's grid: the same edit changes what is learned.
     let clean = reference.replace("compat = reference", "compat = clean");
     assert_ne!(

@@ -236,7 +236,7 @@ fn duplicate_rules_are_warnings() {
     );
     let o = crate::cli::friq(&["check", "tests/fixtures/warnings/duplicate_rule.frb"]);
     assert_eq!(o.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("ok (1 warning)"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ok (2 warnings)"));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: duplicate rule"));
 }
 
