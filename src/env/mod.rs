@@ -19,6 +19,7 @@ pub mod grid;
 pub mod gymnasium;
 pub mod model;
 pub mod mountaincar;
+pub mod process;
 pub mod session;
 
 pub use acrobot::Acrobot;
@@ -161,6 +162,9 @@ pub enum EnvError {
         /// What is wrong with the grid.
         reason: String,
     },
+    /// A process environment failed or does not fit (README "Environment protocol").
+    #[error(transparent)]
+    Process(#[from] process::ProcessError),
 }
 
 /// What a rule-base must fit to run in a known environment (spec 4.1–4.3).
@@ -174,6 +178,10 @@ pub struct Shape {
     pub actions: (f64, f64),
     /// The spec section describing the environment.
     pub section: &'static str,
+    /// The default start state, for `friq env list`.
+    pub start: &'static str,
+    /// The reward and when an episode ends, for `friq env list`.
+    pub reward: &'static str,
 }
 
 /// The shapes of the known environments, in the order of [`NAMES`]. Every action is bounded
@@ -185,18 +193,24 @@ const SHAPES: &[Shape] = &[
         states: &["x", "xd", "θ", "θd"],
         actions: (-1.0, 1.0),
         section: "4.1",
+        start: "x = 1, xd = 0, θ = 0, θd = 0",
+        reward: "-10000 - 50|x| - 100|θ| and terminated when |x| > 4 or |θ| > π/4; else 10 - 1000θ² - 5|x| - 10θd",
     },
     Shape {
         name: mountaincar::NAME,
         states: &["x", "v"],
         actions: (-1.0, 1.0),
         section: "4.2",
+        start: "x = -0.5, v = 0",
+        reward: "+1000 and terminated when x ≥ 0.45; else -10",
     },
     Shape {
         name: acrobot::NAME,
         states: &["t1", "t2", "w1", "w2"],
         actions: (-1.0, 1.0),
         section: "4.3",
+        start: "t1 = 0, t2 = 0, w1 = 0, w2 = 0",
+        reward: "+1000 and terminated when -cos t1 - cos t2 ≥ 1; else -10",
     },
 ];
 
@@ -259,6 +273,7 @@ impl EnvError {
                     s.section
                 )
             }),
+            EnvError::Process(e) => Some(e.fix()),
             EnvError::UnknownName { .. } | EnvError::InvalidGrid { .. } => None,
         }
     }
