@@ -30,6 +30,7 @@ mod check;
 mod codegen;
 mod completions;
 mod diff;
+mod env;
 mod evaluate;
 mod export;
 mod extract;
@@ -78,6 +79,7 @@ enum Command {
     Table(table::Args),
     Sentences(sentences::Args),
     Diff(diff::Args),
+    Env(env::Args),
     Plot(plot::Args),
     Report(report::Args),
     Extract(extract::Args),
@@ -111,6 +113,7 @@ pub fn main() -> i32 {
         Command::Table(a) => table::run(a),
         Command::Sentences(a) => sentences::run(a),
         Command::Diff(a) => diff::run(a),
+        Command::Env(a) => env::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Report(a) => report::run(a),
         Command::Extract(a) => extract::run(a),

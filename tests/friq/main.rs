@@ -11,6 +11,7 @@ mod gymnasium;
 mod language;
 mod learn;
 mod plot;
+mod process;
 mod reduce;
 mod report;
 mod robust;

@@ -65,7 +65,7 @@ impl Running {
             .map_err(|e| match e.kind() {
                 std::io::ErrorKind::NotFound => StartFailure::NotFound,
                 std::io::ErrorKind::PermissionDenied => {
-                    StartFailure::NotExecutable(program.display().to_string())
+                    StartFailure::NotExecutable(argv[0].clone())
                 }
                 _ => StartFailure::Other(e.to_string()),
             })?;

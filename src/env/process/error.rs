@@ -60,14 +60,14 @@ pub enum ProcessError {
     /// The reply is not what the protocol asks for.
     #[error(
         "the environment process `{command}` answered `{sent}` with `{}`: {problem}",
-        shown(.line)
+        if *.problem == ReplyProblem::TooLong { format!("{line}…") } else { shown(.line) }
     )]
     Reply {
         /// The command line.
         command: String,
         /// The request.
         sent: String,
-        /// The reply as read (cut in messages).
+        /// The reply as read (cut in messages; only its start when it is too long).
         line: String,
         /// What is wrong with it.
         problem: ReplyProblem,
@@ -140,7 +140,7 @@ pub enum ReplyProblem {
     #[error("the reply must be one JSON object")]
     NotObject,
     /// The line is longer than [`super::wire::MAX_LINE`].
-    #[error("the line is longer than {} bytes", super::wire::MAX_LINE)]
+    #[error("the line is longer than 1 MiB ({} bytes)", super::wire::MAX_LINE)]
     TooLong,
     /// The line is not UTF-8.
     #[error("the line is not UTF-8 text")]

@@ -172,7 +172,9 @@ impl Process {
                 Ok(map) => return Ok((text, map)),
                 Err(p) => (text, p),
             },
-            Waited::Line(Line::TooLong(head)) => (head, ReplyProblem::TooLong),
+            Waited::Line(Line::TooLong(head)) => {
+                (head.chars().take(80).collect(), ReplyProblem::TooLong)
+            }
             Waited::Line(Line::NotUtf8(text)) => (text, ReplyProblem::NotUtf8),
         };
         Err(self.reply_error(problem.0, problem.1))

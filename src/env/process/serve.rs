@@ -185,7 +185,7 @@ impl Server<'_> {
             Some((_, Some(a))) if self.spec.actions.resolve(a).is_some() => a,
             Some((v, _)) => {
                 return self.refuse(format!(
-                    "`action` must be a number, one of {}, not `{v}`",
+                    "`action` must be {}, not `{v}`",
                     self.spec.actions
                 ));
             }

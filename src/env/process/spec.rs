@@ -42,15 +42,15 @@ pub enum Actions {
 }
 
 impl fmt::Display for Actions {
-    /// `0, 1` or `values from -1 to 1`.
+    /// `one of 0, 1` or `any value from -1 to 1`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Actions::Values(v) => {
                 let v: Vec<String> = v.iter().map(|&x| num(x)).collect();
-                f.write_str(&v.join(", "))
+                write!(f, "one of {}", v.join(", "))
             }
             Actions::Range { low, high } => {
-                write!(f, "values from {} to {}", num(*low), num(*high))
+                write!(f, "any value from {} to {}", num(*low), num(*high))
             }
         }
     }
@@ -253,7 +253,7 @@ mod tests {
         assert!(matches!(err, ProcessError::Action { index: 1, .. }));
         assert_eq!(
             err.to_string(),
-            "the environment process `env` does not take the action value 0.5 (action term 1, 0-based); it takes -0.4, 0, 1"
+            "the environment process `env` does not take the action value 0.5 (action term 1, 0-based); it takes one of -0.4, 0, 1"
         );
         let range = ProcessSpec {
             actions: Actions::Range { low: -1.0, high: 1.0 },
@@ -265,7 +265,7 @@ mod tests {
                 .check_fit("env", 2, &[1.5])
                 .unwrap_err()
                 .to_string()
-                .ends_with("it takes values from -1 to 1")
+                .ends_with("it takes any value from -1 to 1")
         );
         assert_eq!(range.actions.resolve(f64::NAN), None);
     }

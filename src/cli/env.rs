@@ -1,0 +1,188 @@
+//! `friq env list` and `friq env serve NAME`: the built-in environments, and serving them over
+//! the process protocol (README "Environment protocol").
+
+use crate::env::process::{Actions, ProcessSpec, serve};
+use crate::env::{self, Environment, Outcome, Session, Shape, StateGrid};
+
+/// The built-in environments: list them, or serve one to another program.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Subcommand)]
+enum Command {
+    List(ListArgs),
+    Serve(ServeArgs),
+}
+
+/// List every built-in environment with its state dimensions, actions, default start and
+/// reward.
+#[derive(clap::Args)]
+struct ListArgs {
+    /// Text, or JSON for scripts.
+    #[arg(long, short, value_enum, default_value = "text")]
+    format: ListFormat,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ListFormat {
+    Text,
+    Json,
+}
+
+/// Serve a built-in environment over the process protocol on standard input and output:
+/// one JSON request per line, one reply per request (README "Environment protocol").
+///
+/// Replies carry `state`. A request that cannot be served gets `{"error":"..."}` and serving
+/// goes on; `{"op":"close"}` or the end of the input ends it with exit code 0.
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// The environment (see `friq env list`).
+    name: String,
+}
+
+pub fn run(args: Args) -> i32 {
+    let result = match args.command {
+        Command::List(a) => list(a.format),
+        Command::Serve(a) => serve_builtin(&a.name),
+    };
+    match result {
+        Ok(()) => super::SUCCESS,
+        Err(e) => super::fail(&e),
+    }
+}
+
+/// The shapes of the built-ins, in the order of [`env::NAMES`].
+fn shapes() -> impl Iterator<Item = &'static Shape> {
+    env::NAMES.iter().filter_map(|n| env::shape(n))
+}
+
+fn list(format: ListFormat) -> Result<(), crate::Error> {
+    let text = match format {
+        ListFormat::Text => list_text(),
+        ListFormat::Json => {
+            let list: Vec<serde_json::Value> = shapes().map(shape_json).collect();
+            let mut text = serde_json::to_string_pretty(&list).expect("JSON values serialise");
+            text.push('\n');
+            text
+        }
+    };
+    super::print(&text)
+}
+
+fn list_text() -> String {
+    let mut out = String::new();
+    for s in shapes() {
+        let (low, high) = s.actions;
+        out.push_str(&format!(
+            "{} (docs/friq-spec.md {})\n  state    {} dimensions: {}\n  actions  from {} to {}\n  start    {}\n  reward   {}\n",
+            s.name,
+            s.section,
+            s.states.len(),
+            s.states.join(", "),
+            crate::number::format(low),
+            crate::number::format(high),
+            s.start,
+            s.reward
+        ));
+    }
+    out
+}
+
+fn shape_json(s: &Shape) -> serde_json::Value {
+    serde_json::json!({
+        "name": s.name,
+        "section": s.section,
+        "states": s.states,
+        "actions": { "low": s.actions.0, "high": s.actions.1 },
+        "start": s.start,
+        "reward": s.reward,
+    })
+}
+
+fn serve_builtin(name: &str) -> Result<(), crate::Error> {
+    let (mut session, spec) = builtin(name)?;
+    let stdin = std::io::stdin().lock();
+    let stdout = std::io::stdout().lock();
+    serve::serve(&mut session, &spec, stdin, stdout).map_err(|e| {
+        crate::Error::from_io(format!("cannot serve environment `{name}`: {e}"), e)
+    })
+}
+
+/// The session and spec of the built-in `name`.
+fn builtin(name: &str) -> Result<(Builtin, ProcessSpec), crate::Error> {
+    let unknown = |e: env::EnvError| crate::Error::new(crate::ErrorKind::UnknownName, e.to_string());
+    let shape = env::shape(name).ok_or_else(|| {
+        unknown(env::by_name(name, &[]).expect_err("a name without a shape is unknown"))
+    })?;
+    // Serving hands out raw states; the grids only matter to the quantiser, never called here.
+    let grids = vec![
+        StateGrid {
+            values: vec![0.0],
+            step: 1.0,
+        };
+        shape.states.len()
+    ];
+    let env = env::by_name(name, &grids).map_err(unknown)?;
+    let spec = ProcessSpec {
+        dims: shape.states.len(),
+        names: Some(shape.states.iter().map(|s| (*s).to_owned()).collect()),
+        actions: Actions::Range {
+            low: shape.actions.0,
+            high: shape.actions.1,
+        },
+    };
+    let state = env.start().to_vec();
+    let next = state.clone();
+    Ok((Builtin { env, state, next }, spec))
+}
+
+/// A built-in model as a session, every episode from the fixed start (docs/friq-spec.md 4).
+#[derive(Debug)]
+struct Builtin {
+    env: Box<dyn Environment>,
+    state: Vec<f64>,
+    next: Vec<f64>,
+}
+
+impl Session for Builtin {
+    fn observation_dims(&self) -> usize {
+        self.state.len()
+    }
+
+    fn reset(&mut self, _seed: Option<u64>, obs: &mut [f64]) -> Result<(), env::EnvError> {
+        self.state.copy_from_slice(self.env.start());
+        obs.copy_from_slice(&self.state);
+        Ok(())
+    }
+
+    fn step(&mut self, action: f64, obs: &mut [f64]) -> Result<Outcome, env::EnvError> {
+        let step = self.env.step(&self.state, action, &mut self.next);
+        std::mem::swap(&mut self.state, &mut self.next);
+        obs.copy_from_slice(&self.state);
+        Ok(Outcome {
+            reward: step.reward,
+            terminated: step.terminal,
+            truncated: false,
+        })
+    }
+
+    fn state(&self) -> Option<&[f64]> {
+        Some(&self.state)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_builtin_is_listed_with_start_and_reward() {
+        let text = super::list_text();
+        for name in crate::env::NAMES {
+            assert!(text.contains(&format!("{name} (docs/friq-spec.md")), "{text}");
+        }
+        assert!(text.contains("start    x = -0.5, v = 0\n"), "{text}");
+        assert_eq!(text.matches("  reward   ").count(), crate::env::NAMES.len());
+    }
+}

@@ -1,0 +1,271 @@
+//! Process environments (README "Environment protocol"): the Python example, environments
+//! that misbehave in every way the protocol names (`tests/fixtures/process/misbehave.sh`),
+//! and `friq env serve` driven over pipes.
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use friq::env::process::{Actions, Process, ProcessError};
+use friq::env::{EnvError, Session};
+
+use crate::common::root;
+
+/// Short enough to keep the hanging case fast, long enough for a loaded machine to start `sh`.
+const TIMEOUT: Duration = Duration::from_millis(500);
+
+/// The Python interpreter: `$FRIQ_PYTHON`, else `python3`. Fails (never skips) without one.
+fn python() -> String {
+    let python = std::env::var("FRIQ_PYTHON").unwrap_or_else(|_| "python3".to_owned());
+    let runs = Command::new(&python)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        runs,
+        "these tests run Python environments with `{python}`, which does not run: install \
+         Python 3, or set FRIQ_PYTHON to an interpreter (`.ci/run` sets up one in target/ci-venv)"
+    );
+    python
+}
+
+fn fixtures() -> PathBuf {
+    root().join("tests/fixtures/process")
+}
+
+fn words(argv: &[&str]) -> Vec<String> {
+    argv.iter().map(|s| (*s).to_owned()).collect()
+}
+
+/// The corridor example of the README, started from its folder.
+fn corridor() -> Process {
+    let argv = words(&[&python(), "corridor.py"]);
+    Process::spawn(&argv, &root().join("examples/envs"), Duration::from_secs(10))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// An error as the user sees it: the message and the fix.
+fn shown(e: &EnvError) -> String {
+    format!("{e}\nhint: {}", e.hint().unwrap_or_default())
+}
+
+/// Runs `misbehave.sh MODE` through a spec, a reset and two steps; the first error.
+fn misbehave(mode: &str) -> EnvError {
+    let argv = words(&["sh", "misbehave.sh", mode]);
+    let mut obs = [0.0];
+    let mut process = match Process::spawn(&argv, &fixtures(), TIMEOUT) {
+        Ok(p) => p,
+        Err(e) => return e,
+    };
+    (|| {
+        process.reset(Some(1), &mut obs)?;
+        process.step(1.0, &mut obs)?;
+        process.step(0.0, &mut obs)?;
+        Ok::<(), EnvError>(())
+    })()
+    .err()
+    .map(|e| {
+        // After a failure every call gives the same error: nothing is read out of step.
+        assert_eq!(process.step(1.0, &mut obs).unwrap_err(), e);
+        e
+    })
+    .unwrap_or_else(|| panic!("`{mode}` behaved"))
+}
+
+#[test]
+fn the_corridor_example_runs_an_episode() {
+    let mut env = corridor();
+    let spec = env.spec();
+    assert_eq!(spec.dims, 1);
+    assert_eq!(spec.names.as_deref(), Some(&["x".to_owned()][..]));
+    assert_eq!(spec.actions, Actions::Values(vec![-1.0, 0.0, 1.0]));
+    assert_eq!(env.observation_dims(), 1);
+    env.check_fit(1, &[-1.0, 0.0, 1.0]).unwrap();
+    let mut obs = [f64::NAN];
+    env.reset(None, &mut obs).unwrap();
+    assert_eq!(obs, [0.0]);
+    assert_eq!(env.state(), None);
+    let mut steps = 0;
+    let last = loop {
+        let outcome = env.step(1.0, &mut obs).unwrap();
+        steps += 1;
+        if outcome.terminated || steps == 20 {
+            break outcome;
+        }
+        assert_eq!(outcome.reward, -1.0);
+    };
+    assert!(last.terminated && !last.truncated, "{last:?}");
+    assert_eq!((steps, last.reward), (9, 100.0));
+    assert!(obs[0] >= 0.85);
+    // A seed gives the same start every time, another seed another start.
+    let mut a = [0.0];
+    let mut b = [0.0];
+    env.reset(Some(7), &mut a).unwrap();
+    env.reset(Some(8), &mut b).unwrap();
+    env.reset(Some(7), &mut obs).unwrap();
+    assert_eq!(a, obs);
+    assert_ne!(a, b);
+}
+
+#[test]
+fn the_corridor_spec_is_checked_against_the_rule_base() {
+    let env = corridor();
+    let err = env.check_fit(2, &[0.0]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            EnvError::Process(ProcessError::Dimensions {
+                observed: 1,
+                found: 2,
+                ..
+            })
+        ),
+        "{err:?}"
+    );
+    let err = env.check_fit(1, &[-1.0, 0.5]).unwrap_err();
+    assert!(
+        matches!(err, EnvError::Process(ProcessError::Action { index: 1, .. })),
+        "{err:?}"
+    );
+    // `$FRIQ_PYTHON` may be a long path.
+    insta::assert_snapshot!(shown(&err).replace(&python(), "python3"), @r#"
+    the environment process `python3 corridor.py` does not take the action value 0.5 (action term 1, 0-based); it takes one of -1, 0, 1
+    hint: make every action term one of the values the environment takes (its `spec` reply)
+    "#);
+}
+
+#[test]
+fn misbehaving_environments_get_clear_errors() {
+    let modes = [
+        "bad-spec",
+        "no-spec",
+        "garbage",
+        "nan",
+        "wrong-length",
+        "refuses",
+        "huge",
+        "dies",
+        "hangs",
+        "not-bool",
+        "missing",
+    ];
+    let mut report = String::new();
+    for mode in modes {
+        let err = misbehave(mode);
+        report.push_str(&format!("== {mode}\n{}\n\n", shown(&err)));
+    }
+    insta::assert_snapshot!(report);
+}
+
+#[test]
+fn environments_that_cannot_start() {
+    let dir = fixtures();
+    let start = |argv: &[&str], dir: &std::path::Path| {
+        shown(&Process::spawn(&words(argv), dir, TIMEOUT).unwrap_err())
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("env.py"), "print('hi')\n").unwrap();
+    let report = [
+        start(&["friq-no-such-environment", "--fast"], &dir),
+        start(&["./no-such-env.py"], &dir),
+        start(&["./env.py"], tmp.path()),
+        start(&["sh"], &dir.join("no-such-folder")).replace(&dir.display().to_string(), "DIR"),
+        shown(&Process::spawn_line("python3 'corridor.py", &dir, TIMEOUT).unwrap_err()),
+    ]
+    .join("\n\n");
+    insta::assert_snapshot!(report);
+}
+
+/// `friq env serve NAME` with piped standard streams.
+struct Served {
+    child: std::process::Child,
+    replies: BufReader<std::process::ChildStdout>,
+}
+
+impl Served {
+    fn start(name: &str) -> Served {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_friq"))
+            .args(["env", "serve", name])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("friq runs");
+        let replies = BufReader::new(child.stdout.take().unwrap());
+        Served { child, replies }
+    }
+
+    fn ask(&mut self, request: &str) -> serde_json::Value {
+        let stdin = self.child.stdin.as_mut().unwrap();
+        writeln!(stdin, "{request}").unwrap();
+        stdin.flush().unwrap();
+        let mut line = String::new();
+        self.replies.read_line(&mut line).unwrap();
+        serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line:?}"))
+    }
+
+    /// Closes the input (or sends `close`) and returns the exit code.
+    fn end(mut self, close: bool) -> Option<i32> {
+        if close {
+            writeln!(self.child.stdin.as_mut().unwrap(), r#"{{"op":"close"}}"#).unwrap();
+        }
+        drop(self.child.stdin.take());
+        self.child.wait().unwrap().code()
+    }
+}
+
+#[test]
+fn env_serve_speaks_the_protocol() {
+    let mut s = Served::start("mountaincar");
+    let spec = s.ask(r#"{"op":"spec"}"#);
+    assert_eq!(spec["observation"]["dims"], 2);
+    assert_eq!(spec["observation"]["names"], serde_json::json!(["x", "v"]));
+    assert_eq!(spec["action"], serde_json::json!({"low": -1.0, "high": 1.0}));
+    let early = s.ask(r#"{"op":"step","action":1}"#);
+    assert!(early["error"].as_str().unwrap().contains("send `reset`"), "{early}");
+    let start = s.ask(r#"{"op":"reset","seed":null}"#);
+    assert_eq!(start["obs"], serde_json::json!([-0.5, 0.0]));
+    assert_eq!(start["state"], start["obs"]);
+    let step = s.ask(r#"{"op":"step","action":1}"#);
+    assert_eq!(step["reward"], -10.0);
+    assert_eq!(step["terminated"], false);
+    assert_eq!(step["truncated"], false);
+    assert_eq!(step["obs"].as_array().unwrap().len(), 2);
+    assert!(step["obs"][1].as_f64().unwrap() > 0.0, "{step}");
+    let mut errors = String::new();
+    for bad in [
+        "not json",
+        "[1, 2]",
+        r#"{"seed":1}"#,
+        r#"{"op":"stpe","action":0}"#,
+        r#"{"op":"step","action":2}"#,
+        r#"{"op":"step","action":"left"}"#,
+        r#"{"op":"step"}"#,
+        r#"{"op":"reset","seed":-3}"#,
+    ] {
+        let reply = s.ask(bad);
+        errors.push_str(&format!("{bad}\n  {}\n", reply["error"].as_str().unwrap()));
+    }
+    insta::assert_snapshot!(errors);
+    // Bad requests changed nothing: the episode goes on from where it was.
+    let next = s.ask(r#"{"op":"step","action":1}"#);
+    assert!(next["obs"][0].as_f64().unwrap() > step["obs"][0].as_f64().unwrap());
+    assert_eq!(s.end(true), Some(0));
+    assert_eq!(Served::start("acrobot").end(false), Some(0));
+}
+
+#[test]
+fn a_process_environment_can_be_friq_itself() {
+    // `friq env serve` is a process environment like any other: spawn it through the protocol.
+    let argv = words(&[env!("CARGO_BIN_EXE_friq"), "env", "serve", "cartpole"]);
+    let mut env = Process::spawn(&argv, &root(), Duration::from_secs(10)).unwrap();
+    assert_eq!(env.spec().dims, 4);
+    env.check_fit(4, &[-1.0, 0.0, 1.0]).unwrap();
+    let mut obs = [0.0; 4];
+    env.reset(None, &mut obs).unwrap();
+    assert_eq!(obs, [1.0, 0.0, 0.0, 0.0]);
+    let outcome = env.step(-1.0, &mut obs).unwrap();
+    assert!(!outcome.terminated);
+    assert_eq!(env.state(), Some(&obs[..]));
+    assert!(obs[1] < 0.0, "{obs:?}");
+}
