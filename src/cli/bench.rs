@@ -24,7 +24,8 @@ const SEEDS: [(&str, &str); 3] = [
 /// Prints episodes/s and steps/s of the cached run and the speed-up; checks that both give
 /// the same rule-base. The reduction section times every strategy on every constructed
 /// rule-base as a ratio to uncached MIN_Q. The scaling section (only when asked for) times
-/// infer, one episode and MIN_Q against the number of rules and of state dimensions.
+/// infer, one episode and MIN_Q against the number of rules and of state dimensions. The
+/// process section (only when asked for) times process environments in Python.
 #[derive(clap::Args)]
 pub struct Args {
     /// The sections to run (default: all).
@@ -44,6 +45,8 @@ enum Section {
     Reduction,
     /// Time and memory against rule count and state dimensions, on synthetic rule-bases.
     Scaling,
+    /// Steps/s of process environments (Python, `env serve`) and friq's share of a step.
+    Process,
 }
 
 pub fn run(args: Args) -> i32 {
@@ -69,9 +72,17 @@ pub fn run(args: Args) -> i32 {
             Ok(())
         }
     };
+    let process = || {
+        if args.sections.contains(&Section::Process) {
+            super::bench_process::process(args.repeat).map_err(Diagnostics::from)
+        } else {
+            Ok(())
+        }
+    };
     match construction()
         .and_then(|()| reduction())
         .and_then(|()| scaling())
+        .and_then(|()| process())
     {
         Ok(()) => super::SUCCESS,
         Err(d) => super::fail(&d),
