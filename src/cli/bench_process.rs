@@ -3,9 +3,9 @@
 //!
 //! Three measurements, each the best of `repeat` runs of [`STEPS`] steps:
 //! - friq driving the README's Python example (`examples/envs/corridor.py`);
-//! - friq driving a trivial Python environment (canned replies), where the round trip is all
-//!   there is: friq's share of a step is its own CPU time (both threads, `getrusage`) over
-//!   the wall time, and must stay well under 10%;
+//! - friq driving a trivial Python environment (JSON in and out, no dynamics): friq's share
+//!   of a step is its own CPU time (all threads, `getrusage`) over the wall time, and must
+//!   stay well under 10%; and, for scale, one that answers with canned strings;
 //! - a Python client driving `friq env serve cartpole`, the serving side's share measured
 //!   the same way on the child.
 
@@ -23,8 +23,28 @@ const STEPS: u32 = 20_000;
 /// The README's example environment, built in so the benchmark runs anywhere.
 const CORRIDOR: &str = include_str!("../../examples/envs/corridor.py");
 
-/// A Python environment that does nothing but answer: canned replies, no JSON parsing.
+/// The least a Python environment does: read each request as JSON and answer in JSON, no
+/// dynamics. friq's share of a step against it is the figure of issue 9 (well under 10%).
 const TRIVIAL: &str = r#"
+import json, sys
+SPEC = {"observation": {"dims": 4}, "action": {"values": [-1, 0, 1]}}
+OBS = [0.1, 0.2, 0.3, 0.4]
+for line in sys.stdin:
+    op = json.loads(line)["op"]
+    if op == "step":
+        reply = {"obs": OBS, "reward": 1.0, "terminated": False, "truncated": False}
+    elif op == "reset":
+        reply = {"obs": OBS}
+    elif op == "spec":
+        reply = SPEC
+    else:
+        break
+    print(json.dumps(reply), flush=True)
+"#;
+
+/// Not even JSON: canned replies, so the pipe round trip is all there is (friq's side then
+/// is a large share of very little).
+const CANNED: &str = r#"
 import sys
 out = sys.stdout
 SPEC = '{"observation":{"dims":4},"action":{"values":[-1,0,1]}}\n'
@@ -73,7 +93,11 @@ pub fn process(repeat: u32) -> Result<(), Error> {
     let python = python()?;
     let dir = tempfile::tempdir()
         .map_err(|e| Error::from_io(format!("cannot make a temporary folder: {e}"), e))?;
-    for (name, text) in [("corridor.py", CORRIDOR), ("trivial.py", TRIVIAL)] {
+    for (name, text) in [
+        ("corridor.py", CORRIDOR),
+        ("trivial.py", TRIVIAL),
+        ("canned.py", CANNED),
+    ] {
         let path = dir.path().join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, "write", e))?;
     }
@@ -92,6 +116,8 @@ pub fn process(repeat: u32) -> Result<(), Error> {
     row("corridor.py (README example)", corridor)?;
     let trivial = best(repeat, || drive(&python, "trivial.py", dir.path()))?;
     row("trivial Python environment", trivial)?;
+    let canned = best(repeat, || drive(&python, "canned.py", dir.path()))?;
+    row("canned replies (no JSON in Python)", canned)?;
     let served = best(repeat, || serve_from_python(&python))?;
     row("env serve cartpole, Python client", served)
 }

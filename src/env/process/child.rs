@@ -1,11 +1,13 @@
 //! The operating-system side of a process environment: starting the child with piped
 //! standard streams, a reader thread per output stream, and reaping.
 //!
-//! Replies arrive through a bounded channel from a thread that reads standard output line by
-//! line, so that waiting for one is a `recv_timeout` (no polling, no busy waiting) and a
-//! runaway writer is held back by the channel bound and the line cap. Standard error is
-//! drained continuously (a full pipe would block the child) into the last few lines, kept
-//! for messages.
+//! Waiting for a reply never busy-waits. On Unix the reading thread itself waits for the
+//! child's standard output with `poll(2)` and the time left before the deadline, then reads:
+//! one wake-up per reply. Elsewhere a thread reads standard output line by line into a
+//! bounded channel and the wait is a `recv_timeout`, which costs a second wake-up per reply
+//! (about 2 µs of friq's time per step, measured with `friq bench process`). Either way a
+//! runaway writer is held back by the line cap. Standard error is drained continuously (a
+//! full pipe would block the child) into the last few lines, kept for messages.
 
 use std::collections::VecDeque;
 use std::io::{BufReader, Read};
@@ -30,7 +32,7 @@ const STDERR_LINE: usize = 500;
 pub struct Running {
     pub(super) child: Child,
     pub(super) stdin: Option<ChildStdin>,
-    replies: Receiver<Line>,
+    replies: Replies,
     stderr: Arc<Mutex<VecDeque<String>>>,
     stderr_done: Receiver<()>,
 }
@@ -71,22 +73,24 @@ impl Running {
             })?;
         let stdout = child.stdout.take().expect("stdout is piped");
         let stderr = child.stderr.take().expect("stderr is piped");
-        let (tx, replies) = mpsc::sync_channel(2);
         let tail = Arc::new(Mutex::new(VecDeque::new()));
         let (done_tx, stderr_done) = mpsc::sync_channel(0);
-        let started = spawn_thread("friq-env-stdout", move || read_replies(stdout, &tx))
-            .and_then(|()| {
-                let tail = Arc::clone(&tail);
-                spawn_thread("friq-env-stderr", move || {
-                    keep_tail(stderr, &tail);
-                    drop(done_tx);
-                })
-            });
-        if let Err(e) = started {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(StartFailure::Other(format!("cannot start a reader thread: {e}")));
-        }
+        let started = Replies::new(stdout).and_then(|replies| {
+            let tail = Arc::clone(&tail);
+            spawn_thread("friq-env-stderr", move || {
+                keep_tail(stderr, &tail);
+                drop(done_tx);
+            })
+            .map(|()| replies)
+        });
+        let replies = match started {
+            Ok(r) => r,
+            Err(e) => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(StartFailure::Other(format!("cannot start a reader thread: {e}")));
+            }
+        };
         Ok(Running {
             stdin: child.stdin.take(),
             child,
@@ -97,13 +101,8 @@ impl Running {
     }
 
     /// The next line of standard output, waiting at most `timeout`.
-    pub fn next_line(&self, timeout: Duration) -> Waited {
-        match self.replies.recv_timeout(timeout) {
-            Ok(line) => Waited::Line(line),
-            Err(RecvTimeoutError::Timeout) => Waited::TimedOut,
-            // The reader thread ended after sending its last event.
-            Err(RecvTimeoutError::Disconnected) => Waited::Line(Line::Eof),
-        }
+    pub fn next_line(&mut self, timeout: Duration) -> Waited {
+        self.replies.next(timeout)
     }
 
     /// How the child ended, waiting up to `grace` for it (then killing it), with the last
@@ -162,6 +161,98 @@ fn spawn_thread(name: &str, f: impl FnOnce() + Send + 'static) -> std::io::Resul
         .map(drop)
 }
 
+/// Where the lines of the child's standard output come from.
+#[derive(Debug)]
+enum Replies {
+    /// Read here, after `poll(2)` says there is something (Unix).
+    #[cfg(unix)]
+    Polled {
+        reader: BufReader<Polled>,
+        buf: Vec<u8>,
+    },
+    /// Read by a thread into a channel (any platform).
+    #[cfg_attr(unix, allow(dead_code))]
+    Threaded(Receiver<Line>),
+}
+
+impl Replies {
+    #[cfg(unix)]
+    fn new(stdout: std::process::ChildStdout) -> std::io::Result<Replies> {
+        let polled = Polled {
+            stdout,
+            deadline: Instant::now(),
+        };
+        Ok(Replies::Polled {
+            reader: BufReader::new(polled),
+            buf: Vec::new(),
+        })
+    }
+
+    #[cfg(not(unix))]
+    fn new(stdout: std::process::ChildStdout) -> std::io::Result<Replies> {
+        Replies::threaded(stdout)
+    }
+
+    /// A thread sends each line of `stdout` into a bounded channel.
+    #[cfg_attr(unix, allow(dead_code))]
+    fn threaded(stdout: impl Read + Send + 'static) -> std::io::Result<Replies> {
+        let (tx, rx) = mpsc::sync_channel(2);
+        spawn_thread("friq-env-stdout", move || read_replies(stdout, &tx))?;
+        Ok(Replies::Threaded(rx))
+    }
+
+    fn next(&mut self, timeout: Duration) -> Waited {
+        match self {
+            #[cfg(unix)]
+            Replies::Polled { reader, buf } => {
+                reader.get_mut().deadline = Instant::now() + timeout;
+                match wire::read_line(reader, buf, wire::MAX_LINE) {
+                    Ok(line) => Waited::Line(line),
+                    Err(e) if e.kind() == std::io::ErrorKind::TimedOut => Waited::TimedOut,
+                    Err(_) => Waited::Line(Line::Eof),
+                }
+            }
+            Replies::Threaded(rx) => match rx.recv_timeout(timeout) {
+                Ok(line) => Waited::Line(line),
+                Err(RecvTimeoutError::Timeout) => Waited::TimedOut,
+                // The reader thread ended after sending its last event.
+                Err(RecvTimeoutError::Disconnected) => Waited::Line(Line::Eof),
+            },
+        }
+    }
+}
+
+/// The child's standard output, read only once `poll(2)` reports it readable before the
+/// deadline; past it a read fails with [`std::io::ErrorKind::TimedOut`].
+#[cfg(unix)]
+#[derive(Debug)]
+struct Polled {
+    stdout: std::process::ChildStdout,
+    deadline: Instant,
+}
+
+#[cfg(unix)]
+impl Read for Polled {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        use rustix::event::{PollFd, PollFlags, Timespec, poll};
+        loop {
+            let left = self.deadline.saturating_duration_since(Instant::now());
+            let left = Timespec::try_from(left).unwrap_or(Timespec {
+                tv_sec: i64::from(i32::MAX),
+                tv_nsec: 0,
+            });
+            let mut fds = [PollFd::new(&self.stdout, PollFlags::IN)];
+            match poll(&mut fds, Some(&left)) {
+                Ok(0) => return Err(std::io::ErrorKind::TimedOut.into()),
+                // Readable, or hung up / failed: the read gives the data, the end or the error.
+                Ok(_) => return self.stdout.read(out),
+                Err(rustix::io::Errno::INTR) => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
+    }
+}
+
 /// Sends each line of `stdout` until the end, a line over the cap or a closed receiver.
 fn read_replies(stdout: impl Read, tx: &SyncSender<Line>) {
     let mut reader = BufReader::new(stdout);
@@ -201,6 +292,37 @@ fn keep_tail(stderr: impl Read, tail: &Mutex<VecDeque<String>>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both ways of reading give the line, then time out, then see the end.
+    #[cfg(unix)]
+    #[test]
+    fn replies_time_out_and_end_either_way() {
+        for threaded in [false, true] {
+            let mut child = Command::new("sh")
+                .args(["-c", "echo one; read x; printf 'partial'"])
+                .stdin(Stdio::piped())
+                .stdout(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let stdout = child.stdout.take().unwrap();
+            let mut replies = if threaded {
+                Replies::threaded(stdout).unwrap()
+            } else {
+                Replies::new(stdout).unwrap()
+            };
+            let line = |w: Waited| match w {
+                Waited::Line(l) => l,
+                Waited::TimedOut => panic!("timed out (threaded: {threaded})"),
+            };
+            assert_eq!(line(replies.next(Duration::from_secs(10))), Line::Text("one".into()));
+            assert!(matches!(replies.next(Duration::from_millis(20)), Waited::TimedOut));
+            drop(child.stdin.take());
+            let last = line(replies.next(Duration::from_secs(10)));
+            assert_eq!(last, Line::Text("partial".into()));
+            assert_eq!(line(replies.next(Duration::from_secs(10))), Line::Eof);
+            child.wait().unwrap();
+        }
+    }
 
     #[test]
     fn the_tail_keeps_the_last_lines_cut() {
