@@ -1,8 +1,10 @@
 //! `friq env list` and `friq env serve NAME`: the built-in environments, and serving them over
 //! the process protocol (README "Environment protocol").
 
+use std::sync::Arc;
+
 use crate::env::process::{Actions, ProcessSpec, serve};
-use crate::env::{self, Environment, Outcome, Session, Shape, StateGrid};
+use crate::env::{self, Model, Shape, StateGrid};
 
 /// The built-in environments: list them, or serve one to another program.
 #[derive(clap::Args)]
@@ -111,8 +113,8 @@ fn serve_builtin(name: &str) -> Result<(), crate::Error> {
     })
 }
 
-/// The session and spec of the built-in `name`.
-fn builtin(name: &str) -> Result<(Builtin, ProcessSpec), crate::Error> {
+/// A session of the built-in `name` (its own starts; a seed reaches its `reset`) and its spec.
+fn builtin(name: &str) -> Result<(Model, ProcessSpec), crate::Error> {
     let unknown = |e: env::EnvError| crate::Error::new(crate::ErrorKind::UnknownName, e.to_string());
     let shape = env::shape(name).ok_or_else(|| {
         unknown(env::by_name(name, &[]).expect_err("a name without a shape is unknown"))
@@ -125,7 +127,8 @@ fn builtin(name: &str) -> Result<(Builtin, ProcessSpec), crate::Error> {
         };
         shape.states.len()
     ];
-    let env = env::by_name(name, &grids).map_err(unknown)?;
+    let env: Arc<dyn env::Environment> = env::by_name(name, &grids).map_err(unknown)?.into();
+    let session = Model::new(env, Vec::new()).map_err(unknown)?;
     let spec = ProcessSpec {
         dims: shape.states.len(),
         names: Some(shape.states.iter().map(|s| (*s).to_owned()).collect()),
@@ -134,44 +137,7 @@ fn builtin(name: &str) -> Result<(Builtin, ProcessSpec), crate::Error> {
             high: shape.actions.1,
         },
     };
-    let state = env.start().to_vec();
-    let next = state.clone();
-    Ok((Builtin { env, state, next }, spec))
-}
-
-/// A built-in model as a session, every episode from the fixed start (docs/friq-spec.md 4).
-#[derive(Debug)]
-struct Builtin {
-    env: Box<dyn Environment>,
-    state: Vec<f64>,
-    next: Vec<f64>,
-}
-
-impl Session for Builtin {
-    fn observation_dims(&self) -> usize {
-        self.state.len()
-    }
-
-    fn reset(&mut self, _seed: Option<u64>, obs: &mut [f64]) -> Result<(), env::EnvError> {
-        self.state.copy_from_slice(self.env.start());
-        obs.copy_from_slice(&self.state);
-        Ok(())
-    }
-
-    fn step(&mut self, action: f64, obs: &mut [f64]) -> Result<Outcome, env::EnvError> {
-        let step = self.env.step(&self.state, action, &mut self.next);
-        std::mem::swap(&mut self.state, &mut self.next);
-        obs.copy_from_slice(&self.state);
-        Ok(Outcome {
-            reward: step.reward,
-            terminated: step.terminal,
-            truncated: false,
-        })
-    }
-
-    fn state(&self) -> Option<&[f64]> {
-        Some(&self.state)
-    }
+    Ok((session, spec))
 }
 
 #[cfg(test)]

@@ -210,15 +210,12 @@ impl Problem {
 
     /// Starts a process environment.
     fn spawn(&self, argv: &[String], dir: &std::path::Path) -> Result<Box<dyn Session>, Error> {
-        // PENDING(merge): env::process::Process::spawn lands with the process protocol.
-        let _ = (dir, self.config.reply_timeout());
-        Err(Error::new(
-            ErrorKind::Environment,
-            format!(
-                "process environments (`{}`) are not in this build",
-                argv.join(" ")
-            ),
-        ))
+        let process = env::process::Process::spawn(argv, dir, self.config.reply_timeout())
+            .map_err(env_error)?;
+        process
+            .check_fit(self.state_dims(), self.actions())
+            .map_err(env_error)?;
+        Ok(Box::new(process))
     }
 
     /// The environment's name as the file gives it (`cartpole`, `process "python3 env.py"`).

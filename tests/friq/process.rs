@@ -171,7 +171,7 @@ fn environments_that_cannot_start() {
         start(&["./no-such-env.py"], &dir),
         start(&["./env.py"], tmp.path()),
         start(&["sh"], &dir.join("no-such-folder")).replace(&dir.display().to_string(), "DIR"),
-        shown(&Process::spawn_line("python3 'corridor.py", &dir, TIMEOUT).unwrap_err()),
+        start(&[], &dir),
     ]
     .join("\n\n");
     insta::assert_snapshot!(report);

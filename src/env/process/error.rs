@@ -11,18 +11,10 @@ const PROTOCOL: &str = "README \"Environment protocol\"";
 /// A process environment failed (README "Environment protocol").
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProcessError {
-    /// The command line of `environment process "..."` cannot be split into words.
-    #[error("cannot split the environment command `{line}`: {problem}")]
-    CommandLine {
-        /// The command line as written.
-        line: String,
-        /// What is wrong with it.
-        problem: super::argv::SplitError,
-    },
     /// The program could not be started.
     #[error("cannot start the environment process `{command}`: {reason}")]
     Start {
-        /// The command line (see [`super::argv::display`]).
+        /// The command line, long words shortened.
         command: String,
         /// The program (the first word).
         program: String,
@@ -122,6 +114,9 @@ pub enum StartFailure {
     /// The working directory is missing.
     #[error("the working directory `{0}` does not exist")]
     NoDirectory(String),
+    /// The command line has no words.
+    #[error("the command line is empty")]
+    Empty,
     /// Any other operating-system error.
     #[error("{0}")]
     Other(String),
@@ -191,10 +186,6 @@ impl ProcessError {
     /// How to fix it, for the error's hint.
     pub fn fix(&self) -> String {
         match self {
-            ProcessError::CommandLine { .. } => {
-                "quote the words as a shell would: `environment process \"python3 'my env.py' --fast\"`"
-                    .to_owned()
-            }
             ProcessError::Start {
                 program, reason, ..
             } => match reason {
@@ -209,6 +200,9 @@ impl ProcessError {
                 ),
                 StartFailure::NoDirectory(_) => {
                     "the environment runs in the rule file's folder; check that it exists".to_owned()
+                }
+                StartFailure::Empty => {
+                    "write the program and its arguments: `environment process \"python3 env.py\"`".to_owned()
                 }
                 StartFailure::Other(_) => format!("check that `{program}` can be run"),
             },

@@ -23,7 +23,7 @@ use serde_json::{Map, Value};
 
 use super::{EnvError, Outcome, Session};
 
-pub mod argv;
+mod argv;
 mod child;
 mod error;
 mod reply;
@@ -31,7 +31,6 @@ pub mod serve;
 mod spec;
 pub mod wire;
 
-pub use argv::{SplitError, split};
 pub use error::{ProcessError, ReplyProblem, StartFailure};
 pub use spec::{Actions, ProcessSpec};
 
@@ -62,7 +61,7 @@ pub struct Process {
 }
 
 impl Process {
-    /// Starts `argv` (program and arguments, see [`split`]) in the folder `dir`, asks for
+    /// Starts `argv` (program and arguments, see [`crate::env::command::split`]) in the folder `dir`, asks for
     /// its spec and checks the reply. `timeout` bounds the wait for every reply, the first
     /// included.
     ///
@@ -71,9 +70,10 @@ impl Process {
     pub fn spawn(argv: &[String], dir: &Path, timeout: Duration) -> Result<Process, EnvError> {
         let command = argv::display(argv);
         let Some(program) = argv.first() else {
-            return Err(ProcessError::CommandLine {
-                line: command,
-                problem: SplitError::Empty,
+            return Err(ProcessError::Start {
+                command,
+                program: String::new(),
+                reason: StartFailure::Empty,
             }
             .into());
         };
@@ -99,18 +99,6 @@ impl Process {
         let (line, reply) = process.exchange()?;
         process.spec = ProcessSpec::from_reply(&reply).map_err(|p| process.fail_reply(line, p))?;
         Ok(process)
-    }
-
-    /// Splits `line` as a shell would and starts it (see [`spawn`](Process::spawn)).
-    ///
-    /// # Errors
-    /// [`ProcessError::CommandLine`] for a line that cannot be split, else as `spawn`.
-    pub fn spawn_line(line: &str, dir: &Path, timeout: Duration) -> Result<Process, EnvError> {
-        let argv = split(line).map_err(|problem| ProcessError::CommandLine {
-            line: line.to_owned(),
-            problem,
-        })?;
-        Process::spawn(&argv, dir, timeout)
     }
 
     /// What the environment announced.
