@@ -269,3 +269,65 @@ fn a_process_environment_can_be_friq_itself() {
     assert_eq!(env.state(), Some(&obs[..]));
     assert!(obs[1] < 0.0, "{obs:?}");
 }
+
+/// Runs the `friq` binary in `dir`.
+fn friq_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_friq"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("friq runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[test]
+fn the_corridor_seed_learns_and_extracts() {
+    // The shipped files, with `$FRIQ_PYTHON` for `python3` (quoted: it may be any path).
+    let tmp = tempfile::tempdir().unwrap();
+    let examples = root().join("examples/envs");
+    let seed = std::fs::read_to_string(examples.join("corridor.frb")).unwrap();
+    let line = r#"environment process "python3 corridor.py""#;
+    assert!(seed.contains(line));
+    let python = python().replace('\\', r"\\").replace('\'', r"\'");
+    let seed = seed.replace(line, &format!(r#"environment process "'{python}' corridor.py""#));
+    std::fs::write(tmp.path().join("corridor.frb"), seed).unwrap();
+    let script = examples.join("corridor.py");
+    std::fs::copy(&script, tmp.path().join("corridor.py")).unwrap();
+    let out = friq_in(tmp.path(), &["extract", "corridor.frb", "-o", "out"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let summary = text(&out.stdout);
+    assert!(summary.contains("corridor: 4 -> "), "{summary}");
+    for file in ["learned.frb", "reduced.frb", "report.md"] {
+        assert!(tmp.path().join("out").join(file).is_file(), "{file}");
+    }
+    // The learned controller reaches the goal from every seeded start it is run from: `run`
+    // exits 1 when an episode fails. Its process line runs beside it.
+    std::fs::copy(&script, tmp.path().join("out/corridor.py")).unwrap();
+    let run = friq_in(tmp.path(), &["run", "out/learned.frb", "--episodes", "5"]);
+    assert_eq!(run.status.code(), Some(0), "{}{}", text(&run.stdout), text(&run.stderr));
+    assert_eq!(text(&run.stdout).matches("success").count(), 5);
+}
+
+#[test]
+fn training_keeps_what_it_learned_when_the_environment_dies() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("learned.frb");
+    let train = friq_in(
+        &fixtures(),
+        &["train", "dies_later.frb", "-o", out.to_str().unwrap()],
+    );
+    assert_eq!(train.status.code(), Some(2));
+    let stderr = text(&train.stderr);
+    assert!(
+        stderr.contains("error: episode 2, step 51: the environment process `sh dies_later.sh` exited (exit status: 4)"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("  | out of fuel after 150 steps"), "{stderr}");
+    let learned = std::fs::read_to_string(&out).expect("the learned rule file is written");
+    assert!(learned.contains(r#"rulebase "dies-later""#));
+    let log = std::fs::read_to_string(tmp.path().join("learned.log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 2, "a header and episode 1: {log}");
+}
