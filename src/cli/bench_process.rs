@@ -215,7 +215,9 @@ fn python() -> Result<String, Error> {
     } else {
         Err(Error::new(
             ErrorKind::Missing,
-            format!("the process benchmark runs Python environments with `{python}`, which does not run"),
+            format!(
+                "the process benchmark runs Python environments with `{python}`, which does not run"
+            ),
         )
         .hint("install Python 3, or set FRIQ_PYTHON to an interpreter"))
     }

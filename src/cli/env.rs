@@ -108,14 +108,14 @@ fn serve_builtin(name: &str) -> Result<(), crate::Error> {
     let (mut session, spec) = builtin(name)?;
     let stdin = std::io::stdin().lock();
     let stdout = std::io::stdout().lock();
-    serve::serve(&mut session, &spec, stdin, stdout).map_err(|e| {
-        crate::Error::from_io(format!("cannot serve environment `{name}`: {e}"), e)
-    })
+    serve::serve(&mut session, &spec, stdin, stdout)
+        .map_err(|e| crate::Error::from_io(format!("cannot serve environment `{name}`: {e}"), e))
 }
 
 /// A session of the built-in `name` (its own starts; a seed reaches its `reset`) and its spec.
 fn builtin(name: &str) -> Result<(Model, ProcessSpec), crate::Error> {
-    let unknown = |e: env::EnvError| crate::Error::new(crate::ErrorKind::UnknownName, e.to_string());
+    let unknown =
+        |e: env::EnvError| crate::Error::new(crate::ErrorKind::UnknownName, e.to_string());
     let shape = env::shape(name).ok_or_else(|| {
         unknown(env::by_name(name, &[]).expect_err("a name without a shape is unknown"))
     })?;
@@ -146,7 +146,10 @@ mod tests {
     fn every_builtin_is_listed_with_start_and_reward() {
         let text = super::list_text();
         for name in crate::env::NAMES {
-            assert!(text.contains(&format!("{name} (docs/friq-spec.md")), "{text}");
+            assert!(
+                text.contains(&format!("{name} (docs/friq-spec.md")),
+                "{text}"
+            );
         }
         assert!(text.contains("start    x = -0.5, v = 0\n"), "{text}");
         assert_eq!(text.matches("  reward   ").count(), crate::env::NAMES.len());

@@ -41,8 +41,12 @@ fn words(argv: &[&str]) -> Vec<String> {
 /// The corridor example of the README, started from its folder.
 fn corridor() -> Process {
     let argv = words(&[&python(), "corridor.py"]);
-    Process::spawn(&argv, &root().join("examples/envs"), Duration::from_secs(10))
-        .unwrap_or_else(|e| panic!("{e}"))
+    Process::spawn(
+        &argv,
+        &root().join("examples/envs"),
+        Duration::from_secs(10),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// An error as the user sees it: the message and the fix.
@@ -125,7 +129,10 @@ fn the_corridor_spec_is_checked_against_the_rule_base() {
     );
     let err = env.check_fit(1, &[-1.0, 0.5]).unwrap_err();
     assert!(
-        matches!(err, EnvError::Process(ProcessError::Action { index: 1, .. })),
+        matches!(
+            err,
+            EnvError::Process(ProcessError::Action { index: 1, .. })
+        ),
         "{err:?}"
     );
     // `$FRIQ_PYTHON` may be a long path.
@@ -220,9 +227,15 @@ fn env_serve_speaks_the_protocol() {
     let spec = s.ask(r#"{"op":"spec"}"#);
     assert_eq!(spec["observation"]["dims"], 2);
     assert_eq!(spec["observation"]["names"], serde_json::json!(["x", "v"]));
-    assert_eq!(spec["action"], serde_json::json!({"low": -1.0, "high": 1.0}));
+    assert_eq!(
+        spec["action"],
+        serde_json::json!({"low": -1.0, "high": 1.0})
+    );
     let early = s.ask(r#"{"op":"step","action":1}"#);
-    assert!(early["error"].as_str().unwrap().contains("send `reset`"), "{early}");
+    assert!(
+        early["error"].as_str().unwrap().contains("send `reset`"),
+        "{early}"
+    );
     let start = s.ask(r#"{"op":"reset","seed":null}"#);
     assert_eq!(start["obs"], serde_json::json!([-0.5, 0.0]));
     assert_eq!(start["state"], start["obs"]);
@@ -292,7 +305,10 @@ fn the_corridor_seed_learns_and_extracts() {
     let line = r#"environment process "python3 corridor.py""#;
     assert!(seed.contains(line));
     let python = python().replace('\\', r"\\").replace('\'', r"\'");
-    let seed = seed.replace(line, &format!(r#"environment process "'{python}' corridor.py""#));
+    let seed = seed.replace(
+        line,
+        &format!(r#"environment process "'{python}' corridor.py""#),
+    );
     std::fs::write(tmp.path().join("corridor.frb"), seed).unwrap();
     let script = examples.join("corridor.py");
     std::fs::copy(&script, tmp.path().join("corridor.py")).unwrap();
@@ -307,7 +323,13 @@ fn the_corridor_seed_learns_and_extracts() {
     // exits 1 when an episode fails. Its process line runs beside it.
     std::fs::copy(&script, tmp.path().join("out/corridor.py")).unwrap();
     let run = friq_in(tmp.path(), &["run", "out/learned.frb", "--episodes", "5"]);
-    assert_eq!(run.status.code(), Some(0), "{}{}", text(&run.stdout), text(&run.stderr));
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}{}",
+        text(&run.stdout),
+        text(&run.stderr)
+    );
     assert_eq!(text(&run.stdout).matches("success").count(), 5);
 }
 
@@ -325,7 +347,10 @@ fn training_keeps_what_it_learned_when_the_environment_dies() {
         stderr.contains("error: episode 2, step 51: the environment process `sh dies_later.sh` exited (exit status: 4)"),
         "{stderr}"
     );
-    assert!(stderr.contains("  | out of fuel after 150 steps"), "{stderr}");
+    assert!(
+        stderr.contains("  | out of fuel after 150 steps"),
+        "{stderr}"
+    );
     let learned = std::fs::read_to_string(&out).expect("the learned rule file is written");
     assert!(learned.contains(r#"rulebase "dies-later""#));
     let log = std::fs::read_to_string(tmp.path().join("learned.log.csv")).unwrap();

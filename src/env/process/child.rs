@@ -88,7 +88,9 @@ impl Running {
             Err(e) => {
                 let _ = child.kill();
                 let _ = child.wait();
-                return Err(StartFailure::Other(format!("cannot start a reader thread: {e}")));
+                return Err(StartFailure::Other(format!(
+                    "cannot start a reader thread: {e}"
+                )));
             }
         };
         Ok(Running {
@@ -314,8 +316,14 @@ mod tests {
                 Waited::Line(l) => l,
                 Waited::TimedOut => panic!("timed out (threaded: {threaded})"),
             };
-            assert_eq!(line(replies.next(Duration::from_secs(10))), Line::Text("one".into()));
-            assert!(matches!(replies.next(Duration::from_millis(20)), Waited::TimedOut));
+            assert_eq!(
+                line(replies.next(Duration::from_secs(10))),
+                Line::Text("one".into())
+            );
+            assert!(matches!(
+                replies.next(Duration::from_millis(20)),
+                Waited::TimedOut
+            ));
             drop(child.stdin.take());
             let last = line(replies.next(Duration::from_secs(10)));
             assert_eq!(last, Line::Text("partial".into()));

@@ -243,7 +243,9 @@ impl Session for Process {
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
         self.request.clear();
         match seed {
-            Some(s) => self.request.push_str(&format!(r#"{{"op":"reset","seed":{s}}}"#)),
+            Some(s) => self
+                .request
+                .push_str(&format!(r#"{{"op":"reset","seed":{s}}}"#)),
             None => self.request.push_str(r#"{"op":"reset","seed":null}"#),
         }
         let (line, reply) = self.exchange()?;

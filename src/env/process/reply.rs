@@ -54,10 +54,9 @@ pub fn number(v: &Value, field: impl FnOnce() -> String) -> Result<f64, ReplyPro
 
 /// The finite number under `key`.
 pub fn required_number(reply: &Map<String, Value>, key: &'static str) -> Result<f64, ReplyProblem> {
-    number(
-        reply.get(key).ok_or(ReplyProblem::Missing(key))?,
-        || key.to_owned(),
-    )
+    number(reply.get(key).ok_or(ReplyProblem::Missing(key))?, || {
+        key.to_owned()
+    })
 }
 
 /// The boolean under `key`: JSON `true` or `false`, not 0 or 1.
@@ -126,7 +125,10 @@ mod tests {
             flag(&m, "terminated").unwrap_err().to_string(),
             "`terminated` must be `true` or `false`, not `1`"
         );
-        assert_eq!(flag(&m, "truncated"), Err(ReplyProblem::Missing("truncated")));
+        assert_eq!(
+            flag(&m, "truncated"),
+            Err(ReplyProblem::Missing("truncated"))
+        );
         let mut state = Vec::new();
         assert_eq!(
             numbers(&m, "state", &mut state).unwrap_err().to_string(),
@@ -138,7 +140,10 @@ mod tests {
     fn lines_that_are_not_objects() {
         assert_eq!(parse("[1]"), Err(ReplyProblem::NotObject));
         assert_eq!(parse(r#"{"obs":[NaN]}"#), Err(ReplyProblem::NonFinite));
-        assert_eq!(parse(r#"{"obs":[-Infinity]}"#), Err(ReplyProblem::NonFinite));
+        assert_eq!(
+            parse(r#"{"obs":[-Infinity]}"#),
+            Err(ReplyProblem::NonFinite)
+        );
         assert!(matches!(parse("hello"), Err(ReplyProblem::NotJson(_))));
         assert_eq!(
             parse(r#"{"error":"no such op"}"#),

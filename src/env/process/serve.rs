@@ -184,10 +184,7 @@ impl Server<'_> {
             None => return self.refuse("the step has no `action`".to_owned()),
             Some((_, Some(a))) if self.spec.actions.resolve(a).is_some() => a,
             Some((v, _)) => {
-                return self.refuse(format!(
-                    "`action` must be {}, not `{v}`",
-                    self.spec.actions
-                ));
+                return self.refuse(format!("`action` must be {}, not `{v}`", self.spec.actions));
             }
         };
         let outcome = match self.session.step(action, &mut self.obs) {

@@ -91,9 +91,14 @@ impl ProcessSpec {
         let names = match observation.get("names") {
             None | Some(Value::Null) => None,
             Some(Value::Array(a))
-                if a.len() == dims && a.iter().all(|n| n.as_str().is_some_and(|s| !s.is_empty())) =>
+                if a.len() == dims
+                    && a.iter().all(|n| n.as_str().is_some_and(|s| !s.is_empty())) =>
             {
-                Some(a.iter().filter_map(|n| n.as_str().map(String::from)).collect())
+                Some(
+                    a.iter()
+                        .filter_map(|n| n.as_str().map(String::from))
+                        .collect(),
+                )
             }
             Some(_) => {
                 return Err(reply::invalid(
@@ -197,16 +202,28 @@ mod tests {
 
     #[test]
     fn reads_both_kinds_of_action_and_round_trips() {
-        let s = spec(r#"{"observation":{"dims":2,"names":["x","v"]},"action":{"values":[-1,0,1]}}"#)
-            .unwrap();
+        let s =
+            spec(r#"{"observation":{"dims":2,"names":["x","v"]},"action":{"values":[-1,0,1]}}"#)
+                .unwrap();
         assert_eq!(s.dims, 2);
-        assert_eq!(s.names.as_deref(), Some(&["x".to_owned(), "v".to_owned()][..]));
+        assert_eq!(
+            s.names.as_deref(),
+            Some(&["x".to_owned(), "v".to_owned()][..])
+        );
         assert_eq!(s.actions, Actions::Values(vec![-1.0, 0.0, 1.0]));
         let r = spec(r#"{"observation":{"dims":1},"action":{"low":-2,"high":2.5}}"#).unwrap();
-        assert_eq!(r.actions, Actions::Range { low: -2.0, high: 2.5 });
+        assert_eq!(
+            r.actions,
+            Actions::Range {
+                low: -2.0,
+                high: 2.5
+            }
+        );
         assert_eq!(r.names, None);
         for s in [s, r] {
-            let Value::Object(m) = s.to_reply() else { unreachable!() };
+            let Value::Object(m) = s.to_reply() else {
+                unreachable!()
+            };
             assert_eq!(ProcessSpec::from_reply(&m).unwrap(), s);
         }
     }
@@ -214,7 +231,10 @@ mod tests {
     #[test]
     fn a_bad_spec_names_the_field() {
         let err = |t: &str| spec(t).unwrap_err().to_string();
-        assert_eq!(err(r#"{"action":{"values":[1]}}"#), "the field `observation` is missing");
+        assert_eq!(
+            err(r#"{"action":{"values":[1]}}"#),
+            "the field `observation` is missing"
+        );
         assert_eq!(
             err(r#"{"observation":{"dims":0},"action":{"values":[1]}}"#),
             "`observation.dims` must be a whole number from 1 to 65536"
@@ -244,7 +264,10 @@ mod tests {
             names: Some(vec!["x".into(), "v".into()]),
             actions: Actions::Values(vec![-0.4, 0.0, 1.0]),
         };
-        assert_eq!(s.check_fit("env", 2, &[-0.3999999999999999, 0.0, 1.0]), Ok(()));
+        assert_eq!(
+            s.check_fit("env", 2, &[-0.3999999999999999, 0.0, 1.0]),
+            Ok(())
+        );
         assert_eq!(
             s.check_fit("env", 3, &[0.0]).unwrap_err().to_string(),
             "the environment process `env` observes 2 values (`x`, `v`), the rule-base has 3 state dimensions"
@@ -256,7 +279,10 @@ mod tests {
             "the environment process `env` does not take the action value 0.5 (action term 1, 0-based); it takes one of -0.4, 0, 1"
         );
         let range = ProcessSpec {
-            actions: Actions::Range { low: -1.0, high: 1.0 },
+            actions: Actions::Range {
+                low: -1.0,
+                high: 1.0,
+            },
             ..s
         };
         assert!(range.check_fit("env", 2, &[-1.0, 1.0]).is_ok());

@@ -136,19 +136,23 @@ mod tests {
     #[test]
     fn reads_lines_up_to_the_cap() {
         let text = |s: &str| Line::Text(s.to_owned());
-        assert_eq!(lines(b"ab\r\ncdefg\n\nlast", 8), [
-            text("ab"),
-            text("cdefg"),
-            text(""),
-            text("last")
-        ]);
+        assert_eq!(
+            lines(b"ab\r\ncdefg\n\nlast", 8),
+            [text("ab"), text("cdefg"), text(""), text("last")]
+        );
         // Exactly the cap fits (the newline is not counted); one more byte does not.
-        assert_eq!(lines(b"12345678\n123456789\nok\n", 8), [
-            text("12345678"),
-            Line::TooLong("12345678".to_owned()),
-            text("ok")
-        ]);
-        assert_eq!(lines(b"\xff\xfe\n", 8), [Line::NotUtf8("\u{fffd}\u{fffd}".to_owned())]);
+        assert_eq!(
+            lines(b"12345678\n123456789\nok\n", 8),
+            [
+                text("12345678"),
+                Line::TooLong("12345678".to_owned()),
+                text("ok")
+            ]
+        );
+        assert_eq!(
+            lines(b"\xff\xfe\n", 8),
+            [Line::NotUtf8("\u{fffd}\u{fffd}".to_owned())]
+        );
         assert_eq!(lines(b"", 8), []);
     }
 
@@ -165,6 +169,9 @@ mod tests {
     fn shown_cuts_long_lines() {
         assert_eq!(shown("{}"), "{}");
         let long = "é".repeat(250);
-        assert_eq!(shown(&long), format!("{}… (250 characters)", "é".repeat(200)));
+        assert_eq!(
+            shown(&long),
+            format!("{}… (250 characters)", "é".repeat(200))
+        );
     }
 }
