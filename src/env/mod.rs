@@ -162,9 +162,16 @@ pub enum EnvError {
         /// What is wrong with the grid.
         reason: String,
     },
-    /// A process environment failed or does not fit (README "Environment protocol").
+    /// A process environment failed or does not fit (README "Environment protocol"). Boxed:
+    /// it carries the request and the reply, and `EnvError` travels in every step's `Result`.
     #[error(transparent)]
-    Process(#[from] process::ProcessError),
+    Process(Box<process::ProcessError>),
+}
+
+impl From<process::ProcessError> for EnvError {
+    fn from(e: process::ProcessError) -> EnvError {
+        EnvError::Process(Box::new(e))
+    }
 }
 
 /// What a rule-base must fit to run in a known environment (spec 4.1–4.3).

@@ -115,23 +115,27 @@ fn the_corridor_example_runs_an_episode() {
 #[test]
 fn the_corridor_spec_is_checked_against_the_rule_base() {
     let env = corridor();
-    let err = env.check_fit(2, &[0.0]).unwrap_err();
+    let process_error = |e: EnvError| match e {
+        EnvError::Process(p) => *p,
+        other => panic!("{other:?}"),
+    };
+    let err = process_error(env.check_fit(2, &[0.0]).unwrap_err());
     assert!(
         matches!(
             err,
-            EnvError::Process(ProcessError::Dimensions {
+            ProcessError::Dimensions {
                 observed: 1,
                 found: 2,
                 ..
-            })
+            }
         ),
         "{err:?}"
     );
     let err = env.check_fit(1, &[-1.0, 0.5]).unwrap_err();
     assert!(
         matches!(
-            err,
-            EnvError::Process(ProcessError::Action { index: 1, .. })
+            process_error(err.clone()),
+            ProcessError::Action { index: 1, .. }
         ),
         "{err:?}"
     );
