@@ -33,11 +33,7 @@ pub enum Line {
 pub fn read_line(reader: &mut impl BufRead, buf: &mut Vec<u8>, cap: usize) -> io::Result<Line> {
     buf.clear();
     loop {
-        let available = match reader.fill_buf() {
-            Ok(b) => b,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(e),
-        };
+        let available = fill(reader)?;
         if available.is_empty() {
             return Ok(if buf.is_empty() {
                 Line::Eof
@@ -64,6 +60,20 @@ pub fn read_line(reader: &mut impl BufRead, buf: &mut Vec<u8>, cap: usize) -> io
     }
 }
 
+/// The reader's buffered bytes, reading more when it is empty (empty at the end), retrying
+/// an interrupted read.
+fn fill(reader: &mut impl BufRead) -> io::Result<&[u8]> {
+    loop {
+        match reader.fill_buf() {
+            Ok(_) => break,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    // Buffered now (or at the end): this call reads again only at the end.
+    reader.fill_buf()
+}
+
 /// The line in `buf` (its `\n` removed) as text, dropping a `\r` before the end.
 fn finish(buf: &mut Vec<u8>) -> Line {
     if buf.last() == Some(&b'\r') {
@@ -81,11 +91,7 @@ fn finish(buf: &mut Vec<u8>) -> Line {
 /// The reader's I/O error.
 pub fn skip_line(reader: &mut impl BufRead) -> io::Result<()> {
     loop {
-        let available = match reader.fill_buf() {
-            Ok(b) => b,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(e),
-        };
+        let available = fill(reader)?;
         if available.is_empty() {
             return Ok(());
         }
