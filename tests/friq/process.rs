@@ -360,3 +360,31 @@ fn training_keeps_what_it_learned_when_the_environment_dies() {
     let log = std::fs::read_to_string(tmp.path().join("learned.log.csv")).unwrap();
     assert_eq!(log.lines().count(), 2, "a header and episode 1: {log}");
 }
+
+#[test]
+fn env_list_names_every_builtin() {
+    let out = friq_in(&root(), &["env", "list", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let list: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let names: Vec<&str> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, friq::env::NAMES);
+    let cartpole = &list[0];
+    assert_eq!(
+        cartpole["states"],
+        serde_json::json!(["x", "xd", "θ", "θd"])
+    );
+    assert_eq!(
+        cartpole["actions"],
+        serde_json::json!({"low": -1.0, "high": 1.0})
+    );
+    assert_eq!(cartpole["start"], "x = 1, xd = 0, θ = 0, θd = 0");
+    assert!(cartpole["reward"].as_str().unwrap().contains("terminated"));
+    let unknown = friq_in(&root(), &["env", "serve", "cartpol"]);
+    assert_eq!(unknown.status.code(), Some(2));
+    assert!(text(&unknown.stderr).contains("(did you mean `cartpole`?)"));
+}

@@ -58,7 +58,8 @@ impl fmt::Display for Actions {
 
 impl Actions {
     /// The value the environment takes for the action term `value`: the matching allowed
-    /// value (see [`ACTION_TOLERANCE`]), or `value` itself in a range. O(allowed values).
+    /// value (within 1e-9 relative, at least 1e-9), or `value` itself in a range. O(allowed
+    /// values).
     pub fn resolve(&self, value: f64) -> Option<f64> {
         match self {
             Actions::Values(allowed) => allowed.iter().copied().find(|&a| {
