@@ -316,7 +316,9 @@ impl<'s> Lowerer<'s> {
     fn environment(&mut self, target: Pair<'_, G>) -> EnvironmentDecl {
         match target.as_rule() {
             G::env_process => {
-                let command = self.string(first(target.clone()));
+                let mut parts = target.clone().into_inner();
+                let command = self.string(parts.next().expect("a command string"));
+                let folder = parts.next().map(|f| self.string(first(f)));
                 if crate::env::command::split(&command).is_none_or(|argv| argv.is_empty()) {
                     self.error(
                         ErrorKind::InvalidValue,
@@ -325,8 +327,12 @@ impl<'s> Lowerer<'s> {
                     )
                     .hint_mut("give the program and its arguments, e.g. `environment process \"python3 my_env.py\"`");
                 }
-                // `load` sets the folder of the file.
-                EnvironmentDecl::Process { command, dir: None }
+                // `load` resolves the folder against the file's folder.
+                EnvironmentDecl::Process {
+                    dir: folder.as_ref().map(std::path::PathBuf::from),
+                    command,
+                    folder,
+                }
             }
             G::env_gymnasium => EnvironmentDecl::Gymnasium(self.string(first(target))),
             _ => {

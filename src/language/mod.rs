@@ -48,10 +48,15 @@ pub fn load(path: &Path) -> Result<RuleBase, Diagnostics> {
 pub fn load_with_warnings(path: &Path) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
     let (mut rb, warnings) = parse_with_warnings(&Source::new(path.display().to_string(), text))?;
-    // A process environment starts in the rule file's folder (README "Environment protocol").
-    if let Some(crate::model::EnvironmentDecl::Process { dir, .. }) = &mut rb.environment {
-        let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
-        *dir = Some(folder.map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf));
+    // A process environment starts in the rule file's folder, or in the folder its `in`
+    // gives relative to it (README "Environment protocol").
+    if let Some(crate::model::EnvironmentDecl::Process { dir, folder, .. }) = &mut rb.environment {
+        let base = path.parent().filter(|p| !p.as_os_str().is_empty());
+        let base = base.map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
+        *dir = Some(match folder {
+            Some(f) => base.join(f),
+            None => base,
+        });
     }
     Ok((rb, warnings))
 }

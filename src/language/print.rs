@@ -21,8 +21,14 @@ pub fn print(rb: &RuleBase) -> String {
         Some(EnvironmentDecl::Builtin(name)) => {
             let _ = writeln!(out, "environment {name}");
         }
-        Some(EnvironmentDecl::Process { command, .. }) => {
-            let _ = writeln!(out, "environment process {}", quote_string(command));
+        Some(EnvironmentDecl::Process {
+            command, folder, ..
+        }) => {
+            let _ = write!(out, "environment process {}", quote_string(command));
+            if let Some(folder) = folder {
+                let _ = write!(out, " in {}", quote_string(folder));
+            }
+            out.push('\n');
         }
         Some(EnvironmentDecl::Gymnasium(id)) => {
             let _ = writeln!(out, "environment gymnasium {}", quote_string(id));

@@ -114,7 +114,7 @@ impl Problem {
     pub fn with_config(rb: &RuleBase, config: LearnConfig) -> Result<Problem, Diagnostics> {
         let source = match environment_decl(rb)? {
             EnvironmentDecl::Builtin(name) => builtin(name, rb)?,
-            EnvironmentDecl::Process { command, dir } => Source::Process {
+            EnvironmentDecl::Process { command, dir, .. } => Source::Process {
                 argv: env::command::split(command)
                     .filter(|argv| !argv.is_empty())
                     .ok_or_else(|| {

@@ -13,8 +13,11 @@ pub enum EnvironmentDecl {
     Process {
         /// The command line, split as a shell would (without a shell) when it starts.
         command: String,
-        /// The folder of the file the line was read from (`None`: the current folder).
-        /// Not part of the text.
+        /// The folder the process starts in, as the file writes it after `in` (relative to
+        /// the file's folder); `None` is the file's folder itself.
+        folder: Option<String>,
+        /// That folder resolved against the file's folder when the file was loaded (`None`:
+        /// the current folder). Not part of the text.
         dir: Option<PathBuf>,
     },
     /// `environment gymnasium "ID"`: a Gymnasium task through friq's bridge.
@@ -45,7 +48,15 @@ impl EnvironmentDecl {
         let text = text.trim();
         let quoted = |rest: &str| serde_json::from_str::<String>(rest.trim()).ok();
         if let Some(rest) = text.strip_prefix("process ") {
-            return quoted(rest).map(|command| EnvironmentDecl::Process { command, dir: None });
+            let (command, folder) = match rest.split_once(" in ") {
+                Some((c, f)) => (quoted(c)?, Some(quoted(f)?)),
+                None => (quoted(rest)?, None),
+            };
+            return Some(EnvironmentDecl::Process {
+                command,
+                folder,
+                dir: None,
+            });
         }
         if let Some(rest) = text.strip_prefix("gymnasium ") {
             return quoted(rest).map(EnvironmentDecl::Gymnasium);
@@ -68,7 +79,15 @@ impl fmt::Display for EnvironmentDecl {
         let quote = |s: &str| serde_json::to_string(s).unwrap_or_default();
         match self {
             EnvironmentDecl::Builtin(name) => f.write_str(name),
-            EnvironmentDecl::Process { command, .. } => write!(f, "process {}", quote(command)),
+            EnvironmentDecl::Process {
+                command, folder, ..
+            } => {
+                write!(f, "process {}", quote(command))?;
+                match folder {
+                    Some(folder) => write!(f, " in {}", quote(folder)),
+                    None => Ok(()),
+                }
+            }
             EnvironmentDecl::Gymnasium(id) => write!(f, "gymnasium {}", quote(id)),
         }
     }
@@ -110,6 +129,12 @@ mod tests {
             EnvironmentDecl::Builtin("CartPole-v1".into()),
             EnvironmentDecl::Process {
                 command: "python3 \"my env.py\" --fast".into(),
+                folder: None,
+                dir: None,
+            },
+            EnvironmentDecl::Process {
+                command: "python3 env.py".into(),
+                folder: Some("../envs".into()),
                 dir: None,
             },
             EnvironmentDecl::Gymnasium("CartPole-v1".into()),

@@ -45,6 +45,37 @@ pub(crate) fn prepare_folder(dir: &Path) -> Result<(), Error> {
         .map_err(|e| Error::io(dir, "write into the folder", e))
 }
 
+/// Point a process environment's folder at where it is from `out`'s folder: a rule file
+/// written elsewhere than its seed keeps starting the program where the seed did (the `in`
+/// of `environment process "..." in "FOLDER"`). Nothing changes for other environments or
+/// when both folders are the same.
+pub(crate) fn relocate(rb: &mut crate::RuleBase, out: &Path) {
+    let Some(crate::model::EnvironmentDecl::Process {
+        folder,
+        dir: Some(dir),
+        ..
+    }) = &mut rb.environment
+    else {
+        return;
+    };
+    let (Ok(target), Ok(from)) = (dir.canonicalize(), folder_of(out).canonicalize()) else {
+        return;
+    };
+    let common = target
+        .components()
+        .zip(from.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    let mut rel = std::path::PathBuf::new();
+    for _ in from.components().skip(common) {
+        rel.push("..");
+    }
+    for c in target.components().skip(common) {
+        rel.push(c);
+    }
+    *folder = (!rel.as_os_str().is_empty()).then(|| rel.to_string_lossy().into_owned());
+}
+
 /// Write a rule file and its log as a pair: both temp files are written and synced first,
 /// then the log is renamed into place, then the rule file. A failure before the renames
 /// leaves both old files; a crash between them leaves a new log beside the old rule file,

@@ -102,7 +102,8 @@ fn write(
     out: &Path,
 ) -> Result<Reduced, Diagnostics> {
     let log = ReductionLog::from_report(&report);
-    let reduced = provenance::reduced_rulebase(rb, &report, config, &log);
+    let mut reduced = provenance::reduced_rulebase(rb, &report, config, &log);
+    output::relocate(&mut reduced, out);
     let text = language::print(&reduced);
     // Same input, same bytes: the file holds no time. It must read back, too.
     language::parse_str(&out.display().to_string(), &text)

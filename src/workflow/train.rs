@@ -75,6 +75,7 @@ pub fn train_to_file(
     let mut learned = learner.rulebase(&rb);
     let config = learner.problem().config();
     provenance::annotate_training(&mut learned, seed, &changes, &summary, config, &log);
+    output::relocate(&mut learned, out);
     let text = language::print(&learned);
     // What we write must read back: `check` accepts it and `train` can continue from it.
     language::parse_str(&out.display().to_string(), &text)?;

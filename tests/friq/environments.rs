@@ -332,3 +332,32 @@ fn a_failing_environment_keeps_what_was_learned() {
     );
     assert_eq!(learner.rulebase(&rb).rules.len(), rb.rules.len());
 }
+
+#[test]
+fn a_learned_process_file_written_elsewhere_still_finds_its_program() {
+    let dir = tempfile::tempdir().unwrap();
+    let learned = dir.path().join("deep/learned.frb");
+    let learned = learned.to_str().unwrap();
+    friq_ok(&[
+        "train",
+        "examples/envs/corridor.frb",
+        "-o",
+        learned,
+        "--max-episodes",
+        "3",
+        "-q",
+    ]);
+    let text = std::fs::read_to_string(learned).unwrap();
+    assert!(
+        text.contains("environment process \"python3 corridor.py\" in \""),
+        "{text}"
+    );
+    // Run from another working directory: the folder is relative to the file.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_friq"))
+        .args(["run", learned])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stdout(&o).contains("episode 1:"), "{}", stdout(&o));
+}
