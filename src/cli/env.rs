@@ -79,7 +79,7 @@ fn list_text() -> String {
     for s in shapes() {
         let (low, high) = s.actions;
         out.push_str(&format!(
-            "{} (docs/friq-spec.md {})\n  state    {} dimensions: {}\n  actions  from {} to {}\n  start    {}\n  reward   {}\n",
+            "{} ({})\n  state    {} dimensions: {}\n  actions  from {} to {}\n  start    {}\n  reward   {}\n",
             s.name,
             s.section,
             s.states.len(),

@@ -29,8 +29,16 @@ pub use model::{Model, episode_seed};
 pub use mountaincar::MountainCar;
 pub use session::{Outcome, Session};
 
-/// The names of the known environments, in the order of spec 4.1–4.3.
-pub const NAMES: &[&str] = &[cartpole::NAME, mountaincar::NAME, acrobot::NAME];
+/// The names of the known environments: the benchmarks in the order of spec 4.1–4.3, then the
+/// Gymnasium-exact presets under their Gymnasium ids (docs/gymnasium.md).
+pub const NAMES: &[&str] = &[
+    cartpole::NAME,
+    mountaincar::NAME,
+    acrobot::NAME,
+    gymnasium::IDS[0],
+    gymnasium::IDS[1],
+    gymnasium::IDS[2],
+];
 
 /// A benchmark environment (spec 4).
 ///
@@ -152,6 +160,30 @@ pub enum EnvError {
         /// The largest action value the environment takes.
         max: f64,
     },
+    /// An action value that is not one of a discrete environment's action indices (the
+    /// Gymnasium presets take the indices `0..n`, docs/gymnasium.md 1).
+    #[error(
+        "environment `{env}` takes the action indices 0 to {last}, {whose} {value}",
+        whose = if .index.is_some() { "the rule-base has" } else { "got the action value" },
+        value = crate::number::format(*.value)
+    )]
+    NotAnActionIndex {
+        /// The environment's name.
+        env: &'static str,
+        /// The 0-based index of the action value in the rule-base's action grid, when known
+        /// (a fit check knows it, a running session does not).
+        index: Option<usize>,
+        /// The action value.
+        value: f64,
+        /// The largest action index.
+        last: usize,
+    },
+    /// A step of a session that was never reset (Gymnasium's `ResetNeeded`).
+    #[error("environment `{env}`: `step` before the first `reset`")]
+    ResetNeeded {
+        /// The environment's name.
+        env: &'static str,
+    },
     /// A state grid cannot be used for quantisation.
     #[error("environment `{env}`, state dimension {dim} (0-based): {reason}")]
     InvalidGrid {
@@ -183,7 +215,7 @@ pub struct Shape {
     pub states: &'static [&'static str],
     /// The smallest and largest action value the dynamics take (before the action scaling).
     pub actions: (f64, f64),
-    /// The spec section describing the environment.
+    /// The document section describing the environment (`docs/friq-spec.md 4.1`).
     pub section: &'static str,
     /// The default start state, for `friq env list`.
     pub start: &'static str,
@@ -199,7 +231,7 @@ const SHAPES: &[Shape] = &[
         name: cartpole::NAME,
         states: &["x", "xd", "θ", "θd"],
         actions: (-1.0, 1.0),
-        section: "4.1",
+        section: "docs/friq-spec.md 4.1",
         start: "x = 1, xd = 0, θ = 0, θd = 0",
         reward: "-10000 - 50|x| - 100|θ| and terminated when |x| > 4 or |θ| > π/4; else 10 - 1000θ² - 5|x| - 10θd",
     },
@@ -207,7 +239,7 @@ const SHAPES: &[Shape] = &[
         name: mountaincar::NAME,
         states: &["x", "v"],
         actions: (-1.0, 1.0),
-        section: "4.2",
+        section: "docs/friq-spec.md 4.2",
         start: "x = -0.5, v = 0",
         reward: "+1000 and terminated when x ≥ 0.45; else -10",
     },
@@ -215,7 +247,7 @@ const SHAPES: &[Shape] = &[
         name: acrobot::NAME,
         states: &["t1", "t2", "w1", "w2"],
         actions: (-1.0, 1.0),
-        section: "4.3",
+        section: "docs/friq-spec.md 4.3",
         start: "t1 = 0, t2 = 0, w1 = 0, w2 = 0",
         reward: "+1000 and terminated when -cos t1 - cos t2 ≥ 1; else -10",
     },
@@ -223,7 +255,10 @@ const SHAPES: &[Shape] = &[
 
 /// The shape of the environment called `name`, if it is known.
 pub fn shape(name: &str) -> Option<&'static Shape> {
-    SHAPES.iter().find(|s| s.name == name)
+    SHAPES
+        .iter()
+        .chain(&gymnasium::SHAPES)
+        .find(|s| s.name == name)
 }
 
 /// Checks that a rule-base with `state_dims` state dimensions and the action values `actions`
@@ -232,7 +267,9 @@ pub fn shape(name: &str) -> Option<&'static Shape> {
 ///
 /// # Errors
 /// [`EnvError::UnknownName`], [`EnvError::DimensionMismatch`], or
-/// [`EnvError::ActionOutOfRange`] for the first action value outside the environment's range.
+/// [`EnvError::ActionOutOfRange`] for the first action value outside the environment's range,
+/// [`EnvError::NotAnActionIndex`] for the first one of a discrete environment (a Gymnasium
+/// preset) that is not one of its action indices.
 pub fn check_fit(name: &str, state_dims: usize, actions: &[f64]) -> Result<(), EnvError> {
     let Some(shape) = shape(name) else {
         return Err(EnvError::UnknownName {
@@ -246,6 +283,20 @@ pub fn check_fit(name: &str, state_dims: usize, actions: &[f64]) -> Result<(), E
             expected: shape.states.len(),
             found: state_dims,
         });
+    }
+    if let Some(count) = gymnasium::action_count(shape.name) {
+        return match actions
+            .iter()
+            .position(|&a| gymnasium::action_index(a, count).is_none())
+        {
+            Some(index) => Err(EnvError::NotAnActionIndex {
+                env: shape.name,
+                index: Some(index),
+                value: actions[index],
+                last: count - 1,
+            }),
+            None => Ok(()),
+        };
     }
     let (min, max) = shape.actions;
     match actions.iter().position(|a| !(min..=max).contains(a)) {
@@ -266,7 +317,7 @@ impl EnvError {
         match self {
             EnvError::DimensionMismatch { env, .. } => shape(env).map(|s| {
                 format!(
-                    "`{env}` reads {} state dimensions, in this order: {} (docs/friq-spec.md {})",
+                    "`{env}` reads {} state dimensions, in this order: {} ({})",
                     s.states.len(),
                     s.states.join(", "),
                     s.section
@@ -274,13 +325,20 @@ impl EnvError {
             }),
             EnvError::ActionOutOfRange { env, min, max, .. } => shape(env).map(|s| {
                 format!(
-                    "`{env}` takes action values from {} to {}; keep the action terms in that range (docs/friq-spec.md {})",
+                    "`{env}` takes action values from {} to {}; keep the action terms in that range ({})",
                     crate::number::format(*min),
                     crate::number::format(*max),
                     s.section
                 )
             }),
             EnvError::Process(e) => Some(e.fix()),
+            EnvError::NotAnActionIndex { env, last, .. } => Some(format!(
+                "the action terms of `{env}` are its action indices: {}",
+                (0..=*last).map(|i| i.to_string()).collect::<Vec<_>>().join(", ")
+            )),
+            EnvError::ResetNeeded { .. } => {
+                Some("call `reset` once before the first `step`".to_owned())
+            }
             EnvError::UnknownName { .. } | EnvError::InvalidGrid { .. } => None,
         }
     }
@@ -416,7 +474,20 @@ mod tests {
 
     #[test]
     fn names_are_the_registry_names() {
-        assert_eq!(NAMES, &["cartpole", "mountaincar", "acrobot"]);
+        assert_eq!(
+            NAMES,
+            &[
+                "cartpole",
+                "mountaincar",
+                "acrobot",
+                "CartPole-v1",
+                "MountainCar-v0",
+                "Acrobot-v1"
+            ]
+        );
+        for name in NAMES {
+            assert_eq!(shape(name).map(|s| s.name), Some(*name));
+        }
         for (name, dims) in [("cartpole", 4), ("mountaincar", 2), ("acrobot", 4)] {
             let env = by_name(name, &grids(dims)).unwrap();
             assert_eq!(env.name(), name);
@@ -438,7 +509,8 @@ mod tests {
         assert_eq!(
             err.to_string(),
             "unknown environment `cart-pole`; known environments: \
-             cartpole, mountaincar, acrobot (did you mean `cartpole`?)"
+             cartpole, mountaincar, acrobot, CartPole-v1, MountainCar-v0, Acrobot-v1 \
+             (did you mean `cartpole`?)"
         );
         let err = by_name("MountainCar", &grids(2)).unwrap_err();
         assert!(err.to_string().ends_with("(did you mean `mountaincar`?)"));
@@ -447,7 +519,8 @@ mod tests {
         let err = by_name("pendulum", &grids(1)).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "unknown environment `pendulum`; known environments: cartpole, mountaincar, acrobot"
+            "unknown environment `pendulum`; known environments: \
+             cartpole, mountaincar, acrobot, CartPole-v1, MountainCar-v0, Acrobot-v1"
         );
     }
 

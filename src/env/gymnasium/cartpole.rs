@@ -86,4 +86,16 @@ impl<T: Libm> Dynamics for CartPole<T> {
     fn observe(state: &[f64; 4]) -> [f32; 4] {
         to_f32(*state)
     }
+
+    fn memory(&self) -> f64 {
+        f64::from(u8::from(self.terminated))
+    }
+
+    fn set_memory(&mut self, memory: f64) -> bool {
+        let valid = memory == 0.0 || memory == 1.0;
+        if valid {
+            self.terminated = memory == 1.0;
+        }
+        valid
+    }
 }

@@ -10,18 +10,23 @@
 //! places where the platform's floating point lets results differ, and by how much.
 //!
 //! The interface is Gymnasium's: [`Gym::reset`] with an optional seed, [`Gym::step`] with an
-//! action index giving the observation, reward, `terminated` and `truncated`. These types
-//! stand alone for now: they are not yet behind friq's [`Environment`](super::Environment)
-//! trait nor reachable from rule files.
+//! action index giving the observation, reward, `terminated` and `truncated`. Every preset is
+//! also a [`Session`](super::Session) (module [`session`]): a rule file names it by its id
+//! (`environment CartPole-v1`) and its action terms are the action indices.
+//!
+//! [`bridge_argv`] runs Gymnasium itself instead, any task, through the Python bridge
+//! `bridges/gymnasium_env.py` (`environment gymnasium "ID"`, README "Gymnasium").
 
 use std::fmt;
 
+use super::Shape;
 use crate::{Error, ErrorKind};
 
 pub mod acrobot;
 pub mod cartpole;
 pub mod mountaincar;
 pub mod seeding;
+pub mod session;
 
 pub use acrobot::Acrobot;
 pub use cartpole::CartPole;
@@ -35,6 +40,86 @@ pub const IDS: &[&str] = &[
     <Acrobot as Dynamics>::ID,
 ];
 
+/// The presets' shapes for the fit check ([`super::check_fit`]), in the order of [`IDS`]: the
+/// observation's entries (as Gymnasium's documentation names them) and the action indices.
+pub(crate) const SHAPES: [Shape; 3] = [
+    Shape {
+        name: <CartPole as Dynamics>::ID,
+        states: &["x", "x_dot", "theta", "theta_dot"],
+        actions: (0.0, 1.0),
+        section: "docs/gymnasium.md 3.1",
+    },
+    Shape {
+        name: <MountainCar as Dynamics>::ID,
+        states: &["position", "velocity"],
+        actions: (0.0, 2.0),
+        section: "docs/gymnasium.md 3.2",
+    },
+    Shape {
+        name: <Acrobot as Dynamics>::ID,
+        states: &[
+            "cos_theta1",
+            "sin_theta1",
+            "cos_theta2",
+            "sin_theta2",
+            "theta1_dot",
+            "theta2_dot",
+        ],
+        actions: (0.0, 2.0),
+        section: "docs/gymnasium.md 3.3",
+    },
+];
+
+/// The number of discrete actions of the preset `id`, `None` when `id` is not a preset.
+pub fn action_count(id: &str) -> Option<usize> {
+    match id {
+        <CartPole as Dynamics>::ID => Some(CartPole::<CoreMath>::ACTIONS),
+        <MountainCar as Dynamics>::ID => Some(MountainCar::<CoreMath>::ACTIONS),
+        <Acrobot as Dynamics>::ID => Some(Acrobot::<CoreMath>::ACTIONS),
+        _ => None,
+    }
+}
+
+/// The action index an action value stands for: `Some(i)` when the value is exactly the
+/// integer `i` below `count` (`-0` is 0), `None` for anything else (a fraction, a negative
+/// number, NaN, an index out of range).
+pub fn action_index(value: f64, count: usize) -> Option<usize> {
+    // `count` is a handful of actions, far below 2^53: the comparison is exact.
+    let integral = value.fract() == 0.0 && value >= 0.0 && value < count as f64;
+    // An integral value in [0, count) converts exactly.
+    integral.then_some(value as usize)
+}
+
+/// The preset `id` as a fresh session (not yet reset, docs/gymnasium.md 1), `None` when `id`
+/// is not one of [`IDS`]. The presets compute with correctly rounded functions ([`CoreMath`]).
+pub fn session(id: &str) -> Option<Box<dyn super::Session>> {
+    match id {
+        <CartPole as Dynamics>::ID => Some(Box::new(CartPoleV1::new())),
+        <MountainCar as Dynamics>::ID => Some(Box::new(MountainCarV0::new())),
+        <Acrobot as Dynamics>::ID => Some(Box::new(AcrobotV1::new())),
+        _ => None,
+    }
+}
+
+/// The source of the Gymnasium bridge (`bridges/gymnasium_env.py`), built into the binary so
+/// `environment gymnasium "ID"` works from any directory.
+pub const BRIDGE_SOURCE: &str = include_str!("../../../bridges/gymnasium_env.py");
+
+/// The environment variable naming the Python interpreter (with gymnasium installed) that
+/// runs the bridge; `python3` when it is not set.
+pub const PYTHON_VAR: &str = "FRIQ_PYTHON";
+
+/// The command line of the Gymnasium bridge for the task `id` (`environment gymnasium "ID"`):
+/// `[python, "-c", BRIDGE_SOURCE, id]`, with `python` from [`PYTHON_VAR`] or `python3`.
+/// The bridge speaks friq's process protocol (README "Environment protocol").
+pub fn bridge_argv(id: &str) -> Vec<String> {
+    let python = std::env::var(PYTHON_VAR)
+        .ok()
+        .filter(|p| !p.is_empty())
+        .unwrap_or_else(|| "python3".to_owned());
+    vec![python, "-c".to_owned(), BRIDGE_SOURCE.to_owned(), id.to_owned()]
+}
+
 /// The seed of an environment's generator before its first seeded reset.
 ///
 /// Gymnasium draws fresh OS entropy there; friq never uses hidden entropy, so a `reset(None)`
@@ -43,7 +128,7 @@ pub const DEFAULT_SEED: u64 = 0;
 
 /// One classic-control task: its start distribution, dynamics and observation, without the
 /// time limit (which [`Gym`] adds, as Gymnasium's `TimeLimit` wrapper does).
-pub trait Dynamics: Clone + fmt::Debug + Default {
+pub trait Dynamics: Clone + fmt::Debug + Default + Send {
     /// The Gymnasium id, e.g. `CartPole-v1`.
     const ID: &'static str;
     /// The registered `max_episode_steps`: the step at which `truncated` becomes true.
@@ -51,9 +136,9 @@ pub trait Dynamics: Clone + fmt::Debug + Default {
     /// The number of discrete actions; actions are the indices `0..ACTIONS`.
     const ACTIONS: usize;
     /// The internal state (Gymnasium's `env.unwrapped.state`), as float64 values.
-    type State: Copy + fmt::Debug + AsRef<[f64]>;
+    type State: Copy + fmt::Debug + Default + Send + AsRef<[f64]> + AsMut<[f64]>;
     /// The observation, as the float32 values Gymnasium returns.
-    type Obs: Copy + fmt::Debug + AsRef<[f32]>;
+    type Obs: Copy + fmt::Debug + Default + AsRef<[f32]>;
 
     /// Draws the start state from `rng`, as Gymnasium's `reset` does after seeding, and
     /// clears any per-episode bookkeeping.
@@ -65,6 +150,18 @@ pub trait Dynamics: Clone + fmt::Debug + Default {
 
     /// The observation of `state`.
     fn observe(state: &Self::State) -> Self::Obs;
+
+    /// The per-episode bookkeeping beyond the state, as one number for a snapshot
+    /// ([`session`]): 0 when there is none.
+    fn memory(&self) -> f64 {
+        0.0
+    }
+
+    /// Sets the bookkeeping from a number [`memory`](Dynamics::memory) gave; `false` (and
+    /// nothing changed) for a number it cannot have given.
+    fn set_memory(&mut self, memory: f64) -> bool {
+        memory == 0.0
+    }
 }
 
 /// What [`Gym::step`] returns: Gymnasium's `(obs, reward, terminated, truncated)`.
@@ -173,15 +270,20 @@ impl<D: Dynamics> Gym<D> {
                 ),
             ));
         }
-        let (next, reward, terminated) = self.dynamics.step(&state, action);
+        Ok(self.advance(&state, action))
+    }
+
+    /// One step from `state` (the current one) under a checked action index. O(1).
+    fn advance(&mut self, state: &D::State, action: usize) -> Transition<D::Obs> {
+        let (next, reward, terminated) = self.dynamics.step(state, action);
         self.state = Some(next);
         self.elapsed_steps = self.elapsed_steps.saturating_add(1);
-        Ok(Transition {
+        Transition {
             obs: D::observe(&next),
             reward,
             terminated,
             truncated: self.elapsed_steps >= D::MAX_EPISODE_STEPS,
-        })
+        }
     }
 
     /// The internal state (Gymnasium's `env.unwrapped.state`), `None` before the first reset.

@@ -190,6 +190,12 @@ impl Pcg64 {
         (self.state, self.increment)
     }
 
+    /// The bit generator at a [`state`](Pcg64::state) read earlier; `None` for an even
+    /// increment, which no seeded PCG64 has.
+    pub fn from_state(state: u128, increment: u128) -> Option<Pcg64> {
+        (increment & 1 == 1).then_some(Pcg64 { state, increment })
+    }
+
     fn advance(&mut self) {
         self.state = self
             .state
