@@ -393,3 +393,54 @@ fn gymnasium_decimal_words_split_like_numpy() {
         vec![u32::MAX, u32::MAX]
     );
 }
+
+/// The presets as sessions (`environment CartPole-v1`): every recorded seeded reset gives the
+/// recorded start, observations widened from float32 (Acrobot's cos/sin entries within the
+/// documented ulp), and the registered time limit truncates.
+#[test]
+fn gymnasium_presets_as_sessions_reset_like_the_fixtures_and_truncate() {
+    use friq::env::gymnasium::{IDS, session};
+    for (id, limit, action) in [
+        ("CartPole-v1", 500, None),
+        ("MountainCar-v0", 200, Some(1.0)),
+        ("Acrobot-v1", 500, Some(1.0)),
+    ] {
+        let mut env = session(id).expect("a preset");
+        let mut obs = vec![0.0; env.observation_dims()];
+        let rule = if id == "Acrobot-v1" {
+            ObsRule::StartTrigWithinOneUlp
+        } else {
+            ObsRule::Exact
+        };
+        let mut resets = 0;
+        for r in records(&format!("{id}.jsonl")) {
+            if r["kind"] != "reset" {
+                continue;
+            }
+            let seed: u64 = parsed(&r["seed"]);
+            env.reset(Some(seed), &mut obs).unwrap();
+            let narrowed: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+            assert!(obs.iter().zip(&narrowed).all(|(&w, &n)| w == f64::from(n)));
+            check_obs(
+                &narrowed,
+                &bits32(&r["obs"]),
+                rule,
+                &format!("{id} reset {seed}"),
+            );
+            let state: Vec<u64> = env.state().unwrap().iter().map(|v| v.to_bits()).collect();
+            assert_eq!(state, bits64(&r["state"]), "{id} reset {seed}");
+            resets += 1;
+        }
+        assert!(resets >= 10, "{id}");
+        // An episode that does not end by itself: CartPole balanced by pushing against the
+        // pole's fall, MountainCar and Acrobot without force.
+        env.reset(Some(2), &mut obs).unwrap();
+        for t in 1..=limit {
+            let a = action.unwrap_or_else(|| f64::from(u8::from(obs[2] + 0.5 * obs[3] > 0.0)));
+            let out = env.step(a, &mut obs).unwrap();
+            assert!(!out.terminated, "{id} step {t}");
+            assert_eq!(out.truncated, t == limit, "{id} step {t}");
+        }
+    }
+    assert_eq!(IDS.len(), 3);
+}

@@ -8,6 +8,7 @@ mod environments;
 mod exchange;
 mod extract;
 mod gymnasium;
+mod gymnasium_bridge;
 mod language;
 mod learn;
 mod plot;

@@ -117,7 +117,12 @@ pub fn bridge_argv(id: &str) -> Vec<String> {
         .ok()
         .filter(|p| !p.is_empty())
         .unwrap_or_else(|| "python3".to_owned());
-    vec![python, "-c".to_owned(), BRIDGE_SOURCE.to_owned(), id.to_owned()]
+    vec![
+        python,
+        "-c".to_owned(),
+        BRIDGE_SOURCE.to_owned(),
+        id.to_owned(),
+    ]
 }
 
 /// The seed of an environment's generator before its first seeded reset.

@@ -28,7 +28,11 @@ const GENERATOR_WORDS: usize = 8;
 /// If `out` does not have one entry per observation value (the caller sizes it by
 /// [`Session::observation_dims`]).
 fn widen(obs: &[f32], out: &mut [f64]) {
-    assert_eq!(obs.len(), out.len(), "observation buffer has the wrong length");
+    assert_eq!(
+        obs.len(),
+        out.len(),
+        "observation buffer has the wrong length"
+    );
     for (o, &v) in out.iter_mut().zip(obs) {
         *o = f64::from(v);
     }
@@ -145,7 +149,14 @@ mod tests {
         for bad in [0.5, -1.0, 3.0, f64::NAN, f64::INFINITY] {
             let err = Session::step(&mut env, bad, &mut obs).unwrap_err();
             assert!(
-                matches!(err, EnvError::NotAnActionIndex { index: None, last: 2, .. }),
+                matches!(
+                    err,
+                    EnvError::NotAnActionIndex {
+                        index: None,
+                        last: 2,
+                        ..
+                    }
+                ),
                 "{err:?}"
             );
         }
