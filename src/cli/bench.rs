@@ -25,7 +25,9 @@ const SEEDS: [(&str, &str); 3] = [
 /// the same rule-base. The reduction section times every strategy on every constructed
 /// rule-base as a ratio to uncached MIN_Q. The scaling section (only when asked for) times
 /// infer, one episode and MIN_Q against the number of rules and of state dimensions. The
-/// process section (only when asked for) times process environments in Python.
+/// process section (only when asked for) times process environments in Python, and the
+/// gymnasium section (only when asked for) times the Gymnasium-exact presets against
+/// Gymnasium's own Python environments.
 #[derive(clap::Args)]
 pub struct Args {
     /// The sections to run (default: all).
@@ -47,6 +49,9 @@ enum Section {
     Scaling,
     /// Steps/s of process environments (Python, `env serve`) and friq's share of a step.
     Process,
+    /// Steps/s of the Gymnasium-exact presets against Gymnasium's own Python in the same run
+    /// (needs `$FRIQ_PYTHON` or `python3` with gymnasium).
+    Gymnasium,
 }
 
 pub fn run(args: Args) -> i32 {
@@ -79,10 +84,18 @@ pub fn run(args: Args) -> i32 {
             Ok(())
         }
     };
+    let gymnasium = || {
+        if args.sections.contains(&Section::Gymnasium) {
+            super::bench_gymnasium::gymnasium(args.repeat)
+        } else {
+            Ok(())
+        }
+    };
     match construction()
         .and_then(|()| reduction())
         .and_then(|()| scaling())
         .and_then(|()| process())
+        .and_then(|()| gymnasium())
     {
         Ok(()) => super::SUCCESS,
         Err(d) => super::fail(&d),

@@ -25,6 +25,7 @@ macro_rules! out {
 
 mod bench;
 mod bench_process;
+mod bench_gymnasium;
 mod bench_reduce;
 mod bench_scaling;
 mod check;

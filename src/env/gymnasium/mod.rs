@@ -113,16 +113,21 @@ pub const PYTHON_VAR: &str = "FRIQ_PYTHON";
 /// `[python, "-c", BRIDGE_SOURCE, id]`, with `python` from [`PYTHON_VAR`] or `python3`.
 /// The bridge speaks friq's process protocol (README "Environment protocol").
 pub fn bridge_argv(id: &str) -> Vec<String> {
-    let python = std::env::var(PYTHON_VAR)
-        .ok()
-        .filter(|p| !p.is_empty())
-        .unwrap_or_else(|| "python3".to_owned());
     vec![
-        python,
+        python(),
         "-c".to_owned(),
         BRIDGE_SOURCE.to_owned(),
         id.to_owned(),
     ]
+}
+
+/// The Python interpreter for Gymnasium: [`PYTHON_VAR`] when set and not empty, else
+/// `python3`.
+pub fn python() -> String {
+    std::env::var(PYTHON_VAR)
+        .ok()
+        .filter(|p| !p.is_empty())
+        .unwrap_or_else(|| "python3".to_owned())
 }
 
 /// The seed of an environment's generator before its first seeded reset.
