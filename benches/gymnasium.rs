@@ -3,8 +3,10 @@
 //!
 //! Each preset steps through the same fixed action pattern as `dev/time_gymnasium.py` uses
 //! for Gymnasium's own Python environments, resetting with seeds 0, 1, 2, ... whenever an
-//! episode ends (resets are part of the cost, as in an episode loop). That script runs this
-//! bench and prints both side by side, so the ratio comes from one run on one machine.
+//! episode ends (resets are part of the cost, as in an episode loop). This bench times the
+//! typed `Gym::step` with action indices; `friq bench gymnasium` times the presets as the
+//! learner drives them (boxed sessions with action values) side by side with Gymnasium's own
+//! Python in the same run, which gives the README's ratios.
 //!
 //! Output: one line per preset, `ID<TAB>steps/s`.
 
