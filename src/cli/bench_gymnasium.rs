@@ -55,8 +55,15 @@ fn friq_rate(id: &str, repeat: u32) -> f64 {
     STEPS as f64 / best.as_secs_f64()
 }
 
-/// Gymnasium's rates (`make`, bare) by id, and the line naming its versions.
-fn python_rates(repeat: u32) -> Result<(String, Vec<(String, f64, f64)>), Error> {
+/// Gymnasium's timings: the line naming its versions, and per task its id with the steps/s
+/// of `gymnasium.make` and of the bare environment.
+struct PythonRates {
+    versions: String,
+    rates: Vec<(String, f64, f64)>,
+}
+
+/// Runs `dev/time_gymnasium.py` with the Gymnasium Python.
+fn python_rates(repeat: u32) -> Result<PythonRates, Error> {
     let python = gymnasium::python();
     let missing = |why: String| {
         Error::new(
@@ -94,13 +101,16 @@ fn python_rates(repeat: u32) -> Result<(String, Vec<(String, f64, f64)>), Error>
             rates.push((id.to_owned(), made, bare));
         }
     }
-    Ok((versions, rates))
+    Ok(PythonRates { versions, rates })
 }
 
 /// Print the table: friq's presets, Gymnasium's `make` and bare environments, the ratios.
 pub fn gymnasium(repeat: u32) -> Result<(), Diagnostics> {
     let friq: Vec<f64> = IDS.iter().map(|id| friq_rate(id, repeat)).collect();
-    let (versions, python) = python_rates(repeat)?;
+    let PythonRates {
+        versions,
+        rates: python,
+    } = python_rates(repeat)?;
     outln!(
         "\ngymnasium: steps/s of friq's presets (sessions, best of {repeat} x {STEPS} steps) \
          and of Gymnasium in-process ({versions})"

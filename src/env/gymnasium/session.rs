@@ -248,7 +248,7 @@ mod tests {
     fn session_registry_opens_each_preset() {
         for id in IDS {
             let s = session(id).expect("a preset");
-            assert_eq!(format!("{s:?}").contains("Gym"), true);
+            assert!(format!("{s:?}").contains("Gym"));
         }
         assert!(session("cartpole").is_none());
         assert!(session("Pendulum-v1").is_none());
