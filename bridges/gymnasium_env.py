@@ -25,7 +25,8 @@ import json
 import math
 import sys
 
-# Observation names for the tasks whose documentation names them (friq's `env::shape`).
+# Observation names for the tasks whose documentation names them: friq's built-in presets'
+# (`env::shape`; tests/friq/gymnasium_bridge.rs checks that both agree).
 NAMES = {
     "CartPole-v1": ["x", "x_dot", "theta", "theta_dot"],
     "MountainCar-v0": ["position", "velocity"],

@@ -126,6 +126,17 @@ fn gymnasium_bridge_protocol_replies() {
             "action": {"values": [0, 1]}
         })
     );
+    // The bridge's names are the ones friq's fit check gives for the built-in presets.
+    for id in gymnasium::IDS {
+        let mut b = Bridge::start(id);
+        let spec = b.ask(&json!({"op": "spec"}));
+        let shape = friq::env::shape(id).expect("a preset");
+        assert_eq!(spec["observation"]["names"], json!(shape.states), "{id}");
+        assert_eq!(spec["observation"]["dims"], shape.states.len(), "{id}");
+        let values: Vec<usize> = (0..gymnasium::action_count(id).unwrap()).collect();
+        assert_eq!(spec["action"]["values"], json!(values), "{id}");
+        b.close();
+    }
     let early = b.ask(&json!({"op": "step", "action": 0}));
     assert_eq!(early["error"], "`step` before the first `reset`");
 
