@@ -30,6 +30,9 @@ pub type SessionFactory = Arc<dyn Fn() -> Result<Box<dyn Session>, Error> + Send
 enum Source {
     /// A pure built-in, wrapped in [`Model`] sessions.
     Model(Arc<dyn Environment>),
+    /// A Gymnasium-exact preset by its id (docs/gymnasium.md 7), which keeps its own seeded
+    /// generator.
+    Preset(&'static str),
     /// A program speaking the protocol, started in `dir`.
     Process { argv: Vec<String>, dir: PathBuf },
     /// The caller's sessions.
@@ -40,6 +43,7 @@ impl fmt::Debug for Source {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Source::Model(env) => f.debug_tuple("Model").field(&env.name()).finish(),
+            Source::Preset(id) => f.debug_tuple("Preset").field(id).finish(),
             Source::Process { argv, dir } => f
                 .debug_struct("Process")
                 .field("argv", argv)
@@ -125,14 +129,12 @@ impl Problem {
                     })?,
                 dir: dir.clone().unwrap_or_else(|| PathBuf::from(".")),
             },
-            EnvironmentDecl::Gymnasium(id) => {
-                // PENDING(merge): the bridge's argv (env::gymnasium::bridge_argv) lands with the bridge.
-                return Err(Error::new(
-                    ErrorKind::Environment,
-                    format!("the Gymnasium bridge for `{id}` is not in this build"),
-                )
-                .into());
-            }
+            // Gymnasium itself through the bridge (docs/gymnasium.md 8); the bridge is built
+            // in, so the working directory does not matter.
+            EnvironmentDecl::Gymnasium(id) => Source::Process {
+                argv: env::gymnasium::bridge_argv(id),
+                dir: PathBuf::from("."),
+            },
         };
         Problem::assemble(rb, config, source)
     }
@@ -203,6 +205,7 @@ impl Problem {
             Source::Model(env) => Ok(Box::new(
                 Model::new(Arc::clone(env), self.starts.clone()).map_err(env_error)?,
             )),
+            Source::Preset(id) => Ok(env::gymnasium::session(id).expect("a preset id")),
             Source::Process { argv, dir } => self.spawn(argv, dir),
             Source::External(open) => open(),
         }
@@ -248,7 +251,7 @@ impl Problem {
 
     /// Whether sessions can be restored to a snapshot (reduction by replay).
     pub fn restorable(&self) -> bool {
-        matches!(self.source, Source::Model(_))
+        matches!(self.source, Source::Model(_) | Source::Preset(_))
     }
 
     /// The name of the benchmark whose reference quantiser is used (spec 4.1, 4.2), or `None`
@@ -326,9 +329,11 @@ fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
     let grids = state_grids(rb);
     let actions = rb.action.grid();
     // The same check `friq check` makes with a location (language::lower).
-    let env = env::check_fit(name, grids.len(), &actions)
-        .and_then(|()| env::by_name(name, &grids))
-        .map_err(env_error)?;
+    env::check_fit(name, grids.len(), &actions).map_err(env_error)?;
+    if let Some(&id) = env::gymnasium::IDS.iter().find(|&&id| id == name) {
+        return Ok(Source::Preset(id));
+    }
+    let env = env::by_name(name, &grids).map_err(env_error)?;
     Ok(Source::Model(Arc::from(env)))
 }
 

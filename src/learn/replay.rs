@@ -202,7 +202,10 @@ impl Trajectory {
     }
 
     fn raw(&self, k: usize) -> &[f64] {
-        &self.raw[k * self.dims..(k + 1) * self.dims]
+        // A snapshot may hold more than the observation (a Gymnasium preset's elapsed steps
+        // and generator, docs/gymnasium.md 7); every snapshot of one session has one length.
+        let len = self.raw.len() / self.totals.len().max(1);
+        &self.raw[k * len..(k + 1) * len]
     }
 
     fn sums(&self, k: usize) -> &[Sums] {
