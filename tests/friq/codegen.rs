@@ -71,7 +71,15 @@ struct Case {
 fn cases(dir: &Path) -> Vec<Case> {
     let mut paths: Vec<(String, PathBuf)> = crate::common::shipped_rulebases()
         .into_iter()
-        .map(|p| (format!("seed_{}", crate::common::stem(&p)), p))
+        .map(|p| {
+            (
+                format!(
+                    "seed_{}",
+                    crate::common::stem(&p).to_lowercase().replace('-', "_")
+                ),
+                p,
+            )
+        })
         .collect();
     for (table, seed, name) in [
         (
