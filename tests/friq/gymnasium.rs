@@ -444,3 +444,33 @@ fn gymnasium_presets_as_sessions_reset_like_the_fixtures_and_truncate() {
     }
     assert_eq!(IDS.len(), 3);
 }
+
+/// The shipped `CartPole-v1` seed learns Gymnasium's task: from Gymnasium's seeded random
+/// starts, the learned rule-base's greedy policy averages at least 475 (Gymnasium's reward
+/// threshold) over 100 episodes from starts training never saw.
+#[test]
+fn gymnasium_cartpole_v1_seed_reaches_the_threshold() {
+    use friq::learn::{self, Backend, Evaluator, Problem};
+    let seed = crate::common::load(&root().join("rulebases/CartPole-v1.frb"));
+    let (learned, summary) =
+        learn::train(&seed, Backend::Cached).unwrap_or_else(|d| panic!("{d:#}"));
+    assert!(summary.stop_met, "{summary:?}");
+    let problem = Problem::new(&learned).unwrap_or_else(|d| panic!("{d:#}"));
+    let mut evaluator = Evaluator::new(&problem, &learned, Backend::Cached).unwrap();
+    // Training drew its starts from `episode_seed(0, i)`; these come from another run seed.
+    let total: f64 = (0..100)
+        .map(|i| {
+            let start = Some(friq::env::episode_seed(12345, i));
+            evaluator
+                .run_traced(&problem, None, start, None)
+                .unwrap()
+                .reward
+        })
+        .sum();
+    let mean = total / 100.0;
+    eprintln!(
+        "CartPole-v1: {} rules, mean reward {mean}",
+        learned.rules.len()
+    );
+    assert!(mean >= 475.0, "mean reward {mean} over 100 fresh episodes");
+}
