@@ -11,7 +11,7 @@
 //!
 //! The interface is Gymnasium's: [`Gym::reset`] with an optional seed, [`Gym::step`] with an
 //! action index giving the observation, reward, `terminated` and `truncated`. Every preset is
-//! also a [`Session`](super::Session) (module [`session`]): a rule file names it by its id
+//! also a [`Session`](super::Session) (module [`session`](mod@session)): a rule file names it by its id
 //! (`environment CartPole-v1`) and its action terms are the action indices.
 //!
 //! [`bridge_argv`] runs Gymnasium itself instead, any task, through the Python bridge
@@ -162,7 +162,7 @@ pub trait Dynamics: Clone + fmt::Debug + Default + Send {
     fn observe(state: &Self::State) -> Self::Obs;
 
     /// The per-episode bookkeeping beyond the state, as one number for a snapshot
-    /// ([`session`]): 0 when there is none.
+    /// ([`session`](mod@session)): 0 when there is none.
     fn memory(&self) -> f64 {
         0.0
     }
