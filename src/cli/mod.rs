@@ -24,8 +24,8 @@ macro_rules! out {
 }
 
 mod bench;
-mod bench_process;
 mod bench_gymnasium;
+mod bench_process;
 mod bench_reduce;
 mod bench_scaling;
 mod check;

@@ -48,12 +48,16 @@ pub(crate) const SHAPES: [Shape; 3] = [
         states: &["x", "x_dot", "theta", "theta_dot"],
         actions: (0.0, 1.0),
         section: "docs/gymnasium.md 3.1",
+        start: "each of x, x_dot, theta, theta_dot uniform in [-0.05, 0.05] (seeded)",
+        reward: "+1 per step; terminated when |x| > 2.4 or |theta| > 12°; truncated at 500 steps",
     },
     Shape {
         name: <MountainCar as Dynamics>::ID,
         states: &["position", "velocity"],
         actions: (0.0, 2.0),
         section: "docs/gymnasium.md 3.2",
+        start: "position uniform in [-0.6, -0.4], velocity 0 (seeded)",
+        reward: "-1 per step; terminated when position ≥ 0.5 (velocity ≥ 0); truncated at 200 steps",
     },
     Shape {
         name: <Acrobot as Dynamics>::ID,
@@ -67,6 +71,8 @@ pub(crate) const SHAPES: [Shape; 3] = [
         ],
         actions: (0.0, 2.0),
         section: "docs/gymnasium.md 3.3",
+        start: "each of θ1, θ2, θ1_dot, θ2_dot uniform in [-0.1, 0.1] (seeded)",
+        reward: "-1 per step, 0 on reaching the goal; terminated when -cos θ1 - cos(θ1 + θ2) > 1; truncated at 500 steps",
     },
 ];
 
