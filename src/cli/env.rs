@@ -108,17 +108,30 @@ fn serve_builtin(name: &str) -> Result<(), crate::Error> {
     let (mut session, spec) = builtin(name)?;
     let stdin = std::io::stdin().lock();
     let stdout = std::io::stdout().lock();
-    serve::serve(&mut session, &spec, stdin, stdout)
+    serve::serve(&mut *session, &spec, stdin, stdout)
         .map_err(|e| crate::Error::from_io(format!("cannot serve environment `{name}`: {e}"), e))
 }
 
 /// A session of the built-in `name` (its own starts; a seed reaches its `reset`) and its spec.
-fn builtin(name: &str) -> Result<(Model, ProcessSpec), crate::Error> {
+fn builtin(name: &str) -> Result<(Box<dyn env::Session>, ProcessSpec), crate::Error> {
     let unknown =
         |e: env::EnvError| crate::Error::new(crate::ErrorKind::UnknownName, e.to_string());
     let shape = env::shape(name).ok_or_else(|| {
         unknown(env::by_name(name, &[]).expect_err("a name without a shape is unknown"))
     })?;
+    let names = Some(shape.states.iter().map(|s| (*s).to_owned()).collect());
+    // The Gymnasium-exact presets: their own seeded sessions, actions by index.
+    if let (Some(session), Some(n)) = (
+        env::gymnasium::session(name),
+        env::gymnasium::action_count(name),
+    ) {
+        let spec = ProcessSpec {
+            dims: shape.states.len(),
+            names,
+            actions: Actions::Values((0..n).map(|i| i as f64).collect()),
+        };
+        return Ok((session, spec));
+    }
     // Serving hands out raw states; the grids only matter to the quantiser, never called here.
     let grids = vec![
         StateGrid {
@@ -128,10 +141,10 @@ fn builtin(name: &str) -> Result<(Model, ProcessSpec), crate::Error> {
         shape.states.len()
     ];
     let env: Arc<dyn env::Environment> = env::by_name(name, &grids).map_err(unknown)?.into();
-    let session = Model::new(env, Vec::new()).map_err(unknown)?;
+    let session = Box::new(Model::new(env, Vec::new()).map_err(unknown)?);
     let spec = ProcessSpec {
         dims: shape.states.len(),
-        names: Some(shape.states.iter().map(|s| (*s).to_owned()).collect()),
+        names,
         actions: Actions::Range {
             low: shape.actions.0,
             high: shape.actions.1,
@@ -146,10 +159,7 @@ mod tests {
     fn every_builtin_is_listed_with_start_and_reward() {
         let text = super::list_text();
         for name in crate::env::NAMES {
-            assert!(
-                text.contains(&format!("{name} (docs/friq-spec.md")),
-                "{text}"
-            );
+            assert!(text.contains(&format!("{name} (docs/")), "{text}");
         }
         assert!(text.contains("start    x = -0.5, v = 0\n"), "{text}");
         assert_eq!(text.matches("  reward   ").count(), crate::env::NAMES.len());
