@@ -19,6 +19,7 @@ pub mod grid;
 pub mod gymnasium;
 pub mod model;
 pub mod mountaincar;
+pub mod pong;
 pub mod process;
 pub mod session;
 
