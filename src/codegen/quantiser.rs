@@ -74,7 +74,7 @@ impl Quantiser {
                 },
                 Rule::Sign,
             ],
-            env::mountaincar::NAME | env::acrobot::NAME => {
+            env::mountaincar::NAME | env::acrobot::NAME | env::pong::NAME => {
                 grids.into_iter().map(Rule::Grid).collect()
             }
             other => {

@@ -28,14 +28,16 @@ pub use cartpole::CartPole;
 pub use grid::FileGrid;
 pub use model::{Model, episode_seed};
 pub use mountaincar::MountainCar;
+pub use pong::Pong;
 pub use session::{Outcome, Session};
 
-/// The names of the known environments: the benchmarks in the order of spec 4.1–4.3, then the
-/// Gymnasium-exact presets under their Gymnasium ids (docs/gymnasium.md).
+/// The names of the known environments: the benchmarks in the order of spec 4.1–4.3, Pong
+/// (docs/pong.md), then the Gymnasium-exact presets under their Gymnasium ids (docs/gymnasium.md).
 pub const NAMES: &[&str] = &[
     cartpole::NAME,
     mountaincar::NAME,
     acrobot::NAME,
+    pong::NAME,
     gymnasium::IDS[0],
     gymnasium::IDS[1],
     gymnasium::IDS[2],
@@ -216,7 +218,9 @@ pub struct Shape {
     pub states: &'static [&'static str],
     /// The smallest and largest action value the dynamics take (before the action scaling).
     pub actions: (f64, f64),
-    /// The document section describing the environment (`docs/friq-spec.md 4.1`).
+    /// Where the environment is described: a section of docs/friq-spec.md (`4.1`) or a page
+    /// of its own (`docs/pong.md`, `docs/gymnasium.md 3.1`); [`Shape::doc`] gives the
+    /// reference to print.
     pub section: &'static str,
     /// The default start state, for `friq env list`.
     pub start: &'static str,
@@ -224,9 +228,20 @@ pub struct Shape {
     pub reward: &'static str,
 }
 
+impl Shape {
+    /// The documentation reference: `docs/friq-spec.md 4.1`, or the environment's own page.
+    pub fn doc(&self) -> String {
+        if self.section.starts_with("docs/") {
+            self.section.to_owned()
+        } else {
+            format!("docs/friq-spec.md {}", self.section)
+        }
+    }
+}
+
 /// The shapes of the known environments, in the order of [`NAMES`]. Every action is bounded
 /// to [-1, 1]: cart-pole's force is 10·a (Gymnasium's `force_mag` 10), mountain car's and
-/// acrobot's push and torque are a itself (Gymnasium's actions -1, 0, 1).
+/// acrobot's push and torque are a itself (Gymnasium's actions -1, 0, 1), Pong's paddle moves by 1.5·a.
 const SHAPES: &[Shape] = &[
     Shape {
         name: cartpole::NAME,
@@ -251,6 +266,14 @@ const SHAPES: &[Shape] = &[
         section: "docs/friq-spec.md 4.3",
         start: "t1 = 0, t2 = 0, w1 = 0, w2 = 0",
         reward: "+1000 and terminated when -cos t1 - cos t2 ≥ 1; else -10",
+    },
+    Shape {
+        name: pong::NAME,
+        states: &["height", "climb", "distance", "paddle"],
+        actions: (-1.0, 1.0),
+        section: "docs/pong.md",
+        start: "a seeded serve from the back wall: height uniform in [-15, 15), climb uniform in [-1, 1), distance = 40, paddle = 0 (unseeded: height = 0, climb = 0.5)",
+        reward: "10·(|height| − |height'|) each step; +100 on a return; −2000 and terminated on a miss",
     },
 ];
 
@@ -321,7 +344,7 @@ impl EnvError {
                     "`{env}` reads {} state dimensions, in this order: {} ({})",
                     s.states.len(),
                     s.states.join(", "),
-                    s.section
+                    s.doc()
                 )
             }),
             EnvError::ActionOutOfRange { env, min, max, .. } => shape(env).map(|s| {
@@ -329,7 +352,7 @@ impl EnvError {
                     "`{env}` takes action values from {} to {}; keep the action terms in that range ({})",
                     crate::number::format(*min),
                     crate::number::format(*max),
-                    s.section
+                    s.doc()
                 )
             }),
             EnvError::Process(e) => Some(e.fix()),
@@ -359,6 +382,7 @@ pub fn by_name(name: &str, grids: &[StateGrid]) -> Result<Box<dyn Environment>, 
         cartpole::NAME => Ok(Box::new(CartPole::new(grids)?)),
         mountaincar::NAME => Ok(Box::new(MountainCar::new(grids)?)),
         acrobot::NAME => Ok(Box::new(Acrobot::new(grids)?)),
+        pong::NAME => Ok(Box::new(Pong::new(grids)?)),
         _ => Err(EnvError::UnknownName {
             name: name.to_owned(),
             suggestion: suggest(name),
@@ -481,6 +505,7 @@ mod tests {
                 "cartpole",
                 "mountaincar",
                 "acrobot",
+                "pong",
                 "CartPole-v1",
                 "MountainCar-v0",
                 "Acrobot-v1"
@@ -489,7 +514,12 @@ mod tests {
         for name in NAMES {
             assert_eq!(shape(name).map(|s| s.name), Some(*name));
         }
-        for (name, dims) in [("cartpole", 4), ("mountaincar", 2), ("acrobot", 4)] {
+        for (name, dims) in [
+            ("cartpole", 4),
+            ("mountaincar", 2),
+            ("acrobot", 4),
+            ("pong", 4),
+        ] {
             let env = by_name(name, &grids(dims)).unwrap();
             assert_eq!(env.name(), name);
             assert_eq!(env.state_dims(), dims);
@@ -510,7 +540,7 @@ mod tests {
         assert_eq!(
             err.to_string(),
             "unknown environment `cart-pole`; known environments: \
-             cartpole, mountaincar, acrobot, CartPole-v1, MountainCar-v0, Acrobot-v1 \
+             cartpole, mountaincar, acrobot, pong, CartPole-v1, MountainCar-v0, Acrobot-v1 \
              (did you mean `cartpole`?)"
         );
         let err = by_name("MountainCar", &grids(2)).unwrap_err();
@@ -521,7 +551,7 @@ mod tests {
         assert_eq!(
             err.to_string(),
             "unknown environment `pendulum`; known environments: \
-             cartpole, mountaincar, acrobot, CartPole-v1, MountainCar-v0, Acrobot-v1"
+             cartpole, mountaincar, acrobot, pong, CartPole-v1, MountainCar-v0, Acrobot-v1"
         );
     }
 
