@@ -60,7 +60,7 @@ pub const START: [f64; STATE_DIMS] = [0.0, 0.5, 40.0, 0.0];
 /// The Pong environment (docs/pong.md). Immutable: the whole game is in the state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pong {
-    quantizer: super::GridQuantizer,
+    grid: super::FileGrid,
 }
 
 /// A uniform number in [low, high) from the top 53 bits of one draw, so it does not depend on
@@ -83,29 +83,16 @@ fn reflect(y: f64, vy: f64) -> (f64, f64) {
 }
 
 impl Pong {
-    /// Pong for a rule-base with the given state grids, which it quantises onto.
+    /// Pong for a rule-base with the given state grids, which it quantises onto as every
+    /// environment without a reference quantiser does: the file's grid (docs/friq-spec.md 9).
     ///
     /// # Errors
     /// [`EnvError`](super::EnvError) unless there are exactly 4 usable grids.
     pub fn new(grids: &[super::StateGrid]) -> Result<Self, super::EnvError> {
+        super::check_dims(NAME, STATE_DIMS, grids)?;
         Ok(Self {
-            quantizer: super::GridQuantizer::new(NAME, STATE_DIMS, grids)?,
+            grid: super::FileGrid::new(NAME, grids)?,
         })
-    }
-
-    /// docs/pong.md 5: `None` the default [`START`]; a seed draws the ball's height y uniformly
-    /// in [0, 30) and then its vertical velocity in [-1, 1) from
-    /// `rand_pcg::Pcg64::seed_from_u64(seed)`; the ball leaves the back wall towards the
-    /// centred paddle.
-    pub fn reset(&self, seed: Option<u64>, state: &mut [f64]) {
-        let state = <&mut [f64; STATE_DIMS]>::try_from(state).expect("pong state");
-        *state = START;
-        if let Some(seed) = seed {
-            let mut rng = Pcg64::seed_from_u64(seed);
-            let y = uniform(&mut rng, 0.0, HEIGHT);
-            state[0] = y - MIDDLE;
-            state[1] = uniform(&mut rng, -RETURN_SPEED, RETURN_SPEED);
-        }
     }
 }
 
@@ -120,6 +107,26 @@ impl super::Environment for Pong {
 
     fn start(&self) -> &[f64] {
         &START
+    }
+
+    /// docs/pong.md 5: `None` the default [`START`]; a seed draws the ball's height y uniformly
+    /// in [0, 30) and then its vertical velocity in [-1, 1) from
+    /// `rand_pcg::Pcg64::seed_from_u64(seed)`; the ball leaves the back wall towards the
+    /// centred paddle.
+    fn reset(&self, seed: Option<u64>, state: &mut [f64]) {
+        let state = <&mut [f64; STATE_DIMS]>::try_from(state).expect("pong state");
+        *state = START;
+        if let Some(seed) = seed {
+            let mut rng = Pcg64::seed_from_u64(seed);
+            let y = uniform(&mut rng, 0.0, HEIGHT);
+            state[0] = y - MIDDLE;
+            state[1] = uniform(&mut rng, -RETURN_SPEED, RETURN_SPEED);
+        }
+    }
+
+    /// Every seed serves differently (docs/pong.md 5).
+    fn fixed_start(&self) -> bool {
+        false
     }
 
     /// docs/pong.md 2 and 4: the paddle moves, then the ball; the floor and the ceiling reflect
@@ -140,7 +147,7 @@ impl super::Environment for Pong {
             *next = [h2, vy2, d2, q2];
             return super::Step {
                 reward: tracking,
-                terminal: false,
+                terminated: false,
             };
         }
         // The ball is on the paddle line (d moves by whole units from 40 or 80, so d2 = 0).
@@ -149,19 +156,19 @@ impl super::Environment for Pong {
             *next = [h2, RETURN_SPEED * h2 / PADDLE_HALF, ROUND_TRIP, q2];
             super::Step {
                 reward: tracking + RETURN_REWARD,
-                terminal: false,
+                terminated: false,
             }
         } else {
             *next = [h2, vy2, 0.0, q2];
             super::Step {
                 reward: tracking + MISS_REWARD,
-                terminal: true,
+                terminated: true,
             }
         }
     }
 
     fn quantize(&self, state: &[f64], out: &mut [f64]) {
-        self.quantizer.quantize(state, out);
+        self.grid.quantize(state, out);
     }
 }
 
@@ -253,7 +260,7 @@ mod tests {
         // 0.5 − 0.75 = −0.25 → 0.25, falling turns into rising.
         let (n, r) = step(at(0.5, -0.75, 20.0, 15.0), 0.0);
         assert_eq!([ball(n), n[1]], [0.25, 0.75]);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         // 29.5 + 0.75 = 30.25 → 29.75.
         let (n, _) = step(at(29.5, 0.75, 20.0, 15.0), 0.0);
         assert_eq!([ball(n), n[1]], [29.75, -0.75]);
@@ -286,7 +293,7 @@ mod tests {
             let (n, r) = step(at(15.0, 0.0, 1.0, p), 0.0);
             assert_eq!(n, [15.0 - p, vy, 80.0, p - MIDDLE], "paddle at {p}");
             assert_eq!(r.reward, RETURN_REWARD);
-            assert!(!r.terminal);
+            assert!(!r.terminated);
         }
         // The offset is taken where the paddle stands after its move: 15 − (13.5 + 1.5) = 0.
         let (n, _) = step(at(15.0, 0.0, 1.0, 13.5), 1.0);
@@ -300,14 +307,14 @@ mod tests {
     fn env_pong_a_miss_ends_the_episode() {
         // 3.25 above the centre: past the edge.
         let (n, r) = step(at(18.25, 0.0, 1.0, 15.0), 0.0);
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, MISS_REWARD);
         assert_eq!(n, [3.25, 0.0, 0.0, 0.0]);
         let (_, r) = step(at(11.75, 0.0, 1.0, 15.0), 0.0);
-        assert!(r.terminal);
+        assert!(r.terminated);
         // Exactly on the edge is still a return.
         let (_, r) = step(at(18.0, 0.0, 1.0, 15.0), 0.0);
-        assert!(!r.terminal);
+        assert!(!r.terminated);
         assert_eq!(r.reward, RETURN_REWARD);
     }
 
@@ -331,7 +338,7 @@ mod tests {
             for _ in 0..RALLY_STEPS {
                 let a = (s[0] / PADDLE_SPEED).clamp(-1.0, 1.0);
                 let (n, r) = step(s, a);
-                assert!(!r.terminal, "seed {seed}");
+                assert!(!r.terminated, "seed {seed}");
                 returns += usize::from(n[2] == ROUND_TRIP);
                 total += r.reward;
                 s = n;
@@ -352,12 +359,12 @@ mod tests {
         let mut s = START;
         for _ in 0..39 {
             let (n, r) = step(s, 0.0);
-            assert!(!r.terminal);
+            assert!(!r.terminated);
             s = n;
         }
         let (n, r) = step(s, 0.0);
         assert_eq!(n, [10.0, -0.5, 0.0, 0.0]);
-        assert!(r.terminal);
+        assert!(r.terminated);
         assert_eq!(r.reward, MISS_REWARD + 5.0);
     }
 
