@@ -12,6 +12,7 @@ mod gymnasium_bridge;
 mod language;
 mod learn;
 mod plot;
+mod pong;
 mod process;
 mod reduce;
 mod report;
