@@ -1,4 +1,5 @@
-//! `friq bench`: timing of rule-base construction on the three shipped benchmarks.
+//! `friq bench`: timing of rule-base construction on the shipped seeds (the three benchmarks
+//! and Pong).
 
 use std::time::{Duration, Instant};
 
@@ -8,18 +9,19 @@ use crate::learn::{self, Backend, TrainSummary};
 use crate::model::RuleBase;
 
 /// The shipped seeds, built into the binary so the benchmark runs anywhere.
-const SEEDS: [(&str, &str); 3] = [
+const SEEDS: [(&str, &str); 4] = [
     ("cartpole", include_str!("../../rulebases/cartpole.frb")),
     (
         "mountaincar",
         include_str!("../../rulebases/mountaincar.frb"),
     ),
     ("acrobot", include_str!("../../rulebases/acrobot.frb")),
+    ("pong", include_str!("../../rulebases/pong.frb")),
 ];
 
-/// Time rule-base construction on the three benchmarks, cached against uncached.
+/// Time rule-base construction on the shipped seeds, cached against uncached.
 ///
-/// Constructs the cart-pole, mountain-car and acrobot rule-bases from their seeds (best of N
+/// Constructs the cart-pole, mountain-car, acrobot and Pong rule-bases from their seeds (best of N
 /// runs), with the weight cache and, as the baseline measured in the same run, without it.
 /// Prints episodes/s and steps/s of the cached run and the speed-up; checks that both give
 /// the same rule-base. The reduction section times every strategy on every constructed
