@@ -150,7 +150,8 @@ impl super::Environment for Pong {
                 terminated: false,
             };
         }
-        // The ball is on the paddle line (d moves by whole units from 40 or 80, so d2 = 0).
+        // The ball is on the paddle line: d2 = 0 exactly after a serve or a return (d moves by
+        // whole units from 40 or 80); a file's `start` override may land it below 0.
         if h2.abs() <= PADDLE_HALF {
             // docs/pong.md 2: the hit position sets the return angle, 45° at the edges.
             *next = [h2, RETURN_SPEED * h2 / PADDLE_HALF, ROUND_TRIP, q2];
