@@ -4,10 +4,11 @@
 use std::path::Path;
 
 use friq::RuleBase;
-use friq::learn::{Backend, Evaluator, Problem};
+use friq::learn::Problem;
 use friq::report::{self, Templates};
+use friq::workflow::{self, EvaluateOptions};
 
-use crate::cli::friq_ok;
+use crate::cli::{friq_ok, stdout};
 use crate::common::{load, root};
 
 /// The run seed of the fresh serves: not the seed's `seed = 0`, so no serve of training comes
@@ -35,22 +36,15 @@ fn extract(dir: &Path) -> (RuleBase, RuleBase) {
 }
 
 /// Won rallies (ten returns without a miss, docs/pong.md 4) of `rb`'s greedy policy on `n`
-/// fresh serves.
-fn wins(rb: &RuleBase, n: u64) -> u64 {
-    let problem = Problem::new(rb).unwrap_or_else(|d| panic!("{d:#}"));
-    let mut evaluator = Evaluator::new(&problem, rb, Backend::Cached).unwrap();
-    (0..n)
-        .filter(|&i| {
-            let serve = friq::env::episode_seed(FRESH, i);
-            let outcome = evaluator
-                .run_traced(&problem, None, Some(serve), None)
-                .unwrap();
-            if outcome.success {
-                assert_eq!(outcome.steps, 760, "serve {i}: a won rally lasts 760 steps");
-            }
-            outcome.success
-        })
-        .count() as u64
+/// fresh serves (`friq evaluate`'s library side).
+fn wins(rb: &RuleBase, n: usize) -> usize {
+    let options = EvaluateOptions::new(n).unwrap().seed(FRESH);
+    let evaluation = workflow::evaluate(rb, &options).unwrap_or_else(|d| panic!("{d:#}"));
+    if evaluation.successes == n {
+        // A won rally is exactly ten returns: 760 steps.
+        assert_eq!((evaluation.steps.min, evaluation.steps.max), (760.0, 760.0));
+    }
+    evaluation.successes
 }
 
 #[test]
@@ -87,10 +81,27 @@ fn pong_learns_to_return_the_ball_and_reduces_to_readable_rules() {
     // The learned rule-base wins at least 90 of 100 serves it never saw.
     let won = wins(&learned, 100);
     assert!(won >= 90, "learned: {won} of 100 rallies won");
-    // So does the reduced one, with fewer rules.
+    // So does the reduced one, with fewer rules: `friq evaluate` says so with its exit code.
     assert!(reduced.rules.len() < learned.rules.len());
     let won = wins(&reduced, 100);
     assert!(won >= 90, "reduced: {won} of 100 rallies won");
+    let file = dir.path().join("run/reduced.frb");
+    let seed = FRESH.to_string();
+    let out = friq_ok(&[
+        "evaluate",
+        file.to_str().unwrap(),
+        "--episodes",
+        "100",
+        "--seed",
+        &seed,
+        "--require",
+        "0.9",
+    ]);
+    assert!(
+        stdout(&out).contains(&format!("success: {won} of 100")),
+        "{}",
+        stdout(&out)
+    );
     let text = report::sentences(&reduced, &Templates::embedded()).unwrap();
     insta::assert_snapshot!("pong_reduced_sentences", text);
 }
