@@ -81,7 +81,7 @@ fn list_text() -> String {
         out.push_str(&format!(
             "{} ({})\n  state    {} dimensions: {}\n  actions  from {} to {}\n  start    {}\n  reward   {}\n",
             s.name,
-            s.section,
+            s.doc(),
             s.states.len(),
             s.states.join(", "),
             crate::number::format(low),

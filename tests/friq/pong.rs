@@ -141,3 +141,38 @@ fn pong_policy_surface_plots() {
         );
     }
 }
+
+#[test]
+fn pong_env_serve_gives_the_same_serves() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_friq"))
+        .args(["env", "serve", "pong"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let requests =
+        "{\"op\":\"reset\",\"seed\":7}\n{\"op\":\"reset\",\"seed\":null}\n{\"op\":\"close\"}\n";
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(requests.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let replies: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let problem = Problem::new(&seed()).unwrap_or_else(|d| panic!("{d:#}"));
+    let mut session = problem.open().unwrap();
+    let mut obs = [f64::NAN; 4];
+    for (reply, seed) in replies.iter().zip([Some(7), None]) {
+        session.reset(seed, &mut obs).unwrap();
+        let served: Vec<f64> = serde_json::from_value(reply["obs"].clone()).unwrap();
+        assert_eq!(served, obs, "seed {seed:?}");
+    }
+}
