@@ -158,9 +158,20 @@ mod tests {
     #[test]
     fn every_builtin_is_listed_with_start_and_reward() {
         let text = super::list_text();
-        for name in crate::env::NAMES {
-            assert!(text.contains(&format!("{name} (docs/")), "{text}");
+        for shape in crate::env::NAMES
+            .iter()
+            .filter_map(|n| crate::env::shape(n))
+        {
+            assert!(
+                text.contains(&format!("{} ({})\n", shape.name, shape.doc())),
+                "{text}"
+            );
         }
+        assert!(
+            text.contains("cartpole (docs/friq-spec.md 4.1)\n"),
+            "{text}"
+        );
+        assert!(text.contains("pong (docs/pong.md)\n"), "{text}");
         assert!(text.contains("start    x = -0.5, v = 0\n"), "{text}");
         assert_eq!(text.matches("  reward   ").count(), crate::env::NAMES.len());
     }
