@@ -19,6 +19,7 @@ mod output;
 mod provenance;
 mod reduce;
 mod report;
+mod save;
 mod starts;
 mod strategy;
 mod train;
@@ -29,6 +30,7 @@ pub use observer::{Observer, Phase, Silent};
 pub use provenance::check_log;
 pub use reduce::{Reduced, reduce_all, reduce_to_file};
 pub use report::{ReportInputs, write_report};
+pub use save::save;
 pub use starts::{apply_starts, parse_starts};
 pub use strategy::file_strategy;
 
