@@ -216,6 +216,18 @@ impl PyRuleBase {
         self.rb.states.iter().map(|d| d.name.clone()).collect()
     }
 
+    /// The action dimension's name.
+    #[getter]
+    fn action_name(&self) -> &str {
+        &self.rb.action.name
+    }
+
+    /// The action terms' names, in order.
+    #[getter]
+    fn action_names(&self) -> Vec<String> {
+        self.rb.action.terms.iter().map(|t| t.name.clone()).collect()
+    }
+
     /// The action terms' values, in order (what `q_values` answers for).
     #[getter]
     fn actions(&self) -> Vec<f64> {
