@@ -190,7 +190,11 @@ impl PyRuleBase {
             .rules
             .iter()
             .map(|r| PyRule {
-                states: r.states.iter().map(|v| (!v.is_nan()).then_some(*v)).collect(),
+                states: r
+                    .states
+                    .iter()
+                    .map(|v| (!v.is_nan()).then_some(*v))
+                    .collect(),
                 action: r.action,
                 q: r.q,
                 text: language::print_rule(&self.rb, r),
@@ -225,7 +229,12 @@ impl PyRuleBase {
     /// The action terms' names, in order.
     #[getter]
     fn action_names(&self) -> Vec<String> {
-        self.rb.action.terms.iter().map(|t| t.name.clone()).collect()
+        self.rb
+            .action
+            .terms
+            .iter()
+            .map(|t| t.name.clone())
+            .collect()
     }
 
     /// The action terms' values, in order (what `q_values` answers for).

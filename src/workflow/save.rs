@@ -34,7 +34,10 @@ mod tests {
         let out = dir.path().join("sub/saved.frb");
         save(&rb, &out).unwrap();
         assert_eq!(language::load(&out).unwrap().rules, rb.rules);
-        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 1);
+        assert_eq!(
+            std::fs::read_dir(dir.path().join("sub")).unwrap().count(),
+            1
+        );
         let err = save(&rb, dir.path()).unwrap_err().to_string();
         assert!(err.contains("is a folder"), "{err}");
     }
