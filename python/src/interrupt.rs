@@ -66,11 +66,7 @@ impl Guard {
         let previous = if main.is(&current) {
             let sigint = signal.getattr("SIGINT")?;
             let handler = Py::new(py, Handler(flag.clone()))?;
-            Some(
-                signal
-                    .call_method1("signal", (sigint, handler))?
-                    .unbind(),
-            )
+            Some(signal.call_method1("signal", (sigint, handler))?.unbind())
         } else {
             None
         };

@@ -6,8 +6,10 @@
 //! with their locations. Work that does not call Python runs with the GIL released.
 
 mod errors;
+mod interrupt;
 mod report;
 mod rulebase;
+mod workflow;
 
 use pyo3::prelude::*;
 
@@ -20,4 +22,6 @@ mod _friq {
     use crate::report::report;
     #[pymodule_export]
     use crate::rulebase::{PyRule, PyRuleBase, load, parse};
+    #[pymodule_export]
+    use crate::workflow::{reduce, train};
 }

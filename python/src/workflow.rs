@@ -1,0 +1,173 @@
+//! `friq.train`, `friq.reduce` and `friq.evaluate`: the library's workflow with a built-in
+//! environment or a Python object as the environment.
+
+use std::path::PathBuf;
+
+use friq::model::{SettingName, SettingValue};
+use friq::workflow;
+use friq::{ReduceConfig, Strategy, language, number};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::errors::{Interrupted, friq_error, usage_error};
+use crate::interrupt::{Guard, Stopper};
+use crate::rulebase::PyRuleBase;
+
+/// The `env` argument: the file's own environment, a built-in one by name, or a Python object.
+pub(crate) enum EnvArg {
+    File,
+    Name(String),
+}
+
+impl EnvArg {
+    fn of(env: Option<&Bound<'_, PyAny>>) -> PyResult<EnvArg> {
+        Ok(match env {
+            None => EnvArg::File,
+            Some(e) if e.is_none() => EnvArg::File,
+            Some(e) => match e.cast::<PyString>() {
+                Ok(name) => EnvArg::Name(name.to_str()?.to_owned()),
+                Err(_) => {
+                    return Err(usage_error(
+                        "Python environments are not supported yet; pass a built-in name",
+                    ));
+                }
+            },
+        })
+    }
+
+    /// `rb` running in this environment.
+    fn apply(&self, rb: &friq::RuleBase) -> friq::RuleBase {
+        let mut rb = rb.clone();
+        if let EnvArg::Name(name) = self {
+            rb.environment = Some(name.clone());
+        }
+        rb
+    }
+}
+
+/// `settings={"alpha": 0.2, "compat": "clean"}` as checked `--set` assignments.
+fn settings(map: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(SettingName, SettingValue)>> {
+    let Some(map) = map else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::with_capacity(map.len());
+    for (name, value) in map.iter() {
+        let name: String = name.extract()?;
+        let text = match value.cast::<PyString>() {
+            Ok(s) => s.to_str()?.to_owned(),
+            Err(_) => number::format(value.extract::<f64>()?),
+        };
+        out.push(language::parse_assignment(&format!("{name}={text}")).map_err(friq_error)?);
+    }
+    Ok(out)
+}
+
+/// Where a workflow writes: the caller's `out`, or a temporary folder removed afterwards
+/// (the workflow functions always write the rule file with its log).
+struct Output {
+    path: PathBuf,
+    keep: bool,
+    _dir: Option<tempfile::TempDir>,
+}
+
+impl Output {
+    fn new(out: Option<PathBuf>, name: &str) -> PyResult<Output> {
+        if let Some(path) = out {
+            return Ok(Output {
+                path,
+                keep: true,
+                _dir: None,
+            });
+        }
+        let dir = tempfile::Builder::new()
+            .prefix("friq-python-")
+            .tempdir()
+            .map_err(|e| usage_error(format!("cannot create a temporary folder: {e}")))?;
+        Ok(Output {
+            path: dir.path().join(name),
+            keep: false,
+            _dir: Some(dir),
+        })
+    }
+
+    fn result(&self, rb: friq::RuleBase) -> PyRuleBase {
+        PyRuleBase::new(rb, self.keep.then(|| self.path.clone()))
+    }
+}
+
+/// The result, or `friq.Interrupted` carrying it when Ctrl-C stopped the run.
+fn finish(py: Python<'_>, stopper: &Stopper, result: PyRuleBase) -> PyResult<Py<PyRuleBase>> {
+    if let Some(e) = stopper.take_error() {
+        return Err(e);
+    }
+    let result = Py::new(py, result)?;
+    if stopper.interrupted() {
+        let err = Interrupted::new_err("interrupted by Ctrl-C; `result` holds what was done");
+        err.value(py).setattr("result", result)?;
+        return Err(err);
+    }
+    Ok(result)
+}
+
+/// FRIQ-learning from `rb` (`friq train`).
+#[pyfunction]
+#[pyo3(signature = (rb, env = None, *, seed = 0, max_episodes = None, settings = None, out = None))]
+pub fn train(
+    py: Python<'_>,
+    rb: &PyRuleBase,
+    env: Option<&Bound<'_, PyAny>>,
+    seed: u64,
+    max_episodes: Option<u64>,
+    settings: Option<&Bound<'_, PyDict>>,
+    out: Option<PathBuf>,
+) -> PyResult<Py<PyRuleBase>> {
+    let env = EnvArg::of(env)?;
+    let overrides = workflow::overrides_with(
+        self::settings(settings)?,
+        &[
+            (SettingName::Seed, Some(seed)),
+            (SettingName::MaxEpisodes, max_episodes),
+        ],
+    )
+    .map_err(friq_error)?;
+    let seed_rb = env.apply(&rb.rb);
+    let output = Output::new(out, "learned.frb")?;
+    let guard = Guard::install(py)?;
+    let stopper = Stopper::new(guard.flag().clone());
+    let trained =
+        py.detach(|| workflow::train_to_file(&seed_rb, &overrides, &output.path, &stopper));
+    drop(guard);
+    let trained = trained.map_err(friq_error)?;
+    finish(py, &stopper, output.result(trained.learned))
+}
+
+/// Rule-base reduction (`friq reduce`).
+#[pyfunction]
+#[pyo3(signature = (rb, env = None, *, strategy = None, settings = None, out = None))]
+pub fn reduce(
+    py: Python<'_>,
+    rb: &PyRuleBase,
+    env: Option<&Bound<'_, PyAny>>,
+    strategy: Option<&str>,
+    settings: Option<&Bound<'_, PyDict>>,
+    out: Option<PathBuf>,
+) -> PyResult<Py<PyRuleBase>> {
+    let env = EnvArg::of(env)?;
+    let mut input = env.apply(&rb.rb);
+    for (name, value) in self::settings(settings)? {
+        input.settings.set(name, value);
+    }
+    let strategy: Strategy = match strategy {
+        Some(name) => name.parse().map_err(friq_error)?,
+        None => workflow::file_strategy(&input).map_err(friq_error)?,
+    };
+    let config = ReduceConfig::from_rulebase(&input).map_err(friq_error)?;
+    let output = Output::new(out, "reduced.frb")?;
+    let guard = Guard::install(py)?;
+    let stopper = Stopper::new(guard.flag().clone());
+    let reduced =
+        py.detach(|| workflow::reduce_to_file(&input, strategy, &config, &output.path, &stopper));
+    drop(guard);
+    let reduced = reduced.map_err(friq_error)?;
+    finish(py, &stopper, output.result(reduced.rulebase))
+}

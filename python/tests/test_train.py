@@ -1,0 +1,43 @@
+"""train and reduce give the command line's files; settings and errors are friq's."""
+
+import friq
+import pytest
+
+from conftest import ROOT
+
+
+def test_train_and_reduce_write_what_the_cli_writes(tmp_path, cli):
+    seed = ROOT / "rulebases" / "cartpole.frb"
+    learned = friq.train(friq.load(seed), seed=0, out=tmp_path / "py" / "learned.frb")
+    cli("train", seed, "-o", tmp_path / "learned.frb", "--seed", "0", "--quiet")
+    assert len(learned) == 182
+    assert learned.path == str(tmp_path / "py" / "learned.frb")
+    assert (tmp_path / "py" / "learned.frb").read_text() == (tmp_path / "learned.frb").read_text()
+    reduced = friq.reduce(learned, strategy="min-q", out=tmp_path / "py" / "reduced.frb")
+    cli("reduce", tmp_path / "learned.frb", "--strategy", "min-q", "-o", tmp_path / "reduced.frb", "--quiet")
+    assert len(reduced) == 7
+    assert (tmp_path / "py" / "reduced.frb").read_text() == (tmp_path / "reduced.frb").read_text()
+    # The report of a written result finds its logs, as `friq report` does.
+    report = friq.report(reduced, tmp_path / "report")
+    assert "## Reduction" in open(report).read()
+
+
+def test_in_memory_results_and_settings():
+    seed = friq.load(ROOT / "rulebases" / "mountaincar.frb")
+    learned = friq.train(seed, max_episodes=3, settings={"alpha": 0.4, "compat": "clean"})
+    assert learned.path is None
+    assert "max_episodes = 3" in learned.to_frb() and "compat = clean" in learned.to_frb()
+    reduced = friq.reduce(learned, strategy="half-group-removal")
+    assert len(reduced) <= len(learned)
+
+
+def test_bad_settings_and_strategies_are_located():
+    seed = friq.load(ROOT / "rulebases" / "mountaincar.frb")
+    with pytest.raises(friq.FriqError, match=r"`alpha` must be in \(0, 1\], got 2"):
+        friq.train(seed, settings={"alpha": 2})
+    with pytest.raises(friq.FriqError, match="unknown setting"):
+        friq.train(seed, settings={"alpah": 0.1})
+    with pytest.raises(friq.FriqError, match="min-q"):
+        friq.reduce(seed, strategy="min_q")
+    with pytest.raises(friq.FriqError, match="names no environment"):
+        friq.train(friq.parse(seed.to_frb().replace("environment mountaincar\n", "")))
