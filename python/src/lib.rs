@@ -9,6 +9,7 @@ mod errors;
 mod interrupt;
 mod report;
 mod rulebase;
+mod session;
 mod workflow;
 
 use pyo3::prelude::*;

@@ -3,9 +3,10 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+use friq::env::{FileGrid, StateGrid};
 use friq::five::{self, ExactHit};
 use friq::inference::{EnginePath, Interpolator, exact_hit_policy};
-use friq::learn::Problem;
+use friq::learn::{Problem, resolution};
 use friq::{language, workflow};
 use pyo3::prelude::*;
 
@@ -26,12 +27,14 @@ pub struct PyRuleBase {
     quantiser: OnceLock<Quantiser>,
 }
 
-/// How `policy` turns an observation into a state (docs/friq-spec.md 4).
+/// How `policy` turns an observation into a state, as learning does (docs/friq-spec.md 4, 9).
 enum Quantiser {
-    /// The rule-base names no environment: observations are used as they are.
-    Identity,
-    /// The environment's quantiser, as learning uses it.
-    Env(Box<Problem>),
+    /// The file's environment: its problem's quantiser (the reference quantiser of the
+    /// paper's benchmarks in `compat = reference`, else the file's grid).
+    Problem(Box<Problem>),
+    /// No environment line (a Python environment trained it): the file's grid, as
+    /// `Problem::with_sessions` quantises.
+    Grid(FileGrid),
 }
 
 /// One rule: its conditions, action and q.
@@ -127,11 +130,21 @@ impl PyRuleBase {
         if let Some(q) = self.quantiser.get() {
             return Ok(q);
         }
-        let q = if self.rb.environment.is_none() {
-            Quantiser::Identity
+        let q = if self.rb.environment.is_some() {
+            Quantiser::Problem(Box::new(Problem::new(&self.rb).map_err(friq_error)?))
         } else {
-            let problem = Problem::new(&self.rb).map_err(friq_error)?;
-            Quantiser::Env(Box::new(problem))
+            let grids: Vec<StateGrid> = self
+                .rb
+                .states
+                .iter()
+                .map(|d| StateGrid {
+                    values: d.grid(),
+                    step: resolution(d),
+                })
+                .collect();
+            let grid = FileGrid::new("file", &grids)
+                .map_err(|e| usage_error(format!("rule-base `{}`: {e}", self.rb.name)))?;
+            Quantiser::Grid(grid)
         };
         Ok(self.quantiser.get_or_init(|| q))
     }
@@ -162,19 +175,16 @@ impl PyRuleBase {
         self.best_of(&state)
     }
 
-    /// The action value learning would choose for an observation: quantised onto the state
-    /// grids as the environment's learner does (docs/friq-spec.md 4), then the best action.
-    /// Observations are used as they are when the rule-base names no environment.
+    /// The action value learning would choose for an observation: quantised as the learner
+    /// does (docs/friq-spec.md 4, 9: the paper's quantisers for its benchmarks in
+    /// `compat = reference`, else the file's grid), then the best action.
     fn policy(&self, observation: Vec<f64>) -> PyResult<f64> {
         let obs = self.checked_state(observation, "the observation")?;
-        let state = match self.quantiser()? {
-            Quantiser::Identity => obs,
-            Quantiser::Env(env) => {
-                let mut out = vec![0.0; obs.len()];
-                env.env().quantize(&obs, &mut out);
-                out
-            }
-        };
+        let mut state = vec![0.0; obs.len()];
+        match self.quantiser()? {
+            Quantiser::Problem(p) => p.quantize(&obs, &mut state),
+            Quantiser::Grid(g) => g.quantize(&obs, &mut state),
+        }
         Ok(self.best_of(&state)?.0)
     }
 

@@ -15,6 +15,7 @@ use std::fmt;
 use std::sync::{Arc, Mutex};
 
 use friq::env::{EnvError, Outcome, Session};
+use friq::learn::problem::SessionFactory;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -158,11 +159,14 @@ impl PySession {
 
     /// Keeps `e` for the caller and returns the environment error friq reports.
     fn fail(&self, py: Python<'_>, what: &str, e: PyErr) -> EnvError {
-        let message = format!("the Python environment's `{what}` raised {}", describe(py, &e));
+        let message = format!(
+            "the Python environment's `{what}` raised {}",
+            describe(py, &e)
+        );
         if let Ok(mut slot) = self.failure.lock() {
             *slot = Some(e);
         }
-        crate::session::failure(message)
+        failure(message)
     }
 
     /// Writes an observation into `obs`, checking its length.
@@ -220,8 +224,8 @@ fn fmt_list(v: &[f64]) -> String {
 }
 
 /// An environment failure with its message.
-pub fn failure(message: String) -> EnvError {
-    EnvError::Failed { message }
+fn failure(message: String) -> EnvError {
+    EnvError::External(message)
 }
 
 impl Session for PySession {
@@ -313,5 +317,83 @@ fn short(v: &Bound<'_, PyAny>) -> String {
         format!("`{}...`", text.chars().take(60).collect::<String>())
     } else {
         format!("`{text}`")
+    }
+}
+
+/// The sessions of one Python object, as friq's [`SessionFactory`]: the first session is the
+/// object itself (opened, and its action space checked, before the run starts); every further
+/// one, for episodes run in parallel (reduction), is on a `copy.deepcopy` of it, so no two
+/// episodes ever share an object.
+pub struct Sessions {
+    factory: SessionFactory,
+    failure: Failure,
+}
+
+impl Sessions {
+    /// The sessions of `env` for `rb`.
+    ///
+    /// # Errors
+    /// The action terms do not fit the object's `action_space` (a `FriqError`), or reading
+    /// the space failed.
+    pub fn new(
+        py: Python<'_>,
+        env: Py<PyAny>,
+        rb: &friq::RuleBase,
+        flag: Flag,
+    ) -> PyResult<Sessions> {
+        let failure = Failure::default();
+        let dims = rb.states.len();
+        let actions = rb.action.grid();
+        let first = PySession::open(
+            py,
+            env.clone_ref(py),
+            dims,
+            &actions,
+            flag.clone(),
+            failure.clone(),
+        )?
+        .map_err(crate::errors::usage_error)?;
+        let first = Mutex::new(Some(first));
+        let shared = failure.clone();
+        let factory: SessionFactory = Arc::new(move || {
+            if let Some(s) = first.lock().ok().and_then(|mut f| f.take()) {
+                return Ok(Box::new(s) as Box<dyn Session>);
+            }
+            Python::attach(|py| {
+                let copy = py
+                    .import("copy")
+                    .and_then(|c| c.call_method1("deepcopy", (env.bind(py),)))
+                    .map_err(|e| {
+                        let text = describe(py, &e);
+                        friq::Error::new(
+                            friq::ErrorKind::Environment,
+                            format!("cannot copy the Python environment for a parallel episode: `copy.deepcopy` raised {text}"),
+                        )
+                        .hint("friq runs reduction trials in parallel, each on its own copy of the environment: make the object deep-copyable")
+                    })?;
+                let session = PySession::open(
+                    py,
+                    copy.unbind(),
+                    dims,
+                    &actions,
+                    flag.clone(),
+                    shared.clone(),
+                )
+                .map_err(|e| friq::Error::new(friq::ErrorKind::Environment, describe(py, &e)))?
+                .map_err(|m| friq::Error::new(friq::ErrorKind::Environment, m))?;
+                Ok(Box::new(session) as Box<dyn Session>)
+            })
+        });
+        Ok(Sessions { factory, failure })
+    }
+
+    /// The factory to give the library.
+    pub fn factory(&self) -> SessionFactory {
+        Arc::clone(&self.factory)
+    }
+
+    /// The Python exception behind the last failure of a session, if any.
+    pub fn take_failure(&self) -> Option<PyErr> {
+        self.failure.lock().ok().and_then(|mut f| f.take())
     }
 }

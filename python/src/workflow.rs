@@ -1,22 +1,24 @@
-//! `friq.train`, `friq.reduce` and `friq.evaluate`: the library's workflow with a built-in
-//! environment or a Python object as the environment.
+//! `friq.train`, `friq.reduce` and `friq.evaluate`: the library's workflow with the file's
+//! environment, a built-in one by name, or a Python object as the environment.
 
 use std::path::PathBuf;
 
-use friq::model::{SettingName, SettingValue};
+use friq::model::{EnvironmentDecl, SettingName, SettingValue};
 use friq::workflow;
 use friq::{ReduceConfig, Strategy, language, number};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::errors::{Interrupted, friq_error, usage_error};
-use crate::interrupt::{Guard, Stopper};
+use crate::interrupt::{Flag, Guard, Stopper};
 use crate::rulebase::PyRuleBase;
+use crate::session::Sessions;
 
 /// The `env` argument: the file's own environment, a built-in one by name, or a Python object.
-pub(crate) enum EnvArg {
+enum EnvArg {
     File,
     Name(String),
+    Object(Py<PyAny>),
 }
 
 impl EnvArg {
@@ -26,22 +28,36 @@ impl EnvArg {
             Some(e) if e.is_none() => EnvArg::File,
             Some(e) => match e.cast::<PyString>() {
                 Ok(name) => EnvArg::Name(name.to_str()?.to_owned()),
-                Err(_) => {
-                    return Err(usage_error(
-                        "Python environments are not supported yet; pass a built-in name",
-                    ));
-                }
+                Err(_) => EnvArg::Object(e.clone().unbind()),
             },
         })
     }
 
-    /// `rb` running in this environment.
+    /// `rb` running in this environment: a name replaces the file's `environment` line.
     fn apply(&self, rb: &friq::RuleBase) -> friq::RuleBase {
         let mut rb = rb.clone();
         if let EnvArg::Name(name) = self {
-            rb.environment = Some(name.clone());
+            rb.environment = Some(EnvironmentDecl::Builtin(name.clone()));
         }
         rb
+    }
+
+    /// The sessions of a Python object for `rb`, which poll the flag Ctrl-C raises.
+    fn sessions(
+        &self,
+        py: Python<'_>,
+        rb: &friq::RuleBase,
+        flag: &Flag,
+    ) -> PyResult<Option<Sessions>> {
+        match self {
+            EnvArg::Object(env) => Ok(Some(Sessions::new(
+                py,
+                env.clone_ref(py),
+                rb,
+                flag.clone(),
+            )?)),
+            _ => Ok(None),
+        }
     }
 }
 
@@ -95,18 +111,53 @@ impl Output {
     }
 }
 
-/// The result, or `friq.Interrupted` carrying it when Ctrl-C stopped the run.
-fn finish(py: Python<'_>, stopper: &Stopper, result: PyRuleBase) -> PyResult<Py<PyRuleBase>> {
-    if let Some(e) = stopper.take_error() {
-        return Err(e);
+/// What a run needs around the library call: friq's SIGINT handler, the observer that stops
+/// on it, and the Python object's sessions.
+struct Run {
+    guard: Option<Guard>,
+    stopper: Stopper,
+    sessions: Option<Sessions>,
+}
+
+impl Run {
+    fn start(py: Python<'_>, env: &EnvArg, rb: &friq::RuleBase) -> PyResult<Run> {
+        let guard = Guard::install(py)?;
+        let sessions = env.sessions(py, rb, guard.flag())?;
+        Ok(Run {
+            stopper: Stopper::new(guard.flag().clone()),
+            guard: Some(guard),
+            sessions,
+        })
     }
-    let result = Py::new(py, result)?;
-    if stopper.interrupted() {
-        let err = Interrupted::new_err("interrupted by Ctrl-C; `result` holds what was done");
-        err.value(py).setattr("result", result)?;
-        return Err(err);
+
+    /// The result, `friq.Interrupted` carrying it when Ctrl-C stopped the run, or the error
+    /// with the Python exception behind it (an environment's) as its `__cause__`.
+    fn finish(
+        mut self,
+        py: Python<'_>,
+        result: Result<PyRuleBase, friq::Diagnostics>,
+    ) -> PyResult<Py<PyRuleBase>> {
+        drop(self.guard.take());
+        if let Some(e) = self.stopper.take_error() {
+            return Err(e);
+        }
+        let result = match result {
+            Ok(r) => Py::new(py, r)?,
+            Err(d) => {
+                let err = friq_error(d);
+                if let Some(cause) = self.sessions.as_ref().and_then(Sessions::take_failure) {
+                    err.set_cause(py, Some(cause));
+                }
+                return Err(err);
+            }
+        };
+        if self.stopper.interrupted() {
+            let err = Interrupted::new_err("interrupted by Ctrl-C; `result` holds what was done");
+            err.value(py).setattr("result", result)?;
+            return Err(err);
+        }
+        Ok(result)
     }
-    Ok(result)
 }
 
 /// FRIQ-learning from `rb` (`friq train`).
@@ -132,13 +183,18 @@ pub fn train(
     .map_err(friq_error)?;
     let seed_rb = env.apply(&rb.rb);
     let output = Output::new(out, "learned.frb")?;
-    let guard = Guard::install(py)?;
-    let stopper = Stopper::new(guard.flag().clone());
-    let trained =
-        py.detach(|| workflow::train_to_file(&seed_rb, &overrides, &output.path, &stopper));
-    drop(guard);
-    let trained = trained.map_err(friq_error)?;
-    finish(py, &stopper, output.result(trained.learned))
+    let run = Run::start(py, &env, &seed_rb)?;
+    let trained = py.detach(|| match &run.sessions {
+        None => workflow::train_to_file(&seed_rb, &overrides, &output.path, &run.stopper),
+        Some(s) => workflow::train_to_file_with_sessions(
+            &seed_rb,
+            &overrides,
+            s.factory(),
+            &output.path,
+            &run.stopper,
+        ),
+    });
+    run.finish(py, trained.map(|t| output.result(t.learned)))
 }
 
 /// Rule-base reduction (`friq reduce`).
@@ -163,11 +219,17 @@ pub fn reduce(
     };
     let config = ReduceConfig::from_rulebase(&input).map_err(friq_error)?;
     let output = Output::new(out, "reduced.frb")?;
-    let guard = Guard::install(py)?;
-    let stopper = Stopper::new(guard.flag().clone());
-    let reduced =
-        py.detach(|| workflow::reduce_to_file(&input, strategy, &config, &output.path, &stopper));
-    drop(guard);
-    let reduced = reduced.map_err(friq_error)?;
-    finish(py, &stopper, output.result(reduced.rulebase))
+    let run = Run::start(py, &env, &input)?;
+    let reduced = py.detach(|| match &run.sessions {
+        None => workflow::reduce_to_file(&input, strategy, &config, &output.path, &run.stopper),
+        Some(s) => workflow::reduce_to_file_with_sessions(
+            &input,
+            strategy,
+            &config,
+            s.factory(),
+            &output.path,
+            &run.stopper,
+        ),
+    });
+    run.finish(py, reduced.map(|r| output.result(r.rulebase)))
 }

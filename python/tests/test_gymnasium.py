@@ -40,7 +40,7 @@ def test_discrete_actions_are_indices():
 
 
 def test_discrete_actions_must_be_indices():
-    rb = friq.parse(friq.load(CARTPOLE_V1).to_frb().replace("= 1\n", "= 2\n"))
+    rb = friq.parse(friq.load(CARTPOLE_V1).to_frb().replace('term right = 1 phrase "push', 'term right = 2 phrase "push'))
     with pytest.raises(friq.FriqError, match=r"no index of the environment's `Discrete\(2, start=0\)`"):
         friq.train(rb, env=gymnasium.make("CartPole-v1"), max_episodes=1)
 

@@ -201,6 +201,10 @@ pub enum EnvError {
     /// it carries the request and the reply, and `EnvError` travels in every step's `Result`.
     #[error(transparent)]
     Process(Box<process::ProcessError>),
+    /// An environment outside friq's registry failed: a session a caller supplies
+    /// ([`crate::learn::Problem::with_sessions`], e.g. a Python object); the message says how.
+    #[error("{0}")]
+    External(String),
 }
 
 impl From<process::ProcessError> for EnvError {
@@ -363,7 +367,9 @@ impl EnvError {
             EnvError::ResetNeeded { .. } => {
                 Some("call `reset` once before the first `step`".to_owned())
             }
-            EnvError::UnknownName { .. } | EnvError::InvalidGrid { .. } => None,
+            EnvError::UnknownName { .. } | EnvError::InvalidGrid { .. } | EnvError::External(_) => {
+                None
+            }
         }
     }
 }

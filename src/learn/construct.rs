@@ -26,7 +26,7 @@ use crate::model::{Compat, Rule, RuleBase};
 use super::config::LearnConfig;
 use super::episode::{self, Buffers, EpisodeOutcome, Policy, Transition, first_max};
 use super::position::InsertionGrids;
-use super::problem::Problem;
+use super::problem::{Problem, SessionFactory};
 use super::qvalues::{Backend, QValues};
 use super::update::Updater;
 
@@ -137,25 +137,47 @@ pub struct Learner {
     prev_q: Vec<f64>,
 }
 
+/// FIVE has nothing to interpolate without rules: every Q is NaN and no ΔQ ever triggers an
+/// insertion.
+fn check_rules(rb: &RuleBase) -> Result<(), Error> {
+    if rb.rules.is_empty() {
+        return Err(Error::new(
+            ErrorKind::Missing,
+            format!(
+                "rule-base `{}` has no rules to start learning from",
+                rb.name
+            ),
+        )
+        .hint(
+            "start from the 2^(n+1) corner rules (docs/friq-spec.md 3.3), as the shipped seeds do",
+        ));
+    }
+    Ok(())
+}
+
 impl Learner {
     /// A learner starting from the rules of `rb`, with the problem and settings of `rb`.
     ///
     /// # Errors
     /// As [`Problem::new`], or a rule-base FIVE cannot load.
     pub fn new(rb: &RuleBase, backend: Backend) -> Result<Learner, Diagnostics> {
-        if rb.rules.is_empty() {
-            // FIVE has nothing to interpolate: every Q is NaN and no ΔQ ever triggers an insertion.
-            return Err(Error::new(
-                ErrorKind::Missing,
-                format!(
-                    "rule-base `{}` has no rules to start learning from",
-                    rb.name
-                ),
-            )
-            .hint("start from the 2^(n+1) corner rules (docs/friq-spec.md 3.3), as the shipped seeds do")
-            .into());
-        }
+        check_rules(rb)?;
         let problem = Problem::new(rb)?;
+        Ok(Learner::with_problem(problem, rb, backend)?)
+    }
+
+    /// A learner starting from the rules of `rb`, in sessions `sessions` opens (an environment
+    /// outside friq's registry, [`Problem::with_sessions`]).
+    ///
+    /// # Errors
+    /// As [`Problem::with_sessions`], or a rule-base FIVE cannot load.
+    pub fn with_sessions(
+        rb: &RuleBase,
+        sessions: SessionFactory,
+        backend: Backend,
+    ) -> Result<Learner, Diagnostics> {
+        check_rules(rb)?;
+        let problem = Problem::with_sessions(rb, sessions)?;
         Ok(Learner::with_problem(problem, rb, backend)?)
     }
 

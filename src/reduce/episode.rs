@@ -63,7 +63,27 @@ impl EpisodeOracle {
     /// # Errors
     /// As [`EpisodeOracle::new`].
     pub fn with_backend(rb: &RuleBase, backend: Backend) -> Result<EpisodeOracle, Diagnostics> {
-        let problem = Problem::new(rb)?;
+        EpisodeOracle::with_problem(Problem::new(rb)?, rb, backend)
+    }
+
+    /// The oracle for the rules of `rb` in sessions `sessions` opens (an environment outside
+    /// friq's registry, [`Problem::with_sessions`]); candidates evaluated in parallel open one
+    /// session each.
+    ///
+    /// # Errors
+    /// Bad settings, or rules FIVE cannot load.
+    pub fn with_sessions(
+        rb: &RuleBase,
+        sessions: crate::learn::problem::SessionFactory,
+    ) -> Result<EpisodeOracle, Diagnostics> {
+        EpisodeOracle::with_problem(Problem::with_sessions(rb, sessions)?, rb, Backend::Cached)
+    }
+
+    fn with_problem(
+        problem: Problem,
+        rb: &RuleBase,
+        backend: Backend,
+    ) -> Result<EpisodeOracle, Diagnostics> {
         let prototype = Episodes::new(&problem, rb, backend)?;
         Ok(EpisodeOracle {
             problem,

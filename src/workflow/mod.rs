@@ -28,7 +28,7 @@ pub use evaluate::{EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, w
 pub use extract::{ExtractPlan, Extracted, extract};
 pub use observer::{Observer, Phase, Silent};
 pub use provenance::check_log;
-pub use reduce::{Reduced, reduce_all, reduce_to_file};
+pub use reduce::{Reduced, reduce_all, reduce_to_file, reduce_to_file_with_sessions};
 pub use report::{ReportInputs, write_report};
 pub use save::save;
 pub use starts::{apply_starts, parse_starts};
@@ -36,4 +36,4 @@ pub use strategy::file_strategy;
 
 #[cfg(feature = "cli")]
 pub(crate) use output::prepare_file;
-pub use train::{Trained, overrides_with, train_to_file};
+pub use train::{Trained, overrides_with, train_to_file, train_to_file_with_sessions};

@@ -8,6 +8,7 @@ use super::observer::{Observer, Trials};
 use super::{output, provenance};
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::language;
+use crate::learn::problem::SessionFactory;
 use crate::logs::{self, ReductionLog};
 use crate::model::RuleBase;
 use crate::reduce::{self, EpisodeOracle, ReduceConfig, Report, Strategy};
@@ -40,7 +41,36 @@ pub fn reduce_to_file(
     observer: &dyn Observer,
 ) -> Result<Reduced, Diagnostics> {
     output::prepare_file(out)?;
-    let oracle = EpisodeOracle::new(rb)?;
+    reduce_with(rb, strategy, config, EpisodeOracle::new(rb)?, out, observer)
+}
+
+/// [`reduce_to_file`] in sessions `sessions` opens instead of the file's environment (an
+/// environment outside friq's registry, [`crate::learn::Problem::with_sessions`]); trials
+/// run in parallel open one session each.
+///
+/// # Errors
+/// As [`reduce_to_file`].
+pub fn reduce_to_file_with_sessions(
+    rb: &RuleBase,
+    strategy: Strategy,
+    config: &ReduceConfig,
+    sessions: SessionFactory,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<Reduced, Diagnostics> {
+    output::prepare_file(out)?;
+    let oracle = EpisodeOracle::with_sessions(rb, sessions)?;
+    reduce_with(rb, strategy, config, oracle, out, observer)
+}
+
+fn reduce_with(
+    rb: &RuleBase,
+    strategy: Strategy,
+    config: &ReduceConfig,
+    oracle: EpisodeOracle,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<Reduced, Diagnostics> {
     observer.reduction_started();
     let report = reduce::run(
         &rb.rules,

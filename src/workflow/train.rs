@@ -9,6 +9,7 @@ use super::observer::Observer;
 use super::{output, provenance};
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::language;
+use crate::learn::problem::SessionFactory;
 use crate::learn::{self, Backend, Learner, TrainSummary};
 use crate::logs::{self, EpisodeRecord, TrainingLog};
 use crate::model::{RuleBase, SettingName, SettingValue};
@@ -44,10 +45,39 @@ pub fn train_to_file(
     out: &Path,
     observer: &dyn Observer,
 ) -> Result<Trained, Diagnostics> {
+    train_in(seed, overrides, None, out, observer)
+}
+
+/// [`train_to_file`] in sessions `sessions` opens instead of the file's environment: an
+/// environment outside friq's registry, such as a Python object with Gymnasium's interface
+/// ([`learn::Problem::with_sessions`]).
+///
+/// # Errors
+/// As [`train_to_file`].
+pub fn train_to_file_with_sessions(
+    seed: &RuleBase,
+    overrides: &[(SettingName, SettingValue)],
+    sessions: SessionFactory,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<Trained, Diagnostics> {
+    train_in(seed, overrides, Some(sessions), out, observer)
+}
+
+fn train_in(
+    seed: &RuleBase,
+    overrides: &[(SettingName, SettingValue)],
+    sessions: Option<SessionFactory>,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<Trained, Diagnostics> {
     output::prepare_file(out)?;
     let mut rb = seed.clone();
     let changes = learn::apply_overrides(&mut rb.settings, overrides);
-    let mut learner = Learner::new(&rb, Backend::Cached)?;
+    let mut learner = match sessions {
+        None => Learner::new(&rb, Backend::Cached)?,
+        Some(sessions) => Learner::with_sessions(&rb, sessions, Backend::Cached)?,
+    };
     observer.training_started(learner.problem().config().max_episodes());
     let mut log = TrainingLog::default();
     let started = Instant::now();
