@@ -62,7 +62,7 @@ def main():
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--episodes", type=int, default=2000)
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="friq-bench-"))
     settings = {"max_episodes": args.episodes, "stop_window": args.episodes + 1}
@@ -80,8 +80,13 @@ def main():
     best = {}
     learned = {}
     for i in range(args.repeat):
-        for name, train in sides.items():
-            rb, steps, seconds = timed(train, work / f"{i}-{len(best)}.frb")
+        for name, train in list(sides.items()):
+            try:
+                rb, steps, seconds = timed(train, work / f"{i}-{len(best)}.frb")
+            except friq.FriqError as e:
+                print(f"{name}: not measured: {str(e).splitlines()[0]}")
+                del sides[name]
+                continue
             learned[name] = [str(r) for r in rb.rules]
             rate = steps / seconds
             if rate > best.get(name, (0, 0, 0))[0]:
@@ -92,8 +97,9 @@ def main():
     print("|---|--:|--:|--:|")
     for name, (rate, steps, seconds) in best.items():
         print(f"| {name} | {steps} | {seconds:.3f} | {rate:,.0f} |")
-    base = best["process protocol"][0]
-    print(f"in process / process: {best['package (in process)'][0] / base:.1f}x")
+    if "process protocol" in best:
+        base = best["process protocol"][0]
+        print(f"in process / process: {best['package (in process)'][0] / base:.1f}x")
 
 
 if __name__ == "__main__":

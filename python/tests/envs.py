@@ -39,8 +39,8 @@ rulebase "corridor"
 settings {
     alpha = 0.5
     gamma = 1
-    dq_insert_above = 1
-    dq_insert_below = -1
+    dq_insert_above = 0.4
+    dq_insert_below = -0.4
     stop_tolerance = 1
     success_above = 0
     max_steps = 100
