@@ -130,27 +130,30 @@ impl Run {
         })
     }
 
-    /// The result, `friq.Interrupted` carrying it when Ctrl-C stopped the run, or the error
-    /// with the Python exception behind it (an environment's) as its `__cause__`.
+    /// The result, or the error with the Python exception behind it (an environment's) as
+    /// its `__cause__`; friq's SIGINT handler is removed first.
+    fn check<T>(&mut self, py: Python<'_>, result: Result<T, friq::Diagnostics>) -> PyResult<T> {
+        drop(self.guard.take());
+        if let Some(e) = self.stopper.take_error() {
+            return Err(e);
+        }
+        result.map_err(|d| {
+            let err = friq_error(d);
+            if let Some(cause) = self.sessions.as_ref().and_then(Sessions::take_failure) {
+                err.set_cause(py, Some(cause));
+            }
+            err
+        })
+    }
+
+    /// A rule-base [`check`](Run::check)ed, or `friq.Interrupted` carrying it when Ctrl-C
+    /// stopped the run.
     fn finish(
         mut self,
         py: Python<'_>,
         result: Result<PyRuleBase, friq::Diagnostics>,
     ) -> PyResult<Py<PyRuleBase>> {
-        drop(self.guard.take());
-        if let Some(e) = self.stopper.take_error() {
-            return Err(e);
-        }
-        let result = match result {
-            Ok(r) => Py::new(py, r)?,
-            Err(d) => {
-                let err = friq_error(d);
-                if let Some(cause) = self.sessions.as_ref().and_then(Sessions::take_failure) {
-                    err.set_cause(py, Some(cause));
-                }
-                return Err(err);
-            }
-        };
+        let result = Py::new(py, self.check(py, result)?)?;
         if self.stopper.interrupted() {
             let err = Interrupted::new_err("interrupted by Ctrl-C; `result` holds what was done");
             err.value(py).setattr("result", result)?;
