@@ -236,3 +236,43 @@ pub fn reduce(
     });
     run.finish(py, reduced.map(|r| output.result(r.rulebase)))
 }
+
+/// Greedy episodes without learning (`friq evaluate`): a dict with `episodes`, `successes`,
+/// `success_rate`, `interval` (Wilson 95%), `steps` and `rewards` (`mean`, `min`, `max`).
+#[pyfunction]
+#[pyo3(signature = (rb, env = None, *, episodes = 100, seed = 1))]
+pub fn evaluate<'py>(
+    py: Python<'py>,
+    rb: &PyRuleBase,
+    env: Option<&Bound<'py, PyAny>>,
+    episodes: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let env = EnvArg::of(env)?;
+    let input = env.apply(&rb.rb);
+    let options = workflow::EvaluateOptions::new(episodes)
+        .map_err(friq_error)?
+        .seed(seed);
+    let run = Run::start(py, &env, &input)?;
+    let result = py.detach(|| match &run.sessions {
+        None => workflow::evaluate(&input, &options),
+        Some(s) => workflow::evaluate_with_sessions(&input, s.factory(), &options),
+    });
+    let mut run = run;
+    let e = run.check(py, result)?;
+    let stats = |s: &workflow::Stats| -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("mean", s.mean)?;
+        d.set_item("min", s.min)?;
+        d.set_item("max", s.max)?;
+        Ok(d)
+    };
+    let out = PyDict::new(py);
+    out.set_item("episodes", e.episodes)?;
+    out.set_item("successes", e.successes)?;
+    out.set_item("success_rate", e.success_rate)?;
+    out.set_item("interval", (e.success_interval[0], e.success_interval[1]))?;
+    out.set_item("steps", stats(&e.steps)?)?;
+    out.set_item("rewards", stats(&e.reward)?)?;
+    Ok(out)
+}

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::env;
 use crate::error::{Diagnostics, Error, ErrorKind};
-use crate::learn::{Backend, Evaluator, Problem, StepRecord};
+use crate::learn::{Backend, Evaluator, Problem, SessionFactory, StepRecord};
 use crate::model::{RuleBase, SettingName, SettingValue};
 
 /// How to evaluate, checked: built with [`EvaluateOptions::new`] and its setters.
@@ -159,12 +159,36 @@ pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
 /// A rule-base that cannot run (settings, environment, rules FIVE cannot load), or an
 /// environment that failed (naming the episode and step).
 pub fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
+    evaluate_in(rb, None, options)
+}
+
+/// [`evaluate`] in sessions `sessions` opens instead of the file's environment (an
+/// environment outside friq's registry, [`Problem::with_sessions`], e.g. a Python object).
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_with_sessions(
+    rb: &RuleBase,
+    sessions: SessionFactory,
+    options: &EvaluateOptions,
+) -> Result<Evaluation, Diagnostics> {
+    evaluate_in(rb, Some(sessions), options)
+}
+
+fn evaluate_in(
+    rb: &RuleBase,
+    sessions: Option<SessionFactory>,
+    options: &EvaluateOptions,
+) -> Result<Evaluation, Diagnostics> {
     let mut rb = rb.clone();
     if let Some(h) = options.max_steps {
         rb.settings
             .set(SettingName::MaxSteps, SettingValue::Number(h as f64));
     }
-    let problem = Problem::new(&rb)?;
+    let problem = match sessions {
+        None => Problem::new(&rb)?,
+        Some(sessions) => Problem::with_sessions(&rb, sessions)?,
+    };
     let seed = options.seed.unwrap_or(problem.config().seed());
     let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
     let mut runs = Vec::with_capacity(options.episodes);

@@ -24,7 +24,10 @@ mod starts;
 mod strategy;
 mod train;
 
-pub use evaluate::{EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval};
+pub use evaluate::{
+    EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, evaluate_with_sessions,
+    wilson_interval,
+};
 pub use extract::{ExtractPlan, Extracted, extract};
 pub use observer::{Observer, Phase, Silent};
 pub use provenance::check_log;
