@@ -5,11 +5,15 @@
 //! - infer: best-action searches at random grid points, `d` = 2 to 8 state dimensions, 9
 //!   actions: uncached FIVE ([`Engine::action_values`]), the weight cache cold (weights
 //!   computed) and warm (the same points again), and the cache's memory;
-//! - episode and MIN_Q: cart-pole's dimensions and settings with random rules; one greedy
-//!   episode uncached and cached, MIN_Q with and without replay.
+//! - episode, construction and MIN_Q: cart-pole's dimensions and settings with random rules
+//!   (the state dimensions are the environment's, so these scale with the rule count only);
+//!   one greedy episode uncached and cached, one learning episode uncached and cached, MIN_Q
+//!   with replay and, up to [`FULL_UP_TO`] rules, without it (every candidate simulated).
 //!
-//! Each row prints the cost per unit, and each series the slope `k` of a least-squares fit
-//! of `log t` against `log n` ("cost grows as n^k").
+//! Each row prints the cost per unit and the real peak memory of the measurement: the
+//! process's peak resident set (`VmHWM`), reset before it through `/proc/self/clear_refs`
+//! (Linux; `-` elsewhere), beside the cache's own estimate. Each series ends with the slope
+//! `k` of a least-squares fit of `log t` against `log n` ("cost grows as n^k").
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -21,15 +25,19 @@ use crate::error::Diagnostics;
 use crate::five::{Engine, ExactHit};
 use crate::inference::{EnginePath, Interpolator};
 use crate::language;
-use crate::learn::{Backend, Evaluator, Problem, QCache, Rules};
+use crate::learn::{Backend, Evaluator, Learner, Problem, QCache, Rules};
 use crate::reduce::{self, EpisodeOracle, ReduceConfig, Strategy};
 
 /// Rule counts measured.
 const COUNTS: [usize; 4] = [100, 1_000, 10_000, 20_000];
 
-/// MIN_Q is measured up to this many rules: its frame copies the rule list for every
-/// candidate, O(n) per trial and O(n²) in all.
-const MIN_Q_UP_TO: usize = 1_000;
+/// MIN_Q without replay is measured up to this many rules: every candidate is a full
+/// simulation, O(n) trials of O(steps·n·N) each.
+const FULL_UP_TO: usize = 1_000;
+
+/// The uncached paths are measured up to this many rules (a learning episode on 20,000
+/// rules recomputes 20,000 distances per query).
+const UNCACHED_UP_TO: usize = 20_000;
 
 /// Query points per infer measurement.
 const QUERIES: usize = 200;
@@ -40,25 +48,27 @@ pub fn scaling(seed_text: &str) -> Result<(), Diagnostics> {
         "\nscaling: infer, µs per best-action search ({QUERIES} random grid points, 9 actions)"
     )?;
     outln!(
-        "{:>4} {:>7} {:>12} {:>12} {:>12} {:>10}",
+        "{:>4} {:>7} {:>12} {:>12} {:>12} {:>10} {:>10}",
         "dims",
         "rules",
         "uncached",
         "cached cold",
         "cached warm",
-        "cache MB"
+        "cache MB",
+        "peak MB"
     )?;
     for dims in 2..=8 {
         let mut series = [Vec::new(), Vec::new(), Vec::new()];
         for &n in &COUNTS {
             let (engine, actions) = synthetic(dims, n)?;
-            let t = infer(&engine, &actions, dims, n as u64);
+            let (t, peak) = peak_of(|| infer(&engine, &actions, dims, n as u64));
             outln!(
-                "{dims:>4} {n:>7} {:>12.2} {:>12.2} {:>12.2} {:>10.1}",
+                "{dims:>4} {n:>7} {:>12.2} {:>12.2} {:>12.2} {:>10.1} {:>10}",
                 t[0],
                 t[1],
                 t[2],
-                t[3]
+                t[3],
+                peak
             )?;
             for (s, &v) in series.iter_mut().zip(&t) {
                 s.push((n as f64, v));
@@ -76,59 +86,94 @@ pub fn scaling(seed_text: &str) -> Result<(), Diagnostics> {
     episodes(seed_text)
 }
 
-/// One greedy episode and MIN_Q on cart-pole with `n` random rules.
+/// One greedy episode, one learning episode and MIN_Q on cart-pole with `n` random rules.
 fn episodes(seed_text: &str) -> Result<(), Diagnostics> {
-    outln!("\nscaling: cart-pole with n random rules (4 state dimensions, 21 actions)")?;
-    outln!(
-        "{:>7} {:>6} {:>12} {:>12} {:>14} {:>14}",
+    outln!("\nscaling: cart-pole with n random rules (4 state dimensions, 21 actions), seconds")?;
+    let head = [
         "rules",
         "steps",
-        "episode s",
-        "uncached s",
-        "min-q s",
-        "no replay s"
-    )?;
-    let mut series = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+        "episode",
+        "uncached",
+        "learn ep.",
+        "uncached",
+        "min-q",
+        "no replay",
+        "min-q MB",
+    ];
+    outln!("{}", row(&head.map(String::from)))?;
+    let mut series: [Vec<(f64, f64)>; 6] = Default::default();
     for &n in &COUNTS {
         let rb = language::parse_str("synthetic-cartpole", &cartpole(seed_text, n))?;
         let problem = Problem::new(&rb)?;
-        let time = |backend| -> Result<(f64, usize), Diagnostics> {
+        let greedy = |backend| -> Result<(f64, usize), Diagnostics> {
             let start = Instant::now();
             let o = Evaluator::new(&problem, &rb, backend)?.run(&problem)?;
             Ok((start.elapsed().as_secs_f64(), o.steps))
         };
-        let (cached, steps) = time(Backend::Cached)?;
-        let (direct, _) = time(Backend::Direct)?;
-        let mut line = format!("{n:>7} {steps:>6} {cached:>12.4} {direct:>12.4}");
-        series[0].push((n as f64, cached));
-        series[1].push((n as f64, direct));
-        if n <= MIN_Q_UP_TO {
-            let setup = ReduceConfig::from_rulebase(&rb)?;
-            let min_q = |oracle: EpisodeOracle| -> Result<f64, Diagnostics> {
-                let start = Instant::now();
-                reduce::run(&rb.rules, Strategy::MinQ, &setup, &oracle, None)?;
-                Ok(start.elapsed().as_secs_f64())
-            };
-            let replay = min_q(EpisodeOracle::new(&rb)?)?;
-            let full = min_q(EpisodeOracle::new(&rb)?.without_replay())?;
-            let _ = write!(line, " {replay:>14.4} {full:>14.4}");
-            series[2].push((n as f64, replay));
-            series[3].push((n as f64, full));
-        } else {
-            let _ = write!(line, " {:>14} {:>14}", "-", "-");
+        let learn = |backend| -> Result<f64, Diagnostics> {
+            let mut learner = Learner::new(&rb, backend)?;
+            let start = Instant::now();
+            learner.episode()?;
+            Ok(start.elapsed().as_secs_f64())
+        };
+        let setup = ReduceConfig::from_rulebase(&rb)?;
+        let min_q = |oracle: EpisodeOracle| -> Result<f64, Diagnostics> {
+            let start = Instant::now();
+            reduce::run(&rb.rules, Strategy::MinQ, &setup, &oracle, None)?;
+            Ok(start.elapsed().as_secs_f64())
+        };
+        let uncached = n <= UNCACHED_UP_TO;
+        let (cached, steps) = greedy(Backend::Cached)?;
+        let mut t = [Some(cached), None, Some(learn(Backend::Cached)?), None, None, None];
+        if uncached {
+            t[1] = Some(greedy(Backend::Direct)?.0);
+            t[3] = Some(learn(Backend::Direct)?);
         }
-        outln!("{line}")?;
+        let (replay, peak) = peak_of(|| min_q(EpisodeOracle::new(&rb)?));
+        t[4] = Some(replay?);
+        if n <= FULL_UP_TO {
+            t[5] = Some(min_q(EpisodeOracle::new(&rb)?.without_replay())?);
+        }
+        let mut cells = vec![n.to_string(), steps.to_string()];
+        for (k, v) in t.iter().enumerate() {
+            cells.push(v.map_or("-".into(), |v| format!("{v:.4}")));
+            if let Some(v) = v {
+                series[k].push((n as f64, *v));
+            }
+        }
+        cells.push(peak);
+        outln!("{}", row(&cells))?;
     }
-    outln!(
-        "{:>7} {:>6} {:>12} {:>12} {:>14} {:>14}",
-        "n^k",
-        "",
-        format!("k={:.2}", slope(&series[0])),
-        format!("k={:.2}", slope(&series[1])),
-        format!("k={:.2}", slope(&series[2])),
-        format!("k={:.2}", slope(&series[3]))
-    )?;
+    let mut slopes = vec!["n^k".to_string(), String::new()];
+    slopes.extend(series.iter().map(|s| format!("k={:.2}", slope(s))));
+    outln!("{}", row(&slopes))?;
     Ok(())
+}
+
+/// Cells right-aligned in columns of 10 (the first two narrower).
+fn row(cells: &[String]) -> String {
+    let mut line = String::new();
+    for (i, c) in cells.iter().enumerate() {
+        let width = if i < 2 { 7 } else { 10 };
+        let _ = write!(line, "{c:>width$} ");
+    }
+    line.trim_end().to_string()
+}
+
+/// `f`'s result and the process's peak resident set while it ran, in MB (`-` where the
+/// peak cannot be reset and read: not Linux).
+fn peak_of<T>(f: impl FnOnce() -> T) -> (T, String) {
+    // Writing 5 to clear_refs resets VmHWM to the current resident set (proc(5)).
+    let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
+    let out = f();
+    let peak = reset
+        .then(|| {
+            let status = std::fs::read_to_string("/proc/self/status").ok()?;
+            let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+            line.split_whitespace().nth(1)?.parse::<f64>().ok()
+        })
+        .flatten();
+    (out, peak.map_or("-".into(), |kb| format!("{:.0}", kb / 1024.0)))
 }
 
 /// µs per query uncached, cached cold, cached warm, and the cache's MB.

@@ -45,6 +45,10 @@ pub enum Rules<'a> {
     All,
     /// These rule indices, strictly increasing (a rule-base with the others removed).
     Subset(&'a [usize]),
+    /// These rule indices in this order, repeats allowed: the rule-base made of those rules
+    /// in that order (a reduction's reordered or extended candidate). O(|rules|) to find a
+    /// first hit, where `Subset` skips to it.
+    Ordered(&'a [usize]),
 }
 
 /// One snapped state: weights of the rules `0..covered` at every action.
@@ -58,6 +62,10 @@ struct Entry {
     w: Vec<f64>,
     /// First rule at distance 0 per action, or [`NONE`].
     hit: Vec<usize>,
+    /// `(Σ w_r·q_r, Σ w_r)` over all `covered` rules per action, for the q of
+    /// `totals_of.0` and `totals_of.1` rules (see [`QCache::weights_with_totals`]).
+    totals: Vec<(f64, f64)>,
+    totals_of: Option<(u64, usize)>,
 }
 
 /// Cached FIVE answers per snapped state (see the module documentation).
@@ -140,12 +148,21 @@ impl QCache {
                     covered: 0,
                     w: Vec::new(),
                     hit: Vec::new(),
+                    totals: Vec::new(),
+                    totals_of: None,
                 },
                 used: 0,
                 limit,
             }),
             policy: ExactHit::First,
         }
+    }
+
+    /// The same cache holding at most about `limit` bytes (see [`QCache::with_limit`]); for
+    /// an empty cache.
+    pub fn limited(mut self, limit: usize) -> QCache {
+        self.budget.limit = limit;
+        self
     }
 
     /// Answer exact hits by `policy` instead of the first hitting rule: `compat = clean` uses
@@ -200,7 +217,9 @@ impl QCache {
         for block in (0..n).step_by(LANES) {
             let (acc, sum) = match rules {
                 Rules::All => accumulate(e, q, stride, block, 0..engine.len()),
-                Rules::Subset(list) => accumulate(e, q, stride, block, list.iter().copied()),
+                Rules::Subset(list) | Rules::Ordered(list) => {
+                    accumulate(e, q, stride, block, list.iter().copied())
+                }
             };
             for (lane, i) in (block..n.min(block + LANES)).enumerate() {
                 self.values[i] = match first_hit(e, stride, i, rules) {
@@ -287,6 +306,46 @@ impl QCache {
         }
     }
 
+    /// [`QCache::weights`] with the sums `(Σ w_r·q_r, Σ w_r)` of every action over all rules
+    /// of `engine`, accumulated as [`QCache::action_values`] does with [`Rules::All`] (so the
+    /// same bits). They are kept in the entry for the consequents named `q_key` (the caller's
+    /// identity of the current q: a change of q must come with a new key); O(len·N) when
+    /// they are not known yet, O(1) after.
+    pub(crate) fn weights_with_totals(
+        &mut self,
+        engine: &Engine,
+        actions: &ActionSet,
+        state: &[f64],
+        q_key: u64,
+    ) -> (Weights<'_>, &[(f64, f64)]) {
+        let id = self.entry(engine, actions, state);
+        let (n, stride, len) = (self.n_actions, self.stride, engine.len());
+        let e = if id == SCRATCH {
+            &mut self.budget.scratch
+        } else {
+            &mut self.entries[id]
+        };
+        if e.totals_of != Some((q_key, len)) {
+            e.totals.resize(n, (0.0, 0.0));
+            let q = engine.qs();
+            for block in (0..n).step_by(LANES) {
+                let (acc, sum) = accumulate(e, q, stride, block, 0..len);
+                for (lane, i) in (block..n.min(block + LANES)).enumerate() {
+                    e.totals[i] = (acc[lane], sum[lane]);
+                }
+            }
+            e.totals_of = Some((q_key, len));
+        }
+        let e: &Entry = e;
+        let w = Weights {
+            entry: e,
+            stride,
+            n_actions: n,
+            policy: self.policy,
+        };
+        (w, &e.totals)
+    }
+
     /// The entry of `state`, created or extended to all rules of `engine`. O(m) to find.
     ///
     /// When keeping it would pass the memory limit: a new state goes to the scratch entry
@@ -326,9 +385,9 @@ impl QCache {
         }
     }
 
-    /// Bytes an entry over `rules` rules takes, key and index included.
+    /// Bytes an entry over `rules` rules takes, key, totals and index included.
     fn cost(&self, rules: usize, dims: usize) -> usize {
-        (rules * self.stride + self.n_actions + 2 * dims) * 8 + 64
+        (rules * self.stride + 3 * self.n_actions + 2 * dims) * 8 + 64
     }
 
     /// The entry of `state`'s snapped key, created empty when new (the scratch entry when a
@@ -350,6 +409,8 @@ impl QCache {
             covered: 0,
             w: Vec::new(),
             hit: vec![NONE; self.n_actions],
+            totals: Vec::new(),
+            totals_of: None,
         };
         let cost = self.cost(engine.len(), ns);
         if self.budget.used + cost > self.budget.limit {
@@ -516,10 +577,16 @@ fn first_hit(e: &Entry, stride: usize, action: usize, rules: Rules<'_>) -> Optio
     }
     match rules {
         Rules::All => Some(first),
+        // A strictly increasing list of every covered rule is all of them.
+        Rules::Subset(list) if list.len() == e.covered => Some(first),
         Rules::Subset(list) => list
             .iter()
             .copied()
             .skip_while(|&r| r < first)
+            .find(|&r| e.w[r * stride + action].is_nan()),
+        Rules::Ordered(list) => list
+            .iter()
+            .copied()
             .find(|&r| e.w[r * stride + action].is_nan()),
     }
 }
@@ -546,6 +613,13 @@ fn exact_value(
             .copied()
             .filter(hits)
             .fold((q[first], 1), add_hit(q)),
+        // The hits after the first one's position, in list order.
+        Rules::Ordered(list) => {
+            let hit = |r: &usize| e.w[r * stride + action].is_nan();
+            let mut rest = list.iter().copied().skip_while(|r| !hit(r));
+            rest.next();
+            rest.filter(hit).fold((q[first], 1), add_hit(q))
+        }
     };
     if policy == ExactHit::Mean {
         sum / count as f64
@@ -578,7 +652,9 @@ fn rescaled(e: &Entry, q: &[f64], stride: usize, action: usize, rules: Rules<'_>
     let pair = |r: usize| (e.w[r * stride + action], q[r]);
     match rules {
         Rules::All => crate::five::shepard_scaled((0..e.covered).map(pair), ws),
-        Rules::Subset(list) => crate::five::shepard_scaled(list.iter().map(|&r| pair(r)), ws),
+        Rules::Subset(list) | Rules::Ordered(list) => {
+            crate::five::shepard_scaled(list.iter().map(|&r| pair(r)), ws)
+        }
     }
 }
 
@@ -750,6 +826,42 @@ mod tests {
                     .unwrap();
             }
             assert_eq!(cache.len() == states().len(), limit == DEFAULT_LIMIT);
+        }
+    }
+
+    #[test]
+    fn an_ordered_list_answers_as_the_rule_base_in_that_order() {
+        let (mut engine, actions) = cartpole();
+        // Duplicates at the start of the rules, so that several rules hit exactly.
+        for r in 0..8 {
+            let (x, q) = (engine.antecedents(r).unwrap(), engine.q(r).unwrap());
+            engine.push_rule(&x, q - 3.0).unwrap();
+        }
+        let n = engine.len();
+        // Every third rule from the end, then rule 0's duplicate twice and rule 0.
+        let mut order: Vec<usize> = (0..n).rev().filter(|r| r % 3 != 1).collect();
+        order.extend([n - 8, n - 8, 0]);
+        let mut sub = engine.clone();
+        for r in (0..n).rev() {
+            sub.remove_rule(r).unwrap();
+        }
+        for &r in &order {
+            let (x, q) = (engine.antecedents(r).unwrap(), engine.q(r).unwrap());
+            sub.push_rule(&x, q).unwrap();
+        }
+        for policy in [ExactHit::First, ExactHit::Mean] {
+            let mut cache = QCache::new(&engine, &actions).with_exact_hit(policy);
+            let mut ws = sub.workspace();
+            let mut points = states();
+            points.extend((0..8).map(|r| {
+                let x = engine.antecedents(r).unwrap();
+                [x[0], x[1], x[2], x[3]]
+            }));
+            for s in points {
+                let expected = bits(sub.action_values(&s, &actions, policy, &mut ws).unwrap());
+                let got = bits(cache.action_values(&engine, &actions, &s, Rules::Ordered(&order)));
+                assert_eq!(got, expected, "{policy:?} at {s:?}");
+            }
         }
     }
 

@@ -42,6 +42,8 @@ pub struct LearnConfig {
     stop_window: usize,
     /// How long a process environment may take per reply.
     reply_timeout: std::time::Duration,
+    /// Bytes the weight cache may hold (`cache_limit` MiB).
+    cache_limit: usize,
 }
 
 /// One `--set` override that changed a setting, for the provenance of a trained file.
@@ -149,6 +151,12 @@ impl LearnConfig {
         self.reply_timeout
     }
 
+    /// Bytes a weight cache may hold (the `cache_limit` setting, given in MiB; `usize::MAX`
+    /// for `inf`). Never changes a result, only how much is recomputed.
+    pub fn cache_limit(&self) -> usize {
+        self.cache_limit
+    }
+
     /// Check every setting (given or defaulted) and build the configuration. All problems are
     /// reported at once.
     ///
@@ -193,6 +201,8 @@ impl LearnConfig {
             reply_timeout: std::time::Duration::from_secs_f64(
                 num(SettingName::ReplyTimeout).min(3.2e7),
             ),
+            // A number from 0 to inf, checked above; the cast saturates (inf: no bound).
+            cache_limit: (num(SettingName::CacheLimit) * (1u64 << 20) as f64) as usize,
         };
         if config.insert_below >= config.insert_above {
             return Err(Error::new(

@@ -205,7 +205,8 @@ impl Learner {
                 &engine,
                 &actions,
                 crate::inference::exact_hit_policy(config.compat()),
-            ),
+            )
+            .with_cache_limit(config.cache_limit()),
             updater: Updater::new(grids, &engine),
             config,
             engine,

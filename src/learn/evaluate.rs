@@ -10,9 +10,9 @@
 
 use crate::env::Session;
 use crate::error::Error;
-use crate::five::{ActionSet, Engine, ExactHit};
+use crate::five::{ActionSet, Engine, ExactHit, FiveError};
 use crate::inference::{EnginePath, Interpolator};
-use crate::model::RuleBase;
+use crate::model::{Rule, RuleBase};
 
 use super::cache::Rules;
 use super::episode::{
@@ -50,6 +50,8 @@ pub struct Evaluator {
     /// The consequents' identity: a trajectory replays only on the q it was recorded with.
     generation: Generation,
     session: Option<Box<dyn Session>>,
+    /// Bytes the weight cache may hold (`cache_limit`).
+    cache_limit: usize,
 }
 
 impl Clone for Evaluator {
@@ -64,6 +66,7 @@ impl Clone for Evaluator {
             buffers: self.buffers.clone(),
             generation: self.generation,
             session: None,
+            cache_limit: self.cache_limit,
         }
     }
 }
@@ -100,7 +103,9 @@ impl Evaluator {
     ) -> Evaluator {
         let policy = crate::inference::exact_hit_policy(problem.config().compat());
         Evaluator {
-            q: QValues::new(backend, &engine, &actions, policy),
+            q: QValues::new(backend, &engine, &actions, policy)
+                .with_cache_limit(problem.config().cache_limit()),
+            cache_limit: problem.config().cache_limit(),
             policy,
             active: Vec::with_capacity(engine.len()),
             buffers: Buffers::new(problem.state_dims()),
@@ -125,7 +130,8 @@ impl Evaluator {
 
     /// Replace the rules (e.g. after changing antecedents); the cache starts over.
     pub fn set_engine(&mut self, engine: Engine) {
-        self.q = QValues::new(self.backend, &engine, &self.actions, self.policy);
+        self.q = QValues::new(self.backend, &engine, &self.actions, self.policy)
+            .with_cache_limit(self.cache_limit);
         self.engine = engine;
         self.generation = Generation::fresh();
     }
@@ -186,6 +192,65 @@ impl Evaluator {
         }
         .map_err(|f| f.into_error(1))?;
         Ok((t.outcome(), Some(t)))
+    }
+
+    /// Append rules after the others. The weight cache extends its entries to them on their
+    /// next use; the other rules' indices and q, and so recorded trajectories, stay valid.
+    ///
+    /// # Errors
+    /// A rule FIVE cannot load (the wrong number of antecedents, an infinite one); the rules
+    /// before it are appended.
+    pub fn push_rules<'r>(
+        &mut self,
+        rules: impl IntoIterator<Item = &'r Rule>,
+    ) -> Result<(), FiveError> {
+        for r in rules {
+            let x: Vec<f64> = r.antecedents().collect();
+            self.engine.push_rule(&x, r.q)?;
+        }
+        Ok(())
+    }
+
+    /// One greedy episode on the rules `order` (indices, in any order, repeats allowed): the
+    /// same bits as an episode on the rule-base of exactly those rules in that order (a
+    /// reduction's reordered candidates and those with created rules, appended by
+    /// [`Evaluator::push_rules`]). Without the cache that rule-base is built.
+    ///
+    /// # Errors
+    /// The environment failed.
+    ///
+    /// # Panics
+    /// If an index is not below the number of rules.
+    pub fn run_ordered(
+        &mut self,
+        problem: &Problem,
+        order: &[usize],
+    ) -> Result<EpisodeOutcome, Error> {
+        let session = session(&mut self.session, problem)?;
+        let (engine, actions) = (&self.engine, &self.actions);
+        let (b, seed) = (&mut self.buffers, problem.episode_seed(0));
+        match &mut self.q {
+            QValues::Cached(cache) => {
+                let rules = Rules::Ordered(order);
+                let mut greedy =
+                    Greedy(|s: &[f64]| first_max(cache.action_values(engine, actions, s, rules)));
+                episode::run(problem, session, &mut greedy, b, seed, None)
+            }
+            QValues::Direct { .. } => {
+                let mut sub = engine.clone();
+                while !sub.is_empty() {
+                    sub.remove_rule(sub.len() - 1).expect("a rule index");
+                }
+                for &r in order {
+                    let x = engine.antecedents(r).expect("a rule index");
+                    sub.push_rule(&x, engine.qs()[r]).expect("a rule of the engine");
+                }
+                let mut q = QValues::new(Backend::Direct, &sub, actions, self.policy);
+                let mut greedy = Greedy(|s: &[f64]| first_max(q.action_values(&sub, actions, s)));
+                episode::run(problem, session, &mut greedy, b, seed, None)
+            }
+        }
+        .map_err(|f| f.into_error(1))
     }
 
     /// One greedy episode on all rules, from the start of the run's first episode.

@@ -52,6 +52,15 @@ impl QValues {
         }
     }
 
+    /// The weight cache, if any, holding at most `limit` bytes ([`QCache::with_limit`]);
+    /// call before the first query. Results are the same at any limit.
+    pub(crate) fn with_cache_limit(self, limit: usize) -> QValues {
+        match self {
+            QValues::Cached(c) => QValues::Cached(c.limited(limit)),
+            direct => direct,
+        }
+    }
+
     /// The backend actually in use.
     pub(crate) fn backend(&self) -> Backend {
         match self {

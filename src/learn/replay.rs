@@ -128,17 +128,18 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// `bits` are `rules` as a bit set ([`bitset`]).
     fn new(
         generation: Generation,
         rules: &[usize],
-        n: usize,
+        bits: Vec<u64>,
         dims: usize,
         n_actions: usize,
     ) -> Trajectory {
         Trajectory {
             generation,
             rules: rules.to_vec(),
-            bits: bitset(rules, n),
+            bits,
             dims,
             n_actions,
             raw: Vec::new(),
@@ -179,12 +180,13 @@ impl Trajectory {
     /// How many rules of this trajectory `keep` (a bit set of [`bitset`]) leaves out, when
     /// it is a subset of them; else `None`. O(n/64).
     pub(crate) fn removed_for(&self, keep: &[u64], kept: usize) -> Option<usize> {
-        let subset = self.bits.len() == keep.len()
-            && self
-                .bits
-                .iter()
-                .zip(keep)
-                .all(|(&have, &want)| want & !have == 0);
+        // The sets may be of engines of different lengths (rules appended since): words
+        // beyond either end are empty.
+        let have = |w: usize| self.bits.get(w).copied().unwrap_or(0);
+        let subset = keep
+            .iter()
+            .enumerate()
+            .all(|(w, &want)| want & !have(w) == 0);
         subset.then(|| self.rules.len() - kept)
     }
 
@@ -227,11 +229,25 @@ impl Trajectory {
     }
 }
 
-/// `rules` (each below `n`) as a bit set.
+/// `rules` (strictly increasing, each below `n`) as a bit set. A run of consecutive rules
+/// within a word is set at once, so a candidate that keeps most rules costs about n/64 steps
+/// (O(|rules|) at worst).
 pub(crate) fn bitset(rules: &[usize], n: usize) -> Vec<u64> {
+    debug_assert!(rules.windows(2).all(|p| p[0] < p[1]), "strictly increasing");
     let mut bits = vec![0u64; n.div_ceil(64)];
-    for &r in rules {
-        bits[r / 64] |= 1 << (r % 64);
+    let mut j = 0;
+    while j < rules.len() {
+        let (r, lo) = (rules[j], rules[j] % 64);
+        // Strictly increasing: the next `len` rules are consecutive when the last is r + len − 1.
+        let end = (j + 64 - lo).min(rules.len());
+        let len = if rules[end - 1] == r + (end - 1 - j) {
+            end - j
+        } else {
+            1
+        };
+        let mask = if len == 64 { !0 } else { ((1u64 << len) - 1) << lo };
+        bits[r / 64] |= mask;
+        j += len;
     }
     bits
 }
@@ -291,33 +307,112 @@ pub(crate) struct Run<'a> {
     pub keep: &'a [usize],
 }
 
-/// Records every decision of a greedy episode with exact sums (a full simulation).
+/// Records every decision of a greedy episode as a full simulation would take it.
+///
+/// When the candidate leaves out few of the engine's rules (`left_out`), a decision is
+/// first tried as a replay decision against the entry's totals over all rules
+/// ([`QCache::weights_with_totals`]): the same corrections and box tests as against a
+/// recorded trajectory (see the module documentation), with the action a full simulation
+/// would probably choose as the one to confirm. That is what makes a candidate cheap after
+/// it diverged from its reference: O(|left out|·N) per step instead of O(|keep|·N). With
+/// nothing left out the totals are the full simulation's sums themselves.
 struct Recorder<'a, 'b> {
     run: &'b mut Run<'a>,
     bounds: Bounds,
     out: &'b mut Trajectory,
     sums: Vec<(f64, f64)>,
     values: Vec<f64>,
+    /// The engine's rules not in the candidate (strictly increasing), when few.
+    left_out: Option<Vec<usize>>,
+    reference: Vec<Sums>,
+    fresh: Vec<Sums>,
+    corr: Vec<Corr>,
 }
 
+/// The totals are corrected when at most this share of the candidate's rules is left out
+/// (a correction costs a product per left-out rule and action, a full sum one per kept).
+const CORRECT_UP_TO: usize = 4;
+
 impl Recorder<'_, '_> {
-    /// The exact decision at `state`, recorded.
+    /// The decision at `state` as a full simulation takes it, recorded. The value returned
+    /// with the action is NaN when the decision was confirmed without computing it (greedy
+    /// evaluation never reads it).
     fn decide(&mut self, state: &[f64]) -> (usize, f64) {
-        let run = &mut *self.run;
-        let w = run.cache.weights(run.engine, run.actions, state);
+        let Recorder {
+            run,
+            bounds,
+            out,
+            sums,
+            values,
+            left_out,
+            reference,
+            fresh,
+            corr,
+        } = self;
         let q = run.engine.qs();
-        w.all_sums(q, run.keep, &mut self.sums);
-        for (i, &sum) in self.sums.iter().enumerate() {
-            let hit = w.first_hit(i, Rules::Subset(run.keep));
-            self.values[i] = w.value(q, i, run.keep, sum);
-            self.out.sums.push(self.bounds.exact(sum, hit));
-        }
-        let (a, qa) = first_max(&self.values);
-        self.out.simulated += 1;
-        self.out.quantized.extend_from_slice(state);
-        self.out.chosen.push(a);
-        (a, qa)
+        let (chosen, value) = match left_out {
+            None => {
+                let w = run.cache.weights(run.engine, run.actions, state);
+                w.all_sums(q, run.keep, sums);
+                out.simulated += 1;
+                exact_values(&w, q, run.keep, sums, bounds, values, &mut out.sums)
+            }
+            Some(left_out) => {
+                let key = run.generation.0;
+                let (w, totals) = run.cache.weights_with_totals(run.engine, run.actions, state, key);
+                if left_out.is_empty() {
+                    out.simulated += 1;
+                    exact_values(&w, q, run.keep, totals, bounds, values, &mut out.sums)
+                } else {
+                    for (i, (r, &t)) in reference.iter_mut().zip(totals).enumerate() {
+                        *r = bounds.exact(t, w.first_hit(i, Rules::All));
+                    }
+                    let step = Step {
+                        w,
+                        q,
+                        keep: run.keep,
+                        removed: left_out,
+                        bounds: *bounds,
+                    };
+                    step.corrections(corr);
+                    let guess = step.guess(reference, corr, values);
+                    let confirmed = step.certainly(reference, guess, fresh, corr);
+                    out.sums.extend_from_slice(fresh);
+                    if confirmed {
+                        (guess, f64::NAN)
+                    } else {
+                        out.simulated += 1;
+                        let a = step.exact(fresh, sums, values);
+                        let at = out.sums.len() - fresh.len();
+                        out.sums[at..].copy_from_slice(fresh);
+                        (a, values[a])
+                    }
+                }
+            }
+        };
+        out.quantized.extend_from_slice(state);
+        out.chosen.push(chosen);
+        (chosen, value)
     }
+}
+
+/// Every action's value from its sums over `keep` as a full simulation computes them, the
+/// sums recorded with fresh bounds; the greedy choice and its value.
+fn exact_values(
+    w: &Weights<'_>,
+    q: &[f64],
+    keep: &[usize],
+    sums: &[(f64, f64)],
+    bounds: &Bounds,
+    values: &mut [f64],
+    record: &mut Vec<Sums>,
+) -> (usize, f64) {
+    for (i, &sum) in sums.iter().enumerate() {
+        let hit = w.first_hit(i, Rules::Subset(keep));
+        values[i] = w.value(q, i, keep, sum);
+        record.push(bounds.exact(sum, hit));
+    }
+    first_max(values)
 }
 
 impl Policy for Recorder<'_, '_> {
@@ -339,20 +434,28 @@ impl Policy for Recorder<'_, '_> {
 impl<'a> Run<'a> {
     fn recorder<'b>(&'b mut self, out: &'b mut Trajectory) -> Recorder<'a, 'b> {
         let n = self.actions.len();
+        let left = self.engine.len() - self.keep.len();
+        let left_out =
+            (left * CORRECT_UP_TO <= self.keep.len()).then(|| complement(self.keep, self.engine.len()));
         Recorder {
             bounds: Bounds::new(self.engine),
             run: self,
             out,
             sums: vec![(0.0, 0.0); n],
             values: vec![0.0; n],
+            left_out,
+            reference: vec![Sums::placeholder(); n],
+            fresh: vec![Sums::placeholder(); n],
+            corr: vec![Corr::default(); n],
         }
     }
 
-    fn empty(&self, problem: &Problem) -> Trajectory {
+    /// An empty record of the candidate, its rules as `bits`.
+    fn empty(&self, problem: &Problem, bits: Vec<u64>) -> Trajectory {
         Trajectory::new(
             self.generation,
             self.keep,
-            self.engine.len(),
+            bits,
             problem.state_dims(),
             self.actions.len(),
         )
@@ -370,7 +473,7 @@ impl<'a> Run<'a> {
         buffers: &mut Buffers,
         seed: Option<u64>,
     ) -> Result<Trajectory, Failure> {
-        let mut out = self.empty(problem);
+        let mut out = self.empty(problem, bitset(self.keep, self.engine.len()));
         out.outcome = episode::run(
             problem,
             session,
@@ -401,7 +504,10 @@ impl<'a> Run<'a> {
     ) -> Result<Trajectory, Failure> {
         assert!(reference.is_of(self.generation), "a trajectory of these q");
         let removed = difference(&reference.rules, self.keep);
-        let mut out = self.empty(problem);
+        // The reference's rules without the removed ones: O(n/64 + |R|).
+        let mut bits = reference.bits.clone();
+        removed.iter().for_each(|&r| bits[r / 64] &= !(1 << (r % 64)));
+        let mut out = self.empty(problem, bits);
         out.reserve(reference);
         let n = self.actions.len();
         let mut fresh = vec![Sums::placeholder(); n];
@@ -418,7 +524,8 @@ impl<'a> Run<'a> {
                 removed: &removed,
                 bounds,
             };
-            let chosen = if step.certainly(reference.sums(k), recorded, &mut fresh, &mut corr) {
+            step.corrections(&mut corr);
+            let chosen = if step.certainly(reference.sums(k), recorded, &mut fresh, &corr) {
                 recorded
             } else {
                 out.simulated += 1;
@@ -517,10 +624,10 @@ enum Value {
 }
 
 impl Step<'_> {
-    /// Whether `first_max` over the candidate's values certainly picks the recorded `a`,
-    /// with the candidate's sums of every action in `fresh`: O(|R|·N), one division.
-    fn certainly(&self, reference: &[Sums], a: usize, fresh: &mut [Sums], cw: &mut [Corr]) -> bool {
-        self.corrections(cw);
+    /// Whether `first_max` over the candidate's values certainly picks `a` (the recorded
+    /// action), with the candidate's sums of every action in `fresh`, given the removed
+    /// rules' [`Step::corrections`] `cw`: O(N), one division.
+    fn certainly(&self, reference: &[Sums], a: usize, fresh: &mut [Sums], cw: &[Corr]) -> bool {
         let value = |i: usize, fresh: &mut [Sums]| -> Value {
             let r = &reference[i];
             let (v, sums) = if r.hit == NONE {
@@ -567,6 +674,22 @@ impl Step<'_> {
                 c.a += t.abs();
             }
         }
+    }
+
+    /// The action a full simulation most probably chooses: `first_max` over the corrected
+    /// quotients and the kept first hits ([C]), NaN where a hit was removed or the mean of
+    /// several answers (then a wrong guess is simply not confirmed). O(N).
+    fn guess(&self, reference: &[Sums], cw: &[Corr], values: &mut [f64]) -> usize {
+        for (i, (r, c)) in reference.iter().zip(cw).enumerate() {
+            values[i] = if r.hit == NONE {
+                (r.s - c.s) / (r.w - c.w)
+            } else if self.w.first_hit_answers() && self.removed.binary_search(&r.hit).is_err() {
+                self.q[r.hit]
+            } else {
+                f64::NAN
+            };
+        }
+        first_max(values).0
     }
 
     /// The sums without the removed rules, and the box of the full simulation's sums.
@@ -639,28 +762,53 @@ struct Corr {
     a: f64,
 }
 
-/// `all \ part`, both strictly increasing. O(|all|).
+/// The rules below `n` not in `keep` (strictly increasing). O(n), a block of kept rules at a
+/// time.
+fn complement(keep: &[usize], n: usize) -> Vec<usize> {
+    const BLOCK: usize = 32;
+    let (mut i, mut j, mut out) = (0, 0, Vec::new());
+    while i < n {
+        // Strictly increasing: the block is consecutive when its ends are.
+        if j + BLOCK <= keep.len() && keep[j] == i && keep[j + BLOCK - 1] == i + BLOCK - 1 {
+            i += BLOCK;
+            j += BLOCK;
+            continue;
+        }
+        if keep.get(j) == Some(&i) {
+            j += 1;
+        } else {
+            out.push(i);
+        }
+        i += 1;
+    }
+    out
+}
+
+/// `all \ part`, both strictly increasing. O(|all|), runs of equal elements compared a
+/// block at a time.
 ///
 /// # Panics
 /// If `part` is not a subset of `all`.
 fn difference(all: &[usize], part: &[usize]) -> Vec<usize> {
-    let mut rest = part.iter().peekable();
-    let out = all
-        .iter()
-        .copied()
-        .filter(|r| {
-            if rest.peek() == Some(&r) {
-                rest.next();
-                false
-            } else {
-                true
-            }
-        })
-        .collect();
-    assert!(
-        rest.next().is_none(),
-        "the candidate's rules are the reference's"
-    );
+    const BLOCK: usize = 32;
+    let (mut i, mut j, mut out) = (0, 0, Vec::new());
+    while i < all.len() {
+        if i + BLOCK <= all.len()
+            && j + BLOCK <= part.len()
+            && all[i..i + BLOCK] == part[j..j + BLOCK]
+        {
+            i += BLOCK;
+            j += BLOCK;
+            continue;
+        }
+        if part.get(j) == Some(&all[i]) {
+            j += 1;
+        } else {
+            out.push(all[i]);
+        }
+        i += 1;
+    }
+    assert!(j == part.len(), "the candidate's rules are the reference's");
     out
 }
 
@@ -803,6 +951,28 @@ mod tests {
             .filter(|(_, d)| **d >= share)
             .map(|(&r, _)| r)
             .collect()
+    }
+
+    proptest! {
+        /// The bit set, the complement and the difference of strictly increasing lists, as
+        /// their definitions say.
+        #[test]
+        fn sets_of_rules_are_what_they_say(
+            flags in proptest::collection::vec(any::<u8>(), 0..300),
+            sub in proptest::collection::vec(any::<bool>(), 300),
+        ) {
+            // Mostly long runs of kept rules, as candidates are.
+            let keep: Vec<usize> = (0..flags.len()).filter(|&r| flags[r] > 20).collect();
+            let part: Vec<usize> = keep.iter().copied().filter(|&r| sub[r]).collect();
+            let bits = bitset(&keep, flags.len());
+            for r in 0..flags.len() {
+                prop_assert_eq!(bits[r / 64] >> (r % 64) & 1 == 1, keep.contains(&r));
+            }
+            let missing: Vec<usize> = (0..flags.len()).filter(|r| !keep.contains(r)).collect();
+            prop_assert_eq!(complement(&keep, flags.len()), missing);
+            let gone: Vec<usize> = keep.iter().copied().filter(|r| !part.contains(r)).collect();
+            prop_assert_eq!(difference(&keep, &part), gone);
+        }
     }
 
     proptest! {

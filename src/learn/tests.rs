@@ -34,3 +34,31 @@ fn mountaincar_follows_the_spec_trace() {
         .collect();
     assert_eq!(got, expected);
 }
+
+#[test]
+fn a_tiny_cache_limit_changes_no_result() {
+    // Mountain car with room for about three states in the weight cache (an entry is about
+    // 7 KB at 110 rules): most states are answered uncached or evicted, and construction and
+    // MIN_Q come out exactly as with the default limit (docs/friq-spec.md 9).
+    use crate::model::{SettingName, SettingValue};
+    use crate::reduce::{self, EpisodeOracle, ReduceConfig, Strategy};
+    let rb = seed("mountaincar.frb");
+    let mut tiny = rb.clone();
+    tiny.settings
+        .set(SettingName::CacheLimit, SettingValue::Number(0.02));
+    let (learned, summary) = train(&rb, Backend::Cached).unwrap();
+    let (small, small_summary) = train(&tiny, Backend::Cached).unwrap();
+    assert_eq!(small.rules, learned.rules);
+    assert_eq!(
+        (small_summary.episodes, small_summary.steps),
+        (summary.episodes, summary.steps)
+    );
+    let min_q = |rb: &RuleBase| {
+        let config = ReduceConfig::from_rulebase(rb).unwrap();
+        let oracle = EpisodeOracle::new(rb).unwrap();
+        reduce::run(&rb.rules, Strategy::MinQ, &config, &oracle, None).unwrap()
+    };
+    let (a, b) = (min_q(&learned), min_q(&small));
+    assert_eq!((b.rules(), &b.trials), (a.rules(), &a.trials));
+    assert!(a.result.len() < learned.rules.len(), "MIN_Q removed rules");
+}

@@ -111,6 +111,7 @@ settings! {
     ReductionTolerance => "reduction_tolerance", Range::NonNegativeOrInf, "accepted reward change of a reduction step (docs/friq-spec.md 5)";
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
     ReplyTimeout => "reply_timeout", Range::Positive, "seconds a process environment may take to answer one request (README \"Environment protocol\")";
+    CacheLimit => "cache_limit", Range::NonNegativeOrInf, "MiB the weight cache of one learner or evaluator may hold (default 512; `inf`: no bound); results are the same at any limit (docs/friq-spec.md 9)";
 }
 
 /// Reduction strategy names, in the numbering of docs/friq-spec.md 5 (index + 1), plus `all`.
@@ -173,6 +174,7 @@ impl SettingName {
             SettingName::ReductionTolerance => Some(Number(0.0)),
             SettingName::StopWindow => Some(Number(10.0)),
             SettingName::ReplyTimeout => Some(Number(5.0)),
+            SettingName::CacheLimit => Some(Number(512.0)),
             _ => None,
         }
     }

@@ -85,7 +85,7 @@ impl ClusterBuild {
                 rules.push(RuleId(ctx.first_new_id + c), rule);
             }
         }
-        let added = rules.ids().to_vec();
+        let added = rules.ids().collect();
         Candidate {
             rules,
             change: Change::Build {

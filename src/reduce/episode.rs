@@ -18,9 +18,12 @@
 //! per step until the greedy action changes. Which trajectory serves (or none) never changes
 //! an outcome, only its cost.
 
+use std::borrow::Cow;
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use super::{Oracle, Outcome};
+use super::rules::same_bits;
+use super::{Oracle, Outcome, RuleList};
 use crate::error::{Diagnostics, Error};
 use crate::learn::evaluate::Evaluator as Episodes;
 use crate::learn::problem::Problem;
@@ -41,6 +44,19 @@ pub struct EpisodeOracle {
     /// Recorded subset episodes, the most recently recorded or used first.
     trajectories: Mutex<Vec<Arc<Trajectory>>>,
     replay: bool,
+    /// Reduction inputs seen, and whether each is the template's rules.
+    inputs: Mutex<Vec<(Arc<[Rule]>, bool)>>,
+    /// Rules candidates created (merged, centroids, `any` antecedents), appended after the
+    /// input in every evaluator of the pool, so that such candidates run on the shared
+    /// engine and cache as ordered lists of rules ([`Evaluator::run_ordered`]).
+    created: Mutex<Created>,
+}
+
+/// The created rules, by their bits, in the order they were appended.
+#[derive(Debug, Default)]
+struct Created {
+    index: HashMap<Vec<u64>, usize>,
+    rules: Vec<Rule>,
 }
 
 /// How many recorded episodes the oracle keeps (about `steps·(5N + 2m + 2)·8` bytes each:
@@ -93,6 +109,8 @@ impl EpisodeOracle {
             pool: Mutex::new(Vec::new()),
             trajectories: Mutex::new(Vec::new()),
             replay: true,
+            inputs: Mutex::new(Vec::new()),
+            created: Mutex::new(Created::default()),
         })
     }
 
@@ -101,6 +119,57 @@ impl EpisodeOracle {
     pub fn without_replay(mut self) -> EpisodeOracle {
         self.replay = false;
         self
+    }
+
+    /// Whether a run's shared input is this oracle's rules (bit for bit): compared once per
+    /// input, then known by identity (the input is kept, so its address is not reused).
+    fn is_template(&self, input: &Arc<[Rule]>) -> bool {
+        let mut known = self.inputs.lock().expect("no panics while locked");
+        if let Some((_, same)) = known.iter().find(|(k, _)| Arc::ptr_eq(k, input)) {
+            return *same;
+        }
+        let rules = &self.template.rules;
+        let same = input.len() == rules.len()
+            && input.iter().zip(rules).all(|(a, b)| same_bits(a, b));
+        known.push((Arc::clone(input), same));
+        same
+    }
+
+    /// The candidate as indices into the input followed by the created rules (new ones
+    /// registered), when the cache serves it and the created rules stay fewer than the input
+    /// (every cache entry grows by each of them); else `None`. O(n).
+    fn ordered(&self, rules: &RuleList) -> Option<Vec<usize>> {
+        if self.backend != Backend::Cached || !self.is_template(rules.input()) {
+            return None;
+        }
+        let n = self.template.rules.len();
+        let dims = self.template.states.len();
+        let mut created = self.created.lock().expect("no panics while locked");
+        let mut order = Vec::with_capacity(rules.len());
+        for (i, rule) in rules.rules().enumerate() {
+            if let Some(s) = rules.input_index(i) {
+                order.push(s);
+                continue;
+            }
+            let key: Vec<u64> = rule.antecedents().chain([rule.q]).map(f64::to_bits).collect();
+            let at = match created.index.get(&key) {
+                Some(&at) => at,
+                None => {
+                    // What the engine loads: one antecedent per dimension, none infinite.
+                    let loads = rule.states.len() == dims
+                        && rule.antecedents().all(|x| !x.is_infinite());
+                    if !loads || created.rules.len() >= n {
+                        return None;
+                    }
+                    let at = created.rules.len();
+                    created.rules.push(rule.clone());
+                    created.index.insert(key, at);
+                    at
+                }
+            };
+            order.push(n + at);
+        }
+        Some(order)
     }
 
     /// Run on an evaluator of the pool (or a fresh copy of the prototype).
@@ -119,15 +188,17 @@ impl EpisodeOracle {
 }
 
 impl EpisodeOracle {
-    /// The episode of the input rules flagged in `active`, by replay when a kept trajectory
-    /// of a superset serves (see the module documentation). O(n/64) per kept trajectory to
-    /// choose.
-    fn subset(&self, active: &[bool]) -> Result<crate::learn::EpisodeOutcome, Error> {
+    /// The episode of the input rules `keep` (strictly increasing), by replay when a kept
+    /// trajectory of a superset serves (see the module documentation). O(n/64) per kept
+    /// trajectory to choose.
+    fn subset(&self, keep: &[usize]) -> Result<crate::learn::EpisodeOutcome, Error> {
+        let n = self.template.rules.len();
         if !self.replay {
-            return self.with_pooled(|ev| ev.run_subset(&self.problem, active));
+            let mut active = vec![false; n];
+            keep.iter().for_each(|&r| active[r] = true);
+            return self.with_pooled(|ev| ev.run_subset(&self.problem, &active));
         }
-        let keep: Vec<usize> = (0..active.len()).filter(|&r| active[r]).collect();
-        let bits = bitset(&keep, active.len());
+        let bits = bitset(keep, n);
         let reference = {
             let mut kept = self.trajectories.lock().expect("no panics while locked");
             let best = kept
@@ -144,7 +215,7 @@ impl EpisodeOracle {
             })
         };
         let (outcome, recorded) =
-            self.with_pooled(|ev| ev.run_recorded(&self.problem, &keep, reference.as_deref()))?;
+            self.with_pooled(|ev| ev.run_recorded(&self.problem, keep, reference.as_deref()))?;
         if let Some(t) = recorded {
             let mut kept = self.trajectories.lock().expect("no panics while locked");
             kept.insert(0, Arc::new(t));
@@ -155,12 +226,26 @@ impl EpisodeOracle {
 }
 
 impl Oracle for EpisodeOracle {
-    fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error> {
-        let o = match subset_of(&self.template.rules, rules) {
-            Some(active) => self.subset(&active)?,
+    fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error> {
+        let fast = rules
+            .input_subset()
+            .filter(|_| self.is_template(rules.input()))
+            .map(Cow::Borrowed);
+        let slow = || subset_of(&self.template.rules, rules).map(Cow::Owned);
+        let order = || self.ordered(rules).map(Err);
+        let o = match fast.or_else(slow).map(Ok).or_else(order) {
+            Some(Ok(keep)) => self.subset(&keep)?,
+            Some(Err(order)) => self.with_pooled(|ev| {
+                let created = self.created.lock().expect("no panics while locked");
+                let from = ev.engine().len() - self.template.rules.len();
+                ev.push_rules(&created.rules[from..])
+                    .expect("created rules are checked to load");
+                drop(created);
+                ev.run_ordered(&self.problem, &order)
+            })?,
             None => {
                 let mut rb = self.template.clone();
-                rb.rules = rules.to_vec();
+                rb.rules = rules.to_rules();
                 Episodes::new(&self.problem, &rb, self.backend)?.run(&self.problem)?
             }
         };
@@ -171,23 +256,15 @@ impl Oracle for EpisodeOracle {
     }
 }
 
-/// One flag per input rule when `rules` are input rules in input order (bit-equal
-/// antecedents and q), else `None`.
-fn subset_of(input: &[Rule], rules: &[Rule]) -> Option<Vec<bool>> {
-    let mut active = vec![false; input.len()];
+/// The indices of `rules` in `input` when they are input rules in input order (bit-equal
+/// antecedents and q), else `None`. O(n) rules compared.
+fn subset_of(input: &[Rule], rules: &RuleList) -> Option<Vec<usize>> {
+    let mut keep = Vec::with_capacity(rules.len());
     let mut next = 0;
-    for r in rules {
+    for r in rules.rules() {
         let found = (next..input.len()).find(|&i| same_bits(&input[i], r))?;
-        active[found] = true;
+        keep.push(found);
         next = found + 1;
     }
-    Some(active)
-}
-
-fn same_bits(a: &Rule, b: &Rule) -> bool {
-    a.q.to_bits() == b.q.to_bits()
-        && a.states.len() == b.states.len()
-        && a.antecedents()
-            .zip(b.antecedents())
-            .all(|(x, y)| x.to_bits() == y.to_bits())
+    Some(keep)
 }

@@ -101,7 +101,7 @@ impl<'a> Frame<'a> {
         evaluator: &'a dyn Oracle,
         observer: Option<&'a dyn TrialObserver>,
     ) -> Result<Frame<'a>, Error> {
-        let before = evaluator.evaluate(input.rules())?;
+        let before = evaluator.evaluate(&input)?;
         let mut frame = Frame {
             evaluator,
             observer,
@@ -211,7 +211,7 @@ impl<'a> Frame<'a> {
             if c.rules.is_empty() {
                 Ok(None)
             } else {
-                self.evaluator.evaluate(c.rules.rules()).map(Some)
+                self.evaluator.evaluate(&c.rules).map(Some)
             }
         };
         if batch.len() == 1 {
@@ -300,7 +300,7 @@ impl<'a> Frame<'a> {
             rules: self.current.clone(),
             change: Change::Check,
         };
-        let outcome = self.evaluator.evaluate(candidate.rules.rules())?;
+        let outcome = self.evaluator.evaluate(&candidate.rules)?;
         if !self.decide(candidate, Some(outcome)) {
             self.current = std::mem::take(&mut self.fallback);
             self.events.push(Event::KeptLastTested);

@@ -83,7 +83,7 @@ impl Plan for Hierarchical {
 }
 
 fn build(rules: RuleList) -> Candidate {
-    let kept = rules.ids().to_vec();
+    let kept = rules.ids().collect();
     Candidate {
         rules,
         change: Change::Build {

@@ -67,17 +67,21 @@ pub struct Outcome {
 /// The oracle: how a rule list performs. It must be deterministic, because the frame compares
 /// candidates with the baseline and may evaluate several candidates at once on rayon (each
 /// call gets its own rule list; keep per-call state such as FIVE workspaces inside the call).
+///
+/// A candidate comes as a [`RuleList`], which shares the run's input: most candidates keep
+/// input rules only, and [`RuleList::input_subset`] names them without comparing a rule.
 pub trait Oracle: Sync {
     /// Run the rule list (never empty) and say how it went.
     ///
     /// # Errors
     /// Whatever keeps the episode from running (an environment error, a bad rule).
-    fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error>;
+    fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error>;
 }
 
+/// A function of the rules (a copy of them, O(n) per call: for tests and small rule-bases).
 impl<F: Fn(&[Rule]) -> Outcome + Sync> Oracle for F {
-    fn evaluate(&self, rules: &[Rule]) -> Result<Outcome, Error> {
-        Ok(self(rules))
+    fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error> {
+        Ok(self(&rules.to_rules()))
     }
 }
 

@@ -1,6 +1,7 @@
 //! What a reduction did: every trial with its verdict, and the rule-level story of which rules
 //! survived and why.
 
+use std::collections::HashMap;
 use std::fmt::Write;
 
 use super::Outcome;
@@ -173,9 +174,9 @@ pub struct Survivor<'a> {
 }
 
 impl Report {
-    /// The reduced rules.
-    pub fn rules(&self) -> &[Rule] {
-        self.result.rules()
+    /// The reduced rules (a copy). O(n).
+    pub fn rules(&self) -> Vec<Rule> {
+        self.result.to_rules()
     }
 
     /// Whether the observer stopped the run before the strategy finished.
@@ -183,30 +184,41 @@ impl Report {
         self.events.contains(&Event::Stopped)
     }
 
-    /// Every rule of the result with the trials that explain it.
+    /// Every rule of the result with the trials that explain it. O(trials + the rules they
+    /// name), one pass over the trials (20,000 rejected trials on 20,000 rules stay cheap).
     pub fn survivors(&self) -> Vec<Survivor<'_>> {
+        let mut rejected: HashMap<RuleId, Vec<&Trial>> = HashMap::new();
+        let mut origin: HashMap<RuleId, &Trial> = HashMap::new();
+        for t in &self.trials {
+            let (touched, created): (&[RuleId], [&[RuleId]; 2]) = match &t.change {
+                Change::Remove { removed, added } => (removed, [added, &[]]),
+                Change::DontCare { rules, .. } => (rules, [&[], &[]]),
+                Change::Build { kept, added } => (&[], [kept, added]),
+                _ => (&[], [&[], &[]]),
+            };
+            if !t.accepted() {
+                for &id in touched {
+                    let list = rejected.entry(id).or_default();
+                    if list.last().is_none_or(|l| l.number != t.number) {
+                        list.push(t);
+                    }
+                }
+            }
+            if t.verdict == Verdict::Accepted {
+                // The last accepted trial that made or built in a rule is its origin.
+                for &id in created.into_iter().flatten() {
+                    origin.insert(id, t);
+                }
+            }
+        }
         self.result
             .ids()
-            .iter()
             .enumerate()
-            .map(|(index, &id)| Survivor {
+            .map(|(index, id)| Survivor {
                 id,
                 index,
-                rejected: self
-                    .trials
-                    .iter()
-                    .filter(|t| !t.accepted() && t.touches(id))
-                    .collect(),
-                origin: self.trials.iter().rev().find(|t| {
-                    t.verdict == Verdict::Accepted
-                        && match &t.change {
-                            Change::Remove { added, .. } => added.contains(&id),
-                            Change::Build { kept, added } => {
-                                kept.contains(&id) || added.contains(&id)
-                            }
-                            _ => false,
-                        }
-                }),
+                rejected: rejected.get(&id).cloned().unwrap_or_default(),
+                origin: origin.get(&id).copied(),
             })
             .collect()
     }

@@ -57,7 +57,7 @@ fn reduce(rules: &[Rule], s: Strategy, setup: &ReduceConfig, oracle: &dyn Oracle
 /// passes the strategy's test against the baseline (tolerance 0: strict keeps the reward,
 /// allow-better never lowers it).
 fn assert_accept_held(report: &Report, setup: &ReduceConfig, oracle: &dyn Oracle) {
-    let again = oracle.evaluate(report.rules()).unwrap();
+    let again = oracle.evaluate(&report.result).unwrap();
     let s = report.strategy;
     assert_eq!(again, report.after, "{s}: the result reruns as reported");
     let (before, c) = (report.before, setup.criteria);
