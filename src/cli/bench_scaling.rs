@@ -124,7 +124,14 @@ fn episodes(seed_text: &str) -> Result<(), Diagnostics> {
         };
         let uncached = n <= UNCACHED_UP_TO;
         let (cached, steps) = greedy(Backend::Cached)?;
-        let mut t = [Some(cached), None, Some(learn(Backend::Cached)?), None, None, None];
+        let mut t = [
+            Some(cached),
+            None,
+            Some(learn(Backend::Cached)?),
+            None,
+            None,
+            None,
+        ];
         if uncached {
             t[1] = Some(greedy(Backend::Direct)?.0);
             t[3] = Some(learn(Backend::Direct)?);
@@ -173,7 +180,10 @@ fn peak_of<T>(f: impl FnOnce() -> T) -> (T, String) {
             line.split_whitespace().nth(1)?.parse::<f64>().ok()
         })
         .flatten();
-    (out, peak.map_or("-".into(), |kb| format!("{:.0}", kb / 1024.0)))
+    (
+        out,
+        peak.map_or("-".into(), |kb| format!("{:.0}", kb / 1024.0)),
+    )
 }
 
 /// µs per query uncached, cached cold, cached warm, and the cache's MB.

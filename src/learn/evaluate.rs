@@ -243,7 +243,8 @@ impl Evaluator {
                 }
                 for &r in order {
                     let x = engine.antecedents(r).expect("a rule index");
-                    sub.push_rule(&x, engine.qs()[r]).expect("a rule of the engine");
+                    sub.push_rule(&x, engine.qs()[r])
+                        .expect("a rule of the engine");
                 }
                 let mut q = QValues::new(Backend::Direct, &sub, actions, self.policy);
                 let mut greedy = Greedy(|s: &[f64]| first_max(q.action_values(&sub, actions, s)));

@@ -245,7 +245,11 @@ pub(crate) fn bitset(rules: &[usize], n: usize) -> Vec<u64> {
         } else {
             1
         };
-        let mask = if len == 64 { !0 } else { ((1u64 << len) - 1) << lo };
+        let mask = if len == 64 {
+            !0
+        } else {
+            ((1u64 << len) - 1) << lo
+        };
         bits[r / 64] |= mask;
         j += len;
     }
@@ -359,7 +363,9 @@ impl Recorder<'_, '_> {
             }
             Some(left_out) => {
                 let key = run.generation.0;
-                let (w, totals) = run.cache.weights_with_totals(run.engine, run.actions, state, key);
+                let (w, totals) =
+                    run.cache
+                        .weights_with_totals(run.engine, run.actions, state, key);
                 if left_out.is_empty() {
                     out.simulated += 1;
                     exact_values(&w, q, run.keep, totals, bounds, values, &mut out.sums)
@@ -435,8 +441,8 @@ impl<'a> Run<'a> {
     fn recorder<'b>(&'b mut self, out: &'b mut Trajectory) -> Recorder<'a, 'b> {
         let n = self.actions.len();
         let left = self.engine.len() - self.keep.len();
-        let left_out =
-            (left * CORRECT_UP_TO <= self.keep.len()).then(|| complement(self.keep, self.engine.len()));
+        let left_out = (left * CORRECT_UP_TO <= self.keep.len())
+            .then(|| complement(self.keep, self.engine.len()));
         Recorder {
             bounds: Bounds::new(self.engine),
             run: self,
@@ -506,7 +512,9 @@ impl<'a> Run<'a> {
         let removed = difference(&reference.rules, self.keep);
         // The reference's rules without the removed ones: O(n/64 + |R|).
         let mut bits = reference.bits.clone();
-        removed.iter().for_each(|&r| bits[r / 64] &= !(1 << (r % 64)));
+        removed
+            .iter()
+            .for_each(|&r| bits[r / 64] &= !(1 << (r % 64)));
         let mut out = self.empty(problem, bits);
         out.reserve(reference);
         let n = self.actions.len();

@@ -56,7 +56,9 @@ impl Plan for ByQ {
         let Some(&id) = order.get(self.next) else {
             return Step::Done;
         };
-        let i = current.position(id).expect("a pick is still in the rule-base");
+        let i = current
+            .position(id)
+            .expect("a pick is still in the rule-base");
         // Rejecting restores the rule at its original index: the current list is unchanged.
         Step::Test(Candidate {
             rules: current.without(&[i]),

@@ -129,8 +129,8 @@ impl EpisodeOracle {
             return *same;
         }
         let rules = &self.template.rules;
-        let same = input.len() == rules.len()
-            && input.iter().zip(rules).all(|(a, b)| same_bits(a, b));
+        let same =
+            input.len() == rules.len() && input.iter().zip(rules).all(|(a, b)| same_bits(a, b));
         known.push((Arc::clone(input), same));
         same
     }
@@ -151,13 +151,17 @@ impl EpisodeOracle {
                 order.push(s);
                 continue;
             }
-            let key: Vec<u64> = rule.antecedents().chain([rule.q]).map(f64::to_bits).collect();
+            let key: Vec<u64> = rule
+                .antecedents()
+                .chain([rule.q])
+                .map(f64::to_bits)
+                .collect();
             let at = match created.index.get(&key) {
                 Some(&at) => at,
                 None => {
                     // What the engine loads: one antecedent per dimension, none infinite.
-                    let loads = rule.states.len() == dims
-                        && rule.antecedents().all(|x| !x.is_infinite());
+                    let loads =
+                        rule.states.len() == dims && rule.antecedents().all(|x| !x.is_infinite());
                     if !loads || created.rules.len() >= n {
                         return None;
                     }

@@ -155,7 +155,11 @@ impl RuleList {
     pub fn without(&self, indices: &[usize]) -> RuleList {
         if self.own.is_empty() && indices.len() <= 8 {
             // Input slots only and few gaps: copy the runs between them.
-            let mut gaps: Vec<usize> = indices.iter().copied().filter(|&i| i < self.len()).collect();
+            let mut gaps: Vec<usize> = indices
+                .iter()
+                .copied()
+                .filter(|&i| i < self.len())
+                .collect();
             gaps.sort_unstable();
             gaps.dedup();
             let mut slots = Vec::with_capacity(self.len());
@@ -259,7 +263,10 @@ impl<'a> Positions<'a> {
             return Positions::Few(indices);
         }
         let mut flags = vec![false; len];
-        indices.iter().filter(|&&i| i < len).for_each(|&i| flags[i] = true);
+        indices
+            .iter()
+            .filter(|&&i| i < len)
+            .for_each(|&i| flags[i] = true);
         Positions::Many(flags)
     }
 
