@@ -69,7 +69,7 @@ fn reduce_with(rb: &RuleBase, strategy: Strategy) -> (Report, EpisodeOracle, Red
 /// Rerun the result and check the accept test against the input's episode.
 fn assert_accept_held(name: &str, report: &Report, oracle: &EpisodeOracle, setup: &ReduceConfig) {
     let s = report.strategy;
-    let again = oracle.evaluate(report.rules()).unwrap();
+    let again = oracle.evaluate(&report.result).unwrap();
     assert_eq!(
         again, report.after,
         "{name} {s}: the result reruns as reported"
@@ -118,7 +118,7 @@ fn min_q_with_any_reward_change_reaches_the_papers_five_rules() {
     let rb = with(constructed("cartpole"), &[tolerance(f64::INFINITY)]);
     let (report, oracle, setup) = reduce_with(&rb, Strategy::MinQ);
     assert_eq!(report.rules().len(), 5);
-    let again = oracle.evaluate(report.rules()).unwrap();
+    let again = oracle.evaluate(&report.result).unwrap();
     assert_eq!(again.steps, 1000);
     assert!(again.reward > 0.0, "{again:?}");
     assert_accept_held("cartpole", &report, &oracle, &setup);
