@@ -267,3 +267,35 @@ fn gymnasium_bridge_and_builtin_cartpole_agree() {
     );
     b.close();
 }
+
+/// Issue 9's goal through the bridge: `rulebases/gym-cartpole-v1.frb` learns Gymnasium's own
+/// CartPole-v1 and its greedy policy averages at least 475 over 100 episodes from seeds
+/// training never saw (training uses `seed = 0`, the evaluation seed 12345).
+#[test]
+fn gymnasium_bridge_seed_solves_cartpole_v1() {
+    require_gymnasium();
+    let dir = tempfile::tempdir().unwrap();
+    let learned = dir.path().join("learned.frb");
+    let learned = learned.to_str().unwrap();
+    crate::cli::friq_ok(&[
+        "train",
+        "rulebases/gym-cartpole-v1.frb",
+        "-o",
+        learned,
+        "-q",
+    ]);
+    let o = crate::cli::friq_ok(&[
+        "evaluate",
+        learned,
+        "--episodes",
+        "100",
+        "--seed",
+        "12345",
+        "--format",
+        "json",
+    ]);
+    let json: Value = serde_json::from_str(&crate::cli::stdout(&o)).unwrap();
+    let mean = json["reward"]["mean"].as_f64().unwrap();
+    assert!(mean >= 475.0, "mean reward {mean}: {json}");
+    assert_eq!(json["environment"], "gymnasium \"CartPole-v1\"");
+}
