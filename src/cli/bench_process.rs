@@ -4,8 +4,10 @@
 //! Three measurements, each the best of `repeat` runs of [`STEPS`] steps:
 //! - friq driving the README's Python example (`examples/envs/corridor.py`);
 //! - friq driving a trivial Python environment (JSON in and out, no dynamics): friq's share
-//!   of a step is its own CPU time (all threads, `getrusage`) over the wall time, and must
-//!   stay well under 10%; and, for scale, one that answers with canned strings;
+//!   of a step is its CPU time (all threads, `getrusage`) over the wall time, split into its
+//!   own code (user time, which must stay well under 10%) and the kernel's work for the pipe
+//!   round trip (system time: the system calls and wake-ups every process protocol pays, on
+//!   both sides); and, for scale, one that answers with canned strings;
 //! - a Python client driving `friq env serve cartpole`, the serving side's share measured
 //!   the same way on the child.
 
@@ -85,7 +87,7 @@ before = resource.getrusage(resource.RUSAGE_CHILDREN)
 env.stdin.close()
 env.wait()
 after = resource.getrusage(resource.RUSAGE_CHILDREN)
-print(wall, after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+print(wall, after.ru_utime - before.ru_utime, after.ru_stime - before.ru_stime)
 "#;
 
 /// Print the process table.
@@ -102,15 +104,16 @@ pub fn process(repeat: u32) -> Result<(), Error> {
         std::fs::write(&path, text).map_err(|e| Error::io(&path, "write", e))?;
     }
     outln!(
-        "\nprocess environments: {STEPS} steps, best of {repeat} (friq's share: its CPU time over the wall time)"
+        "\nprocess environments: {STEPS} steps, best of {repeat} (friq's CPU time over the wall time: in its own code, and in the kernel for the pipes)"
     )?;
     outln!(
-        "{:<34} {:>10} {:>11} {:>13} {:>13}",
+        "{:<34} {:>10} {:>11} {:>13} {:>11} {:>13}",
         "environment",
         "steps/s",
         "µs/step",
         "friq µs/step",
-        "friq share"
+        "friq code",
+        "friq kernel"
     )?;
     let corridor = best(repeat, || drive(&python, "corridor.py", dir.path()))?;
     row("corridor.py (README example)", corridor)?;
@@ -122,8 +125,16 @@ pub fn process(repeat: u32) -> Result<(), Error> {
     row("env serve cartpole, Python client", served)
 }
 
+/// friq's CPU time, in its own code (user) and in the kernel (the pipes' system calls and
+/// wake-ups, which every process protocol pays on both sides).
+#[derive(Debug, Clone, Copy)]
+struct Cpu {
+    user: Duration,
+    system: Duration,
+}
+
 /// Wall time and friq's CPU time of one measurement.
-type Timing = (Duration, Option<Duration>);
+type Timing = (Duration, Option<Cpu>);
 
 fn best(repeat: u32, mut run: impl FnMut() -> Result<Timing, Error>) -> Result<Timing, Error> {
     let mut best: Option<Timing> = None;
@@ -138,15 +149,17 @@ fn best(repeat: u32, mut run: impl FnMut() -> Result<Timing, Error>) -> Result<T
 
 fn row(name: &str, (wall, cpu): Timing) -> Result<(), Error> {
     let per_step = |d: Duration| d.as_secs_f64() * 1e6 / f64::from(STEPS);
-    let (friq, share) = match cpu {
+    let share = |d: Duration| format!("{:.1}%", 100.0 * d.as_secs_f64() / wall.as_secs_f64());
+    let (friq, user, system) = match cpu {
         Some(c) => (
-            format!("{:.2}", per_step(c)),
-            format!("{:.1}%", 100.0 * c.as_secs_f64() / wall.as_secs_f64()),
+            format!("{:.2}", per_step(c.user + c.system)),
+            share(c.user),
+            share(c.system),
         ),
-        None => ("n/a".to_owned(), "n/a".to_owned()),
+        None => ("n/a".to_owned(), "n/a".to_owned(), "n/a".to_owned()),
     };
     outln!(
-        "{name:<34} {:>10.0} {:>11.2} {friq:>13} {share:>13}",
+        "{name:<34} {:>10.0} {:>11.2} {friq:>13} {user:>11} {system:>13}",
         f64::from(STEPS) / wall.as_secs_f64(),
         per_step(wall),
     )
@@ -169,7 +182,10 @@ fn drive(python: &str, script: &str, dir: &Path) -> Result<Timing, Error> {
         }
     }
     let wall = start.elapsed();
-    let cpu = cpu.zip(cpu_time()).map(|(a, b)| b.saturating_sub(a));
+    let cpu = cpu.zip(cpu_time()).map(|(a, b)| Cpu {
+        user: b.user.saturating_sub(a.user),
+        system: b.system.saturating_sub(a.system),
+    });
     Ok((wall, cpu))
 }
 
@@ -189,9 +205,12 @@ fn serve_from_python(python: &str) -> Result<Timing, Error> {
         .filter_map(|w| w.parse().ok())
         .collect();
     match numbers[..] {
-        [wall, cpu] if out.status.success() => Ok((
+        [wall, user, system] if out.status.success() => Ok((
             Duration::from_secs_f64(wall),
-            Some(Duration::from_secs_f64(cpu)),
+            Some(Cpu {
+                user: Duration::from_secs_f64(user),
+                system: Duration::from_secs_f64(system),
+            }),
         )),
         _ => Err(Error::new(
             ErrorKind::InvalidValue,
@@ -223,9 +242,9 @@ fn python() -> Result<String, Error> {
     }
 }
 
-/// The CPU time of this process so far, all threads, user and system.
+/// The CPU time of this process so far, all threads, user and system apart.
 #[cfg(unix)]
-fn cpu_time() -> Option<Duration> {
+fn cpu_time() -> Option<Cpu> {
     let mut usage = std::mem::MaybeUninit::<libc::rusage>::uninit();
     // SAFETY: getrusage writes a whole `rusage` into the pointer on success (returns 0).
     let usage = unsafe {
@@ -237,10 +256,13 @@ fn cpu_time() -> Option<Duration> {
     let micros = |t: libc::timeval| {
         Duration::from_secs(t.tv_sec as u64) + Duration::from_micros(t.tv_usec as u64)
     };
-    Some(micros(usage.ru_utime) + micros(usage.ru_stime))
+    Some(Cpu {
+        user: micros(usage.ru_utime),
+        system: micros(usage.ru_stime),
+    })
 }
 
 #[cfg(not(unix))]
-fn cpu_time() -> Option<Duration> {
+fn cpu_time() -> Option<Cpu> {
     None
 }
