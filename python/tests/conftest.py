@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SEEDS = sorted((ROOT / "rulebases").glob("*.frb"))
+# The paper's three seeds, in the order the tests' ids name them (the Gymnasium presets' and
+# Pong's seeds are other tasks, with other starts).
+SEEDS = [ROOT / "rulebases" / f"{name}.frb" for name in ("acrobot", "cartpole", "mountaincar")]
 REFERENCE = {
     "cartpole": ROOT / "tests/fixtures/reference/frirl_example_cartpole.frirlrb.txt",
     "mountaincar": ROOT / "tests/fixtures/reference/frirl_example_mountaincar.frirlrb.txt",
