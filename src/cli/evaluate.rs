@@ -122,6 +122,27 @@ fn verdict(s: &EpisodeStart) -> &'static str {
     if s.success { "success" } else { "failure" }
 }
 
+/// One line per worst start: `line` gets the episode, seed, start, steps, reward and verdict.
+fn worst_rows(
+    t: &mut String,
+    e: &Evaluation,
+    names: &[&str],
+    line: impl Fn([String; 6]) -> String,
+) {
+    for s in &e.worst {
+        let cells = [
+            s.episode.to_string(),
+            s.seed.to_string(),
+            start_text(s, names),
+            s.steps.to_string(),
+            format!("{:.6}", s.reward),
+            verdict(s).to_owned(),
+        ];
+        t.push_str(&line(cells));
+        t.push('\n');
+    }
+}
+
 fn text(e: &Evaluation, names: &[&str]) -> String {
     let mut t = format!(
         "{}: {} episodes in `{}` from seed {}, at most {} steps each\n",
@@ -149,18 +170,16 @@ fn text(e: &Evaluation, names: &[&str]) -> String {
     );
     if !e.worst.is_empty() {
         t.push_str("worst starts:\n");
-        for s in &e.worst {
-            let _ = writeln!(
-                t,
-                "  episode {} (seed {}): {} -> {} steps, reward {:.6}, {}",
-                s.episode,
-                s.seed,
-                start_text(s, names),
-                s.steps,
-                s.reward,
-                verdict(s)
-            );
-        }
+        worst_rows(
+            &mut t,
+            e,
+            names,
+            |[episode, seed, start, steps, reward, verdict]| {
+                format!(
+                    "  episode {episode} (seed {seed}): {start} -> {steps} steps, reward {reward}, {verdict}"
+                )
+            },
+        );
     }
     t
 }
@@ -191,18 +210,9 @@ fn markdown(e: &Evaluation, names: &[&str]) -> String {
     );
     if !e.worst.is_empty() {
         t.push_str("\n## Worst starts\n\n| episode | seed | start | steps | reward | result |\n|---|---|---|---|---|---|\n");
-        for s in &e.worst {
-            let _ = writeln!(
-                t,
-                "| {} | {} | {} | {} | {:.6} | {} |",
-                s.episode,
-                s.seed,
-                start_text(s, names),
-                s.steps,
-                s.reward,
-                verdict(s)
-            );
-        }
+        worst_rows(&mut t, e, names, |cells| {
+            format!("| {} |", cells.join(" | "))
+        });
     }
     t
 }

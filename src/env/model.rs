@@ -67,17 +67,22 @@ impl Model {
     /// Whether every episode starts in the same state: the environment's start is fixed and
     /// no override draws.
     pub fn fixed_start(&self) -> bool {
-        self.env.fixed_start()
-            && self
-                .starts
-                .iter()
-                .all(|s| !matches!(s, Some(Start::Uniform { low, high }) if low < high))
+        starts_fixed(&*self.env, &self.starts)
     }
 
     /// The environment.
     pub fn env(&self) -> &dyn Environment {
         &*self.env
     }
+}
+
+/// Whether every episode of `env` with the start overrides `starts` begins in the same
+/// state: the environment's start is fixed and no override draws from a real range.
+pub fn starts_fixed(env: &dyn Environment, starts: &[Option<Start>]) -> bool {
+    env.fixed_start()
+        && starts
+            .iter()
+            .all(|s| !matches!(s, Some(Start::Uniform { low, high }) if low < high))
 }
 
 /// A uniform draw in `[low, high)` (`low` when they are equal). O(1).

@@ -238,13 +238,7 @@ impl Problem {
     /// hold (random starts use the window test, spec 9).
     pub fn fixed_start(&self) -> bool {
         match &self.source {
-            Source::Model(env) => {
-                env.fixed_start()
-                    && self
-                        .starts
-                        .iter()
-                        .all(|s| !matches!(s, Some(Start::Uniform { low, high }) if low < high))
-            }
+            Source::Model(env) => env::model::starts_fixed(&**env, &self.starts),
             _ => false,
         }
     }
