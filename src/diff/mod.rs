@@ -1,28 +1,38 @@
 //! Differences between two rule-bases: what changed from one run (or edit) to the next.
 //!
 //! [`compare`] looks at what decides the rule-base's answers:
-//! - the **settings** (given or default),
-//! - the **dimensions**, by name: added, removed, or changed in universe, scaling or
-//!   resolution, and their **terms**, by name: added, removed or moved (value changed);
+//! - the **environment** line (a built-in's name, `process "CMD" in "FOLDER"`,
+//!   `gymnasium "ID"`), as the files write it;
+//! - the **settings**, by the value in effect (given or default): added, removed or changed;
+//!   a default written out or left out is listed but is no difference ([`SettingKind`]);
+//! - the **dimensions**, by name: added, removed, or changed in universe, scaling, resolution
+//!   or start, and their **terms**, by name: added, removed or moved (value changed);
 //! - the **rules**, matched by position (every state dimension by name, then the action; NaN
 //!   equals NaN, and a dimension one side lacks counts as don't care), never by line. Rules at
 //!   the same position more than once are matched in order. A matched rule has changed when
 //!   its q differs beyond the tolerance: |a-b| > tol·max(|a|, |b|, 1).
 //!
 //! Labels, phrases, comments and quality-word definitions are presentation and are not
-//! compared. [`text`] and [`markdown`] write a [`Diff`] for reading (text optionally coloured); it
-//! serializes to JSON.
+//! compared. [`compare_behaviour`] adds what the rule-bases *do*: both evaluated on the same
+//! seeded starts. [`text`], [`markdown`] and [`json`] write a [`Diff`], summary first, in full
+//! or as the summary alone ([`View`]).
 
+mod behaviour;
 mod render;
+mod settings;
+mod summary;
 
 use std::collections::{HashMap, VecDeque};
 
 use serde::Serialize;
 
-pub use render::{markdown, text};
+pub use behaviour::{Behaviour, Paired, Side, Verdict, compare_behaviour, mcnemar_exact};
+pub use render::{View, json, markdown, text};
+pub use settings::{EnvironmentChange, SettingChange, SettingKind};
+pub use summary::{Counts, Tally};
 
 use crate::language::{print_position, print_scaling, print_universe};
-use crate::model::{Dimension, Rule, RuleBase, SettingName};
+use crate::model::{Dimension, Rule, RuleBase};
 use crate::number;
 
 /// The default q tolerance.
@@ -37,7 +47,9 @@ pub struct Diff {
     pub b: String,
     /// The q tolerance used.
     pub tolerance: f64,
-    /// Settings whose value differs.
+    /// The `environment` line, when it differs.
+    pub environment: Option<EnvironmentChange>,
+    /// Settings whose value differs, and defaults written out or left out.
     pub settings: Vec<SettingChange>,
     /// Dimensions added, removed or changed.
     pub dimensions: Vec<DimensionChange>,
@@ -45,17 +57,10 @@ pub struct Diff {
     pub rules: Vec<RuleChange>,
     /// Rules matched with q within the tolerance.
     pub unchanged_rules: usize,
-}
-
-/// A setting that differs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SettingChange {
-    /// The setting's name.
-    pub name: &'static str,
-    /// The value in `a`, none when unset without default.
-    pub before: Option<String>,
-    /// The value in `b`.
-    pub after: Option<String>,
+    /// What both do on the same starts, once [`compare_behaviour`] ran (not part of
+    /// [`Diff::is_equal`], which is about the files).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub behaviour: Option<Behaviour>,
 }
 
 /// A dimension that differs.
@@ -76,17 +81,18 @@ pub enum DimensionChange {
     Changed {
         /// The dimension's name.
         name: String,
-        /// Universe, scaling or resolution changes.
+        /// Universe, scaling, resolution or start changes.
         properties: Vec<PropertyChange>,
         /// Terms added, removed or moved.
         terms: Vec<TermChange>,
     },
 }
 
-/// A dimension property (`universe`, `scaling`, `resolution`) as the file writes it.
+/// A dimension property (`universe`, `scaling`, `resolution`, `start`) as the file writes it
+/// (`none` for no `resolution`, `environment` for no `start`: the environment's own).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PropertyChange {
-    /// `universe`, `scaling` or `resolution`.
+    /// `universe`, `scaling`, `resolution` or `start`.
     pub property: &'static str,
     /// As `a` writes it.
     pub before: String,
@@ -166,99 +172,22 @@ pub struct RuleSide {
 }
 
 impl Diff {
-    /// Whether the rule-bases are equal (within the tolerance).
+    /// Whether the rule-bases are equal (within the tolerance): nothing but presentation and
+    /// written-out defaults differs. The behaviour does not enter.
     pub fn is_equal(&self) -> bool {
-        self.settings.is_empty() && self.dimensions.is_empty() && self.rules.is_empty()
+        self.counts().is_equal()
     }
 
-    /// One line: "no differences", or e.g. "1 setting changed; 1 term moved; 1 rule removed,
-    /// 1 changed; 3 rules unchanged".
+    /// The counts of what changed.
+    pub fn counts(&self) -> Counts {
+        Counts::of(self)
+    }
+
+    /// One line: "no differences; 5 rules equal", or e.g. "environment changed; 1 setting
+    /// changed; 1 term moved; 1 rule removed, 1 changed; 3 rules unchanged".
     pub fn summary(&self) -> String {
-        if self.is_equal() {
-            return format!(
-                "no differences; {}",
-                count(self.unchanged_rules, "rule", "equal")
-            );
-        }
-        let mut parts = Vec::new();
-        if !self.settings.is_empty() {
-            parts.push(count(self.settings.len(), "setting", "changed"));
-        }
-        let dims = tally(self.dimensions.iter().flat_map(DimensionChange::kinds));
-        if !dims.is_empty() {
-            parts.push(dims);
-        }
-        let rules = tally(self.rules.iter().map(|r| ("rule", r.kind())));
-        if !rules.is_empty() {
-            parts.push(rules);
-        }
-        parts.push(count(self.unchanged_rules, "rule", "unchanged"));
-        parts.join("; ")
+        self.counts().line()
     }
-}
-
-impl DimensionChange {
-    /// (noun, verb) of each change this entry holds, for the summary.
-    fn kinds(&self) -> Vec<(&'static str, &'static str)> {
-        match self {
-            DimensionChange::Added { .. } => vec![("dimension", "added")],
-            DimensionChange::Removed { .. } => vec![("dimension", "removed")],
-            DimensionChange::Changed {
-                properties, terms, ..
-            } => properties
-                .iter()
-                .map(|_| ("dimension property", "changed"))
-                .chain(terms.iter().map(|t| ("term", t.kind())))
-                .collect(),
-        }
-    }
-}
-
-impl TermChange {
-    fn kind(&self) -> &'static str {
-        match self {
-            TermChange::Added { .. } => "added",
-            TermChange::Removed { .. } => "removed",
-            TermChange::Moved { .. } => "moved",
-        }
-    }
-}
-
-impl RuleChange {
-    fn kind(&self) -> &'static str {
-        match self {
-            RuleChange::Added { .. } => "added",
-            RuleChange::Removed { .. } => "removed",
-            RuleChange::Changed { .. } => "changed",
-        }
-    }
-}
-
-/// "1 rule removed", "2 rules unchanged".
-fn count(n: usize, noun: &str, verb: &str) -> String {
-    format!("{n} {noun}{} {verb}", if n == 1 { "" } else { "s" })
-}
-
-/// "1 term moved, 2 added" from (noun, verb) pairs of one noun, verbs in first-seen order.
-fn tally(items: impl Iterator<Item = (&'static str, &'static str)>) -> String {
-    let mut counts: Vec<((&str, &str), usize)> = Vec::new();
-    for item in items {
-        match counts.iter_mut().find(|(k, _)| *k == item) {
-            Some((_, n)) => *n += 1,
-            None => counts.push((item, 1)),
-        }
-    }
-    let mut out: Vec<String> = Vec::new();
-    let mut last_noun = "";
-    for ((noun, verb), n) in counts {
-        if noun == last_noun {
-            out.push(format!("{n} {verb}"));
-        } else {
-            out.push(count(n, noun, verb));
-            last_noun = noun;
-        }
-    }
-    out.join(", ")
 }
 
 /// Whether two q values are equal within a tolerance: |a-b| <= tol·max(|a|, |b|, 1).
@@ -273,29 +202,13 @@ pub fn compare(a: &RuleBase, b: &RuleBase, tolerance: f64) -> Diff {
         a: a.name.clone(),
         b: b.name.clone(),
         tolerance,
-        settings: compare_settings(a, b),
+        environment: settings::compare_environment(a, b),
+        settings: settings::compare_settings(a, b),
         dimensions: compare_dimensions(a, b),
         rules,
         unchanged_rules,
+        behaviour: None,
     }
-}
-
-fn compare_settings(a: &RuleBase, b: &RuleBase) -> Vec<SettingChange> {
-    let value = |rb: &RuleBase, name: SettingName| match name {
-        SettingName::ShepardPower => Some(number::format(rb.shepard_power())),
-        _ => rb.settings.get(name).map(|v| v.to_string()),
-    };
-    SettingName::ALL
-        .iter()
-        .filter_map(|&name| {
-            let (before, after) = (value(a, name), value(b, name));
-            (before != after).then_some(SettingChange {
-                name: name.as_str(),
-                before,
-                after,
-            })
-        })
-        .collect()
 }
 
 fn compare_dimensions(a: &RuleBase, b: &RuleBase) -> Vec<DimensionChange> {
@@ -320,6 +233,7 @@ fn compare_dimensions(a: &RuleBase, b: &RuleBase) -> Vec<DimensionChange> {
 
 fn compare_dimension(a: &Dimension, b: &Dimension) -> Option<DimensionChange> {
     let resolution = |d: &Dimension| d.resolution.map_or("none".into(), number::format);
+    let start = |d: &Dimension| d.start.map_or("environment".into(), |s| s.to_string());
     let properties: Vec<PropertyChange> = [
         (
             "universe",
@@ -332,6 +246,7 @@ fn compare_dimension(a: &Dimension, b: &Dimension) -> Option<DimensionChange> {
             print_scaling(&b.scaling),
         ),
         ("resolution", resolution(a), resolution(b)),
+        ("start", start(a), start(b)),
     ]
     .into_iter()
     .filter(|(_, before, after)| before != after)
@@ -472,13 +387,5 @@ mod tests {
         assert!(!q_equal(1000.0, 1000.0 + 2e-6, 1e-9));
         assert!(q_equal(0.0, 5e-10, 1e-9));
         assert!(!q_equal(0.0, 2e-9, 1e-9));
-    }
-
-    #[test]
-    fn summaries_count_by_noun() {
-        assert_eq!(
-            tally([("term", "moved"), ("term", "added"), ("term", "moved")].into_iter()),
-            "2 terms moved, 1 added"
-        );
     }
 }

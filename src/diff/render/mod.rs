@@ -1,9 +1,27 @@
-//! A [`Diff`] as text for a terminal (optionally coloured) or as Markdown.
+//! A [`Diff`] as text for a terminal (optionally coloured), as Markdown or as JSON: the summary
+//! first, then the details ([`View::Full`]), or the summary alone ([`View::Summary`]).
+
+mod behaviour;
+mod json;
 
 use std::fmt::Write;
 
-use super::{Diff, DimensionChange, RuleChange, RuleSide, TermChange};
+pub use json::json;
+
+use super::{
+    Diff, DimensionChange, EnvironmentChange, RuleChange, RuleSide, SettingChange, SettingKind,
+    TermChange,
+};
 use crate::number::format as num;
+
+/// How much to write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// The summary, then every difference.
+    Full,
+    /// Only the summary (and the behaviour's verdict, when evaluated).
+    Summary,
+}
 
 /// What a line reports.
 #[derive(Clone, Copy)]
@@ -11,6 +29,8 @@ enum Mark {
     Removed,
     Added,
     Changed,
+    /// Written differently, the same in effect (a default written out or left out).
+    Same,
 }
 
 impl Mark {
@@ -19,23 +39,37 @@ impl Mark {
             Mark::Removed => '-',
             Mark::Added => '+',
             Mark::Changed => '~',
+            Mark::Same => '=',
         }
     }
 
-    /// The ANSI colour: red, green, yellow.
+    /// The ANSI colour: red, green, yellow, dim.
     fn colour(self) -> &'static str {
         match self {
             Mark::Removed => "\x1b[31m",
             Mark::Added => "\x1b[32m",
             Mark::Changed => "\x1b[33m",
+            Mark::Same => "\x1b[2m",
         }
     }
 }
 
-/// The diff as text: one line per difference, marked `-` (removed), `+` (added) or `~`
-/// (changed), then the summary. With `colour`, the lines are red, green and yellow.
-pub fn text(diff: &Diff, colour: bool) -> String {
-    let mut out = format!("--- {}\n+++ {}\n", diff.a, diff.b);
+/// The diff as text: `--- A` and `+++ B`, the summary line (and the behaviour's, when
+/// evaluated), then one line per difference, marked `-` (removed), `+` (added), `~` (changed)
+/// or `=` (a default written out or left out), then the behaviour of both. With `colour`, the
+/// lines are red, green, yellow and dim. [`View::Summary`] writes the summary lines alone.
+pub fn text(diff: &Diff, view: View, colour: bool) -> String {
+    let mut out = String::new();
+    if view == View::Full {
+        let _ = write!(out, "--- {}\n+++ {}\n", diff.a, diff.b);
+    }
+    let _ = writeln!(out, "{}", diff.summary());
+    if let Some(b) = &diff.behaviour {
+        let _ = writeln!(out, "{}", behaviour::summary_line(diff, b));
+    }
+    if view == View::Summary {
+        return out;
+    }
     let lines = header_lines(diff)
         .into_iter()
         .chain(diff.rules.iter().map(|r| (mark(r), rule_line(r))));
@@ -46,22 +80,31 @@ pub fn text(diff: &Diff, colour: bool) -> String {
             let _ = writeln!(out, "{} {line}", mark.sign());
         }
     }
-    let _ = writeln!(out, "{}", diff.summary());
+    if let Some(b) = &diff.behaviour {
+        out.push_str(&behaviour::text(diff, b));
+    }
     out
 }
 
-/// The diff as Markdown: a title, the summary, settings and dimensions as lists, rules as a
-/// table.
-pub fn markdown(diff: &Diff) -> String {
+/// The diff as Markdown: a title, the summary (and the behaviour's verdict), then the
+/// environment, settings and dimensions as a list, the rules as a table and the behaviour as
+/// a table. [`View::Summary`] stops after the summary.
+pub fn markdown(diff: &Diff, view: View) -> String {
     let mut out = format!(
         "# Differences from `{}` to `{}`\n\n{}.\n",
         diff.a,
         diff.b,
         diff.summary()
     );
+    if let Some(b) = &diff.behaviour {
+        let _ = write!(out, "\n{}.\n", behaviour::summary_line(diff, b));
+    }
+    if view == View::Summary {
+        return out;
+    }
     let header = header_lines(diff);
     if !header.is_empty() {
-        out.push_str("\n## Settings and dimensions\n\n");
+        out.push_str("\n## Environment, settings and dimensions\n\n");
         for (mark, line) in header {
             let _ = writeln!(out, "- {} {line}", verb(mark));
         }
@@ -74,6 +117,9 @@ pub fn markdown(diff: &Diff) -> String {
             out.push_str(&rule_row(r));
         }
     }
+    if let Some(b) = &diff.behaviour {
+        out.push_str(&behaviour::markdown(diff, b));
+    }
     out
 }
 
@@ -82,26 +128,57 @@ fn verb(mark: Mark) -> &'static str {
         Mark::Removed => "removed:",
         Mark::Added => "added:",
         Mark::Changed => "changed:",
+        Mark::Same => "no effect:",
     }
 }
 
-/// The settings and dimension lines.
+/// The environment, settings and dimension lines.
 fn header_lines(diff: &Diff) -> Vec<(Mark, String)> {
-    let or_none = |v: &Option<String>| v.clone().unwrap_or_else(|| "none".into());
-    let settings = diff.settings.iter().map(|s| {
-        (
-            Mark::Changed,
-            format!(
-                "setting `{}`: {} -> {}",
-                s.name,
-                or_none(&s.before),
-                or_none(&s.after)
-            ),
-        )
+    let environment = diff.environment.iter().map(|e| match e {
+        EnvironmentChange::Changed { before, after } => {
+            (Mark::Changed, format!("environment: {before} -> {after}"))
+        }
+        EnvironmentChange::Added { after } => (Mark::Added, format!("environment {after}")),
+        EnvironmentChange::Removed { before } => (Mark::Removed, format!("environment {before}")),
     });
-    settings
+    environment
+        .chain(diff.settings.iter().map(setting_line))
         .chain(diff.dimensions.iter().flat_map(dimension_lines))
         .collect()
+}
+
+fn setting_line(s: &SettingChange) -> (Mark, String) {
+    let or_none = |v: &Option<String>| v.clone().unwrap_or_else(|| "none".into());
+    let (before, after) = (or_none(&s.before), or_none(&s.after));
+    let name = s.name;
+    match s.change {
+        SettingKind::Changed => (
+            Mark::Changed,
+            format!("setting `{name}`: {before} -> {after}"),
+        ),
+        SettingKind::Added => (
+            Mark::Added,
+            match &s.before {
+                Some(d) => format!("setting `{name}` = {after} (the default was {d})"),
+                None => format!("setting `{name}` = {after}"),
+            },
+        ),
+        SettingKind::Removed => (
+            Mark::Removed,
+            match &s.after {
+                Some(d) => format!("setting `{name}` = {before} (now the default {d})"),
+                None => format!("setting `{name}` = {before}"),
+            },
+        ),
+        SettingKind::Explicit => (
+            Mark::Same,
+            format!("setting `{name}` = {after}: the default, now written out"),
+        ),
+        SettingKind::Implicit => (
+            Mark::Same,
+            format!("setting `{name}` = {before}: the default, no longer written out"),
+        ),
+    }
 }
 
 fn dimension_lines(d: &DimensionChange) -> Vec<(Mark, String)> {
