@@ -89,7 +89,7 @@ pub enum DimensionChange {
 }
 
 /// A dimension property (`universe`, `scaling`, `resolution`, `start`) as the file writes it
-/// (`none` for no `resolution`, `environment` for no `start`: the environment's own).
+/// (`none` for no `resolution`, `the environment's` for no `start`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PropertyChange {
     /// `universe`, `scaling`, `resolution` or `start`.
@@ -233,7 +233,10 @@ fn compare_dimensions(a: &RuleBase, b: &RuleBase) -> Vec<DimensionChange> {
 
 fn compare_dimension(a: &Dimension, b: &Dimension) -> Option<DimensionChange> {
     let resolution = |d: &Dimension| d.resolution.map_or("none".into(), number::format);
-    let start = |d: &Dimension| d.start.map_or("environment".into(), |s| s.to_string());
+    let start = |d: &Dimension| {
+        d.start
+            .map_or("the environment's".into(), |s| s.to_string())
+    };
     let properties: Vec<PropertyChange> = [
         (
             "universe",

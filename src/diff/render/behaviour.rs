@@ -29,7 +29,7 @@ pub(super) fn summary_line(diff: &Diff, b: &Behaviour) -> String {
                 ", not significant at the 5% level"
             };
             format!(
-                "`{}` is better, {win} successes against {lose} (exact McNemar p = {}{significance})",
+                "`{}` is better, {win} successes against {lose} (exact McNemar {}{significance})",
                 name(diff, side),
                 p_text(b.p_value)
             )
@@ -62,12 +62,12 @@ pub(super) fn summary_line(diff: &Diff, b: &Behaviour) -> String {
     line
 }
 
-/// "0.388", or "< 0.001".
+/// "p = 0.388", or "p < 0.001".
 fn p_text(p: f64) -> String {
     if p < 0.001 {
-        "< 0.001".into()
+        "p < 0.001".into()
     } else {
-        format!("{p:.3}")
+        format!("p = {p:.3}")
     }
 }
 
