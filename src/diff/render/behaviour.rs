@@ -103,6 +103,15 @@ fn reward(e: &Evaluation) -> String {
     )
 }
 
+/// Success, steps and reward of one side, named.
+fn measures(e: &Evaluation) -> [(&'static str, String); 3] {
+    [
+        ("success", success(e)),
+        ("steps", steps(e)),
+        ("reward", reward(e)),
+    ]
+}
+
 /// "5 only `A` (episodes 2, 5, 9, 11, 17)".
 fn only(diff: &Diff, side: Side, episodes: &[usize]) -> String {
     let mut listed: Vec<String> = episodes.iter().take(LISTED).map(usize::to_string).collect();
@@ -157,9 +166,9 @@ fn per_start(diff: &Diff, b: &Behaviour) -> String {
 pub(super) fn text(diff: &Diff, b: &Behaviour) -> String {
     let mut out = format!("behaviour: {}, {}\n", setup(b), environments(diff, b));
     for (sign, e) in [('-', &b.a), ('+', &b.b)] {
-        let _ = writeln!(out, "{sign} success {}", success(e));
-        let _ = writeln!(out, "{sign} steps   {}", steps(e));
-        let _ = writeln!(out, "{sign} reward  {}", reward(e));
+        for (what, value) in measures(e) {
+            let _ = writeln!(out, "{sign} {what:<7} {value}");
+        }
     }
     let _ = writeln!(out, "  per start: {}", per_start(diff, b));
     if !b.same_starts {
@@ -177,10 +186,8 @@ pub(super) fn markdown(diff: &Diff, b: &Behaviour) -> String {
         diff.a,
         diff.b
     );
-    let rows: [(&str, fn(&Evaluation) -> String); 3] =
-        [("success", success), ("steps", steps), ("reward", reward)];
-    for (what, cell) in rows {
-        let _ = writeln!(out, "| {what} | {} | {} |", cell(&b.a), cell(&b.b));
+    for ((what, x), (_, y)) in measures(&b.a).into_iter().zip(measures(&b.b)) {
+        let _ = writeln!(out, "| {what} | {x} | {y} |");
     }
     let _ = writeln!(out, "\nPer start: {}.", per_start(diff, b));
     if !b.same_starts {
