@@ -80,9 +80,10 @@ pub struct Behaviour {
 }
 
 /// Runs `a` and `b` on the same starts: `options`' episodes, seed and horizon, where an unset
-/// seed or horizon is `a`'s own (`seed`, `max_steps`) and `b` takes the same. `options`' count
-/// of worst starts is not used (each side keeps its 5 worst). O(episodes × steps) greedy
-/// decisions per side.
+/// seed or horizon is `a`'s own (`seed`, `max_steps`) and `b` takes the same. Each runs in its
+/// own environment with its own `start` lines, and each episode succeeds by its own file's
+/// test (`success_above`), as `friq evaluate` would judge it. `options`' count of worst starts
+/// is not used (each side keeps its 5 worst). O(episodes × steps) greedy decisions per side.
 ///
 /// # Errors
 /// A rule-base that cannot run, or an environment that failed, with a note naming the
