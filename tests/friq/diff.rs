@@ -530,6 +530,27 @@ fn behaviour_of_a_rulebase_against_itself_is_a_tie_from_every_start() {
 }
 
 #[test]
+fn starts_that_differ_are_said_to() {
+    let plain = load(&valid_fixture("table2.frb"));
+    let mut ranged = plain.clone();
+    friq::workflow::apply_starts(&mut ranged, &friq::workflow::parse_starts(NEAR).unwrap())
+        .unwrap();
+    let mut d = diff::compare(&plain, &ranged, diff::DEFAULT_TOLERANCE);
+    let b = diff::compare_behaviour(&plain, &ranged, &EvaluateOptions::new(3).unwrap()).unwrap();
+    assert!(!b.same_starts && b.same_environment);
+    d.behaviour = Some(b);
+    let text = diff::text(&d, View::Full, false);
+    assert!(
+        text.contains("; the episodes began in different states\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("\n  the episodes began in different states (other `start` lines"),
+        "{text}"
+    );
+}
+
+#[test]
 fn environments_that_differ_are_said_to_and_still_compared() {
     let dir = tempfile::tempdir().unwrap();
     let learned = reference_cartpole(dir.path());
