@@ -217,6 +217,21 @@ fn exit_codes() {
 
     let bad = friq(&["diff", table2, table2, "--tolerance", "-1"]);
     assert_eq!(bad.status.code(), Some(2));
+
+    // `-o` writes atomically, but never over an input.
+    let before = std::fs::read(b).unwrap();
+    let onto_input = friq(&["diff", table2, b, "-o", b]);
+    assert_eq!(onto_input.status.code(), Some(2));
+    assert!(
+        stderr(&onto_input).contains("is the input"),
+        "{}",
+        stderr(&onto_input)
+    );
+    assert_eq!(std::fs::read(b).unwrap(), before);
+    let out = dir.path().join("diff.txt");
+    let written = friq(&["diff", table2, b, "-o", out.to_str().unwrap()]);
+    assert_eq!(written.status.code(), Some(1));
+    assert_eq!(std::fs::read(&out).unwrap(), different.stdout);
 }
 
 /// `text` with each `(from, to)` replaced once, checking that `from` is there.
