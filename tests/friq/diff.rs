@@ -460,55 +460,24 @@ fn evaluate_compares_the_behaviour_on_the_same_starts() {
     );
     insta::assert_snapshot!("diff_evaluate", behaviour);
 
-    // The figures are `friq evaluate`'s on the same starts.
-    let json = friq(
-        &[
-            &[
-                "diff",
-                learned.as_str(),
-                reduced.as_str(),
-                "--format",
-                "json",
-            ][..],
-            &args,
-        ]
-        .concat(),
-    );
-    let d: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
-    let b = &d["behaviour"];
-    for (side, file) in [("a", &learned), ("b", &reduced)] {
-        let e = friq_ok(&[
-            "evaluate", file, "-n", "20", "--start", NEAR, "--format", "json",
-        ]);
-        let e: serde_json::Value = serde_json::from_slice(&e.stdout).unwrap();
-        for field in [
-            "successes",
-            "success_interval",
-            "steps",
-            "reward",
-            "seed",
-            "max_steps",
-        ] {
-            assert_eq!(b[side][field], e[field], "{side} {field}");
-        }
-        assert_eq!(b[side]["worst"], e["worst"], "{side}: the 5 worst starts");
-    }
-    assert_ne!(
-        b["a"]["successes"], b["b"]["successes"],
-        "they behave differently"
-    );
+    let b = behaviour_checked_against_evaluate(&learned, &reduced, NEAR);
     let (sa, sb) = (
         b["a"]["successes"].as_u64().unwrap(),
         b["b"]["successes"].as_u64().unwrap(),
     );
-    let p = &b["paired"];
-    let only = |k: &str| p[k].as_array().unwrap().len() as u64;
-    assert_eq!(p["both"].as_u64().unwrap() + only("only_a"), sa);
-    assert_eq!(p["both"].as_u64().unwrap() + only("only_b"), sb);
-    assert_eq!(b["same_starts"], true);
-    assert_eq!(b["same_environment"], true);
+    assert_ne!(sa, sb, "they behave differently");
     let winner = if sa > sb { "a" } else { "b" };
     assert_eq!(b["verdict"]["more_successes"], winner);
+    // On the issue's wider task starts both succeed as often; the mean reward decides.
+    let b = behaviour_checked_against_evaluate(&learned, &reduced, TASK);
+    assert_eq!(b["a"]["successes"], b["b"]["successes"]);
+    let (ra, rb) = (
+        b["a"]["reward"]["mean"].as_f64().unwrap(),
+        b["b"]["reward"]["mean"].as_f64().unwrap(),
+    );
+    assert_ne!(ra, rb);
+    let winner = if ra > rb { "a" } else { "b" };
+    assert_eq!(b["verdict"]["higher_reward"], winner, "{b}");
 
     let md = stdout(&friq(
         &[
@@ -519,6 +488,67 @@ fn evaluate_compares_the_behaviour_on_the_same_starts() {
     ));
     assert!(md.contains("\n## Behaviour\n"), "{md}");
     assert!(md.contains("| success | "), "{md}");
+}
+
+/// The issue's task region for cart-pole (issue 11, section 2).
+const TASK: &str = "shift=-1.5..1.5,speed=-0.5..0.5,pole=-0.1..0.1,fall=-0.5..0.5";
+
+/// `diff --evaluate 20 --format json`'s behaviour, after checking that each side's figures
+/// are `friq evaluate`'s on the same starts and that the paired counts add up.
+fn behaviour_checked_against_evaluate(a: &str, b: &str, start: &str) -> serde_json::Value {
+    let json = friq_ok_or_1(&[
+        "diff",
+        a,
+        b,
+        "--format",
+        "json",
+        "--evaluate",
+        "20",
+        "--start",
+        start,
+    ]);
+    let mut d: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let behaviour = d["behaviour"].take();
+    for (side, file) in [("a", a), ("b", b)] {
+        let e = friq_ok(&[
+            "evaluate", file, "-n", "20", "--start", start, "--format", "json",
+        ]);
+        let e: serde_json::Value = serde_json::from_slice(&e.stdout).unwrap();
+        for field in [
+            "successes",
+            "success_interval",
+            "steps",
+            "reward",
+            "seed",
+            "max_steps",
+            "worst",
+        ] {
+            assert_eq!(behaviour[side][field], e[field], "{side} {field}");
+        }
+    }
+    let p = &behaviour["paired"];
+    let count = |k: &str| p[k].as_u64().unwrap();
+    let only = |k: &str| p[k].as_array().unwrap().len() as u64;
+    assert_eq!(count("both") + only("only_a"), behaviour["a"]["successes"]);
+    assert_eq!(count("both") + only("only_b"), behaviour["b"]["successes"]);
+    assert_eq!(
+        count("both") + only("only_a") + only("only_b") + count("neither"),
+        20
+    );
+    assert_eq!(behaviour["same_starts"], true);
+    assert_eq!(behaviour["same_environment"], true);
+    behaviour
+}
+
+/// Run friq, requiring exit 0 or 1 (a diff that found differences).
+fn friq_ok_or_1(args: &[&str]) -> std::process::Output {
+    let o = friq(args);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "friq {args:?}: {}",
+        stderr(&o)
+    );
+    o
 }
 
 #[test]
