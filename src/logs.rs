@@ -214,6 +214,15 @@ impl ReductionLog {
         self.trials.first().map_or(0, |t| t.rules)
     }
 
+    /// How many candidates were accepted and how many rejected. Trial 1 runs the unchanged
+    /// input (docs/friq-spec.md 5): it is no candidate and is counted in neither, so the two
+    /// add up to one less than the trials. Every place that shows the counts uses this.
+    pub fn verdict_counts(&self) -> (usize, usize) {
+        let candidates = self.trials.iter().filter(|t| t.trial != 1);
+        let accepted = candidates.clone().filter(|t| t.accepted).count();
+        (accepted, candidates.count() - accepted)
+    }
+
     /// Read a reduction log file.
     pub fn read(path: &Path) -> Result<ReductionLog, Error> {
         ReductionLog::parse(&read_source(path)?)

@@ -113,7 +113,7 @@ pub fn run(args: Args) -> i32 {
             Err(d) => return super::fail(&d),
         },
         What::Curve { log, output } => TrainingLog::read(&log)
-            .and_then(|l| plot::learning_curve(&l))
+            .and_then(|l| plot::learning_curve(&l, &plot::CurveMarks::default()))
             .and_then(|svg| output::write_atomic(&output, svg.as_bytes())),
         What::Reduction {
             log,

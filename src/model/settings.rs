@@ -112,6 +112,8 @@ settings! {
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
     ReplyTimeout => "reply_timeout", Range::Positive, "seconds a process environment may take to answer one request (README \"Environment protocol\")";
     CacheLimit => "cache_limit", Range::NonNegativeOrInf, "MiB the weight cache of one learner or evaluator may hold (default 512; `inf`: no bound); results are the same at any limit (docs/friq-spec.md 9)";
+    // The report's judgement (issue 11): how many seeded starts its success rate is over.
+    ReportEpisodes => "report_episodes", Range::Count, "greedy episodes from seeded starts behind the report's success rate (README \"Reports\")";
 }
 
 /// Reduction strategy names, in the numbering of docs/friq-spec.md 5 (index + 1), plus `all`.
@@ -175,6 +177,7 @@ impl SettingName {
             SettingName::StopWindow => Some(Number(10.0)),
             SettingName::ReplyTimeout => Some(Number(5.0)),
             SettingName::CacheLimit => Some(Number(512.0)),
+            SettingName::ReportEpisodes => Some(Number(100.0)),
             _ => None,
         }
     }

@@ -8,23 +8,62 @@ use super::{
     on_axis, range_of, with_legend,
 };
 use crate::error::Error;
-use crate::logs::{ReductionLog, TrainingLog};
+use crate::logs::{EpisodeRecord, ReductionLog, TrainingLog, TrialRecord};
 use crate::number::display_number;
 
 /// Marker radius in pixels.
 const MARKER: u32 = 4;
+/// The success threshold's line and the stop test's.
+const THRESHOLD: RGBColor = RGBColor(44, 160, 44);
+const STOP: RGBColor = RGBColor(255, 127, 14);
 
-/// One panel: a series over x, optionally with an accepted/rejected marker per point.
-struct Panel<'a> {
-    name: &'a str,
-    points: Vec<(f64, f64)>,
-    accepted: Option<&'a [bool]>,
+/// What the learning curve marks besides the series.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CurveMarks {
+    /// `success_above`: a horizontal line on the reward panel.
+    pub success_above: Option<f64>,
+    /// The episode after which the stop test held: a vertical line on every panel.
+    pub stop_episode: Option<u64>,
 }
 
-/// The learning curve of a training log: reward, steps and rules per episode, one panel each.
-pub fn learning_curve(log: &TrainingLog) -> Result<String, Error> {
+/// One panel: a line, marks (accepted or not) and a horizontal reference level.
+struct Panel<'a> {
+    name: &'a str,
+    line: Vec<(f64, f64)>,
+    marks: Vec<((f64, f64), bool)>,
+    level: Option<f64>,
+}
+
+impl<'a> Panel<'a> {
+    /// A panel with a line only.
+    fn line(name: &'a str, line: Vec<(f64, f64)>) -> Panel<'a> {
+        Panel {
+            name,
+            line,
+            marks: Vec::new(),
+            level: None,
+        }
+    }
+
+    /// Every y the panel must show.
+    fn ys(&self) -> impl Iterator<Item = f64> + '_ {
+        let marks = self.marks.iter().map(|((_, y), _)| *y);
+        self.line.iter().map(|(_, y)| *y).chain(marks).chain(self.level)
+    }
+
+    /// Every x the panel shows.
+    fn xs(&self) -> impl Iterator<Item = f64> + '_ {
+        let marks = self.marks.iter().map(|((x, _), _)| *x);
+        self.line.iter().map(|(x, _)| *x).chain(marks)
+    }
+}
+
+/// The learning curve of a training log: reward, steps and rules per episode, one panel each;
+/// with `marks`, the success threshold on the reward panel and the episode where the stop
+/// test held across all three, named in a legend.
+pub fn learning_curve(log: &TrainingLog, marks: &CurveMarks) -> Result<String, Error> {
     let e = &log.episodes;
-    let series = |f: fn(&crate::logs::EpisodeRecord) -> f64| -> Vec<(f64, f64)> {
+    let series = |f: fn(&EpisodeRecord) -> f64| -> Vec<(f64, f64)> {
         e.iter().map(|ep| (ep.episode as f64, f(ep))).collect()
     };
     let last = e.last().expect("a training log has episodes");
@@ -35,70 +74,79 @@ pub fn learning_curve(log: &TrainingLog) -> Result<String, Error> {
         display_number(last.reward),
         last.rules
     );
+    let mut reward = Panel::line("reward", series(|ep| ep.reward));
+    reward.level = marks.success_above;
     let panels = [
-        Panel {
-            name: "reward",
-            points: series(|ep| ep.reward),
-            accepted: None,
-        },
-        Panel {
-            name: "steps",
-            points: series(|ep| ep.steps as f64),
-            accepted: None,
-        },
-        Panel {
-            name: "rules",
-            points: series(|ep| ep.rules as f64),
-            accepted: None,
-        },
+        reward,
+        Panel::line("steps", series(|ep| ep.steps as f64)),
+        Panel::line("rules", series(|ep| ep.rules as f64)),
     ];
+    let mut entries = Vec::new();
+    if let Some(r) = marks.success_above {
+        entries.push((
+            format!("success: reward above {}", display_number(r)),
+            THRESHOLD,
+        ));
+    }
+    if let Some(n) = marks.stop_episode {
+        entries.push((format!("stop test held after episode {n}"), STOP));
+    }
+    let stop = marks.stop_episode.map(|n| n as f64);
     super::svg((900, 720), |root| {
         let area = root.titled(&title, (FONT, CAPTION_SIZE))?;
-        draw_panels(&area, "episode", &panels)
+        if entries.is_empty() {
+            return draw_panels(&area, "episode", &panels, None);
+        }
+        let (area, strip) = with_legend(&area);
+        draw_panels(&area, "episode", &panels, stop)?;
+        legend(&strip, &entries)
     })
 }
 
-/// The reduction history of a reduction log: rules left and reward per trial (trials that ran
-/// no episode have no reward point), accepted trials as filled green dots, rejected ones as red
-/// rings.
+/// The reduction history of a reduction log: rules left and reward per trial. The reward line
+/// follows the current rule-base (the baseline, then each accepted candidate); rejected
+/// trials are red rings off the line, and trials that ran no episode have no reward point.
+/// Accepted trials are filled green dots. The title's counts are
+/// [`ReductionLog::verdict_counts`], as the report's.
 pub fn reduction_history(log: &ReductionLog) -> Result<String, Error> {
     let initial = log.initial_rules();
     let left = log.rules_left();
-    let accepted: Vec<bool> = log.trials.iter().map(|t| t.accepted).collect();
-    let ran: Vec<&crate::logs::TrialRecord> =
-        log.trials.iter().filter(|t| t.reward.is_some()).collect();
-    let ran_accepted: Vec<bool> = ran.iter().map(|t| t.accepted).collect();
-    let trial = |t: &crate::logs::TrialRecord| t.trial as f64;
+    let (accepted, rejected) = log.verdict_counts();
+    let trial = |t: &TrialRecord| t.trial as f64;
     let title = format!(
-        "reduction: from {initial} to {} rules in {} trials, {} accepted",
+        "reduction: from {initial} to {} rules in {} trials, {accepted} accepted, {rejected} rejected",
         left.last().copied().unwrap_or(initial),
         log.trials.len(),
-        accepted.iter().filter(|a| **a).count()
     );
+    let rules_left: Vec<((f64, f64), bool)> = log
+        .trials
+        .iter()
+        .zip(&left)
+        .map(|(t, l)| ((trial(t), *l as f64), t.accepted))
+        .collect();
+    let rewards: Vec<((f64, f64), bool)> = log
+        .trials
+        .iter()
+        .filter_map(|t| Some(((trial(t), t.reward?), t.accepted)))
+        .collect();
     let panels = [
         Panel {
             name: "rules left",
-            points: log
-                .trials
-                .iter()
-                .zip(&left)
-                .map(|(t, l)| (trial(t), *l as f64))
-                .collect(),
-            accepted: Some(&accepted),
+            line: rules_left.iter().map(|(p, _)| *p).collect(),
+            marks: rules_left,
+            level: None,
         },
         Panel {
             name: "reward",
-            points: ran
-                .iter()
-                .filter_map(|t| Some((trial(t), t.reward?)))
-                .collect(),
-            accepted: Some(&ran_accepted),
+            line: rewards.iter().filter(|(_, a)| *a).map(|(p, _)| *p).collect(),
+            marks: rewards,
+            level: None,
         },
     ];
     super::svg((900, 600), |root| {
         let area = root.titled(&title, (FONT, CAPTION_SIZE))?;
         let (area, strip) = with_legend(&area);
-        draw_panels(&area, "trial", &panels)?;
+        draw_panels(&area, "trial", &panels, None)?;
         legend(
             &strip,
             &[
@@ -109,32 +157,40 @@ pub fn reduction_history(log: &ReductionLog) -> Result<String, Error> {
     })
 }
 
-/// The panels stacked in `area`, sharing the x range of all their points.
-fn draw_panels(area: &Area, x_desc: &str, panels: &[Panel]) -> Result<(), Error> {
-    let x = range_of(panels.iter().flat_map(|p| p.points.iter().map(|(x, _)| *x)));
+/// The panels stacked in `area`, sharing the x range of all their points, with a vertical
+/// line at `x_mark` on each.
+fn draw_panels(
+    area: &Area,
+    x_desc: &str,
+    panels: &[Panel],
+    x_mark: Option<f64>,
+) -> Result<(), Error> {
+    let x = range_of(panels.iter().flat_map(Panel::xs));
     for (panel, cell) in panels.iter().zip(area.split_evenly((panels.len(), 1))) {
-        let y = range_of(panel.points.iter().map(|(_, y)| *y));
-        let axes = Axes::new(x.clone(), y, x_desc, panel.name);
+        let y = range_of(panel.ys());
+        let axes = Axes::new(x.clone(), y.clone(), x_desc, panel.name);
         let mut chart = build_chart(&cell, None, &axes)?;
         draw_mesh(&mut chart, &axes)?;
-        let points: Vec<(f64, f64)> = panel
-            .points
-            .iter()
-            .map(|&(x, y)| (on_axis(x), on_axis(y)))
-            .collect();
+        let at = |(x, y): (f64, f64)| (on_axis(x), on_axis(y));
+        if let Some(level) = panel.level {
+            let ends = [(x.start, level), (x.end, level)].map(at);
+            chart.draw_series(LineSeries::new(ends, THRESHOLD.stroke_width(2)))?;
+        }
+        if let Some(mark) = x_mark {
+            let ends = [(mark, y.start), (mark, y.end)].map(at);
+            chart.draw_series(LineSeries::new(ends, STOP.stroke_width(2)))?;
+        }
         chart.draw_series(LineSeries::new(
-            points.iter().copied(),
+            panel.line.iter().copied().map(at),
             SERIES.stroke_width(2),
         ))?;
-        if let Some(accepted) = panel.accepted {
-            chart.draw_series(points.iter().zip(accepted).map(|(p, a)| {
-                if *a {
-                    Circle::new(*p, MARKER, ACCEPTED.filled())
-                } else {
-                    Circle::new(*p, MARKER, REJECTED.stroke_width(2))
-                }
-            }))?;
-        }
+        chart.draw_series(panel.marks.iter().map(|(p, a)| {
+            if *a {
+                Circle::new(at(*p), MARKER, ACCEPTED.filled())
+            } else {
+                Circle::new(at(*p), MARKER, REJECTED.stroke_width(2))
+            }
+        }))?;
     }
     Ok(())
 }

@@ -19,7 +19,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-pub use curve::{learning_curve, reduction_history};
+pub use curve::{CurveMarks, learning_curve, reduction_history};
 pub use partition::{file_names, partition};
 pub use surface::{SurfaceSpec, SurfaceValue, surface, surface_axis};
 

@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::RuleBaseContext;
+use super::{OutcomeContext, RuleBaseContext, StopTest, SurfaceContext};
 use crate::error::Error;
 use crate::logs::{EpisodeRecord, ReductionLog, TrainingLog, TrialRecord};
 use crate::model::{RuleBase, SettingName, SettingValue};
@@ -18,8 +18,13 @@ use crate::usage::Usage;
 pub struct ReportContext {
     /// The rule-base the report is about (the final one of a run).
     pub rulebase: RuleBaseContext,
-    /// Environment, settings, seed and rule counts.
+    /// Environment, settings, seed, rule counts, the stop test and the strategy.
     pub summary: Summary,
+    /// What the rule-base achieves in greedy episodes, if they were run (needs an environment).
+    pub outcome: Option<OutcomeContext>,
+    /// The policy surface over the two state dimensions the used rules spread along most, if
+    /// drawn (needs rule usage and two state dimensions).
+    pub surface: Option<SurfaceContext>,
     /// How much each rule was used in a greedy episode, if measured.
     pub usage: Option<UsageContext>,
     /// The construction episodes, if logged.
@@ -40,6 +45,10 @@ pub struct Summary {
     /// The rule count at each stage of the run (e.g. seed 32, constructed 182, reduced 7);
     /// empty when the report is about a rule-base alone.
     pub stages: Vec<Stage>,
+    /// How construction ended, if the rule file records it (`friq train` provenance).
+    pub stop_test: Option<StopTest>,
+    /// The reduction strategy that made the rule-base, if it was reduced.
+    pub strategy: Option<String>,
 }
 
 /// One setting.
@@ -108,7 +117,8 @@ pub struct LearningContext {
 pub struct ReductionContext {
     /// Every trial, in order.
     pub trials: Vec<TrialRecord>,
-    /// How many candidates were accepted (trial 1, the run of the unchanged input, is not one).
+    /// How many candidates were accepted (trial 1, the run of the unchanged input, is not one:
+    /// [`ReductionLog::verdict_counts`], as the reduction plot counts).
     pub accepted: usize,
     /// How many were rejected.
     pub rejected: usize,
@@ -126,6 +136,8 @@ impl ReportContext {
         ReportContext {
             rulebase: RuleBaseContext::new(rb),
             summary: Summary::new(rb),
+            outcome: None,
+            surface: None,
             usage: None,
             learning: None,
             reduction: None,
@@ -168,6 +180,8 @@ impl Summary {
             settings,
             seed: rb.settings.number(SettingName::Seed).map(|s| s as u64),
             stages: Vec::new(),
+            stop_test: None,
+            strategy: None,
         }
     }
 }
@@ -232,14 +246,11 @@ impl ReductionContext {
     pub fn new(log: &ReductionLog, plot: Option<String>) -> Result<ReductionContext, Error> {
         let initial = log.initial_rules();
         let left = log.rules_left();
-        // Trial 1 runs the unchanged input (docs/friq-spec.md 5): it is no candidate.
-        let candidates = log.trials.iter().filter(|t| t.trial != 1);
-        let accepted = candidates.clone().filter(|t| t.accepted).count();
-        let tested = candidates.count();
+        let (accepted, rejected) = log.verdict_counts();
         Ok(ReductionContext {
             trials: log.trials.clone(),
             accepted,
-            rejected: tested - accepted,
+            rejected,
             rules_before: initial,
             rules_after: left.last().copied().unwrap_or(initial),
             plot,

@@ -9,11 +9,15 @@
 //! - `labels`: Table II, the same with labels and the quality word;
 //! - `sentences`: "If the cart is to the right of the center and ... then full throttle to
 //!   the right.", with "... is a bad idea: do something else." for bad rules;
-//! - `report`: summary, dimensions with their partition plots, the tables and sentences, and
-//!   rule usage, learning curve and reduction history when the context has them.
+//! - `report`: what was learned first (the summary: solved or not, the stop test, the greedy
+//!   run, the success rate over seeded starts, the strategy), the rules in words and as tables,
+//!   the policy surface, rule usage, learning curve and reduction history when the context has
+//!   them, then the settings and the dimensions with their partition plots.
 
 mod context;
 mod document;
+mod outcome;
+mod surface;
 mod templates;
 
 pub use context::{
@@ -24,6 +28,8 @@ pub use document::{
     LearningContext, ReductionContext, ReportContext, SettingContext, Stage, Summary, UsageContext,
     UsageRow, usage_label,
 };
+pub use outcome::{GreedyRun, OutcomeContext, StopTest, SuccessRate, Verdict};
+pub use surface::{Held, SurfaceChoice, SurfaceContext, choose_surface};
 pub use templates::{Template, Templates, embedded_names};
 
 use crate::error::Error;

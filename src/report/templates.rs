@@ -161,6 +161,7 @@ impl Templates {
         env.add_filter("ljust", |s: String, width: usize| format!("{s:<width$}"));
         env.add_filter("rjust", |s: String, width: usize| format!("{s:>width$}"));
         env.add_filter("number", super::display_number);
+        env.add_filter("percent", percent);
         Templates {
             env,
             sources: HashMap::new(),
@@ -196,6 +197,12 @@ impl Templates {
             }
         }
     }
+}
+
+/// A percentage with one decimal and the sign: `96.3%`, `100%` (no `.0`).
+fn percent(v: f64) -> String {
+    let text = format!("{v:.1}");
+    format!("{}%", text.strip_suffix(".0").unwrap_or(&text))
 }
 
 /// The byte span of a 1-based line.

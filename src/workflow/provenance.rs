@@ -112,6 +112,45 @@ pub(super) fn annotate_training(
     }
 }
 
+/// The start of the provenance line that says how construction ended, and its ending when
+/// the stop test held.
+const EPISODES: &str = "Episodes: ";
+const STOP_MET: &str = "the stop test was met";
+
+/// How construction ended, as a rule file's `friq train` provenance records it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TrainingEnd {
+    /// Construction episodes run.
+    pub episodes: u64,
+    /// `max_episodes` of the run.
+    pub max_episodes: u64,
+    /// Whether the stop test held after the last episode.
+    pub stop_met: bool,
+}
+
+/// How construction ended, if `rb` records it (a file `friq train` wrote, or one reduced from
+/// it: reduction keeps the training lines).
+pub fn recorded_training(rb: &RuleBase) -> Option<TrainingEnd> {
+    let line = rb.comments.iter().find_map(|c| c.strip_prefix(EPISODES))?;
+    let (episodes, rest) = line.split_once(" of at most ")?;
+    let (max, ending) = rest.split_once("; ")?;
+    Some(TrainingEnd {
+        episodes: episodes.parse().ok()?,
+        max_episodes: max.parse().ok()?,
+        stop_met: ending.trim_end_matches('.') == STOP_MET,
+    })
+}
+
+/// The start of the provenance line of a reduction, up to the strategy.
+const REDUCED: &str = "Reduced by `friq reduce --strategy ";
+
+/// The strategy that reduced `rb` (with its `--then` hand-over), if its provenance records a
+/// reduction; the last one when it was reduced more than once.
+pub fn recorded_strategy(rb: &RuleBase) -> Option<String> {
+    let line = rb.comments.iter().rev().find_map(|c| c.strip_prefix(REDUCED))?;
+    Some(line.split_once('`')?.0.to_string())
+}
+
 fn training_lines(
     seed: &RuleBase,
     changes: &[AppliedOverride],
@@ -131,7 +170,7 @@ fn training_lines(
         list.join(", ")
     };
     let ending = match (summary.stop_met, summary.interrupted) {
-        (true, _) => "the stop test was met",
+        (true, _) => STOP_MET,
         (false, true) => "interrupted, the stop test was not met",
         (false, false) => "the stop test was not met",
     };
@@ -149,7 +188,7 @@ fn training_lines(
             config.seed()
         ),
         format!(
-            "Episodes: {} of at most {}; {ending}.",
+            "{EPISODES}{} of at most {}; {ending}.",
             summary.episodes,
             config.max_episodes()
         ),
@@ -194,7 +233,7 @@ pub(super) fn reduced_rulebase(
     };
     drop_pairing(&mut out.comments, LogKind::Reduction);
     out.comments.push(format!(
-        "Reduced by `friq reduce --strategy {}{then}` (docs/friq-spec.md 5, strategy {}): {} -> {} \
+        "{REDUCED}{}{then}` (docs/friq-spec.md 5, strategy {}): {} -> {} \
          rules; compat {}, reduction_tolerance {}; steps {} -> {}, reward {} -> {}.{stopped}",
         report.strategy,
         report.strategy.number(),

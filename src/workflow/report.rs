@@ -3,14 +3,21 @@
 
 use std::path::{Path, PathBuf};
 
-use super::output;
+use super::evaluate::{EvaluateOptions, Evaluation, evaluate};
+use super::{output, provenance};
 use crate::error::Diagnostics;
+use crate::learn::Problem;
 use crate::logs::{ReductionLog, TrainingLog};
-use crate::model::RuleBase;
+use crate::model::{RuleBase, SettingName};
+use crate::plot::CurveMarks;
 use crate::report::{
-    LearningContext, ReductionContext, ReportContext, Stage, Templates, TextFormat, UsageContext,
+    GreedyRun, LearningContext, OutcomeContext, ReductionContext, ReportContext, Stage, StopTest,
+    SuccessRate, SurfaceContext, Templates, TextFormat, UsageContext, choose_surface,
 };
 use crate::{plot, usage};
+
+/// The policy surface's file in a report folder.
+const SURFACE: &str = "surface.svg";
 
 /// What goes into a report besides the rule-base.
 #[derive(Debug, Clone, Default)]
@@ -24,7 +31,9 @@ pub struct ReportInputs {
     pub reduction_log: Option<PathBuf>,
     /// Rule counts of the run's stages (seed, constructed, reduced), if known.
     pub stages: Vec<Stage>,
-    /// Measure rule usage in a greedy episode (needs an environment).
+    /// Run the rule-base (needs an environment): rule usage in the greedy run, the policy
+    /// surface over the dimensions that usage picks, and the success rate over
+    /// `report_episodes` seeded starts.
     pub usage: bool,
 }
 
@@ -77,8 +86,22 @@ pub fn write_report(
         training.as_ref().map(|(p, l)| (*p, l)),
         reduction.as_ref().map(|(p, l)| (*p, l)),
     )?;
+    let training_end = provenance::recorded_training(rb);
+    ctx.summary.stop_test = training_end.map(|t| StopTest {
+        held: t.stop_met,
+        episodes: t.episodes,
+        max_episodes: t.max_episodes,
+    });
+    ctx.summary.strategy = provenance::recorded_strategy(rb);
     if let Some((_, log)) = &training {
-        files.push(("learning.svg".into(), plot::learning_curve(log)?));
+        let marks = CurveMarks {
+            success_above: rb.settings.number(SettingName::SuccessAbove),
+            // The stop test is checked after each episode: when it held, it held at the last.
+            stop_episode: training_end
+                .filter(|t| t.stop_met)
+                .and_then(|_| log.episodes.last().map(|e| e.episode)),
+        };
+        files.push(("learning.svg".into(), plot::learning_curve(log, &marks)?));
         ctx.learning = Some(LearningContext::new(log, Some("learning.svg".into())));
     }
     if let Some((_, log)) = &reduction {
@@ -86,7 +109,13 @@ pub fn write_report(
         ctx.reduction = Some(ReductionContext::new(log, Some("reduction.svg".into()))?);
     }
     if inputs.usage && rb.environment.is_some() {
-        ctx.usage = Some(UsageContext::new(&usage::measure(rb)?));
+        let usage = usage::measure(rb)?;
+        if let Some(choice) = choose_surface(rb, &usage) {
+            files.push((SURFACE.into(), plot::surface(rb, &choice.spec)?));
+            ctx.surface = Some(SurfaceContext::new(&ctx.rulebase, &choice, SURFACE.into()));
+        }
+        ctx.usage = Some(UsageContext::new(&usage));
+        ctx.outcome = Some(outcome(rb)?);
     }
     ctx.summary.stages = inputs.stages.clone();
     let name = report_name(format);
@@ -98,10 +127,48 @@ pub fn write_report(
     Ok(dir.join(name))
 }
 
+/// The greedy run (`friq run`'s first episode) and the success rate over `report_episodes`
+/// seeded starts, both by `friq evaluate`'s evaluator with the file's seed and horizon. When
+/// every start is the same, the greedy run is every episode: one is run, and the rate says so.
+/// O(report_episodes × max_steps) greedy decisions.
+fn outcome(rb: &RuleBase) -> Result<OutcomeContext, Diagnostics> {
+    let fixed_start = Problem::new(rb)?.fixed_start();
+    let first = evaluate(rb, &EvaluateOptions::new(1)?)?;
+    let episodes = match rb.settings.number(SettingName::ReportEpisodes) {
+        Some(n) if !fixed_start => n as usize,
+        _ => 1,
+    };
+    let starts = if episodes == 1 {
+        first.clone()
+    } else {
+        evaluate(rb, &EvaluateOptions::new(episodes)?.worst(0))?
+    };
+    let greedy = GreedyRun {
+        steps: first.steps.mean as usize,
+        reward: first.reward.mean,
+        success: first.successes == 1,
+    };
+    Ok(OutcomeContext::new(greedy, success_rate(&starts, fixed_start)))
+}
+
+fn success_rate(e: &Evaluation, fixed_start: bool) -> SuccessRate {
+    SuccessRate {
+        episodes: e.episodes,
+        successes: e.successes,
+        percent: 100.0 * e.success_rate,
+        interval: e.success_interval.map(|p| 100.0 * p),
+        seed: e.seed,
+        max_steps: e.max_steps,
+        fixed_start,
+    }
+}
+
 /// The files a report of `rb` writes into its folder (without `rb`, those named alike for
 /// every rule-base).
 pub(super) fn report_files(rb: Option<&RuleBase>) -> Vec<String> {
     let mut names = rb.map(plot::file_names).unwrap_or_default();
-    names.extend(["learning.svg", "reduction.svg", "report.md", "report.txt"].map(String::from));
+    names.extend(
+        ["learning.svg", "reduction.svg", SURFACE, "report.md", "report.txt"].map(String::from),
+    );
     names
 }

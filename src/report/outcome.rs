@@ -1,0 +1,90 @@
+//! What the report's summary says a rule-base achieves: the stop test of its construction, its
+//! greedy run and its success rate over seeded starts, and the verdict "solved" or not.
+//!
+//! The figures come from `workflow::evaluate` (the one evaluator); this module only holds them
+//! for the templates.
+
+use serde::Serialize;
+
+/// The verdict of the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Verdict {
+    /// Every evaluated start succeeded (with a fixed start: the greedy run succeeded).
+    #[serde(rename = "solved")]
+    Solved,
+    /// Some starts succeeded, not all.
+    #[serde(rename = "partly solved")]
+    Partly,
+    /// No start succeeded.
+    #[serde(rename = "not solved")]
+    NotSolved,
+}
+
+/// How construction ended, as the rule file's provenance records it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct StopTest {
+    /// Whether the stop test held (docs/friq-spec.md 3.9; with random starts, section 9).
+    pub held: bool,
+    /// Construction episodes run.
+    pub episodes: u64,
+    /// `max_episodes` of the run.
+    pub max_episodes: u64,
+}
+
+/// One greedy episode from the run's first start (`friq run`'s first episode).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GreedyRun {
+    /// Steps run.
+    pub steps: usize,
+    /// Total reward.
+    pub reward: f64,
+    /// Whether the reward is above `success_above` (and, where the environment says so, the
+    /// task ended well).
+    pub success: bool,
+}
+
+/// The success rate over seeded starts (`friq evaluate --episodes N` with the file's seed).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SuccessRate {
+    /// Episodes run: `report_episodes`, or 1 when every start is the same.
+    pub episodes: usize,
+    /// Episodes that succeeded.
+    pub successes: usize,
+    /// 100 · successes / episodes.
+    pub percent: f64,
+    /// The 95% Wilson interval in percent, `[low, high]`.
+    pub interval: [f64; 2],
+    /// The seed S of the starts (episode i starts from `reset(episode_seed(S, i))`).
+    pub seed: u64,
+    /// Steps per episode at most.
+    pub max_steps: usize,
+    /// Every episode begins in the same state: one episode says it all.
+    pub fixed_start: bool,
+}
+
+/// What the rule-base achieves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OutcomeContext {
+    /// Solved, partly solved or not solved: by the success rate (all, some, none of the starts).
+    pub verdict: Verdict,
+    /// The greedy run from the first start.
+    pub greedy: GreedyRun,
+    /// The success rate over the seeded starts.
+    pub success: SuccessRate,
+}
+
+impl OutcomeContext {
+    /// The verdict over the starts, with the greedy run beside it.
+    pub fn new(greedy: GreedyRun, success: SuccessRate) -> OutcomeContext {
+        let verdict = match success.successes {
+            0 => Verdict::NotSolved,
+            s if s == success.episodes => Verdict::Solved,
+            _ => Verdict::Partly,
+        };
+        OutcomeContext {
+            verdict,
+            greedy,
+            success,
+        }
+    }
+}
