@@ -116,6 +116,9 @@ fn one(
     args: &Args,
 ) -> Result<i32, Diagnostics> {
     let start = Instant::now();
+    if !args.quiet {
+        warn_if_failing(rb, &args.file)?;
+    }
     let progress = Progress::new(args.quiet);
     let reduced = workflow::reduce_to_file(rb, strategy, config, out, &progress)?;
     let mut written = vec![out.to_path_buf(), reduced.log_path.clone()];
@@ -142,6 +145,25 @@ fn one(
         return Ok(INTERRUPTED);
     }
     Ok(super::SUCCESS)
+}
+
+/// Warn, before reducing, when the input's greedy run (`friq run`'s first episode) already
+/// fails: whatever the strategy keeps is judged against a rule-base that does not solve the task.
+fn warn_if_failing(rb: &RuleBase, file: &Path) -> Result<(), Diagnostics> {
+    let run = workflow::evaluate(rb, &workflow::EvaluateOptions::new(1)?)?;
+    if run.successes == 0 {
+        let above = rb
+            .settings
+            .number(crate::model::SettingName::SuccessAbove)
+            .unwrap_or(0.0);
+        eprintln!(
+            "warning: `{}` already fails: its greedy run ends after {} steps with reward {}, not above `success_above` = {above}; the reduction starts from a rule-base that does not solve the task\n",
+            file.display(),
+            run.steps.mean,
+            crate::number::display_number(run.reward.mean)
+        );
+    }
+    Ok(())
 }
 
 fn summary(report: &Report, elapsed: Duration, written: &[PathBuf]) -> String {

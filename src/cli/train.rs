@@ -15,9 +15,11 @@ use crate::workflow::{self, Trained};
 /// applied, then the learned rules in order, under a provenance comment) and, next to it,
 /// the per-episode log OUT.log.csv with the columns `episode,steps,reward,rules,max_dq,seconds`
 /// (`max_dq` is the largest change of a q that existed before the episode, `seconds` the time
-/// since training started). The same input and settings always give the same OUT.frb. Ctrl-C
-/// stops after the current episode and still writes both files (exit code 130); OUT.frb can
-/// be trained on.
+/// since training started). The same input and settings always give the same OUT.frb. Then the
+/// learned rule-base runs one greedy episode from the run's first start. Exit code 1 when the
+/// stop test never held (`max_episodes` ran out) or that greedy run fails: both files are
+/// written all the same. Ctrl-C stops after the current episode and still writes both files
+/// (exit code 130); OUT.frb can be trained on.
 #[derive(clap::Args)]
 pub struct Args {
     /// The rule-base to start from.
@@ -106,7 +108,37 @@ fn train(args: &Args) -> Result<i32, Diagnostics> {
         );
         return Ok(INTERRUPTED);
     }
+    if !trained.solved() {
+        eprintln!("{}", unsolved(&trained, &args.output));
+        return Ok(super::VERDICT_NO);
+    }
     Ok(super::SUCCESS)
+}
+
+/// Why a finished run is no success, and what to try.
+fn unsolved(trained: &Trained, out: &Path) -> String {
+    let (summary, config) = (&trained.summary, &trained.learned.settings);
+    let mut why = Vec::new();
+    if !summary.stop_met {
+        let max = config.number(SettingName::MaxEpisodes).unwrap_or(0.0);
+        why.push(format!(
+            "the stop test never held in {} episodes (`max_episodes` = {max})",
+            summary.episodes
+        ));
+    }
+    if let Some(g) = trained.greedy.as_ref().filter(|g| g.successes == 0) {
+        let above = config.number(SettingName::SuccessAbove).unwrap_or(0.0);
+        why.push(format!(
+            "the greedy run fails ({} steps, reward {}; success needs a reward above `success_above` = {above})",
+            g.steps.mean,
+            crate::number::display_number(g.reward.mean)
+        ));
+    }
+    format!(
+        "not solved: {}; {} holds what was learned (train it again, or raise `max_episodes`)",
+        why.join(" and "),
+        out.display()
+    )
 }
 
 fn summary(trained: &Trained, seed: &RuleBase, out: &Path, started: Instant) -> String {
@@ -135,6 +167,18 @@ fn summary(trained: &Trained, seed: &RuleBase, out: &Path, started: Instant) -> 
                 ", success"
             } else {
                 ""
+            }
+        ));
+    }
+    if let Some(g) = &trained.greedy {
+        text.push_str(&format!(
+            "greedy run: {} steps, reward {:.6}, {}\n",
+            g.steps.mean,
+            g.reward.mean,
+            if g.successes == 1 {
+                "success"
+            } else {
+                "no success"
             }
         ));
     }

@@ -5,6 +5,7 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::evaluate::{EvaluateOptions, Evaluation, evaluate, evaluate_with_sessions};
 use super::observer::Observer;
 use super::{output, provenance};
 use crate::error::{Diagnostics, Error, ErrorKind};
@@ -25,6 +26,17 @@ pub struct Trained {
     pub log: TrainingLog,
     /// The episode log's path (`OUT.log.csv`).
     pub log_path: PathBuf,
+    /// The greedy run of the learned rule-base after training: one episode from the run's
+    /// first start, without learning (`friq run`'s first episode); none when interrupted.
+    pub greedy: Option<Evaluation>,
+}
+
+impl Trained {
+    /// Whether the run is a finished success: the stop test held and the greedy run
+    /// succeeded. `friq train` exits 1 otherwise (130 when interrupted).
+    pub fn solved(&self) -> bool {
+        self.summary.stop_met && self.greedy.as_ref().is_some_and(|g| g.successes == 1)
+    }
 }
 
 /// Learn from `seed` with the settings `overrides` applied in order, then write the learned
@@ -34,11 +46,14 @@ pub struct Trained {
 /// always give the same bytes in `out` (the log alone holds times). When `observer` asks to
 /// stop, training ends after the current episode and what was learned is still written.
 ///
+/// After writing, the learned rule-base runs one greedy episode ([`Trained::greedy`]), unless
+/// the observer stopped training.
+///
 /// # Errors
 /// An output that cannot be written, a seed the learner refuses (settings, dimensions, a
 /// missing environment), a result that does not read back, or an environment that failed
-/// during training: then what was learned until then is written first, and the error says
-/// so.
+/// during training or the greedy run: then what was learned until then is written first, and
+/// the error says so.
 pub fn train_to_file(
     seed: &RuleBase,
     overrides: &[(SettingName, SettingValue)],
@@ -74,7 +89,7 @@ fn train_in(
     output::prepare_file(out)?;
     let mut rb = seed.clone();
     let changes = learn::apply_overrides(&mut rb.settings, overrides);
-    let mut learner = match sessions {
+    let mut learner = match sessions.clone() {
         None => Learner::new(&rb, Backend::Cached)?,
         Some(sessions) => Learner::with_sessions(&rb, sessions, Backend::Cached)?,
     };
@@ -111,24 +126,36 @@ fn train_in(
     language::parse_str(&out.display().to_string(), &text)?;
     let log_path = logs::training_log_path(out);
     output::write_pair(out, &text, &log_path, &log.to_csv())?;
+    let written = |what: &str| {
+        format!(
+            "what was learned in the {} episodes {what} was written to {} (log {})",
+            summary.episodes,
+            out.display(),
+            log_path.display()
+        )
+    };
     if let Some(error) = failure {
-        return Err(error
-            .note(
-                None,
-                format!(
-                    "what was learned in the {} episodes before was written to {} (log {})",
-                    summary.episodes,
-                    out.display(),
-                    log_path.display()
-                ),
-            )
-            .into());
+        return Err(error.note(None, written("before")).into());
     }
+    let greedy = if summary.interrupted {
+        None
+    } else {
+        let one = EvaluateOptions::new(1)?;
+        let run = match sessions {
+            None => evaluate(&learned, &one),
+            Some(sessions) => evaluate_with_sessions(&learned, sessions, &one),
+        };
+        let note = |d: Diagnostics| {
+            Diagnostics(d.0.into_iter().map(|e| e.note(None, written("of training"))).collect())
+        };
+        Some(run.map_err(note)?)
+    };
     Ok(Trained {
         learned,
         summary,
         log,
         log_path,
+        greedy,
     })
 }
 
