@@ -45,9 +45,10 @@ fn extract_runs_the_whole_job_on_every_seed() {
             assert!(report.contains(section), "{}: no {section}", seed.display());
         }
         let pictures = images(&report);
+        // A partition per dimension, the learning curve, the reduction history and the surface.
         assert_eq!(
             pictures.len(),
-            reduced.antecedent_dims() + 2,
+            reduced.antecedent_dims() + 3,
             "{pictures:?}"
         );
         for p in pictures {

@@ -185,7 +185,7 @@ const REDUCTION: &str = "trial,rules_removed,accepted,steps,reward,rules\n\
 #[test]
 fn the_learning_curve_has_one_line_per_series() {
     let log = TrainingLog::parse(&Source::new("t.csv", TRAINING)).unwrap();
-    let svg = plot::learning_curve(&log).unwrap();
+    let svg = plot::learning_curve(&log, &plot::CurveMarks::default()).unwrap();
     let els = elements(&svg);
     let series: Vec<&Element> = els
         .iter()
@@ -205,7 +205,40 @@ fn the_learning_curve_has_one_line_per_series() {
             "{desc}"
         );
     }
-    assert_eq!(svg, plot::learning_curve(&log).unwrap());
+    assert_eq!(
+        svg,
+        plot::learning_curve(&log, &plot::CurveMarks::default()).unwrap()
+    );
+}
+
+#[test]
+fn the_learning_curve_marks_the_success_threshold_and_the_stop_episode() {
+    let log = TrainingLog::parse(&Source::new("t.csv", TRAINING)).unwrap();
+    let marks = plot::CurveMarks {
+        success_above: Some(0.0),
+        stop_episode: Some(4),
+    };
+    let els = elements(&plot::learning_curve(&log, &marks).unwrap());
+    let lines = |colour: &str| -> Vec<&Element> {
+        els.iter()
+            .filter(|e| e.name == "polyline" && e.attr("stroke") == colour)
+            .collect()
+    };
+    // One level line on the reward panel, one vertical line per panel.
+    assert_eq!(lines("#2CA02C").len(), 1, "the threshold");
+    let stops = lines("#FF7F0E");
+    assert_eq!(stops.len(), 3, "the stop episode on every panel");
+    for s in stops {
+        let xs: Vec<&str> = s
+            .attr("points")
+            .split_whitespace()
+            .map(|p| p.split(',').next().unwrap())
+            .collect();
+        assert!(xs.len() == 2 && xs[0] == xs[1], "vertical: {xs:?}");
+    }
+    for label in ["success: reward above 0", "stop test held after episode 4"] {
+        assert!(els.iter().any(|e| e.text == label), "{label}");
+    }
 }
 
 #[test]
@@ -219,13 +252,20 @@ fn the_reduction_history_marks_accepted_and_rejected_trials() {
         .filter(|e| e.name == "polyline" && e.attr("stroke") == SCALING)
         .count();
     assert_eq!(lines, 2, "rules left and reward");
+    // The reward line follows the current rule-base: the input (trial 1), then trials 3 and 4.
+    let reward_line = els
+        .iter()
+        .filter(|e| e.name == "polyline" && e.attr("stroke") == SCALING)
+        .nth(1)
+        .unwrap();
+    assert_eq!(reward_line.attr("points").split_whitespace().count(), 3);
     // One marker per trial in each panel: filled for accepted, rings for rejected; the
     // trial that ran no episode (an empty candidate) has no reward point.
     assert_eq!(count(&els, "circle", "fill", ACCEPTED), 2 * 3);
     assert_eq!(count(&els, "circle", "stroke", REJECTED), 3 + 2);
     assert!(els.iter().any(|e| {
         e.text
-            .contains("from 10 to 7 rules in 6 trials, 3 accepted")
+            .contains("from 10 to 7 rules in 6 trials, 2 accepted, 3 rejected")
     }));
     assert_eq!(svg, plot::reduction_history(&log).unwrap());
 }

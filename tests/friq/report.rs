@@ -6,8 +6,9 @@ use crate::common::{load, root, shipped_rulebases, stem, valid_fixture};
 use friq::Source;
 use friq::logs::{ReductionLog, TrainingLog};
 use friq::report::{
-    self, LearningContext, ReductionContext, ReportContext, RuleBaseContext, Stage, TableStyle,
-    Template, Templates, TextFormat, UsageContext,
+    self, GreedyRun, LearningContext, OutcomeContext, ReductionContext, ReportContext,
+    RuleBaseContext, Stage, StopTest, SuccessRate, TableStyle, Template, Templates, TextFormat,
+    UsageContext,
 };
 
 /// table2.frb and every shipped seed.
@@ -221,8 +222,36 @@ fn a_full_report_has_its_optional_sections() {
     ))
     .unwrap();
     ctx.reduction = Some(ReductionContext::new(&reduction, Some("reduction.svg".into())).unwrap());
+    ctx.summary.stop_test = Some(StopTest {
+        held: true,
+        episodes: 2,
+        max_episodes: 1000,
+    });
+    ctx.summary.strategy = Some("min-q".into());
+    ctx.outcome = Some(OutcomeContext::new(
+        GreedyRun {
+            steps: 1000,
+            reward: 5010.5,
+            success: true,
+        },
+        SuccessRate {
+            episodes: 100,
+            successes: 97,
+            percent: 97.0,
+            interval: friq::workflow::wilson_interval(97, 100).map(|p| 100.0 * p),
+            seed: 7,
+            max_steps: 1000,
+            fixed_start: false,
+        },
+    ));
     let text = report::report(&ctx, report::TextFormat::Markdown, &Templates::embedded()).unwrap();
     for needle in [
+        "**Partly solved**: 97 of 100 seeded starts succeed.",
+        "- Success rate: 97% (97 of 100 greedy episodes of at most 1000 steps from the starts of \
+         seed 7; 95% Wilson interval 91.5% .. 99%).",
+        "- Greedy run from the first start: 1000 steps, reward 5010.5, success.",
+        "- Stop test: held after 2 of at most 1000 construction episodes.",
+        "- Strategy: min-q (docs/friq-spec.md 5).",
         "| rules | seed 32 → constructed 182 → reduced 5 |",
         "![partition of pole pos](plots/pole.svg)",
         "## Rule usage",
@@ -230,11 +259,35 @@ fn a_full_report_has_its_optional_sections() {
         "## Learning",
         "![learning curve](learning.svg)",
         "## Reduction",
-        "3 trials, 1 accepted and 1 rejected: from 6 to 5 rules.",
+        "3 trials, the input and 2 candidates: 1 accepted and 1 rejected; from 6 to 5 rules.",
     ] {
         assert!(text.contains(needle), "`{needle}` not in\n{text}");
     }
+    assert_in_order(&text, &SECTIONS);
     insta::assert_snapshot!("report_full@table2", text);
+}
+
+/// The report's sections in the order it must have them: what was learned first.
+const SECTIONS: [&str; 8] = [
+    "## Summary",
+    "## Rules",
+    "In words:",
+    "As a table:",
+    "## Rule usage",
+    "## Learning",
+    "## Reduction",
+    "## Settings",
+];
+
+/// Every needle occurs in `text`, each after the one before; `## Dimensions` comes last.
+fn assert_in_order(text: &str, needles: &[&str]) {
+    let mut at = 0;
+    for needle in needles.iter().chain(&["## Dimensions"]) {
+        let found = text[at..]
+            .find(needle)
+            .unwrap_or_else(|| panic!("`{needle}` not after byte {at} of\n{text}"));
+        at += found + needle.len();
+    }
 }
 
 #[test]
@@ -255,6 +308,10 @@ fn a_minimal_report_leaves_the_optional_sections_out() {
         assert!(!text.contains(absent), "{absent}");
     }
     assert!(text.contains("| rules | 2 |"), "{text}");
+    assert!(text.contains("**Not judged**"), "{text}");
+    for absent in ["Stop test:", "Strategy:", "## Policy surface"] {
+        assert!(!text.contains(absent), "{absent}");
+    }
 }
 
 /// A folder with one template file.
@@ -349,9 +406,180 @@ fn the_cli_prints_tables_and_sentences_and_reports_template_errors() {
 }
 
 mod folder {
+    use std::path::{Path, PathBuf};
+
+    use super::assert_in_order;
+    use crate::cli::{friq, friq_ok, stderr};
     use crate::common::{images, root};
     use friq::report::{Templates, TextFormat};
     use friq::workflow::{ReportInputs as Inputs, write_report as write};
+
+    /// `friq extract rulebases/pong.frb` into `dir/pong`: random serves, so the success rate
+    /// is over 100 different starts.
+    fn extract_pong(dir: &Path) -> PathBuf {
+        let out = dir.join("pong");
+        friq_ok(&[
+            "extract",
+            "rulebases/pong.frb",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        out
+    }
+
+    /// The number just before `word` in `text`.
+    fn count_before(text: &str, word: &str) -> usize {
+        let head = &text[..text.find(word).unwrap_or_else(|| panic!("no `{word}` in {text}"))];
+        head.trim_end().rsplit(' ').next().unwrap().parse().unwrap()
+    }
+
+    #[test]
+    fn the_summary_states_what_the_evaluator_measures_and_the_surface_is_shown() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = extract_pong(dir.path());
+        let text = std::fs::read_to_string(out.join("report.md")).unwrap();
+        assert_in_order(
+            &text,
+            &[
+                "## Summary",
+                "**Solved**: 100 of 100 seeded starts succeed.",
+                "- Success rate: 100% (100 of 100 greedy episodes",
+                "- Greedy run from the first start: ",
+                "- Stop test: held after ",
+                "- Strategy: min-q",
+                "## Rules",
+                "In words:",
+                "As a table:",
+                "## Policy surface",
+                "## Rule usage",
+                "## Learning",
+                "## Reduction",
+                "## Settings",
+            ],
+        );
+        // The rate and interval are `friq evaluate`'s on the same starts (the file's seed).
+        let reduced = out.join("reduced.frb");
+        let json = friq_ok(&[
+            "evaluate",
+            reduced.to_str().unwrap(),
+            "--episodes",
+            "100",
+            "--format",
+            "json",
+        ]);
+        let e: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+        let low = 100.0 * e["success_interval"][0].as_f64().unwrap();
+        let line = format!(
+            "{} of 100 greedy episodes of at most {} steps from the starts of seed {}; 95% Wilson interval {low:.1}% .. 100%)",
+            e["successes"], e["max_steps"], e["seed"]
+        );
+        assert!(text.contains(&line), "`{line}` not in\n{text}");
+        // The surface is drawn and referenced.
+        let pictures = images(&text);
+        assert!(pictures.contains(&"surface.svg".to_string()), "{pictures:?}");
+        let svg = std::fs::read_to_string(out.join("surface.svg")).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("greedy move at "), "{svg:.200}");
+        // One count of accepted and rejected candidates in the report, the plot and the log.
+        let accepted = count_before(&text, "accepted and");
+        let rejected = count_before(&text, "rejected;");
+        let plot = std::fs::read_to_string(out.join("reduction.svg")).unwrap();
+        let title = format!("{accepted} accepted, {rejected} rejected");
+        assert!(plot.contains(&title), "`{title}` not in the plot");
+        let log = friq::logs::ReductionLog::read(&out.join("reduced.reduce.csv")).unwrap();
+        assert_eq!(log.trials.len(), accepted + rejected + 1, "the input is trial 1");
+        let accepted_lines = log.trials.iter().filter(|t| t.accepted).count();
+        assert_eq!(accepted_lines, accepted + 1, "the input's line says accepted too");
+    }
+
+    #[test]
+    fn the_report_is_the_same_on_any_thread_count() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = extract_pong(dir.path());
+        let reduced = out.join("reduced.frb");
+        let folders: Vec<PathBuf> = ["1", "3"]
+            .iter()
+            .map(|n| {
+                let rep = dir.path().join(format!("rep{n}"));
+                let o = std::process::Command::new(env!("CARGO_BIN_EXE_friq"))
+                    .args(["report", reduced.to_str().unwrap(), "-o"])
+                    .arg(&rep)
+                    .env("RAYON_NUM_THREADS", n)
+                    .output()
+                    .unwrap();
+                assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+                rep
+            })
+            .collect();
+        let mut names: Vec<String> = std::fs::read_dir(&folders[0])
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert!(names.contains(&"surface.svg".to_string()), "{names:?}");
+        for name in names {
+            assert_eq!(
+                std::fs::read(folders[0].join(&name)).unwrap(),
+                std::fs::read(folders[1].join(&name)).unwrap(),
+                "{name} differs"
+            );
+        }
+    }
+
+    #[test]
+    fn a_train_whose_stop_test_cannot_hold_exits_1_keeps_its_output_and_reports_not_solved() {
+        let dir = tempfile::tempdir().unwrap();
+        let learned = dir.path().join("short.frb");
+        let l = learned.to_str().unwrap();
+        let o = friq(&[
+            "train",
+            "rulebases/cartpole.frb",
+            "-o",
+            l,
+            "--max-episodes",
+            "3",
+            "--quiet",
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains("not solved: the stop test never held in 3 episodes (`max_episodes` = 3)"),
+            "{err}"
+        );
+        assert!(err.contains("the greedy run fails"), "{err}");
+        // Written all the same: the rules and the log, which report reads.
+        assert_eq!(crate::common::load(&learned).rules.len(), 53);
+        let rep = dir.path().join("rep");
+        friq_ok(&["report", l, "-o", rep.to_str().unwrap()]);
+        let text = std::fs::read_to_string(rep.join("report.md")).unwrap();
+        for needle in [
+            "**Not solved** from the fixed start.",
+            "- Success rate: 0%. The start is fixed",
+            "- Greedy run from the first start: 32 steps, reward -16206.9, no success.",
+            "- Stop test: did not hold in 3 of at most 3 construction episodes.",
+        ] {
+            assert!(text.contains(needle), "`{needle}` not in\n{text}");
+        }
+        assert!(!text.contains("- Strategy:"), "not reduced: {text}");
+
+        // Reducing it warns first; a passing input does not.
+        let o = friq(&["reduce", l, "-o", dir.path().join("r.frb").to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.starts_with(&format!(
+                "warning: `{l}` already fails: its greedy run ends after 32 steps with reward -16206.9, not above `success_above` = 0"
+            )),
+            "{err}"
+        );
+        let o = friq_ok(&[
+            "reduce",
+            "tests/fixtures/valid/table2.frb",
+            "-o",
+            dir.path().join("t.frb").to_str().unwrap(),
+        ]);
+        assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    }
 
     #[test]
     fn a_trained_rulebase_reports_usage_learning_and_every_plot() {
@@ -390,8 +618,8 @@ mod folder {
         let pictures = images(&text);
         assert_eq!(
             pictures.len(),
-            3,
-            "one partition plot per dimension: {pictures:?}"
+            4,
+            "one partition plot per dimension and the surface: {pictures:?}"
         );
         for p in pictures {
             assert!(out.join(&p).is_file(), "{p} is referenced but missing");
