@@ -9,9 +9,12 @@ use crate::{Diagnostics, language, logs};
 
 /// Write a report of a rule-base: `report.md` (or `report.txt`) and the SVGs it shows.
 ///
-/// The report has the summary (environment, settings, seed), every dimension with its
-/// partition plot, the rules as tables (term names, then labels and quality words) and as
-/// sentences, and the rule usage of one greedy episode when the file names an environment.
+/// The report leads with the summary: when the file names an environment, whether the task
+/// is solved, the success rate over `report_episodes` seeded starts with its 95% Wilson
+/// interval, and the greedy run; the stop test of construction and the reduction strategy
+/// when the file's provenance records them. Then the rules as sentences and tables (term
+/// names, then labels and quality words), the policy surface (`surface.svg`) and rule usage
+/// of the greedy run, and last the settings and every dimension with its partition plot.
 /// The learning curve and the reduction history are added when their logs are found: by
 /// default `RB.log.csv` and `RB.reduce.csv` next to the rule-base, as `train` and `reduce`
 /// write them. A log that does not belong to the rule file (its provenance records another
@@ -32,7 +35,7 @@ pub struct Args {
     /// The reduction log (default: RB.reduce.csv if it exists).
     #[arg(long)]
     reduction_log: Option<PathBuf>,
-    /// Skip the greedy episode that measures rule usage.
+    /// Run no episodes: no rule usage, policy surface or success rate.
     #[arg(long)]
     no_usage: bool,
     #[command(flatten)]

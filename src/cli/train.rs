@@ -121,8 +121,9 @@ fn unsolved(trained: &Trained, out: &Path) -> String {
     let mut why = Vec::new();
     if !summary.stop_met {
         let max = config.number(SettingName::MaxEpisodes).unwrap_or(0.0);
+        let s = if summary.episodes == 1 { "" } else { "s" };
         why.push(format!(
-            "the stop test never held in {} episodes (`max_episodes` = {max})",
+            "the stop test never held in {} episode{s} (`max_episodes` = {max})",
             summary.episodes
         ));
     }

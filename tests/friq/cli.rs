@@ -20,6 +20,15 @@ pub fn friq_ok(args: &[&str]) -> Output {
     o
 }
 
+/// Run a `friq train` whose stop test cannot hold (too few episodes): it writes its files and
+/// exits 1, saying so.
+pub fn friq_unsolved(args: &[&str]) -> Output {
+    let o = friq(args);
+    assert_eq!(o.status.code(), Some(1), "friq {args:?}: {}", stderr(&o));
+    assert!(stderr(&o).contains("not solved: "), "{}", stderr(&o));
+    o
+}
+
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }

@@ -10,7 +10,7 @@ use friq::env::{EnvError, Outcome, Session};
 use friq::learn::{Backend, Learner, Problem};
 use friq::model::{SettingName, SettingValue};
 
-use crate::cli::{friq, friq_ok, stderr, stdout};
+use crate::cli::{friq, friq_ok, friq_unsolved, stderr, stdout};
 use crate::common::root;
 
 fn seed_text(name: &str) -> String {
@@ -64,7 +64,7 @@ fn editing_a_term_changes_clean_learning_and_warns_in_reference() {
     );
     let out = dir.path().join("out.frb");
     let edited = edited.to_str().unwrap();
-    let o = friq_ok(&[
+    let o = friq_unsolved(&[
         "train",
         edited,
         "-o",
@@ -225,7 +225,7 @@ fn infer_policy_takes_the_action_run_takes() {
         learned.to_str().unwrap(),
         trace.to_str().unwrap(),
     );
-    friq_ok(&["train", seed, "-o", learned, "--max-episodes", "20", "-q"]);
+    friq_unsolved(&["train", seed, "-o", learned, "--max-episodes", "20", "-q"]);
     friq(&["run", learned, "--trace", trace]);
     let rows = std::fs::read_to_string(trace).unwrap();
     // episode,step,position,velocity,position_quantized,velocity_quantized,push,reward
@@ -338,7 +338,7 @@ fn a_learned_process_file_written_elsewhere_still_finds_its_program() {
     let dir = tempfile::tempdir().unwrap();
     let learned = dir.path().join("deep/learned.frb");
     let learned = learned.to_str().unwrap();
-    friq_ok(&[
+    friq_unsolved(&[
         "train",
         "examples/envs/corridor.frb",
         "-o",

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::cli::{friq, friq_ok, stderr};
+use crate::cli::{friq, friq_ok, friq_unsolved, stderr};
 use crate::common::root;
 
 fn s(p: &Path) -> &str {
@@ -53,7 +53,7 @@ fn a_stale_log_beside_a_rule_file_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.frb"), dir.path().join("b.frb"));
     for (out, episodes) in [(&a, "2"), (&b, "3")] {
-        friq_ok(&[
+        friq_unsolved(&[
             "train",
             "rulebases/mountaincar.frb",
             "--max-episodes",
