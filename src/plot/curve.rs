@@ -48,7 +48,11 @@ impl<'a> Panel<'a> {
     /// Every y the panel must show.
     fn ys(&self) -> impl Iterator<Item = f64> + '_ {
         let marks = self.marks.iter().map(|((_, y), _)| *y);
-        self.line.iter().map(|(_, y)| *y).chain(marks).chain(self.level)
+        self.line
+            .iter()
+            .map(|(_, y)| *y)
+            .chain(marks)
+            .chain(self.level)
     }
 
     /// Every x the panel shows.
@@ -138,7 +142,11 @@ pub fn reduction_history(log: &ReductionLog) -> Result<String, Error> {
         },
         Panel {
             name: "reward",
-            line: rewards.iter().filter(|(_, a)| *a).map(|(p, _)| *p).collect(),
+            line: rewards
+                .iter()
+                .filter(|(_, a)| *a)
+                .map(|(p, _)| *p)
+                .collect(),
             marks: rewards,
             level: None,
         },

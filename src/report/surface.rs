@@ -65,11 +65,11 @@ pub fn choose_surface(rb: &RuleBase, usage: &Usage) -> Option<SurfaceChoice> {
     // A stable sort: equal scores keep the earlier dimension first.
     order.sort_by(|a, b| scores[*b].total_cmp(&scores[*a]));
     let (x, y) = (order[0].min(order[1]), order[0].max(order[1]));
-    let rule = usage
-        .weight
-        .iter()
-        .enumerate()
-        .fold(0, |best, (i, w)| if *w > usage.weight[best] { i } else { best });
+    let rule =
+        usage.weight.iter().enumerate().fold(
+            0,
+            |best, (i, w)| if *w > usage.weight[best] { i } else { best },
+        );
     Some(SurfaceChoice {
         spec: SurfaceSpec {
             x,
@@ -97,7 +97,11 @@ fn spread(rb: &RuleBase, weight: &[f64], k: usize) -> f64 {
         return 0.0;
     }
     let mean = points.iter().map(|(w, v)| w * v).sum::<f64>() / total;
-    let var = points.iter().map(|(w, v)| w * (v - mean).powi(2)).sum::<f64>() / total;
+    let var = points
+        .iter()
+        .map(|(w, v)| w * (v - mean).powi(2))
+        .sum::<f64>()
+        / total;
     let axis = plot::surface_axis(rb, k);
     var.sqrt() / (axis.end - axis.start)
 }

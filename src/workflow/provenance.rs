@@ -147,7 +147,11 @@ const REDUCED: &str = "Reduced by `friq reduce --strategy ";
 /// The strategy that reduced `rb` (with its `--then` hand-over), if its provenance records a
 /// reduction; the last one when it was reduced more than once.
 pub fn recorded_strategy(rb: &RuleBase) -> Option<String> {
-    let line = rb.comments.iter().rev().find_map(|c| c.strip_prefix(REDUCED))?;
+    let line = rb
+        .comments
+        .iter()
+        .rev()
+        .find_map(|c| c.strip_prefix(REDUCED))?;
     Some(line.split_once('`')?.0.to_string())
 }
 

@@ -148,7 +148,10 @@ fn outcome(rb: &RuleBase) -> Result<OutcomeContext, Diagnostics> {
         reward: first.reward.mean,
         success: first.successes == 1,
     };
-    Ok(OutcomeContext::new(greedy, success_rate(&starts, fixed_start)))
+    Ok(OutcomeContext::new(
+        greedy,
+        success_rate(&starts, fixed_start),
+    ))
 }
 
 fn success_rate(e: &Evaluation, fixed_start: bool) -> SuccessRate {
@@ -168,7 +171,14 @@ fn success_rate(e: &Evaluation, fixed_start: bool) -> SuccessRate {
 pub(super) fn report_files(rb: Option<&RuleBase>) -> Vec<String> {
     let mut names = rb.map(plot::file_names).unwrap_or_default();
     names.extend(
-        ["learning.svg", "reduction.svg", SURFACE, "report.md", "report.txt"].map(String::from),
+        [
+            "learning.svg",
+            "reduction.svg",
+            SURFACE,
+            "report.md",
+            "report.txt",
+        ]
+        .map(String::from),
     );
     names
 }

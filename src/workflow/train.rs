@@ -146,7 +146,11 @@ fn train_in(
             Some(sessions) => evaluate_with_sessions(&learned, sessions, &one),
         };
         let note = |d: Diagnostics| {
-            Diagnostics(d.0.into_iter().map(|e| e.note(None, written("of training"))).collect())
+            Diagnostics(
+                d.0.into_iter()
+                    .map(|e| e.note(None, written("of training")))
+                    .collect(),
+            )
         };
         Some(run.map_err(note)?)
     };

@@ -405,7 +405,11 @@ fn train_cli(dir: &Path, seed_file: &str, extra: &[&str]) -> (PathBuf, String, S
     let o = friq(&args);
     // A run whose stop test never held still writes both files, exits 1 and says only that.
     let unsolved = o.status.code() == Some(1) && stderr(&o).starts_with("not solved: ");
-    assert!(o.status.success() || unsolved, "friq {args:?}: {}", stderr(&o));
+    assert!(
+        o.status.success() || unsolved,
+        "friq {args:?}: {}",
+        stderr(&o)
+    );
     assert!(
         o.stdout.is_empty() && (o.stderr.is_empty() || unsolved),
         "--quiet prints nothing but the verdict"
@@ -505,7 +509,12 @@ fn train_creates_the_output_folder_and_names_the_log_after_the_output() {
         "--max-episodes",
         "1",
     ]);
-    assert_eq!(o.status.code(), Some(1), "one episode cannot stop: {}", stderr(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "one episode cannot stop: {}",
+        stderr(&o)
+    );
     assert!(out.is_file());
     let log = std::fs::read_to_string(dir.path().join("new/folder/mc.log.csv")).unwrap();
     assert_eq!(log_rows(&log, 1), ["1,1000,-10000,20,0"]);

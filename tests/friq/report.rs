@@ -430,7 +430,9 @@ mod folder {
 
     /// The number just before `word` in `text`.
     fn count_before(text: &str, word: &str) -> usize {
-        let head = &text[..text.find(word).unwrap_or_else(|| panic!("no `{word}` in {text}"))];
+        let head = &text[..text
+            .find(word)
+            .unwrap_or_else(|| panic!("no `{word}` in {text}"))];
         head.trim_end().rsplit(' ').next().unwrap().parse().unwrap()
     }
 
@@ -477,9 +479,15 @@ mod folder {
         assert!(text.contains(&line), "`{line}` not in\n{text}");
         // The surface is drawn and referenced.
         let pictures = images(&text);
-        assert!(pictures.contains(&"surface.svg".to_string()), "{pictures:?}");
+        assert!(
+            pictures.contains(&"surface.svg".to_string()),
+            "{pictures:?}"
+        );
         let svg = std::fs::read_to_string(out.join("surface.svg")).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("greedy move at "), "{svg:.200}");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("greedy move at "),
+            "{svg:.200}"
+        );
         // One count of accepted and rejected candidates in the report, the plot and the log.
         let accepted = count_before(&text, "accepted and");
         let rejected = count_before(&text, "rejected;");
@@ -487,9 +495,17 @@ mod folder {
         let title = format!("{accepted} accepted, {rejected} rejected");
         assert!(plot.contains(&title), "`{title}` not in the plot");
         let log = friq::logs::ReductionLog::read(&out.join("reduced.reduce.csv")).unwrap();
-        assert_eq!(log.trials.len(), accepted + rejected + 1, "the input is trial 1");
+        assert_eq!(
+            log.trials.len(),
+            accepted + rejected + 1,
+            "the input is trial 1"
+        );
         let accepted_lines = log.trials.iter().filter(|t| t.accepted).count();
-        assert_eq!(accepted_lines, accepted + 1, "the input's line says accepted too");
+        assert_eq!(
+            accepted_lines,
+            accepted + 1,
+            "the input's line says accepted too"
+        );
     }
 
     #[test]
@@ -563,7 +579,12 @@ mod folder {
         assert!(!text.contains("- Strategy:"), "not reduced: {text}");
 
         // Reducing it warns first; a passing input does not.
-        let o = friq(&["reduce", l, "-o", dir.path().join("r.frb").to_str().unwrap()]);
+        let o = friq(&[
+            "reduce",
+            l,
+            "-o",
+            dir.path().join("r.frb").to_str().unwrap(),
+        ]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let err = stderr(&o);
         assert!(
