@@ -92,7 +92,12 @@ fn reduce_file(args: &Args) -> Result<i32, Diagnostics> {
         config = config.with_then(then.parse()?)?;
     }
     match choice {
-        Choice::All => compare(&rb, &config, args.output.as_deref(), args.format),
+        Choice::All => {
+            if !args.quiet {
+                warn_if_failing(&rb, &args.file);
+            }
+            compare(&rb, &config, args.output.as_deref(), args.format)
+        }
         Choice::One(strategy) => {
             let out = args
                 .output
@@ -117,7 +122,7 @@ fn one(
 ) -> Result<i32, Diagnostics> {
     let start = Instant::now();
     if !args.quiet {
-        warn_if_failing(rb, &args.file)?;
+        warn_if_failing(rb, &args.file);
     }
     let progress = Progress::new(args.quiet);
     let reduced = workflow::reduce_to_file(rb, strategy, config, out, &progress)?;
@@ -149,8 +154,12 @@ fn one(
 
 /// Warn, before reducing, when the input's greedy run (`friq run`'s first episode) already
 /// fails: whatever the strategy keeps is judged against a rule-base that does not solve the task.
-fn warn_if_failing(rb: &RuleBase, file: &Path) -> Result<(), Diagnostics> {
-    let run = workflow::evaluate(rb, &workflow::EvaluateOptions::new(1)?)?;
+/// A rule-base that cannot run gets no warning: the reduction reports why.
+fn warn_if_failing(rb: &RuleBase, file: &Path) {
+    let one = workflow::EvaluateOptions::new(1).expect("one episode is a valid count");
+    let Ok(run) = workflow::evaluate(rb, &one) else {
+        return;
+    };
     if run.successes == 0 {
         let above = rb
             .settings
@@ -163,7 +172,6 @@ fn warn_if_failing(rb: &RuleBase, file: &Path) -> Result<(), Diagnostics> {
             crate::number::display_number(run.reward.mean)
         );
     }
-    Ok(())
 }
 
 fn summary(report: &Report, elapsed: Duration, written: &[PathBuf]) -> String {
