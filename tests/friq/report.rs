@@ -506,6 +506,27 @@ mod folder {
             accepted + 1,
             "the input's line says accepted too"
         );
+
+        // `report_episodes` sets how many starts the rate is over.
+        let text = std::fs::read_to_string(&reduced).unwrap();
+        let twenty = dir.path().join("twenty.frb");
+        std::fs::write(
+            &twenty,
+            text.replacen("settings {\n", "settings {\n    report_episodes = 20\n", 1),
+        )
+        .unwrap();
+        let rep = dir.path().join("rep20");
+        friq_ok(&[
+            "report",
+            twenty.to_str().unwrap(),
+            "-o",
+            rep.to_str().unwrap(),
+        ]);
+        let text = std::fs::read_to_string(rep.join("report.md")).unwrap();
+        assert!(
+            text.contains("(20 of 20 greedy episodes of at most 760 steps"),
+            "{text}"
+        );
     }
 
     #[test]
