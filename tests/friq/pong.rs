@@ -19,8 +19,8 @@ fn seed() -> RuleBase {
     load(&root().join("rulebases/pong.frb"))
 }
 
-/// `friq extract` on the shipped seed into `dir`: the learned and the reduced rule-base.
-fn extract(dir: &Path) -> (RuleBase, RuleBase) {
+/// `friq extract` on the shipped seed into `dir/run`; the folder.
+pub fn extract_folder(dir: &Path) -> std::path::PathBuf {
     let out = dir.join("run");
     friq_ok(&[
         "extract",
@@ -29,6 +29,12 @@ fn extract(dir: &Path) -> (RuleBase, RuleBase) {
         out.to_str().unwrap(),
         "--quiet",
     ]);
+    out
+}
+
+/// `friq extract` on the shipped seed into `dir`: the learned and the reduced rule-base.
+fn extract(dir: &Path) -> (RuleBase, RuleBase) {
+    let out = extract_folder(dir);
     (
         load(&out.join("learned.frb")),
         load(&out.join("reduced.frb")),

@@ -414,18 +414,10 @@ mod folder {
     use friq::report::{Templates, TextFormat};
     use friq::workflow::{ReportInputs as Inputs, write_report as write};
 
-    /// `friq extract rulebases/pong.frb` into `dir/pong`: random serves, so the success rate
-    /// is over 100 different starts.
+    /// `friq extract rulebases/pong.frb`: random serves, so the success rate is over 100
+    /// different starts.
     fn extract_pong(dir: &Path) -> PathBuf {
-        let out = dir.join("pong");
-        friq_ok(&[
-            "extract",
-            "rulebases/pong.frb",
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        out
+        crate::pong::extract_folder(dir)
     }
 
     /// The number just before `word` in `text`.
