@@ -285,7 +285,7 @@ impl Learner {
                 && self
                     .prev
                     .is_some_and(|(s, r)| s == outcome.steps && r == outcome.reward)
-                && outcome.reward > config.success_above()
+                && outcome.success
         } else {
             self.streak = if settled && outcome.success {
                 self.streak + 1

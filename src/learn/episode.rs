@@ -277,8 +277,15 @@ fn finish(
     Ok(EpisodeOutcome {
         steps,
         reward: total,
-        success: total > config.success_above(),
+        success: succeeded(total, config.success_above()),
     })
+}
+
+/// Whether an episode with total reward `reward` succeeded: `reward > success_above`
+/// (R_good, docs/friq-spec.md 3.9, 5; NaN never succeeds). The one definition construction's
+/// stop test, `friq evaluate` and the reduction's accept test share.
+pub fn succeeded(reward: f64, success_above: f64) -> bool {
+    reward > success_above
 }
 
 pub(crate) use crate::five::first_max;

@@ -109,6 +109,9 @@ settings! {
     CompatMode => "compat", Range::Words(COMPAT_WORDS), "`reference` reproduces the C port, `clean` fixes its quirks (docs/friq-spec.md 7)";
     ReductionStrategy => "reduction_strategy", Range::Words(crate::model::settings::STRATEGY_WORDS), "the reduction strategy (docs/friq-spec.md 5)";
     ReductionTolerance => "reduction_tolerance", Range::NonNegativeOrInf, "accepted reward change of a reduction step (docs/friq-spec.md 5)";
+    ReductionEpisodes => "reduction_episodes", Range::Count, "greedy episodes N a reduction judges every candidate on, from the run's seeded starts (default 1: the reference's single episode; docs/friq-spec.md 9)";
+    ReductionHorizon => "reduction_horizon", Range::Count, "steps per reduction episode at most (default `max_steps`; docs/friq-spec.md 9)";
+    ReductionSuccessRate => "reduction_success_rate", Range::ClosedUnit, "the success rate a reduction candidate must reach over its N episodes (default: the input's; docs/friq-spec.md 9)";
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
     ReplyTimeout => "reply_timeout", Range::Positive, "seconds a process environment may take to answer one request (README \"Environment protocol\")";
     CacheLimit => "cache_limit", Range::NonNegativeOrInf, "MiB the weight cache of one learner or evaluator may hold (default 512; `inf`: no bound); results are the same at any limit (docs/friq-spec.md 9)";
@@ -183,8 +186,18 @@ impl SettingName {
     }
 
     /// Whether a runnable experiment (a file naming an environment) must give this setting.
+    /// `shepard_power` and the reduction's judging settings have defaults that depend on
+    /// other settings or on the run (the dimensions, `max_steps`, the input's success rate),
+    /// and `reduction_episodes` defaults to 1 without showing in tables (docs/friq-spec.md 9).
     pub fn is_required(self) -> bool {
-        self.default_value().is_none() && self != SettingName::ShepardPower
+        self.default_value().is_none()
+            && !matches!(
+                self,
+                SettingName::ShepardPower
+                    | SettingName::ReductionEpisodes
+                    | SettingName::ReductionHorizon
+                    | SettingName::ReductionSuccessRate
+            )
     }
 
     /// The allowed values, in words, e.g. "a number in (0, 1]".

@@ -253,10 +253,7 @@ impl Oracle for EpisodeOracle {
                 Episodes::new(&self.problem, &rb, self.backend)?.run(&self.problem)?
             }
         };
-        Ok(Outcome {
-            steps: o.steps,
-            reward: o.reward,
-        })
+        Ok(Outcome::from(o))
     }
 }
 

@@ -17,6 +17,7 @@ use super::rules::RuleList;
 use super::strategy::{AcceptTest, Strategy};
 use super::{Criteria, Oracle, Outcome, TrialObserver};
 use crate::error::Error;
+use crate::learn::episode::succeeded;
 use crate::model::Compat;
 
 /// What a plan does next.
@@ -86,6 +87,9 @@ pub(crate) struct Frame<'a> {
     fallback: RuleList,
     prev: f64,
     steps_inc: usize,
+    /// With many starts (docs/friq-spec.md 9), the success rate a candidate must reach:
+    /// `reduction_success_rate`, else the input's. `None`: the reference test.
+    required_rate: Option<f64>,
     pub before: Outcome,
     pub after: Outcome,
     pub trials: Vec<Trial>,
@@ -114,6 +118,9 @@ impl<'a> Frame<'a> {
             tested: true,
             prev: before.reward,
             steps_inc: before.steps,
+            required_rate: criteria
+                .judges_starts(&before)
+                .then(|| criteria.success_rate.unwrap_or(before.success_rate())),
             before,
             after: before,
             trials: Vec::new(),
@@ -241,8 +248,32 @@ impl<'a> Frame<'a> {
         accepted
     }
 
-    /// The accept test of docs/friq-spec.md 5 (and Q19 for strategy 22, Q20 for \[C\]'s steps).
+    /// The accept test: the reference's one-episode test, or with many starts the success
+    /// rate and the mean reward ([`Frame::judge_starts`]).
     fn judge(&self, o: Outcome) -> Verdict {
+        match self.required_rate {
+            None => self.judge_episode(o),
+            Some(rate) => self.judge_starts(o, rate),
+        }
+    }
+
+    /// The accept test with many starts (docs/friq-spec.md 9): a success rate of at least
+    /// `rate`, and a mean reward within the tolerance of the last accepted one (or better,
+    /// for the strategies that allow it). Strategy 22 asks for the success rate only, as its
+    /// reference test asks for success only (Q19). Steps are not compared: over random
+    /// starts their mean says little that the success rate does not.
+    fn judge_starts(&self, o: Outcome, rate: f64) -> Verdict {
+        if o.success_rate() < rate {
+            return Verdict::SuccessRateFell;
+        }
+        if self.test == AcceptTest::RewardOnly {
+            return Verdict::Accepted;
+        }
+        self.judge_reward(o.reward)
+    }
+
+    /// The accept test of docs/friq-spec.md 5 (and Q19 for strategy 22, Q20 for \[C\]'s steps).
+    fn judge_episode(&self, o: Outcome) -> Verdict {
         let c = &self.criteria;
         if self.test == AcceptTest::RewardOnly {
             return if o.reward >= c.success_above {
@@ -251,7 +282,7 @@ impl<'a> Frame<'a> {
                 Verdict::Failed
             };
         }
-        if o.reward <= c.success_above || o.reward.is_nan() {
+        if !succeeded(o.reward, c.success_above) {
             return Verdict::Failed;
         }
         if self.equal_steps && o.steps != self.steps_inc {
@@ -260,8 +291,13 @@ impl<'a> Frame<'a> {
         if o.steps > self.steps_inc {
             return Verdict::StepsExceeded;
         }
-        let better = self.test == AcceptTest::AllowBetter && self.prev <= o.reward;
-        if better || (self.prev - o.reward).abs() <= c.tolerance {
+        self.judge_reward(o.reward)
+    }
+
+    /// |prev - reward| <= tol, or (allow_better and prev <= reward) (docs/friq-spec.md 5).
+    fn judge_reward(&self, reward: f64) -> Verdict {
+        let better = self.test == AcceptTest::AllowBetter && self.prev <= reward;
+        if better || (self.prev - reward).abs() <= self.criteria.tolerance {
             Verdict::Accepted
         } else {
             Verdict::RewardChanged

@@ -52,16 +52,97 @@ pub use strategy::{AcceptTest, Strategy};
 pub use unused::{Pruned, remove_unused};
 
 use crate::error::{Error, ErrorKind};
+use crate::learn::EpisodeOutcome;
 use crate::model::{Compat, Rule, RuleBase, SettingName};
 use frame::{Context, Frame, Plan};
 
-/// How one episode went.
+/// How a candidate did over its judging episodes: one episode in the reference test
+/// (`reduction_episodes = 1`, docs/friq-spec.md 5), or N from the run's seeded starts
+/// (docs/friq-spec.md 9). For one episode `steps` and `reward` are that episode's, bit for bit.
+///
+/// Built with [`Outcome::episode`] (one episode) or [`Outcome::over`] (N, in start order);
+/// the counts are private so that they always agree with each other.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome {
-    /// Steps the episode ran.
+    /// Steps of the episode; over N episodes their mean rounded to the nearest whole step
+    /// (ties up; [`Outcome::mean_steps`] is exact).
     pub steps: usize,
-    /// Its total reward.
+    /// The episode's total reward; over N episodes the mean of their rewards, summed in
+    /// start order and divided by N.
     pub reward: f64,
+    episodes: usize,
+    successes: usize,
+    total_steps: usize,
+}
+
+impl Outcome {
+    /// One episode: its steps, its total reward, and whether it succeeded
+    /// ([`crate::learn::episode::succeeded`]).
+    pub fn episode(steps: usize, reward: f64, success: bool) -> Outcome {
+        Outcome {
+            steps,
+            reward,
+            episodes: 1,
+            successes: usize::from(success),
+            total_steps: steps,
+        }
+    }
+
+    /// The episodes of one candidate from the run's starts, in start order (episode i from
+    /// start i). `None` without episodes. O(N).
+    pub fn over(episodes: &[EpisodeOutcome]) -> Option<Outcome> {
+        let n = episodes.len();
+        if n == 0 {
+            return None;
+        }
+        let total_steps: usize = episodes.iter().map(|e| e.steps).sum();
+        // Summed in order from 0.0, as `friq evaluate` sums its mean: one episode gives its
+        // own reward exactly (0.0 + r = r, r / 1 = r).
+        let reward = episodes.iter().fold(0.0, |sum, e| sum + e.reward) / n as f64;
+        Some(Outcome {
+            steps: (total_steps + n / 2) / n,
+            reward,
+            episodes: n,
+            successes: episodes.iter().filter(|e| e.success).count(),
+            total_steps,
+        })
+    }
+
+    /// The number of episodes N (at least 1).
+    pub fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    /// How many of them succeeded.
+    pub fn successes(&self) -> usize {
+        self.successes
+    }
+
+    /// `successes / episodes`.
+    pub fn success_rate(&self) -> f64 {
+        self.successes as f64 / self.episodes as f64
+    }
+
+    /// The mean reward per episode (the same as `reward`).
+    pub fn mean_reward(&self) -> f64 {
+        self.reward
+    }
+
+    /// The mean steps per episode, exactly.
+    pub fn mean_steps(&self) -> f64 {
+        self.total_steps as f64 / self.episodes as f64
+    }
+
+    /// The steps of all episodes together.
+    pub fn total_steps(&self) -> usize {
+        self.total_steps
+    }
+}
+
+impl From<EpisodeOutcome> for Outcome {
+    fn from(e: EpisodeOutcome) -> Outcome {
+        Outcome::episode(e.steps, e.reward, e.success)
+    }
 }
 
 /// The oracle: how a rule list performs. It must be deterministic, because the frame compares
@@ -115,6 +196,20 @@ pub struct Criteria {
     /// Reference mode applies \[C\]'s equal-steps test to strategies 1-2; clean mode uses
     /// steps <= steps_inc everywhere.
     pub compat: Compat,
+    /// `reduction_success_rate`: the success rate a candidate must reach. `None` asks for
+    /// the input's. The reference test (one episode, `None`) does not look at it; see
+    /// [`Criteria::judges_starts`].
+    pub success_rate: Option<f64>,
+}
+
+impl Criteria {
+    /// Whether candidates are judged by their success rate and mean reward over the run's
+    /// starts (docs/friq-spec.md 9) rather than by the reference's one-episode test
+    /// (docs/friq-spec.md 5): when the baseline ran more than one episode or a success rate
+    /// is set.
+    pub fn judges_starts(&self, baseline: &Outcome) -> bool {
+        baseline.episodes() > 1 || self.success_rate.is_some()
+    }
 }
 
 /// Everything a reduction needs besides the rules and the oracle, checked when built (the
@@ -137,14 +232,20 @@ impl ReduceConfig {
     /// (centroid clipping).
     ///
     /// # Errors
-    /// A non-finite `success_above`, a NaN or negative tolerance, or bounds that are not
-    /// finite and ordered.
+    /// A non-finite `success_above`, a success rate outside [0, 1], a NaN or negative
+    /// tolerance, or bounds that are not finite and ordered.
     pub fn new(criteria: Criteria, bounds: Vec<(f64, f64)>) -> Result<ReduceConfig, Error> {
         let invalid = |m: String| Err(Error::new(ErrorKind::InvalidValue, m));
         if !criteria.success_above.is_finite() {
             return invalid(format!(
                 "`success_above` must be a finite number, got {}",
                 crate::number::format(criteria.success_above)
+            ));
+        }
+        if let Some(rate) = criteria.success_rate.filter(|r| !(0.0..=1.0).contains(r)) {
+            return invalid(format!(
+                "`reduction_success_rate` must be in [0, 1], got {}",
+                crate::number::format(rate)
             ));
         }
         if criteria.tolerance.is_nan() || criteria.tolerance < 0.0 {
@@ -172,7 +273,9 @@ impl ReduceConfig {
     }
 
     /// The configuration a rule file's settings give: `success_above`, `reduction_tolerance`
-    /// (default 0), `compat`, `seed` (default 0), and the dimensions' universes.
+    /// (default 0), `compat`, `reduction_success_rate` (default none: the input's), `seed`
+    /// (default 0), and the dimensions' universes. The judging episodes themselves
+    /// (`reduction_episodes`, `reduction_horizon`) are the oracle's ([`EpisodeOracle`]).
     ///
     /// # Errors
     /// No `success_above`, or a value [`ReduceConfig::new`] refuses.
@@ -188,6 +291,7 @@ impl ReduceConfig {
             success_above,
             tolerance: s.number(SettingName::ReductionTolerance).unwrap_or(0.0),
             compat: s.compat(),
+            success_rate: s.number(SettingName::ReductionSuccessRate),
         };
         // The seed setting is checked to be a whole number up to 2^53: an exact cast.
         let seed = s.number(SettingName::Seed).unwrap_or(0.0) as u64;

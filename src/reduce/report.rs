@@ -57,6 +57,8 @@ pub enum Verdict {
     StepsChanged,
     /// |prev - reward| is above the tolerance (and the reward is not better, where that counts).
     RewardChanged,
+    /// With many starts: the success rate is below the input's (or `reduction_success_rate`).
+    SuccessRateFell,
 }
 
 impl Verdict {
@@ -70,6 +72,7 @@ impl Verdict {
             Verdict::StepsExceeded => "more steps than the input",
             Verdict::StepsChanged => "a different number of steps than the input",
             Verdict::RewardChanged => "the reward moved by more than the tolerance",
+            Verdict::SuccessRateFell => "a lower success rate than required",
         }
     }
 }
@@ -112,9 +115,17 @@ impl Trial {
         }
     }
 
-    /// "412 steps, reward -10311.2" or "no episode".
+    /// "412 steps, reward -10311.2", over many starts "success 18/20, mean 873.45 steps,
+    /// mean reward 873.45", or "no episode".
     pub fn outcome_text(&self) -> String {
         match self.outcome {
+            Some(o) if o.episodes() > 1 => format!(
+                "success {}/{}, mean {} steps, mean reward {}",
+                o.successes(),
+                o.episodes(),
+                num(o.mean_steps()),
+                num(o.reward)
+            ),
             Some(o) => format!("{} steps, reward {}", o.steps, num(o.reward)),
             None => "no episode".into(),
         }

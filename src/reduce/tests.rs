@@ -23,26 +23,23 @@ fn setup(compat: Compat, tolerance: f64) -> ReduceConfig {
         success_above: 0.0,
         tolerance,
         compat,
+        success_rate: None,
     };
     ReduceConfig::new(criteria, vec![(-1.0, 1.0); 3])
         .unwrap()
         .with_seed(3)
 }
 
+/// One episode of `steps` and `reward`, successful when the reward is above 0 (the
+/// `success_above` of these tests).
+fn ep(steps: usize, reward: f64) -> Outcome {
+    Outcome::episode(steps, reward, reward > 0.0)
+}
+
 /// Succeeds (reward 100, 10 steps) while some rule has q > 50 and some q < -50.
 fn needs_extremes(rules: &[Rule]) -> Outcome {
     let ok = rules.iter().any(|r| r.q > 50.0) && rules.iter().any(|r| r.q < -50.0);
-    if ok {
-        Outcome {
-            steps: 10,
-            reward: 100.0,
-        }
-    } else {
-        Outcome {
-            steps: 3,
-            reward: -100.0,
-        }
-    }
+    if ok { ep(10, 100.0) } else { ep(3, -100.0) }
 }
 
 fn qs(report: &Report) -> Vec<f64> {
@@ -227,10 +224,7 @@ fn build_min_and_max_q_adds_extremes_until_it_passes() {
     // Needs the two rules nearest 0: two more rounds.
     let oracle = |rules: &[Rule]| {
         let ok = rules.iter().any(|r| r.q == 1.0);
-        Outcome {
-            steps: 10,
-            reward: if ok { 100.0 } else { -1.0 },
-        }
+        ep(10, if ok { 100.0 } else { -1.0 })
     };
     let r = reduce(&eight(), Strategy::BuildMinAndMaxQ, &s, &oracle);
     assert_eq!(r.rules().len(), 8);
@@ -240,10 +234,7 @@ fn build_min_and_max_q_adds_extremes_until_it_passes() {
 
 #[test]
 fn a_strategy_that_finds_nothing_keeps_the_input() {
-    let oracle = |rules: &[Rule]| Outcome {
-        steps: 10,
-        reward: if rules == eight() { 1.0 } else { -1.0 },
-    };
+    let oracle = |rules: &[Rule]| ep(10, if rules == eight() { 1.0 } else { -1.0 });
     let s = setup(Compat::Clean, 0.0);
     for strategy in Strategy::ALL {
         let r = reduce(&eight(), strategy, &s, &oracle);
@@ -259,10 +250,7 @@ fn empty_candidates_fail_without_an_episode() {
     let oracle = move |rules: &[Rule]| {
         assert!(!rules.is_empty());
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Outcome {
-            steps: 1,
-            reward: 1.0,
-        }
+        ep(1, 1.0)
     };
     let r = reduce(
         &eight(),
@@ -308,10 +296,7 @@ fn covers(input: Vec<Rule>) -> impl Fn(&[Rule]) -> Outcome + Sync {
         let ok = input
             .iter()
             .all(|x| rules.iter().any(|r| r.same_position(x)));
-        Outcome {
-            steps: 5,
-            reward: if ok { 1.0 } else { -1.0 },
-        }
+        ep(5, if ok { 1.0 } else { -1.0 })
     }
 }
 
@@ -352,10 +337,7 @@ fn eliminate_similar_removes_neighbours_within_the_distance() {
         let ok = points
             .iter()
             .all(|x| rules.iter().any(|r| rules::state_distance(r, x) <= 0.07));
-        Outcome {
-            steps: 1,
-            reward: if ok { 1.0 } else { -1.0 },
-        }
+        ep(1, if ok { 1.0 } else { -1.0 })
     };
     let s = setup2(Compat::Clean);
     // Each kept rule takes its right neighbour with it.
@@ -373,10 +355,7 @@ fn antecedent_redundancy_sets_dont_care_and_can_hand_over() {
     // Success while the rule with q = 90 still cares about the state.
     let oracle = |rules: &[Rule]| {
         let ok = rules.iter().any(|r| r.q == 90.0 && !r.states[0].is_nan());
-        Outcome {
-            steps: 2,
-            reward: if ok { 1.0 } else { -1.0 },
-        }
+        ep(2, if ok { 1.0 } else { -1.0 })
     };
     let s = setup(Compat::Clean, 0.0);
     let r = reduce(&eight(), Strategy::AntecedentRedundancy, &s, &oracle);
@@ -406,6 +385,7 @@ fn the_configuration_refuses_what_no_reduction_can_use() {
         success_above,
         tolerance,
         compat: Compat::Clean,
+        success_rate: None,
     };
     let bounds = || vec![(-1.0, 1.0)];
     assert!(ReduceConfig::new(criteria(0.0, f64::INFINITY), bounds()).is_ok());
@@ -528,10 +508,7 @@ fn hierarchical_collects_extremes_until_the_reward_is_good() {
 #[test]
 fn min_q_ends_exactly_at_its_iteration_cap() {
     // |RB| + 1 iterations are exactly enough: the cap is not what stopped it.
-    let oracle = |_: &[Rule]| Outcome {
-        steps: 1,
-        reward: 1.0,
-    };
+    let oracle = |_: &[Rule]| ep(1, 1.0);
     let r = reduce(
         &eight(),
         Strategy::MinQ,
