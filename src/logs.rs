@@ -13,6 +13,11 @@
 //! trial (so the log alone tells where the reduction started). A trial that ran no episode (an
 //! empty candidate fails without one) has [`NO_EPISODE`] as its steps and reward.
 //!
+//! A reduction that judges every candidate on N > 1 starts (`reduction_episodes`,
+//! docs/friq-spec.md 9) writes [`REDUCTION_STARTS_HEADER`] instead: `steps` and `reward` are
+//! then the means over the N episodes (steps rounded to the nearest whole step), followed by
+//! `successes` and `episodes` (N); a trial without episodes has [`NO_EPISODE`] in all four.
+//!
 //! This module is the one owner of both formats: the writers ([`TrainingLog::to_csv`],
 //! [`ReductionLog::to_csv`]) and the readers use the same header constants, and every log
 //! written reads back (tested). The readers accept exactly that: the header as given, one
@@ -33,6 +38,9 @@ use crate::source::{Location, Source};
 pub const TRAINING_HEADER: &str = "episode,steps,reward,rules,max_dq,seconds";
 /// The header of a reduction log.
 pub const REDUCTION_HEADER: &str = "trial,rules_removed,accepted,steps,reward,rules";
+/// The header of a reduction log whose candidates were judged on many starts.
+pub const REDUCTION_STARTS_HEADER: &str =
+    "trial,rules_removed,accepted,steps,reward,rules,successes,episodes";
 /// The `steps` and `reward` of a reduction trial that ran no episode.
 pub const NO_EPISODE: &str = "none";
 
@@ -68,6 +76,11 @@ pub struct TrialRecord {
     pub reward: Option<f64>,
     /// Rules in the current rule-base after the trial.
     pub rules: u64,
+    /// With many starts, how many of the trial's episodes succeeded; `None` with one
+    /// episode, or when the trial ran none.
+    pub successes: Option<u64>,
+    /// With many starts, the trial's episodes N; `None` as for `successes`.
+    pub episodes: Option<u64>,
 }
 
 /// The training log written next to a learned rule-base: `OUT.log.csv` for `OUT.frb`.
@@ -152,10 +165,10 @@ impl EpisodeRecord {
 }
 
 impl TrialRecord {
-    /// The line as written.
-    fn line(&self) -> String {
+    /// The line as written, with the many-starts columns when `starts`.
+    fn line(&self, starts: bool) -> String {
         let field = |v: Option<String>| v.unwrap_or_else(|| NO_EPISODE.to_string());
-        format!(
+        let line = format!(
             "{},{},{},{},{},{}",
             self.trial,
             self.rules_removed,
@@ -163,6 +176,14 @@ impl TrialRecord {
             field(self.steps.map(|s| s.to_string())),
             field(self.reward.map(crate::number::format)),
             self.rules
+        );
+        if !starts {
+            return line;
+        }
+        format!(
+            "{line},{},{}",
+            field(self.successes.map(|s| s.to_string())),
+            field(self.episodes.map(|n| n.to_string()))
         )
     }
 }
@@ -173,12 +194,15 @@ impl ReductionLog {
         let mut trials: Vec<TrialRecord> = report
             .trials
             .iter()
-            .map(|t| TrialRecord {
+            .map(|t| (t, t.outcome.filter(|o| o.episodes() > 1)))
+            .map(|(t, starts)| TrialRecord {
                 trial: t.number as u64,
                 rules_removed: t.rules_removed() as i64,
                 accepted: t.accepted(),
                 steps: t.outcome.map(|o| o.steps as u64),
                 reward: t.outcome.map(|o| o.reward),
+                successes: starts.map(|o| o.successes() as u64),
+                episodes: starts.map(|o| o.episodes() as u64),
                 rules: if t.accepted() {
                     t.rules
                 } else {
@@ -194,19 +218,32 @@ impl ReductionLog {
         ReductionLog { trials }
     }
 
-    /// The log as CSV text, header [`REDUCTION_HEADER`].
+    /// The log as CSV text, header [`REDUCTION_HEADER`], or [`REDUCTION_STARTS_HEADER`]
+    /// when its trials were judged on many starts.
     pub fn to_csv(&self) -> String {
-        let mut out = format!("{REDUCTION_HEADER}\n");
+        let starts = self.judged_on_starts();
+        let header = if starts {
+            REDUCTION_STARTS_HEADER
+        } else {
+            REDUCTION_HEADER
+        };
+        let mut out = format!("{header}\n");
         for t in &self.trials {
-            out.push_str(&t.line());
+            out.push_str(&t.line(starts));
             out.push('\n');
         }
         out
     }
 
+    /// Whether the trials were judged on many starts (they record success counts).
+    pub fn judged_on_starts(&self) -> bool {
+        self.trials.iter().any(|t| t.episodes.is_some())
+    }
+
     /// A digest of every line.
     pub fn fingerprint(&self) -> u64 {
-        fingerprint(self.trials.iter().map(TrialRecord::line))
+        let starts = self.judged_on_starts();
+        fingerprint(self.trials.iter().map(|t| t.line(starts)))
     }
 
     /// The rules the reduction started from: those of the baseline trial.
@@ -230,12 +267,24 @@ impl ReductionLog {
 
     /// Parse a reduction log; `source.name` names it in errors.
     pub fn parse(source: &Arc<Source>) -> Result<ReductionLog, Error> {
-        let trials = rows(source, REDUCTION_HEADER, "trial")?
+        let starts = lines(&source.text)
+            .next()
+            .is_some_and(|(first, _)| first == REDUCTION_STARTS_HEADER);
+        let header = if starts {
+            REDUCTION_STARTS_HEADER
+        } else {
+            REDUCTION_HEADER
+        };
+        let trials = rows(source, header, "trial")?
             .iter()
             .map(|row| {
                 let (steps, reward) = match (row.text(3), row.text(4)) {
                     (NO_EPISODE, NO_EPISODE) => (None, None),
                     _ => (Some(row.count(3)?), Some(row.number(4)?)),
+                };
+                let (successes, episodes) = match starts.then(|| (row.text(6), row.text(7))) {
+                    None | Some((NO_EPISODE, NO_EPISODE)) => (None, None),
+                    Some(_) => (Some(row.count(6)?), Some(row.count(7)?)),
                 };
                 Ok(TrialRecord {
                     trial: row.count(0)?,
@@ -244,6 +293,8 @@ impl ReductionLog {
                     steps,
                     reward,
                     rules: row.count(5)?,
+                    successes,
+                    episodes,
                 })
             })
             .collect::<Result<_, Error>>()?;
@@ -509,6 +560,8 @@ mod tests {
             steps: outcome.map(|o| o.0),
             reward: outcome.map(|o| o.1),
             rules,
+            successes: None,
+            episodes: None,
         };
         let log = ReductionLog {
             trials: vec![
@@ -531,5 +584,47 @@ mod tests {
             err.to_string(),
             "r.csv:2:10: `steps` must be a whole number from 0, got `none`"
         );
+    }
+
+    #[test]
+    fn a_reduction_log_judged_on_many_starts_reads_back_with_its_success_counts() {
+        let mut log = ReductionLog {
+            trials: vec![
+                TrialRecord {
+                    trial: 1,
+                    rules_removed: 0,
+                    accepted: true,
+                    steps: Some(873),
+                    reward: Some(873.45),
+                    rules: 3,
+                    successes: Some(18),
+                    episodes: Some(20),
+                },
+                TrialRecord {
+                    trial: 2,
+                    rules_removed: 3,
+                    accepted: false,
+                    steps: None,
+                    reward: None,
+                    rules: 3,
+                    successes: None,
+                    episodes: None,
+                },
+            ],
+        };
+        let text = log.to_csv();
+        assert_eq!(
+            text,
+            format!("{REDUCTION_STARTS_HEADER}\n1,0,true,873,873.45,3,18,20\n2,3,false,none,none,3,none,none\n")
+        );
+        let read = ReductionLog::parse(&Source::new("r.csv", text)).unwrap();
+        assert_eq!(read, log);
+        assert_eq!(read.fingerprint(), log.fingerprint());
+        let single = log.fingerprint();
+        log.trials[0].successes = Some(17);
+        assert_ne!(log.fingerprint(), single, "the counts are recorded");
+        let bad = format!("{REDUCTION_STARTS_HEADER}\n1,0,true,873,873.45,3,x,20\n");
+        let err = ReductionLog::parse(&Source::new("r.csv", bad)).unwrap_err();
+        assert!(err.to_string().starts_with("r.csv:2:"), "{err}");
     }
 }

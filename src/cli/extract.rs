@@ -64,7 +64,7 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
     let (learned, reduced) = (&done.trained.learned, &done.reduced);
     let (before, after) = (&reduced.report.before, &reduced.report.after);
     super::print(&format!(
-        "{}: {} -> {} -> {} rules ({} episodes, then {}); greedy run {} steps, reward {} -> {} steps, reward {}\n\
+        "{}: {} -> {} -> {} rules ({} episodes, then {}); greedy run {} -> {}\n\
          wrote {} and the rule-bases, logs and plots beside it in {:.2} s\n",
         seed.name,
         seed.rules.len(),
@@ -72,10 +72,8 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
         reduced.rulebase.rules.len(),
         done.trained.summary.episodes,
         done.strategy.name(),
-        before.steps,
-        crate::number::format(before.reward),
-        after.steps,
-        crate::number::format(after.reward),
+        before,
+        after,
         done.report.display(),
         started.elapsed().as_secs_f64()
     ))?;

@@ -184,16 +184,14 @@ fn summary(report: &Report, elapsed: Duration, written: &[PathBuf]) -> String {
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     let mut s = format!(
         "{}: {} -> {} rules in {} trials ({accepted} accepted), {:.2} s\n\
-         before: {} steps, reward {}\nafter:  {} steps, reward {}\n",
+         before: {}\nafter:  {}\n",
         report.strategy,
         report.input_rules,
         report.rules().len(),
         report.trials.len(),
         elapsed.as_secs_f64(),
-        report.before.steps,
-        num(report.before.reward),
-        report.after.steps,
-        num(report.after.reward),
+        report.before,
+        report.after,
     );
     for e in &report.events {
         s.push_str(&format!("note: {}\n", event_text(e)));

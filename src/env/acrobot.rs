@@ -37,6 +37,19 @@ const GRAVITY_1: f64 = 14.700000000000001;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Acrobot {
     quantizer: GridQuantizer,
+    goal: Goal,
+}
+
+/// When the acrobot has reached its goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Goal {
+    /// The reference's test, `(0 - cos t1) - cos t2 >= 1` (spec 4.3, `compat = reference`):
+    /// it uses t2 where the tip height needs t1 + t2, so a folded arm counts.
+    #[default]
+    Reference,
+    /// The tip above the bar by one link, `-cos t1 - cos(t1 + t2) > 1`: the goal of Sutton and
+    /// Barto (1998, 11.3) and of Gymnasium's `Acrobot-v1` (`compat = clean`, spec 9).
+    TipHeight,
 }
 
 impl Acrobot {
@@ -50,7 +63,18 @@ impl Acrobot {
     pub fn new(grids: &[StateGrid]) -> Result<Self, EnvError> {
         Ok(Self {
             quantizer: GridQuantizer::new(NAME, STATE_DIMS, grids)?,
+            goal: Goal::Reference,
         })
+    }
+
+    /// The same acrobot with another goal test.
+    pub fn with_goal(self, goal: Goal) -> Self {
+        Self { goal, ..self }
+    }
+
+    /// Its goal test.
+    pub fn goal(&self) -> Goal {
+        self.goal
     }
 }
 
@@ -123,8 +147,8 @@ impl Environment for Acrobot {
         t2 = t2.clamp(-PI, PI);
         *next = [t1, t2, w1, w2];
 
-        // The goal test uses cos t2, not cos(t1 + t2) (spec 4.3).
-        if reached_goal(t1, t2) {
+        // The reference's goal test uses cos t2, not cos(t1 + t2) (spec 4.3).
+        if self.goal.reached(t1, t2) {
             Step {
                 reward: 1000.0,
                 terminated: true,
@@ -142,9 +166,25 @@ impl Environment for Acrobot {
     }
 }
 
+impl Goal {
+    /// Whether the state with angles `t1`, `t2` (after the step's clamp) is the goal.
+    pub fn reached(self, t1: f64, t2: f64) -> bool {
+        match self {
+            Goal::Reference => reached_goal(t1, t2),
+            Goal::TipHeight => tip_above_bar(t1, t2),
+        }
+    }
+}
+
 /// Spec 4.3 goal: (0 - cos t1) - cos t2 ≥ 1, as written (t2, not t1 + t2).
 fn reached_goal(t1: f64, t2: f64) -> bool {
     (0.0 - core_math::cos(t1)) - core_math::cos(t2) >= 1.0
+}
+
+/// The tip height above the bar, in link lengths, is `-cos t1 - cos(t1 + t2)` (t1 = 0
+/// hanging down); the goal is a height above 1, strictly (spec 9).
+fn tip_above_bar(t1: f64, t2: f64) -> bool {
+    -core_math::cos(t1) - core_math::cos(t1 + t2) > 1.0
 }
 
 #[cfg(test)]
@@ -345,6 +385,38 @@ mod tests {
         assert!(!reached_goal(PI / 2.0, PI));
         // t1 = π, t2 = π: (0 - (-1)) - (-1) = 2.
         assert!(reached_goal(PI, PI));
+    }
+
+    #[test]
+    fn env_acrobot_clean_goal_is_the_tip_height() {
+        let clean = Goal::TipHeight;
+        // Folded: t2 = 3 swings the second link back down; the reference counts it.
+        assert!(Goal::Reference.reached(3.0, 3.0));
+        assert!(!clean.reached(3.0, 3.0), "tip height -cos 3 - cos 6 ≈ 0.03");
+        // Straight up: t1 = π, t2 = 0, tip height 2; the reference's -cos π - cos 0 = 0.
+        assert!(clean.reached(PI, 0.0));
+        assert!(!Goal::Reference.reached(PI, 0.0));
+        // Hanging: tip height -2.
+        assert!(!clean.reached(0.0, 0.0));
+        // First link horizontal, second straight up: the height is 1, not above it (in f64
+        // -cos(π/2) = -6.1e-17, and the height rounds to 1 - 2^-53).
+        assert!(!clean.reached(PI / 2.0, PI / 2.0));
+        assert!(clean.reached(PI / 2.0 + 0.01, PI / 2.0));
+    }
+
+    #[test]
+    fn env_acrobot_goal_changes_only_the_terminal_step() {
+        let reference = env();
+        let clean = env().with_goal(Goal::TipHeight);
+        assert_eq!(reference.goal(), Goal::Reference);
+        // A folded state one step from the reference's goal.
+        let s = [3.0, 3.0, 0.0, 0.0];
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        let ra = reference.step(&s, 0.0, &mut a);
+        let rb = clean.step(&s, 0.0, &mut b);
+        assert_eq!(bits(a), bits(b), "the same dynamics");
+        assert!(ra.terminated && ra.reward == 1000.0, "{ra:?}");
+        assert!(!rb.terminated && rb.reward == -10.0, "{rb:?}");
     }
 
     fn quantize(s: [f64; 4]) -> [f64; 4] {

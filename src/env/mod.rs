@@ -384,10 +384,29 @@ impl EnvError {
 /// [`EnvError::InvalidGrid`] when a grid the environment quantises onto is
 /// empty, unsorted, non-finite or has a non-positive step.
 pub fn by_name(name: &str, grids: &[StateGrid]) -> Result<Box<dyn Environment>, EnvError> {
+    by_name_in(name, grids, crate::model::Compat::Reference)
+}
+
+/// [`by_name`] for a run in `compat`: in `compat = clean` acrobot's goal is the tip height
+/// ([`acrobot::Goal::TipHeight`], spec 9); the other built-ins do not depend on it.
+///
+/// # Errors
+/// As [`by_name`].
+pub fn by_name_in(
+    name: &str,
+    grids: &[StateGrid],
+    compat: crate::model::Compat,
+) -> Result<Box<dyn Environment>, EnvError> {
     match name {
         cartpole::NAME => Ok(Box::new(CartPole::new(grids)?)),
         mountaincar::NAME => Ok(Box::new(MountainCar::new(grids)?)),
-        acrobot::NAME => Ok(Box::new(Acrobot::new(grids)?)),
+        acrobot::NAME => {
+            let goal = match compat {
+                crate::model::Compat::Reference => acrobot::Goal::Reference,
+                crate::model::Compat::Clean => acrobot::Goal::TipHeight,
+            };
+            Ok(Box::new(Acrobot::new(grids)?.with_goal(goal)))
+        }
         pong::NAME => Ok(Box::new(Pong::new(grids)?)),
         _ => Err(EnvError::UnknownName {
             name: name.to_owned(),

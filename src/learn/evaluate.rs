@@ -143,8 +143,9 @@ impl Evaluator {
     /// ([`replay`](mod@replay)). Without the weight cache there is nothing to replay with:
     /// the episode is simulated and not recorded.
     ///
-    /// Episodes start from `reset` with the seed of the run's first episode
-    /// ([`Problem::episode_seed`]), as every trajectory was recorded.
+    /// The episode starts from `reset` with the seed of the run's episode `start` (0-based,
+    /// [`Problem::episode_seed`]); a trajectory replays only for the start it was recorded
+    /// from.
     ///
     /// # Errors
     /// The environment failed.
@@ -154,6 +155,7 @@ impl Evaluator {
     pub fn run_recorded(
         &mut self,
         problem: &Problem,
+        start: usize,
         keep: &[usize],
         reference: Option<&Trajectory>,
     ) -> Result<(EpisodeOutcome, Option<Trajectory>), Error> {
@@ -163,10 +165,14 @@ impl Evaluator {
             "rule indices, strictly increasing"
         );
         let replayable = problem.restorable() && matches!(self.q, QValues::Cached(_));
+        let seed = problem.episode_seed(start);
         if !replayable {
             let mut active = vec![false; n];
             keep.iter().for_each(|&r| active[r] = true);
-            return Ok((self.run_subset(problem, &active)?, None));
+            let o = self
+                .run_episode(problem, Some(&active), seed, None)
+                .map_err(|f| f.into_error(start + 1))?;
+            return Ok((o, None));
         }
         let QValues::Cached(cache) = &mut self.q else {
             unreachable!("checked above")
@@ -182,15 +188,15 @@ impl Evaluator {
         let bits = replay::bitset(keep, n);
         let usable = reference.filter(|t| {
             t.is_of(self.generation)
+                && t.seed() == seed
                 && t.removed_for(&bits, keep.len())
                     .is_some_and(|r| r < keep.len())
         });
-        let seed = problem.episode_seed(0);
         let t = match usable {
             Some(t) => run.replay(problem, session, &mut self.buffers, t),
             None => run.record(problem, session, &mut self.buffers, seed),
         }
-        .map_err(|f| f.into_error(1))?;
+        .map_err(|f| f.into_error(start + 1))?;
         Ok((t.outcome(), Some(t)))
     }
 
@@ -214,7 +220,8 @@ impl Evaluator {
     /// One greedy episode on the rules `order` (indices, in any order, repeats allowed): the
     /// same bits as an episode on the rule-base of exactly those rules in that order (a
     /// reduction's reordered candidates and those with created rules, appended by
-    /// [`Evaluator::push_rules`]). Without the cache that rule-base is built.
+    /// [`Evaluator::push_rules`]). Without the cache that rule-base is built. The episode
+    /// starts as the run's episode `start` (0-based, [`Problem::episode_seed`]).
     ///
     /// # Errors
     /// The environment failed.
@@ -224,11 +231,12 @@ impl Evaluator {
     pub fn run_ordered(
         &mut self,
         problem: &Problem,
+        start: usize,
         order: &[usize],
     ) -> Result<EpisodeOutcome, Error> {
         let session = session(&mut self.session, problem)?;
         let (engine, actions) = (&self.engine, &self.actions);
-        let (b, seed) = (&mut self.buffers, problem.episode_seed(0));
+        let (b, seed) = (&mut self.buffers, problem.episode_seed(start));
         match &mut self.q {
             QValues::Cached(cache) => {
                 let rules = Rules::Ordered(order);
@@ -251,7 +259,7 @@ impl Evaluator {
                 episode::run(problem, session, &mut greedy, b, seed, None)
             }
         }
-        .map_err(|f| f.into_error(1))
+        .map_err(|f| f.into_error(start + 1))
     }
 
     /// One greedy episode on all rules, from the start of the run's first episode.

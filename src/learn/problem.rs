@@ -327,7 +327,7 @@ fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
     if let Some(&id) = env::gymnasium::IDS.iter().find(|&&id| id == name) {
         return Ok(Source::Preset(id));
     }
-    let env = env::by_name(name, &grids).map_err(env_error)?;
+    let env = env::by_name_in(name, &grids, rb.settings.compat()).map_err(env_error)?;
     Ok(Source::Model(Arc::from(env)))
 }
 

@@ -111,6 +111,8 @@ struct Sums {
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     generation: Generation,
+    /// The seed of the `reset` it starts from (a replay starts where its reference did).
+    seed: Option<u64>,
     /// The rules, strictly increasing.
     rules: Vec<usize>,
     /// The rules as a bit set, for the superset test.
@@ -131,6 +133,7 @@ impl Trajectory {
     /// `bits` are `rules` as a bit set ([`bitset`]).
     fn new(
         generation: Generation,
+        seed: Option<u64>,
         rules: &[usize],
         bits: Vec<u64>,
         dims: usize,
@@ -138,6 +141,7 @@ impl Trajectory {
     ) -> Trajectory {
         Trajectory {
             generation,
+            seed,
             rules: rules.to_vec(),
             bits,
             dims,
@@ -165,6 +169,11 @@ impl Trajectory {
     /// The outcome of the recorded episode.
     pub fn outcome(&self) -> EpisodeOutcome {
         self.outcome
+    }
+
+    /// The seed of the `reset` it starts from.
+    pub fn seed(&self) -> Option<u64> {
+        self.seed
     }
 
     /// The rules it was recorded on, strictly increasing.
@@ -456,10 +465,11 @@ impl<'a> Run<'a> {
         }
     }
 
-    /// An empty record of the candidate, its rules as `bits`.
-    fn empty(&self, problem: &Problem, bits: Vec<u64>) -> Trajectory {
+    /// An empty record of the candidate from `reset(seed)`, its rules as `bits`.
+    fn empty(&self, problem: &Problem, seed: Option<u64>, bits: Vec<u64>) -> Trajectory {
         Trajectory::new(
             self.generation,
+            seed,
             self.keep,
             bits,
             problem.state_dims(),
@@ -479,7 +489,7 @@ impl<'a> Run<'a> {
         buffers: &mut Buffers,
         seed: Option<u64>,
     ) -> Result<Trajectory, Failure> {
-        let mut out = self.empty(problem, bitset(self.keep, self.engine.len()));
+        let mut out = self.empty(problem, seed, bitset(self.keep, self.engine.len()));
         out.outcome = episode::run(
             problem,
             session,
@@ -515,7 +525,7 @@ impl<'a> Run<'a> {
         removed
             .iter()
             .for_each(|&r| bits[r / 64] &= !(1 << (r % 64)));
-        let mut out = self.empty(problem, bits);
+        let mut out = self.empty(problem, reference.seed, bits);
         out.reserve(reference);
         let n = self.actions.len();
         let mut fresh = vec![Sums::placeholder(); n];
@@ -930,7 +940,7 @@ mod tests {
         let problem = Problem::new(rb).unwrap();
         let mut ev = Evaluator::new(&problem, rb, Backend::Cached).unwrap();
         let all: Vec<usize> = (0..rb.rules.len()).collect();
-        let (_, first) = ev.run_recorded(&problem, &all, None).unwrap();
+        let (_, first) = ev.run_recorded(&problem, 0, &all, None).unwrap();
         let mut reference = first.unwrap();
         for (round, &share) in shares.iter().enumerate() {
             let keep = thin(reference.rules(), &draws[round % draws.len()..], share);
@@ -938,9 +948,9 @@ mod tests {
             let mut active = vec![false; rb.rules.len()];
             keep.iter().for_each(|&r| active[r] = true);
             let full = ev.run_subset(&problem, &active).unwrap();
-            let (_, fresh) = ev.run_recorded(&problem, &keep, None).unwrap();
+            let (_, fresh) = ev.run_recorded(&problem, 0, &keep, None).unwrap();
             let fresh = fresh.unwrap();
-            let (outcome, replayed) = ev.run_recorded(&problem, &keep, Some(&reference)).unwrap();
+            let (outcome, replayed) = ev.run_recorded(&problem, 0, &keep, Some(&reference)).unwrap();
             let replayed = replayed.unwrap();
             prop_assert_eq!(outcome.steps, full.steps);
             prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());
@@ -1018,13 +1028,13 @@ mod tests {
         let problem = Problem::new(rb).unwrap();
         let mut ev = Evaluator::new(&problem, rb, Backend::Cached).unwrap();
         let all: Vec<usize> = (0..rb.rules.len()).collect();
-        let reference = ev.run_recorded(&problem, &all, None).unwrap().1.unwrap();
+        let reference = ev.run_recorded(&problem, 0, &all, None).unwrap().1.unwrap();
         assert_eq!(reference.simulated(), reference.actions().len());
         let (mut decisions, mut simulated) = (0, 0);
         for r in 0..rb.rules.len() {
             let keep: Vec<usize> = all.iter().copied().filter(|&x| x != r).collect();
             let t = ev
-                .run_recorded(&problem, &keep, Some(&reference))
+                .run_recorded(&problem, 0, &keep, Some(&reference))
                 .unwrap()
                 .1
                 .unwrap();

@@ -17,10 +17,21 @@
 //! candidate is the last accepted rule-base without one rule, so its episode costs O(|R|·N)
 //! per step until the greedy action changes. Which trajectory serves (or none) never changes
 //! an outcome, only its cost.
+//!
+//! **Many starts** (docs/friq-spec.md 9). With `reduction_episodes = N > 1` every candidate
+//! runs N greedy episodes, episode i from `reset(episode_seed(seed, i))` ([`Problem::episode_seed`],
+//! the starts `friq evaluate` draws), each at most `reduction_horizon` steps. The N episodes
+//! of a candidate run in parallel on rayon and are combined in start order
+//! ([`Outcome::over`]), so the outcome does not depend on the thread count. Every start keeps
+//! its own recorded trajectories, and an episode replays only against one of its own start:
+//! a candidate costs about N times one replayed episode. When every episode starts in the
+//! same state ([`Problem::fixed_start`]) the N episodes are the same episode: it runs once.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
 
 use super::rules::same_bits;
 use super::{Oracle, Outcome, RuleList};
@@ -28,8 +39,8 @@ use crate::error::{Diagnostics, Error};
 use crate::learn::evaluate::Evaluator as Episodes;
 use crate::learn::problem::Problem;
 use crate::learn::replay::bitset;
-use crate::learn::{Backend, Trajectory};
-use crate::model::{Rule, RuleBase};
+use crate::learn::{Backend, EpisodeOutcome, Trajectory};
+use crate::model::{Rule, RuleBase, SettingName};
 
 /// Greedy episodes of a rule-base's environment.
 pub struct EpisodeOracle {
@@ -41,8 +52,11 @@ pub struct EpisodeOracle {
     /// used by one thread at a time).
     prototype: Mutex<Episodes>,
     pool: Mutex<Vec<Episodes>>,
-    /// Recorded subset episodes, the most recently recorded or used first.
-    trajectories: Mutex<Vec<Arc<Trajectory>>>,
+    /// The judging episodes N (`reduction_episodes`).
+    episodes: usize,
+    /// Per start that runs, the recorded subset episodes from it, the most recently recorded
+    /// or used first.
+    trajectories: Vec<Mutex<Vec<Arc<Trajectory>>>>,
     replay: bool,
     /// Reduction inputs seen, and whether each is the template's rules.
     inputs: Mutex<Vec<(Arc<[Rule]>, bool)>>,
@@ -61,8 +75,13 @@ struct Created {
 
 /// How many recorded episodes the oracle keeps (about `steps·(5N + 2m + 2)·8` bytes each:
 /// 0.9 MB for cart-pole). Enough for every strategy of `--strategy all` to find its current
-/// rule-base's most of the time; a miss costs one full simulation.
+/// rule-base's most of the time; a miss costs one full simulation. With many starts they are
+/// shared out among the starts, [`PER_START`] at least each.
 const TRAJECTORIES: usize = 32;
+
+/// The fewest recorded episodes kept per start: the current rule-base's and those of the
+/// candidates evaluated beside it.
+const PER_START: usize = 4;
 
 impl EpisodeOracle {
     /// The oracle for the rules of `rb` in its environment, with its settings.
@@ -79,7 +98,7 @@ impl EpisodeOracle {
     /// # Errors
     /// As [`EpisodeOracle::new`].
     pub fn with_backend(rb: &RuleBase, backend: Backend) -> Result<EpisodeOracle, Diagnostics> {
-        EpisodeOracle::with_problem(Problem::new(rb)?, rb, backend)
+        EpisodeOracle::with_problem(Problem::new(&judged(rb))?, rb, backend)
     }
 
     /// The oracle for the rules of `rb` in sessions `sessions` opens (an environment outside
@@ -92,7 +111,8 @@ impl EpisodeOracle {
         rb: &RuleBase,
         sessions: crate::learn::problem::SessionFactory,
     ) -> Result<EpisodeOracle, Diagnostics> {
-        EpisodeOracle::with_problem(Problem::with_sessions(rb, sessions)?, rb, Backend::Cached)
+        let problem = Problem::with_sessions(&judged(rb), sessions)?;
+        EpisodeOracle::with_problem(problem, rb, Backend::Cached)
     }
 
     fn with_problem(
@@ -101,13 +121,20 @@ impl EpisodeOracle {
         backend: Backend,
     ) -> Result<EpisodeOracle, Diagnostics> {
         let prototype = Episodes::new(&problem, rb, backend)?;
+        // A whole number from 1, checked with the other settings by the problem.
+        let episodes = rb
+            .settings
+            .number(SettingName::ReductionEpisodes)
+            .map_or(1, |n| n as usize);
+        let starts = if problem.fixed_start() { 1 } else { episodes };
         Ok(EpisodeOracle {
             problem,
             template: rb.clone(),
             backend,
             prototype: Mutex::new(prototype),
             pool: Mutex::new(Vec::new()),
-            trajectories: Mutex::new(Vec::new()),
+            episodes,
+            trajectories: (0..starts).map(|_| Mutex::new(Vec::new())).collect(),
             replay: true,
             inputs: Mutex::new(Vec::new()),
             created: Mutex::new(Created::default()),
@@ -192,19 +219,29 @@ impl EpisodeOracle {
 }
 
 impl EpisodeOracle {
-    /// The episode of the input rules `keep` (strictly increasing), by replay when a kept
-    /// trajectory of a superset serves (see the module documentation). O(n/64) per kept
-    /// trajectory to choose.
-    fn subset(&self, keep: &[usize]) -> Result<crate::learn::EpisodeOutcome, Error> {
+    /// The judging episodes N (`reduction_episodes`, default 1).
+    pub fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    /// The episode from start `start` of the input rules `keep` (strictly increasing), by
+    /// replay when a kept trajectory of a superset from that start serves (see the module
+    /// documentation). O(n/64) per kept trajectory to choose.
+    fn subset(&self, keep: &[usize], start: usize) -> Result<EpisodeOutcome, Error> {
         let n = self.template.rules.len();
         if !self.replay {
             let mut active = vec![false; n];
             keep.iter().for_each(|&r| active[r] = true);
-            return self.with_pooled(|ev| ev.run_subset(&self.problem, &active));
+            let seed = self.problem.episode_seed(start);
+            return self.with_pooled(|ev| {
+                ev.run_episode(&self.problem, Some(&active), seed, None)
+                    .map_err(|f| f.into_error(start + 1))
+            });
         }
         let bits = bitset(keep, n);
+        let trajectories = &self.trajectories[start];
         let reference = {
-            let mut kept = self.trajectories.lock().expect("no panics while locked");
+            let mut kept = trajectories.lock().expect("no panics while locked");
             let best = kept
                 .iter()
                 .enumerate()
@@ -218,42 +255,103 @@ impl EpisodeOracle {
                 t
             })
         };
-        let (outcome, recorded) =
-            self.with_pooled(|ev| ev.run_recorded(&self.problem, keep, reference.as_deref()))?;
+        let (outcome, recorded) = self.with_pooled(|ev| {
+            ev.run_recorded(&self.problem, start, keep, reference.as_deref())
+        })?;
         if let Some(t) = recorded {
-            let mut kept = self.trajectories.lock().expect("no panics while locked");
+            let per_start = (TRAJECTORIES / self.trajectories.len()).max(PER_START);
+            let mut kept = trajectories.lock().expect("no panics while locked");
             kept.insert(0, Arc::new(t));
-            kept.truncate(TRAJECTORIES);
+            kept.truncate(per_start);
         }
         Ok(outcome)
     }
-}
 
-impl Oracle for EpisodeOracle {
-    fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error> {
+    /// How a candidate runs on the shared engine, decided once for all its episodes; `None`
+    /// when it needs an engine of its own.
+    fn route<'r>(&self, rules: &'r RuleList) -> Option<Route<'r>> {
         let fast = rules
             .input_subset()
             .filter(|_| self.is_template(rules.input()))
             .map(Cow::Borrowed);
         let slow = || subset_of(&self.template.rules, rules).map(Cow::Owned);
-        let order = || self.ordered(rules).map(Err);
-        let o = match fast.or_else(slow).map(Ok).or_else(order) {
-            Some(Ok(keep)) => self.subset(&keep)?,
-            Some(Err(order)) => self.with_pooled(|ev| {
+        match fast.or_else(slow) {
+            Some(keep) => Some(Route::Subset(keep)),
+            None => self.ordered(rules).map(Route::Ordered),
+        }
+    }
+
+    /// The episode from start `start` of a candidate routed as `route`.
+    fn run_from(&self, route: &Route<'_>, start: usize) -> Result<EpisodeOutcome, Error> {
+        match route {
+            Route::Subset(keep) => self.subset(keep, start),
+            Route::Ordered(order) => self.with_pooled(|ev| {
                 let created = self.created.lock().expect("no panics while locked");
                 let from = ev.engine().len() - self.template.rules.len();
                 ev.push_rules(&created.rules[from..])
                     .expect("created rules are checked to load");
                 drop(created);
-                ev.run_ordered(&self.problem, &order)
-            })?,
-            None => {
-                let mut rb = self.template.clone();
-                rb.rules = rules.to_rules();
-                Episodes::new(&self.problem, &rb, self.backend)?.run(&self.problem)?
-            }
+                ev.run_ordered(&self.problem, start, order)
+            }),
+        }
+    }
+
+    /// The episodes of a candidate on an engine of its own (one engine for all its starts,
+    /// run in start order).
+    fn run_own(&self, rules: &RuleList, starts: usize) -> Result<Vec<EpisodeOutcome>, Error> {
+        let mut rb = self.template.clone();
+        rb.rules = rules.to_rules();
+        let mut ev = Episodes::new(&self.problem, &rb, self.backend)?;
+        (0..starts)
+            .map(|i| {
+                ev.run_episode(&self.problem, None, self.problem.episode_seed(i), None)
+                    .map_err(|f| f.into_error(i + 1))
+            })
+            .collect()
+    }
+}
+
+/// How a candidate's episodes run on the shared engine and cache (see the module
+/// documentation).
+enum Route<'r> {
+    /// Input rules, by their indices, by replay.
+    Subset(Cow<'r, [usize]>),
+    /// Input and created rules in this order.
+    Ordered(Vec<usize>),
+}
+
+/// The rule-base the judging episodes run: `rb` with `max_steps` set to `reduction_horizon`
+/// when it is given (docs/friq-spec.md 9).
+fn judged(rb: &RuleBase) -> Cow<'_, RuleBase> {
+    match rb.settings.get(SettingName::ReductionHorizon) {
+        Some(h) => {
+            let mut rb = rb.clone();
+            rb.settings.set(SettingName::MaxSteps, h);
+            Cow::Owned(rb)
+        }
+        None => Cow::Borrowed(rb),
+    }
+}
+
+impl Oracle for EpisodeOracle {
+    /// N episodes from the run's first N starts, in parallel when N > 1 (one when every
+    /// episode starts in the same state). O(N) episodes.
+    fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error> {
+        let starts = self.trajectories.len();
+        let route = self.route(rules);
+        let mut runs = match route {
+            None => self.run_own(rules, starts)?,
+            Some(route) if starts == 1 => vec![self.run_from(&route, 0)?],
+            Some(route) => (0..starts)
+                .into_par_iter()
+                .map(|i| self.run_from(&route, i))
+                .collect::<Result<Vec<_>, Error>>()?,
         };
-        Ok(Outcome::from(o))
+        if runs.len() < self.episodes {
+            // A fixed start: every episode is the first.
+            runs = vec![runs[0]; self.episodes];
+        }
+        Ok(Outcome::over(&runs).expect("at least one episode"))
     }
 }
 

@@ -95,9 +95,11 @@ impl Outcome {
         if n == 0 {
             return None;
         }
+        if let [one] = episodes {
+            return Some(Outcome::from(*one));
+        }
         let total_steps: usize = episodes.iter().map(|e| e.steps).sum();
-        // Summed in order from 0.0, as `friq evaluate` sums its mean: one episode gives its
-        // own reward exactly (0.0 + r = r, r / 1 = r).
+        // Summed in start order from 0.0, as `friq evaluate` sums its mean.
         let reward = episodes.iter().fold(0.0, |sum, e| sum + e.reward) / n as f64;
         Some(Outcome {
             steps: (total_steps + n / 2) / n,
@@ -136,6 +138,26 @@ impl Outcome {
     /// The steps of all episodes together.
     pub fn total_steps(&self) -> usize {
         self.total_steps
+    }
+}
+
+/// "412 steps, reward -10311.2"; over many starts "success 18/20, mean 873.45 steps, mean
+/// reward 873.45".
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let num = crate::number::format;
+        if self.episodes > 1 {
+            write!(
+                f,
+                "success {}/{}, mean {} steps, mean reward {}",
+                self.successes,
+                self.episodes,
+                num(self.mean_steps()),
+                num(self.reward)
+            )
+        } else {
+            write!(f, "{} steps, reward {}", self.steps, num(self.reward))
+        }
     }
 }
 

@@ -8,7 +8,6 @@ use super::Outcome;
 use super::rules::{RuleId, RuleList};
 use super::strategy::Strategy;
 use crate::model::Rule;
-use crate::number::format as num;
 
 /// What a trial changed, relative to the current rule-base.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,20 +114,10 @@ impl Trial {
         }
     }
 
-    /// "412 steps, reward -10311.2", over many starts "success 18/20, mean 873.45 steps,
-    /// mean reward 873.45", or "no episode".
+    /// The outcome ([`Outcome`]'s words) or "no episode".
     pub fn outcome_text(&self) -> String {
-        match self.outcome {
-            Some(o) if o.episodes() > 1 => format!(
-                "success {}/{}, mean {} steps, mean reward {}",
-                o.successes(),
-                o.episodes(),
-                num(o.mean_steps()),
-                num(o.reward)
-            ),
-            Some(o) => format!("{} steps, reward {}", o.steps, num(o.reward)),
-            None => "no episode".into(),
-        }
+        self.outcome
+            .map_or_else(|| "no episode".into(), |o| o.to_string())
     }
 }
 

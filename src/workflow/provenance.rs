@@ -230,6 +230,18 @@ pub(super) fn reduced_rulebase(
     let then = report
         .secondary
         .map_or(String::new(), |s| format!(" --then {s}"));
+    let (before, after) = (&report.before, &report.after);
+    // Judged on many starts (docs/friq-spec.md 9): the means, and the success counts.
+    let starts = if before.episodes() > 1 {
+        format!(
+            " Over {} starts: success {} -> {}.",
+            before.episodes(),
+            before.successes(),
+            after.successes()
+        )
+    } else {
+        String::new()
+    };
     let stopped = if report.stopped() {
         " Interrupted: the result is what was accepted so far."
     } else {
@@ -238,7 +250,7 @@ pub(super) fn reduced_rulebase(
     drop_pairing(&mut out.comments, LogKind::Reduction);
     out.comments.push(format!(
         "{REDUCED}{}{then}` (docs/friq-spec.md 5, strategy {}): {} -> {} \
-         rules; compat {}, reduction_tolerance {}; steps {} -> {}, reward {} -> {}.{stopped}",
+         rules; compat {}, reduction_tolerance {}; steps {} -> {}, reward {} -> {}.{starts}{stopped}",
         report.strategy,
         report.strategy.number(),
         report.input_rules,
