@@ -343,3 +343,200 @@ fn friq_list_strategies_numbers_them_as_the_spec() {
     );
     assert!(stdout.starts_with(" 1  min-q"));
 }
+
+/// The learned cart-pole rule-base (182 rules) with starts drawn near (1, 0, 0, 0), any reward
+/// change accepted, and starts from `seed` (episode 1 from seed 1 balances; 7 of the first
+/// 20 do).
+fn cartpole_near_start(episodes: usize) -> RuleBase {
+    use friq::model::Start;
+    let mut rb = with(
+        constructed("cartpole"),
+        &[
+            tolerance(f64::INFINITY),
+            (SettingName::Seed, SettingValue::Number(1.0)),
+            (
+                SettingName::ReductionEpisodes,
+                SettingValue::Number(episodes as f64),
+            ),
+        ],
+    );
+    let ranges = [(0.5, 1.5), (-0.2, 0.2), (-0.05, 0.05), (-0.2, 0.2)];
+    for (d, (low, high)) in rb.states.iter_mut().zip(ranges) {
+        d.start = Some(Start::Uniform { low, high });
+    }
+    rb
+}
+
+#[test]
+fn many_starts_refuse_removals_that_one_start_accepts() {
+    let one = cartpole_near_start(1);
+    let (single, _, _) = reduce_with(&one, Strategy::MinQ);
+    assert_eq!(single.before.episodes(), 1);
+    let many = cartpole_near_start(20);
+    let (report, oracle, _) = reduce_with(&many, Strategy::MinQ);
+    let before = report.before;
+    assert_eq!((before.episodes(), before.successes()), (20, 7));
+    // One start's MIN_Q keeps fewer rules, and they fail more of the 20 starts than the input.
+    let judged = oracle.evaluate(&single.result).unwrap();
+    assert!(single.rules().len() < report.rules().len(), "{single:?}");
+    assert!(judged.successes() < before.successes(), "{judged:?}");
+    // The 20 starts' result keeps the input's success rate and reruns as reported.
+    let again = oracle.evaluate(&report.result).unwrap();
+    assert_eq!(again, report.after);
+    assert!(again.successes() >= before.successes(), "{again:?}");
+    assert!(report.rules().len() < 182);
+    // Every accepted trial held the rate; some removals were refused for it alone.
+    for t in report.trials.iter().filter(|t| t.accepted()) {
+        assert!(t.outcome.unwrap().successes() >= 7, "{t:?}");
+    }
+    assert!(
+        report
+            .trials
+            .iter()
+            .any(|t| t.verdict == reduce::Verdict::SuccessRateFell)
+    );
+    // A rate set by hand replaces the input's: 0 accepts every non-empty candidate.
+    let any = with(
+        &many,
+        &[(
+            SettingName::ReductionSuccessRate,
+            SettingValue::Number(0.0),
+        )],
+    );
+    let (lax, _, _) = reduce_with(&any, Strategy::MinQ);
+    assert_eq!(lax.rules().len(), 1);
+}
+
+#[test]
+fn friq_reduce_on_many_starts_is_the_same_on_1_and_4_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("near.frb");
+    std::fs::write(&input, friq::language::print(&cartpole_near_start(12))).unwrap();
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("out{threads}.frb"));
+        let o = Command::new(env!("CARGO_BIN_EXE_friq"))
+            .args(["reduce", &input.display().to_string(), "-s", "max-q", "-o"])
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8(o.stdout).unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let log = std::fs::read_to_string(out.with_extension("reduce.csv")).unwrap();
+        (std::fs::read_to_string(&out).unwrap(), log, stdout)
+    };
+    let (rb1, log1, stdout) = run("1");
+    let (rb4, log4, _) = run("4");
+    assert_eq!(rb1, rb4, "the rule file");
+    assert_eq!(log1, log4, "the trial log");
+    assert!(
+        log1.starts_with(&format!("{}\n", friq::logs::REDUCTION_STARTS_HEADER)),
+        "{log1}"
+    );
+    assert!(log1.lines().nth(1).unwrap().ends_with(",12"), "{log1}");
+    assert!(stdout.contains("before: success "), "{stdout}");
+    assert!(stdout.contains("a lower success rate than required"), "{stdout}");
+    assert!(rb1.contains("Over 12 starts: success "), "{rb1}");
+}
+
+#[test]
+fn judging_settings_are_checked_where_they_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = friq::language::print(constructed("mountaincar"));
+    let bad = text.replace(
+        "    reduction_tolerance = 0\n",
+        "    reduction_tolerance = 0\n    reduction_episodes = 0\n    reduction_success_rate = 1.5\n",
+    );
+    assert_ne!(bad, text);
+    let path = dir.path().join("bad.frb");
+    std::fs::write(&path, &bad).unwrap();
+    let (code, _, stderr) = friq(&["check", &path.display().to_string()]);
+    assert_eq!(code, 1, "{stderr}");
+    let line = |s: &str| bad.lines().position(|l| l.contains(s)).unwrap() + 1;
+    for (setting, message) in [
+        (
+            "reduction_episodes",
+            "`reduction_episodes` must be a whole number from 1, got 0",
+        ),
+        (
+            "reduction_success_rate",
+            "`reduction_success_rate` must be in [0, 1], got 1.5",
+        ),
+    ] {
+        assert!(stderr.contains(&format!("error: {message}")), "{stderr}");
+        assert!(
+            stderr.contains(&format!("bad.frb:{}:", line(setting))),
+            "{setting} located: {stderr}"
+        );
+    }
+    let input = write_input(dir.path(), "mountaincar");
+    let (code, _, stderr) = friq(&[
+        "reduce",
+        &input,
+        "-s",
+        "min-q",
+        "--set",
+        "reduction_horizon=2.5",
+        "-o",
+        "x.frb",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("`reduction_horizon` must be a whole number from 1, got 2.5"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn reduction_horizon_bounds_the_judging_episodes() {
+    let rb = constructed("cartpole");
+    let short = with(
+        rb,
+        &[(SettingName::ReductionHorizon, SettingValue::Number(50.0))],
+    );
+    let all = friq::reduce::RuleList::numbered(&rb.rules);
+    let full = EpisodeOracle::new(rb).unwrap().evaluate(&all).unwrap();
+    let cut = EpisodeOracle::new(&short).unwrap().evaluate(&all).unwrap();
+    assert_eq!((full.steps, cut.steps), (1000, 50));
+    assert!(cut.reward < full.reward, "{cut:?} {full:?}");
+}
+
+/// Acrobot's goal by mode, on the seed's constant torque (every q equal: the first action):
+/// the reference's test ends the episode with the arm folded, the tip below one link above
+/// the bar; the clean goal only when the tip is above it (Sutton and Barto, Gymnasium).
+#[test]
+fn acrobot_reaches_its_goal_by_the_tip_height_in_clean_mode() {
+    use friq::env::Environment;
+    use friq::env::acrobot::{Acrobot, reference_grids};
+    use friq::learn::{Evaluator, Problem};
+    let tip = |s: &[f64]| -s[0].cos() - (s[0] + s[1]).cos();
+    let seed = load(&root().join("rulebases/acrobot.frb"));
+    let mut steps = Vec::new();
+    for mode in ["reference", "clean"] {
+        let rb = with(&seed, &[compat(mode)]);
+        let problem = Problem::new(&rb).unwrap();
+        let mut ev = Evaluator::new(&problem, &rb, Backend::Cached).unwrap();
+        let mut last = None;
+        let mut trace = |r: &friq::learn::StepRecord<'_>| {
+            last = Some((r.state.to_vec(), r.action_value));
+        };
+        let o = ev
+            .run_traced(&problem, None, problem.episode_seed(0), Some(&mut trace))
+            .unwrap();
+        assert!(o.steps < 1000, "{mode}: the goal ends the episode, {o:?}");
+        // The goal's reward (1000) on the last step, -10 on every other.
+        assert_eq!(o.reward, 1000.0 - 10.0 * (o.steps - 1) as f64, "{mode}");
+        let (state, torque) = last.unwrap();
+        let mut next = [0.0; 4];
+        Acrobot::new(&reference_grids())
+            .unwrap()
+            .step(&state, torque, &mut next);
+        let height = tip(&next);
+        match mode {
+            "reference" => assert!(height <= 1.0, "folded: tip height {height}"),
+            _ => assert!(height > 1.0, "tip height {height}"),
+        }
+        steps.push(o.steps);
+    }
+    assert_ne!(steps[0], steps[1], "the clean goal is a different test");
+}
