@@ -615,7 +615,9 @@ mod tests {
         let text = log.to_csv();
         assert_eq!(
             text,
-            format!("{REDUCTION_STARTS_HEADER}\n1,0,true,873,873.45,3,18,20\n2,3,false,none,none,3,none,none\n")
+            format!(
+                "{REDUCTION_STARTS_HEADER}\n1,0,true,873,873.45,3,18,20\n2,3,false,none,none,3,none,none\n"
+            )
         );
         let read = ReductionLog::parse(&Source::new("r.csv", text)).unwrap();
         assert_eq!(read, log);

@@ -25,7 +25,8 @@ const SEEDS: [(&str, &str); 4] = [
 /// runs), with the weight cache and, as the baseline measured in the same run, without it.
 /// Prints episodes/s and steps/s of the cached run and the speed-up; checks that both give
 /// the same rule-base. The reduction section times every strategy on every constructed
-/// rule-base as a ratio to uncached MIN_Q. The scaling section (only when asked for) times
+/// rule-base as a ratio to uncached MIN_Q; the judging section times MIN_Q judged on 20
+/// starts against 1 start. The scaling section (only when asked for) times
 /// infer, one episode and MIN_Q against the number of rules and of state dimensions. The
 /// process section (only when asked for) times process environments in Python, and the
 /// gymnasium section (only when asked for) times the Gymnasium-exact presets against
@@ -47,6 +48,8 @@ enum Section {
     Construction,
     /// Every reduction strategy (`friq reduce`).
     Reduction,
+    /// Reduction candidates judged on 20 starts against 1 (`reduction_episodes`).
+    Judging,
     /// Time and memory against rule count and state dimensions, on synthetic rule-bases.
     Scaling,
     /// Steps/s of process environments (Python, `env serve`) and friq's share of a step.
@@ -68,6 +71,14 @@ pub fn run(args: Args) -> i32 {
     let reduction = || {
         if wants(Section::Reduction) {
             super::bench_reduce::reduction(&SEEDS, args.repeat)
+        } else {
+            Ok(())
+        }
+    };
+    let judging = || {
+        if wants(Section::Judging) {
+            outln!("")?;
+            super::bench_reduce::judging(SEEDS[0].1, args.repeat)
         } else {
             Ok(())
         }
@@ -95,6 +106,7 @@ pub fn run(args: Args) -> i32 {
     };
     match construction()
         .and_then(|()| reduction())
+        .and_then(|()| judging())
         .and_then(|()| scaling())
         .and_then(|()| process())
         .and_then(|()| gymnasium())

@@ -950,7 +950,9 @@ mod tests {
             let full = ev.run_subset(&problem, &active).unwrap();
             let (_, fresh) = ev.run_recorded(&problem, 0, &keep, None).unwrap();
             let fresh = fresh.unwrap();
-            let (outcome, replayed) = ev.run_recorded(&problem, 0, &keep, Some(&reference)).unwrap();
+            let (outcome, replayed) = ev
+                .run_recorded(&problem, 0, &keep, Some(&reference))
+                .unwrap();
             let replayed = replayed.unwrap();
             prop_assert_eq!(outcome.steps, full.steps);
             prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());

@@ -370,6 +370,33 @@ mod tests {
     }
 
     #[test]
+    fn judging_settings_are_optional_and_checked() {
+        use SettingName::*;
+        for name in [ReductionEpisodes, ReductionHorizon, ReductionSuccessRate] {
+            assert!(!name.is_required(), "{name}");
+            assert_eq!(
+                name.default_value(),
+                None,
+                "{name}: defaults come from the run"
+            );
+        }
+        let check = |name: SettingName, v: f64| name.check(&SettingValue::Number(v));
+        assert!(check(ReductionEpisodes, 20.0).is_ok());
+        assert_eq!(
+            check(ReductionEpisodes, 0.0).unwrap_err(),
+            "`reduction_episodes` must be a whole number from 1, got 0"
+        );
+        assert!(check(ReductionHorizon, 10.5).is_err());
+        assert!(
+            check(ReductionSuccessRate, 0.0).is_ok() && check(ReductionSuccessRate, 1.0).is_ok()
+        );
+        assert_eq!(
+            check(ReductionSuccessRate, 1.5).unwrap_err(),
+            "`reduction_success_rate` must be in [0, 1], got 1.5"
+        );
+    }
+
+    #[test]
     fn set_keeps_canonical_order() {
         let mut s = Settings::default();
         s.set(SettingName::Seed, SettingValue::Number(3.0));

@@ -255,9 +255,8 @@ impl EpisodeOracle {
                 t
             })
         };
-        let (outcome, recorded) = self.with_pooled(|ev| {
-            ev.run_recorded(&self.problem, start, keep, reference.as_deref())
-        })?;
+        let (outcome, recorded) = self
+            .with_pooled(|ev| ev.run_recorded(&self.problem, start, keep, reference.as_deref()))?;
         if let Some(t) = recorded {
             let per_start = (TRAJECTORIES / self.trajectories.len()).max(PER_START);
             let mut kept = trajectories.lock().expect("no panics while locked");

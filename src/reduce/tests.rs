@@ -519,3 +519,123 @@ fn min_q_ends_exactly_at_its_iteration_cap() {
     assert_eq!(r.rules().len(), 1);
     assert!(r.events.is_empty(), "{:?}", r.events);
 }
+
+/// Four episodes: one per rule among the four largest |q| that is left (each "holds" one
+/// start), reward 10 per success and -10 per failure, 5 steps each; `extra` steps per
+/// episode for every rule left (more rules, longer episodes: steps are not judged).
+fn four_starts(rules: &[Rule]) -> Outcome {
+    let holds = |q: f64| rules.iter().any(|r| r.q == q);
+    let episodes: Vec<crate::learn::EpisodeOutcome> = [90.0, -80.0, 60.0, -40.0]
+        .into_iter()
+        .map(|q| {
+            let success = holds(q);
+            crate::learn::EpisodeOutcome {
+                steps: 5 + rules.len(),
+                reward: if success { 10.0 } else { -10.0 },
+                success,
+            }
+        })
+        .collect();
+    Outcome::over(&episodes).unwrap()
+}
+
+fn starts_setup(tolerance: f64, success_rate: Option<f64>) -> ReduceConfig {
+    let criteria = Criteria {
+        success_above: 0.0,
+        tolerance,
+        compat: Compat::Reference,
+        success_rate,
+    };
+    ReduceConfig::new(criteria, vec![(-1.0, 1.0); 3]).unwrap()
+}
+
+#[test]
+fn many_starts_accept_a_candidate_while_its_success_rate_holds() {
+    let r = reduce(
+        &eight(),
+        Strategy::MinQ,
+        &starts_setup(f64::INFINITY, None),
+        &four_starts,
+    );
+    assert_eq!((r.before.episodes(), r.before.successes()), (4, 4));
+    assert_eq!(qs(&r), [-80.0, 60.0, 90.0, -40.0]);
+    // The four needed rules were refused for the rate alone; fewer steps or more do not
+    // matter (the reference's steps tests do not apply).
+    let refused = r
+        .trials
+        .iter()
+        .filter(|t| t.verdict == Verdict::SuccessRateFell)
+        .count();
+    assert_eq!(refused, 4);
+    assert_eq!(r.after.successes(), 4);
+    assert_eq!(r.after.mean_steps(), 9.0);
+    assert!(r.story(&["s".into()]).contains(
+        "removal rejected at trial 9: success 3/4, mean 8 steps, mean reward 5, a lower success rate than required"
+    ));
+    let csv = crate::logs::ReductionLog::from_report(&r).to_csv();
+    assert!(
+        csv.starts_with(&format!(
+            "{}\n1,0,true,13,10,8,4,4\n",
+            crate::logs::REDUCTION_STARTS_HEADER
+        )),
+        "{csv}"
+    );
+    // A rate set by hand: half the starts may go; a tolerance of 0 then refuses the lower
+    // mean reward.
+    let half = reduce(
+        &eight(),
+        Strategy::MinQ,
+        &starts_setup(f64::INFINITY, Some(0.5)),
+        &four_starts,
+    );
+    assert_eq!(half.rules().len(), 2);
+    assert_eq!(half.after.success_rate(), 0.5);
+    let exact = reduce(
+        &eight(),
+        Strategy::MinQ,
+        &starts_setup(0.0, Some(0.5)),
+        &four_starts,
+    );
+    assert_eq!(exact.rules().len(), 4);
+    assert!(
+        exact
+            .trials
+            .iter()
+            .any(|t| t.verdict == Verdict::RewardChanged)
+    );
+}
+
+#[test]
+fn one_episode_outcomes_are_the_episode_bit_for_bit() {
+    let e = crate::learn::EpisodeOutcome {
+        steps: 412,
+        reward: -0.0,
+        success: false,
+    };
+    let one = Outcome::over(&[e]).unwrap();
+    assert_eq!(one, Outcome::from(e));
+    assert_eq!(one.reward.to_bits(), (-0.0f64).to_bits());
+    assert_eq!(one.to_string(), "412 steps, reward -0");
+    assert!(Outcome::over(&[]).is_none());
+    let f = crate::learn::EpisodeOutcome {
+        steps: 3,
+        reward: 1.5,
+        success: true,
+    };
+    let two = Outcome::over(&[e, f, f]).unwrap();
+    assert_eq!(
+        (two.episodes(), two.successes(), two.total_steps()),
+        (3, 2, 418)
+    );
+    assert_eq!((two.steps, two.mean_reward()), (139, 1.0));
+    assert!(
+        ReduceConfig::new(
+            Criteria {
+                success_rate: Some(1.5),
+                ..starts_setup(0.0, None).criteria()
+            },
+            vec![]
+        )
+        .is_err()
+    );
+}

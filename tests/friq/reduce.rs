@@ -398,10 +398,7 @@ fn many_starts_refuse_removals_that_one_start_accepts() {
     // A rate set by hand replaces the input's: 0 accepts every non-empty candidate.
     let any = with(
         &many,
-        &[(
-            SettingName::ReductionSuccessRate,
-            SettingValue::Number(0.0),
-        )],
+        &[(SettingName::ReductionSuccessRate, SettingValue::Number(0.0))],
     );
     let (lax, _, _) = reduce_with(&any, Strategy::MinQ);
     assert_eq!(lax.rules().len(), 1);
@@ -435,7 +432,10 @@ fn friq_reduce_on_many_starts_is_the_same_on_1_and_4_threads() {
     );
     assert!(log1.lines().nth(1).unwrap().ends_with(",12"), "{log1}");
     assert!(stdout.contains("before: success "), "{stdout}");
-    assert!(stdout.contains("a lower success rate than required"), "{stdout}");
+    assert!(
+        stdout.contains("a lower success rate than required"),
+        "{stdout}"
+    );
     assert!(rb1.contains("Over 12 starts: success "), "{rb1}");
 }
 
