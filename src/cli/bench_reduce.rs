@@ -9,8 +9,9 @@
 //!
 //! The judging table times judging on many starts (`reduction_episodes`, docs/friq-spec.md 9):
 //! cart-pole's MIN_Q with any reward change from starts drawn near (1, 0, 0, 0), judged on
-//! N = 1 and on N = 20 starts in the same run. Its target: N = 20 costs at most about 20
-//! times N = 1 per candidate.
+//! N = 1 and on N = 20 starts in the same run, with and without replay, per trial in units
+//! of one simulated episode. Its target: N = 20 costs at most about 20 episodes per
+//! candidate.
 
 use std::time::{Duration, Instant};
 
@@ -56,66 +57,57 @@ pub fn reduction(seeds: &[(&str, &str)], repeat: u32) -> Result<(), Diagnostics>
 /// The start ranges of the judging table, per cart-pole state: near (1, 0, 0, 0).
 const NEAR_START: [(f64, f64); 4] = [(0.5, 1.5), (-0.2, 0.2), (-0.05, 0.05), (-0.2, 0.2)];
 
+/// The seed of the judging table's starts: the first start balances with the learned 182
+/// rules, so MIN_Q judged on that one start reduces too.
+const JUDGING_SEED: f64 = 1.0;
+
 /// Print the judging table: MIN_Q on the rule-base learned from the cart-pole seed `seed`,
-/// judged on 1 and on 20 starts, per candidate, as a ratio to one start.
+/// judged on 1 and on 20 starts, with and without replay. The unit is the cost of one
+/// simulated episode per candidate (N = 1 without replay, measured in the same run).
 pub fn judging(seed: &str, repeat: u32) -> Result<(), Diagnostics> {
     use crate::model::{SettingName, SettingValue, Start};
     let (cartpole, _) = learn::train(&language::parse_str("cartpole", seed)?, Backend::Cached)?;
     let judged = |episodes: usize| {
         let mut rb = cartpole.clone();
-        rb.settings.set(
-            SettingName::ReductionTolerance,
-            SettingValue::Number(f64::INFINITY),
-        );
-        rb.settings.set(
-            SettingName::ReductionEpisodes,
-            SettingValue::Number(episodes as f64),
-        );
+        let mut set = |name, v| rb.settings.set(name, SettingValue::Number(v));
+        set(SettingName::ReductionTolerance, f64::INFINITY);
+        set(SettingName::ReductionEpisodes, episodes as f64);
+        set(SettingName::Seed, JUDGING_SEED);
         for (d, (low, high)) in rb.states.iter_mut().zip(NEAR_START) {
             d.start = Some(Start::Uniform { low, high });
         }
         rb
     };
     outln!(
-        "judging on N starts (cart-pole MIN_Q, any reward change, starts near (1, 0, 0, 0)): \
-         seconds, trials, ms per trial, per-trial cost as a ratio to N = 1 and that ratio / N"
+        "judging on N starts (cart-pole MIN_Q, any reward change, starts near (1, 0, 0, 0), \
+         seed {JUDGING_SEED}): seconds, trials, ms per trial, and the cost per trial in simulated \
+         episodes (the first row's ms/trial)"
     )?;
     outln!(
-        "{:<28} {:>10} {:>7} {:>10} {:>9} {:>9} {:>12}",
-        "judging",
-        "seconds",
-        "trials",
-        "ms/trial",
-        "ratio",
-        "ratio/N",
-        "rules, rate"
+        "{:<20} {:>9} {:>7} {:>9} {:>14} {:>12}",
+        "judging", "seconds", "trials", "ms/trial", "episodes/trial", "rules, rate"
     )?;
-    let mut one = None;
+    let mut unit = None;
     for (episodes, mode, what) in [
+        (1, Mode::NoReplay, "N = 1, no replay"),
         (1, Mode::Replay, "N = 1, replay"),
-        (20, Mode::Replay, "N = 20, replay"),
         (20, Mode::NoReplay, "N = 20, no replay"),
+        (20, Mode::Replay, "N = 20, replay"),
     ] {
         let rb = judged(episodes);
         let setup = ReduceConfig::from_rulebase(&rb)?;
         let (time, report) = best_of(&rb, Strategy::MinQ, &setup, mode, repeat)?;
         let per_trial = time.as_secs_f64() / report.trials.len() as f64;
-        let base = *one.get_or_insert(per_trial);
+        let unit = *unit.get_or_insert(per_trial);
         let after = report.after;
         outln!(
-            "{:<28} {:>10.4} {:>7} {:>10.3} {:>9.2} {:>9.2} {:>12}",
+            "{:<20} {:>9.4} {:>7} {:>9.3} {:>14.2} {:>12}",
             what,
             time.as_secs_f64(),
             report.trials.len(),
             per_trial * 1e3,
-            per_trial / base,
-            per_trial / base / episodes as f64,
-            format!(
-                "{}, {}/{}",
-                report.rules().len(),
-                after.successes(),
-                after.episodes()
-            )
+            per_trial / unit,
+            format!("{}, {}/{}", report.rules().len(), after.successes(), after.episodes())
         )?;
     }
     Ok(())
