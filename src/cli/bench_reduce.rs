@@ -85,7 +85,12 @@ pub fn judging(seed: &str, repeat: u32) -> Result<(), Diagnostics> {
     )?;
     outln!(
         "{:<20} {:>9} {:>7} {:>9} {:>14} {:>12}",
-        "judging", "seconds", "trials", "ms/trial", "episodes/trial", "rules, rate"
+        "judging",
+        "seconds",
+        "trials",
+        "ms/trial",
+        "episodes/trial",
+        "rules, rate"
     )?;
     let mut unit = None;
     for (episodes, mode, what) in [
@@ -107,7 +112,12 @@ pub fn judging(seed: &str, repeat: u32) -> Result<(), Diagnostics> {
             report.trials.len(),
             per_trial * 1e3,
             per_trial / unit,
-            format!("{}, {}/{}", report.rules().len(), after.successes(), after.episodes())
+            format!(
+                "{}, {}/{}",
+                report.rules().len(),
+                after.successes(),
+                after.episodes()
+            )
         )?;
     }
     Ok(())
