@@ -224,9 +224,13 @@ fn compare(
 ) -> Result<i32, Diagnostics> {
     let start = Instant::now();
     let runs = workflow::reduce_all(rb, config, dir)?;
+    // Judged on many starts (docs/friq-spec.md 9): mean steps and reward, and a success column.
+    let starts = runs
+        .iter()
+        .any(|(_, r, _)| r.as_ref().is_ok_and(|r| r.report.after.episodes() > 1));
     let mut rows = Vec::new();
     for (s, result, time) in &runs {
-        let cells = match result {
+        let mut cells = match result {
             Ok(Reduced { report: r, .. }) => vec![
                 r.rules().len().to_string(),
                 r.after.steps.to_string(),
@@ -234,13 +238,33 @@ fn compare(
             ],
             Err(d) => vec![format!("error: {d}"), String::new(), String::new()],
         };
+        if starts {
+            cells.push(match result {
+                Ok(Reduced { report: r, .. }) => {
+                    format!("{}/{}", r.after.successes(), r.after.episodes())
+                }
+                Err(_) => String::new(),
+            });
+        }
         let mut row = vec![s.number().to_string(), s.name().to_string()];
         row.extend(cells);
         row.push(format!("{:.2}", time.as_secs_f64()));
         rows.push(row);
     }
-    let header = ["#", "strategy", "rules after", "steps", "reward", "seconds"];
-    let mut text = table(&header, &rows, format);
+    let header: &[&str] = if starts {
+        &[
+            "#",
+            "strategy",
+            "rules after",
+            "mean steps",
+            "mean reward",
+            "success",
+            "seconds",
+        ]
+    } else {
+        &["#", "strategy", "rules after", "steps", "reward", "seconds"]
+    };
+    let mut text = table(header, &rows, format);
     text.push_str(&format!(
         "input: {} rules; {} strategies in {:.2} s\n",
         rb.rules.len(),

@@ -540,3 +540,31 @@ fn acrobot_reaches_its_goal_by_the_tip_height_in_clean_mode() {
     }
     assert_ne!(steps[0], steps[1], "the clean goal is a different test");
 }
+
+#[test]
+fn friq_reduce_all_on_many_starts_adds_the_success_rate() {
+    // Mountain car always starts at s0: its three episodes are one, run once.
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(dir.path(), "mountaincar");
+    let (code, stdout, stderr) = friq(&[
+        "reduce",
+        &input,
+        "--strategy",
+        "all",
+        "--set",
+        "reduction_episodes=3",
+        "--format",
+        "md",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let header = stdout.lines().next().unwrap();
+    assert!(
+        header.contains("| mean steps | mean reward | success | seconds |"),
+        "{stdout}"
+    );
+    let rows: Vec<&str> = stdout.lines().filter(|l| l.contains("-q ")).collect();
+    assert!(
+        !rows.is_empty() && rows.iter().all(|l| l.contains("| 3/3 ")),
+        "{stdout}"
+    );
+}
