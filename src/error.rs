@@ -126,8 +126,11 @@ impl Error {
     pub fn io(path: &std::path::Path, action: &str, err: std::io::Error) -> Error {
         let mut e = Error::new(
             ErrorKind::Io,
-            format!("cannot {action} `{}`: {err}", path.display()),
+            format!("cannot {action} `{}`: {}", path.display(), os_reason(&err)),
         );
+        if err.kind() == std::io::ErrorKind::NotFound {
+            e = e.hint("check the path (relative paths start in the current directory)");
+        }
         e.source = Some(std::sync::Arc::new(err));
         e
     }
@@ -143,6 +146,23 @@ impl Error {
     /// ([`std::error::Error::source`] gives the error itself).
     pub fn io_kind(&self) -> Option<std::io::ErrorKind> {
         self.source.as_ref().map(|e| e.kind())
+    }
+}
+
+/// The operating system's reason in friq's style: lowercase, without the "(os error N)" tail
+/// ("No such file or directory (os error 2)" reads "no such file or directory").
+fn os_reason(err: &std::io::Error) -> String {
+    let text = err.to_string();
+    let text = match text.rfind(" (os error ") {
+        Some(i) if text.ends_with(')') => &text[..i],
+        _ => &text,
+    };
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(c) if !chars.as_str().starts_with(|n: char| n.is_uppercase()) => {
+            c.to_lowercase().chain(chars).collect()
+        }
+        _ => text.to_owned(),
     }
 }
 
@@ -278,6 +298,22 @@ pub fn did_you_mean<'a>(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn os_reasons_read_in_friq_style() {
+        let e = super::Error::io(
+            std::path::Path::new("no.frb"),
+            "read",
+            std::io::Error::from_raw_os_error(2),
+        );
+        assert_eq!(
+            e.message(),
+            "cannot read `no.frb`: no such file or directory"
+        );
+        assert!(e.hint_text().is_some_and(|h| h.contains("check the path")));
+        let other = std::io::Error::other("HTTP went away");
+        assert_eq!(super::os_reason(&other), "HTTP went away");
+    }
+
     use super::*;
 
     #[test]

@@ -77,15 +77,13 @@ fn list(format: ListFormat) -> Result<(), crate::Error> {
 fn list_text() -> String {
     let mut out = String::new();
     for s in shapes() {
-        let (low, high) = s.actions;
         out.push_str(&format!(
-            "{} ({})\n  state    {} dimensions: {}\n  actions  from {} to {}\n  start    {}\n  reward   {}\n",
+            "{} ({})\n  state    {} dimensions: {}\n  actions  {}\n  start    {}\n  reward   {}\n",
             s.name,
             s.doc(),
             s.states.len(),
             s.states.join(", "),
-            crate::number::format(low),
-            crate::number::format(high),
+            actions_text(s),
             s.start,
             s.reward
         ));
@@ -93,12 +91,34 @@ fn list_text() -> String {
     out
 }
 
+/// "the indices 0, 1 and 2" for a discrete preset (what `env serve` accepts), else "from -1 to 1".
+fn actions_text(s: &Shape) -> String {
+    match env::gymnasium::action_count(s.name) {
+        Some(n) => {
+            let indices: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+            let (last, rest) = indices.split_last().expect("a preset has actions");
+            format!("the indices {} and {last}", rest.join(", "))
+        }
+        None => {
+            let (low, high) = s.actions;
+            format!(
+                "from {} to {}",
+                crate::number::format(low),
+                crate::number::format(high)
+            )
+        }
+    }
+}
+
 fn shape_json(s: &Shape) -> serde_json::Value {
     serde_json::json!({
         "name": s.name,
         "section": s.section,
         "states": s.states,
-        "actions": { "low": s.actions.0, "high": s.actions.1 },
+        "actions": match env::gymnasium::action_count(s.name) {
+            Some(n) => serde_json::json!({ "values": (0..n).collect::<Vec<usize>>() }),
+            None => serde_json::json!({ "low": s.actions.0, "high": s.actions.1 }),
+        },
         "start": s.start,
         "reward": s.reward,
     })
@@ -174,5 +194,18 @@ mod tests {
         assert!(text.contains("pong (docs/pong.md)\n"), "{text}");
         assert!(text.contains("start    x = -0.5, v = 0\n"), "{text}");
         assert_eq!(text.matches("  reward   ").count(), crate::env::NAMES.len());
+    }
+
+    #[test]
+    fn discrete_presets_list_their_action_indices() {
+        let text = super::list_text();
+        assert!(text.contains("actions  the indices 0 and 1\n"), "{text}");
+        assert!(text.contains("actions  the indices 0, 1 and 2\n"), "{text}");
+        assert!(text.contains("actions  from -1 to 1\n"), "{text}");
+        let cartpole = crate::env::shape("CartPole-v1").unwrap();
+        assert_eq!(
+            super::shape_json(cartpole)["actions"],
+            serde_json::json!({ "values": [0, 1] })
+        );
     }
 }

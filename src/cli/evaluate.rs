@@ -129,7 +129,9 @@ fn worst_rows(
     names: &[&str],
     line: impl Fn([String; 6]) -> String,
 ) {
-    for s in &e.worst {
+    // With a fixed start every episode is the same one: one row says it all.
+    let shown = if e.fixed_start { 1 } else { e.worst.len() };
+    for s in e.worst.iter().take(shown) {
         let cells = [
             s.episode.to_string(),
             s.seed.to_string(),
@@ -148,15 +150,13 @@ fn text(e: &Evaluation, names: &[&str]) -> String {
         "{}: {} episodes in `{}` from seed {}, at most {} steps each\n",
         e.rulebase, e.episodes, e.environment, e.seed, e.max_steps
     );
-    let [lo, hi] = e.success_interval;
     let _ = writeln!(
         t,
-        "success: {} of {} ({}), 95% interval {} .. {}",
+        "success: {} of {} ({}), {}",
         e.successes,
         e.episodes,
         percent(e.success_rate),
-        percent(lo),
-        percent(hi)
+        interval_text(e, "95% interval ")
     );
     let _ = writeln!(
         t,
@@ -184,12 +184,23 @@ fn text(e: &Evaluation, names: &[&str]) -> String {
     t
 }
 
-fn markdown(e: &Evaluation, names: &[&str]) -> String {
+/// The 95% interval, or why there is none: with a fixed start every episode is the same one.
+fn interval_text(e: &Evaluation, label: &str) -> String {
+    if e.fixed_start {
+        return FIXED_START.to_owned();
+    }
     let [lo, hi] = e.success_interval;
+    format!("{label}{} .. {}", percent(lo), percent(hi))
+}
+
+const FIXED_START: &str = "from a fixed start: every episode is the same one, so this is one \
+     episode's verdict, not a rate (judge other starts with `--start NAME=LOW..HIGH`)";
+
+fn markdown(e: &Evaluation, names: &[&str]) -> String {
     let mut t = format!(
         "# Evaluation of {}\n\n{} episodes in `{}` from seed {}, at most {} steps each.\n\n\
          | measure | value |\n|---|---|\n\
-         | success | {} of {} ({}) |\n| 95% interval | {} .. {} |\n\
+         | success | {} of {} ({}) |\n| 95% interval | {} |\n\
          | steps | mean {:.1}, min {}, max {} |\n| reward | mean {:.6}, min {:.6}, max {:.6} |\n",
         e.rulebase,
         e.episodes,
@@ -199,8 +210,7 @@ fn markdown(e: &Evaluation, names: &[&str]) -> String {
         e.successes,
         e.episodes,
         percent(e.success_rate),
-        percent(lo),
-        percent(hi),
+        interval_text(e, ""),
         e.steps.mean,
         e.steps.min,
         e.steps.max,

@@ -36,6 +36,9 @@ pub enum Verdict {
     HigherReward(Side),
     /// As many successes and the same mean reward.
     Tie,
+    /// As many successes, in environments that differ: their rewards are on scales of their
+    /// own, so the mean rewards decide nothing.
+    Incomparable,
 }
 
 /// The starts by who succeeded from them.
@@ -116,7 +119,7 @@ pub fn compare_behaviour(
         same_starts,
         identical,
         p_value: mcnemar_exact(paired.only_a.len(), paired.only_b.len()),
-        verdict: verdict(&ea, &eb),
+        verdict: verdict(&ea, &eb, a.environment == b.environment),
         paired,
         a: ea,
         b: eb,
@@ -159,10 +162,12 @@ fn pair(a: &[&EpisodeStart], b: &[&EpisodeStart]) -> Paired {
     p
 }
 
-fn verdict(a: &Evaluation, b: &Evaluation) -> Verdict {
+fn verdict(a: &Evaluation, b: &Evaluation, same_environment: bool) -> Verdict {
     let side = |a_wins: bool| if a_wins { Side::A } else { Side::B };
     if a.successes != b.successes {
         Verdict::MoreSuccesses(side(a.successes > b.successes))
+    } else if !same_environment {
+        Verdict::Incomparable
     } else if a.reward.mean != b.reward.mean {
         Verdict::HigherReward(side(a.reward.mean > b.reward.mean))
     } else {
@@ -192,6 +197,44 @@ pub fn mcnemar_exact(n_a: usize, n_b: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rewards_of_different_environments_decide_nothing() {
+        let e = |successes: usize, reward: f64| Evaluation {
+            rulebase: "r".into(),
+            environment: "e".into(),
+            seed: 0,
+            max_steps: 1,
+            episodes: 4,
+            successes,
+            success_rate: successes as f64 / 4.0,
+            success_interval: [0.0, 1.0],
+            steps: crate::workflow::Stats {
+                mean: 1.0,
+                min: 1.0,
+                max: 1.0,
+            },
+            reward: crate::workflow::Stats {
+                mean: reward,
+                min: reward,
+                max: reward,
+            },
+            worst: Vec::new(),
+            fixed_start: false,
+        };
+        assert_eq!(
+            verdict(&e(2, 1.0), &e(2, 5.0), false),
+            Verdict::Incomparable
+        );
+        assert_eq!(
+            verdict(&e(2, 1.0), &e(2, 5.0), true),
+            Verdict::HigherReward(Side::B)
+        );
+        assert_eq!(
+            verdict(&e(3, 1.0), &e(2, 5.0), false),
+            Verdict::MoreSuccesses(Side::A)
+        );
+    }
 
     #[test]
     fn mcnemar_matches_the_binomial_tail() {

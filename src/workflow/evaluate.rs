@@ -121,6 +121,10 @@ pub struct Evaluation {
     pub reward: Stats,
     /// The worst episodes: failures first, then the fewest steps, then the lowest reward.
     pub worst: Vec<EpisodeStart>,
+    /// Whether every episode starts in the same state (a deterministic environment without
+    /// `start` ranges): then every episode is the same one, and the success rate is that
+    /// episode's verdict, not an estimate (its interval says nothing).
+    pub fixed_start: bool,
 }
 
 /// z for a two-sided 95% interval (the 0.975 quantile of the standard normal).
@@ -240,6 +244,7 @@ fn summarise(
     };
     let steps = stats(&|r| r.steps as f64);
     let reward = stats(&|r| r.reward);
+    let fixed_start = problem.fixed_start();
     let mut order: Vec<&EpisodeStart> = runs.iter().collect();
     order.sort_by(|a, b| {
         (a.success, a.steps)
@@ -259,6 +264,7 @@ fn summarise(
         steps,
         reward,
         worst: order.into_iter().take(worst).cloned().collect(),
+        fixed_start,
     }
 }
 

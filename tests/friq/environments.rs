@@ -194,10 +194,28 @@ fn evaluate_requires_a_rate_and_reports_the_interval() {
         "{}",
         stderr(&o)
     );
+    // The seed's start is fixed: every episode is the same one, and no interval is claimed.
     let text = stdout(&o);
     assert!(
-        text.contains("success: 0 of 3 (0.0%), 95% interval 0.0% .. 56.1%"),
+        text.contains("success: 0 of 3 (0.0%), from a fixed start: every episode is the same one"),
         "{text}"
+    );
+    assert_eq!(
+        text.matches("  episode ").count(),
+        1,
+        "one worst row: {text}"
+    );
+    let ranged = stdout(&friq(&[
+        "evaluate",
+        "rulebases/mountaincar.frb",
+        "--episodes",
+        "3",
+        "--start",
+        "position=-0.6..-0.4",
+    ]));
+    assert!(
+        ranged.contains("success: 0 of 3 (0.0%), 95% interval 0.0% .. 56.1%"),
+        "{ranged}"
     );
     let md = stdout(&friq(&[
         "evaluate",

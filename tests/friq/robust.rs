@@ -40,7 +40,7 @@ fn a_file_size_limit_is_exit_2_and_leaves_no_temp_file() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("File too large"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("file too large"), "{}", stderr(&o));
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert!(left.is_empty(), "nothing left beside the output: {left:?}");
 }

@@ -51,6 +51,9 @@ pub(super) fn summary_line(diff: &Diff, b: &Behaviour) -> String {
             format!("the same steps and reward from every start ({sa} successes each)")
         }
         Verdict::Tie => format!("neither is better ({sa} successes each, the same mean reward)"),
+        Verdict::Incomparable => format!(
+            "neither is better ({sa} successes each; rewards of different environments are not compared)"
+        ),
     };
     let mut line = format!("behaviour on {} starts: {verdict}", b.episodes);
     if !b.same_environment {
@@ -76,9 +79,18 @@ fn percent(rate: f64) -> String {
     format!("{:.1}%", rate * 100.0)
 }
 
-/// "8 of 20 (40.0%), 95% interval 21.9% .. 61.3%".
+/// "8 of 20 (40.0%), 95% interval 21.9% .. 61.3%"; with a fixed start the interval says
+/// nothing (every episode is the same one).
 fn success(e: &Evaluation) -> String {
     let [lo, hi] = e.success_interval;
+    if e.fixed_start {
+        return format!(
+            "{} of {} ({}), from a fixed start (every episode the same)",
+            e.successes,
+            e.episodes,
+            percent(e.success_rate)
+        );
+    }
     format!(
         "{} of {} ({}), 95% interval {} .. {}",
         e.successes,

@@ -199,7 +199,7 @@ impl ProcessError {
                     "make `{program}` executable (`chmod +x`) or run it through its interpreter, e.g. `python3 {program}`"
                 ),
                 StartFailure::NoDirectory(_) => {
-                    "the environment runs in the rule file's folder; check that it exists".to_owned()
+                    "the environment runs in the rule file's folder, or in the folder its `environment process \"...\" in \"FOLDER\"` line names (relative to the rule file): edit or drop the `in` part, e.g. after moving the file".to_owned()
                 }
                 StartFailure::Empty => {
                     "write the program and its arguments: `environment process \"python3 env.py\"`".to_owned()
