@@ -28,13 +28,13 @@ pub fn run(args: Args) -> i32 {
 
 /// The strategy table.
 fn strategies() -> String {
-    let width = Strategy::ALL
+    let width = Strategy::EVERY
         .iter()
         .map(|s| s.name().len())
         .max()
         .unwrap_or(0);
     let mut out = String::new();
-    for s in Strategy::ALL {
+    for s in Strategy::EVERY {
         let kind = if s.deterministic() {
             "deterministic"
         } else {

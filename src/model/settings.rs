@@ -143,6 +143,7 @@ pub const STRATEGY_WORDS: &[&str] = &[
     "kmeans-build-max-abs-q",
     "kmeans-build-min-abs-q",
     "cluster-hierarchical",
+    "forward-selection",
 ];
 
 impl fmt::Display for SettingName {

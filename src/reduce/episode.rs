@@ -333,6 +333,10 @@ fn judged(rb: &RuleBase) -> Cow<'_, RuleBase> {
 }
 
 impl Oracle for EpisodeOracle {
+    fn rulebase(&self) -> Option<&RuleBase> {
+        self.problem.restorable().then_some(&self.template)
+    }
+
     /// N episodes from the run's first N starts, in parallel when N > 1 (one when every
     /// episode starts in the same state). O(N) episodes.
     fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error> {

@@ -29,6 +29,7 @@ mod cluster_build;
 mod cluster_removal;
 mod eliminate;
 mod episode;
+mod forward;
 mod frame;
 mod half_group;
 mod hierarchical;
@@ -179,6 +180,12 @@ pub trait Oracle: Sync {
     /// # Errors
     /// Whatever keeps the episode from running (an environment error, a bad rule).
     fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error>;
+
+    /// The rule-base whose built-in environment the oracle runs, if it runs one: forward
+    /// selection then judges its many small candidates by policy table (`forward`).
+    fn rulebase(&self) -> Option<&RuleBase> {
+        None
+    }
 }
 
 /// A function of the rules (a copy of them, O(n) per call: for tests and small rule-bases).
@@ -409,6 +416,9 @@ pub fn run(
         secondary: config.then,
         first_new_id: rules.len(),
     };
+    if strategy == Strategy::ForwardSelection {
+        return forward::run(rules, config, oracle, observer);
+    }
     let input = RuleList::numbered(rules);
     let mut frame = Frame::start(strategy, config.criteria, input, oracle, observer)?;
     frame.run(plan(strategy, &ctx), &ctx)?;
@@ -468,5 +478,6 @@ fn plan(strategy: Strategy, ctx: &Context) -> Box<dyn Plan> {
             Box::new(cluster_build::ClusterBuild::new(strategy, ctx))
         }
         ClusterHierarchical => Box::new(hierarchical::Hierarchical::default()),
+        ForwardSelection => unreachable!("forward selection has its own driver (`forward::run`)"),
     }
 }

@@ -1,5 +1,6 @@
-//! The 22 reduction strategies of docs/friq-spec.md 5: names, numbers, descriptions and the frame
-//! parameters each one runs with (accept test, iteration cap).
+//! The 22 reduction strategies of docs/friq-spec.md 5 and friq's forward selection (23,
+//! docs/friq-spec.md 9): names, numbers, descriptions and the frame parameters each one runs
+//! with (accept test, iteration cap).
 
 use std::fmt;
 
@@ -53,6 +54,9 @@ pub enum Strategy {
     KmeansBuildMinAbsQ,
     /// Strategy 22: hierarchical clustering.
     ClusterHierarchical,
+    /// Strategy 23 (friq's, not the framework's): build up from nothing, adding the grid rule
+    /// that most improves the success rate on many starts (docs/friq-spec.md 9).
+    ForwardSelection,
 }
 
 /// How a candidate's episode is judged (docs/friq-spec.md 5 "Accept").
@@ -69,7 +73,8 @@ pub enum AcceptTest {
 use Strategy::*;
 
 impl Strategy {
-    /// Every strategy, in number order.
+    /// The framework's 22 strategies, in number order: what `--strategy all` runs and
+    /// `friq bench reduction` times (docs/friq-spec.md 5).
     pub const ALL: [Strategy; 22] = [
         MinQ,
         MaxQ,
@@ -95,6 +100,17 @@ impl Strategy {
         ClusterHierarchical,
     ];
 
+    /// Every strategy: the framework's 22, then friq's forward selection (23).
+    pub const EVERY: [Strategy; 23] = {
+        let mut every = [ForwardSelection; 23];
+        let mut i = 0;
+        while i < 22 {
+            every[i] = Strategy::ALL[i];
+            i += 1;
+        }
+        every
+    };
+
     /// The framework's number, 1-22.
     pub fn number(self) -> usize {
         self as usize + 1
@@ -107,7 +123,7 @@ impl Strategy {
 
     /// Look a name up.
     pub fn parse(name: &str) -> Option<Strategy> {
-        Strategy::ALL.into_iter().find(|s| s.name() == name)
+        Strategy::EVERY.into_iter().find(|s| s.name() == name)
     }
 
     /// Whether the result depends only on the rule-base and settings. 14-21 use k-means with a
@@ -198,6 +214,10 @@ impl Strategy {
                 "split recursively around two pivots, collecting each branch's extreme-q rules \
                  until the collection succeeds"
             }
+            ForwardSelection => {
+                "build up from nothing: add the grid rule (or, first, the pair) that most \
+                 improves the success rate on many starts, until the task is solved"
+            }
         }
     }
 }
@@ -214,13 +234,16 @@ mod tests {
 
     #[test]
     fn names_and_numbers_follow_the_setting_words() {
-        assert_eq!(STRATEGY_WORDS.len(), Strategy::ALL.len());
-        for (i, s) in Strategy::ALL.into_iter().enumerate() {
+        assert_eq!(STRATEGY_WORDS.len(), Strategy::EVERY.len());
+        assert_eq!(Strategy::EVERY[..22], Strategy::ALL);
+        for (i, s) in Strategy::EVERY.into_iter().enumerate() {
             assert_eq!(s.number(), i + 1);
             assert_eq!(Strategy::parse(s.name()), Some(s));
         }
         assert_eq!(MinQ.name(), "min-q");
         assert_eq!(ClusterHierarchical.number(), 22);
+        assert_eq!(ForwardSelection.number(), 23);
+        assert_eq!(ForwardSelection.name(), "forward-selection");
         assert!(!KmeansBuildMinAbsQ.deterministic() && ClusterHierarchical.deterministic());
         assert_eq!(MinQ.iteration_cap(182), 183);
         assert_eq!(HalfGroupRemoval.iteration_cap(182), 50_000);

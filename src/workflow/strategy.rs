@@ -15,13 +15,13 @@ impl FromStr for Strategy {
         let by_number = name
             .parse::<usize>()
             .ok()
-            .and_then(|n| Strategy::ALL.get(n.wrapping_sub(1)).copied());
+            .and_then(|n| Strategy::EVERY.get(n.wrapping_sub(1)).copied());
         if let Some(s) = by_number.or_else(|| Strategy::parse(name)) {
             return Ok(s);
         }
         let e = Error::new(ErrorKind::UnknownName, format!("unknown strategy `{name}`"));
         Err(
-            match did_you_mean(name, Strategy::ALL.iter().map(|s| s.name())) {
+            match did_you_mean(name, Strategy::EVERY.iter().map(|s| s.name())) {
                 Some(s) => e.hint(format!(
                     "did you mean `{s}`? `friq list strategies` lists them"
                 )),
@@ -57,6 +57,10 @@ mod tests {
         assert_eq!(e.to_string(), "unknown strategy `minq`");
         assert!(format!("{e:#}").contains("did you mean `min-q`?"), "{e:#}");
         assert!("0".parse::<Strategy>().is_err());
-        assert!("23".parse::<Strategy>().is_err());
+        assert_eq!(
+            "23".parse::<Strategy>().unwrap(),
+            Strategy::ForwardSelection
+        );
+        assert!("24".parse::<Strategy>().is_err());
     }
 }
