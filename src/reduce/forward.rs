@@ -700,3 +700,69 @@ impl<'a> Selection<'a> {
         self.trials.push(trial);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::SettingValue;
+    use crate::reduce::EpisodeOracle;
+
+    fn seed(name: &str) -> RuleBase {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("rulebases")
+            .join(name);
+        crate::language::load(&path).unwrap()
+    }
+
+    /// The table judge's episodes are the oracle's: the same successes and mean reward, bit
+    /// for bit, on a rule-base from a grid search's first rounds and on its seed.
+    #[test]
+    fn the_table_judge_agrees_with_the_oracle() {
+        let mut rb = seed("cartpole-robust.frb");
+        rb.settings
+            .set(SettingName::ReductionEpisodes, SettingValue::Number(12.0));
+        rb.settings
+            .set(SettingName::ReductionHorizon, SettingValue::Number(300.0));
+        let oracle = EpisodeOracle::new(&rb).unwrap();
+        let judge = TableJudge::new(&rb).unwrap();
+        assert_eq!(judge.starts(), 12);
+        let input = RuleList::numbered(&rb.rules);
+        let pool = judge.candidates(&input);
+        // 2·3·9·2 positions × 21 actions × (interpolated, +L, -L).
+        assert_eq!(pool.len(), 108 * 21 * 3);
+        let mut few = input.only(&[]);
+        for (k, i) in [0, 2, 4000, 5001, 6803].into_iter().enumerate() {
+            few.push(RuleId(100 + k), pool[i].rule.clone());
+        }
+        for rules in [&input, &few] {
+            let o = oracle.evaluate(rules).unwrap();
+            let s = judge.judge(rules, 12).unwrap();
+            assert_eq!((s.successes, s.episodes), (o.successes(), o.episodes()));
+            assert_eq!(s.reward.to_bits(), o.reward.to_bits());
+        }
+    }
+
+    #[test]
+    fn scores_order_by_success_rate_then_mean_reward() {
+        let s = |successes, reward| Score {
+            successes,
+            episodes: 10,
+            reward,
+        };
+        assert!(s(3, -100.0).beats(&s(2, 50.0)));
+        assert!(s(2, 51.0).beats(&s(2, 50.0)));
+        assert!(!s(2, 50.0).beats(&s(2, 50.0)));
+    }
+
+    #[test]
+    fn pairs_are_opposite_at_the_highest_action_and_two_positions() {
+        let rule = |x: f64, a: f64, q: f64, kind| Candidate {
+            rule: Rule::new(vec![x], a, q),
+            kind,
+        };
+        let pool = grid_candidates(&[vec![0.0, 1.0], vec![-1.0, 1.0]], 2.0, |_| None);
+        assert_eq!(pool.len(), 8);
+        assert_eq!(pool[2], rule(0.0, 1.0, 2.0, QKind::High));
+        assert_eq!(pairs(&pool), [[2, 7], [6, 3]]);
+    }
+}

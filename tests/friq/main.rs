@@ -7,6 +7,7 @@ mod diff;
 mod environments;
 mod exchange;
 mod extract;
+mod forward;
 mod gymnasium;
 mod gymnasium_bridge;
 mod language;

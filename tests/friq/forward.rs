@@ -1,0 +1,172 @@
+//! Forward selection (strategy 23, docs/friq-spec.md 9): with a fake oracle it adds the rule
+//! that improves most and stops when the task is solved; on cart-pole it meets the goal of
+//! issue 11 (at most 6 rules, at least 97% of 500 fresh starts at 1000 steps and 95% at 10,000).
+
+use friq::learn::EpisodeOutcome;
+use friq::model::{Compat, Rule};
+use friq::reduce::{self, Criteria, Outcome, ReduceConfig, Strategy};
+
+use crate::cli::friq_ok;
+
+/// One state dimension x in {0, 1, 2}, actions {0, 1}: a rule at every position, q = ±5
+/// (negative at x = 1, and at `negative` too).
+fn input(negative: Option<(f64, f64)>) -> Vec<Rule> {
+    let mut rules = Vec::new();
+    for x in [0.0, 1.0, 2.0] {
+        for a in [0.0, 1.0] {
+            let q = if x == 1.0 || negative == Some((x, a)) {
+                -5.0
+            } else {
+                5.0
+            };
+            rules.push(Rule::new(vec![x], a, q));
+        }
+    }
+    rules
+}
+
+/// The fake task: three "episodes", episode i succeeds when the rule `GOOD[i]` (position and
+/// sign of q) is in the rule-base; the reward adds `WEIGHT[i]` per good rule and 0.5 for the
+/// bonus rule, which solves nothing.
+const GOOD: [(f64, f64, f64); 3] = [(1.0, 0.0, -1.0), (0.0, 0.0, 1.0), (2.0, 0.0, 1.0)];
+const WEIGHT: [f64; 3] = [3.0, 2.0, 1.0];
+const BONUS: (f64, f64, f64) = (2.0, 1.0, -1.0);
+
+fn has(rules: &[Rule], (x, a, sign): (f64, f64, f64)) -> bool {
+    rules
+        .iter()
+        .any(|r| r.states[0] == x && r.action == a && r.q.signum() == sign)
+}
+
+fn fake(rules: &[Rule]) -> Outcome {
+    let bonus = if has(rules, BONUS) { 0.5 } else { 0.0 };
+    let reward: f64 = GOOD
+        .iter()
+        .zip(WEIGHT)
+        .filter(|(g, _)| has(rules, **g))
+        .map(|(_, w)| w)
+        .sum::<f64>()
+        + bonus;
+    let episodes: Vec<EpisodeOutcome> = GOOD
+        .iter()
+        .map(|&g| EpisodeOutcome {
+            steps: 10,
+            reward,
+            success: has(rules, g),
+        })
+        .collect();
+    Outcome::over(&episodes).expect("three episodes")
+}
+
+fn config(success_rate: Option<f64>) -> ReduceConfig {
+    let criteria = Criteria {
+        success_above: 0.0,
+        tolerance: 0.0,
+        compat: Compat::Clean,
+        success_rate,
+    };
+    ReduceConfig::new(criteria, vec![(0.0, 2.0), (0.0, 1.0)]).unwrap()
+}
+
+#[test]
+fn forward_selection_adds_the_best_rule_each_round_and_stops_when_solved() {
+    let oracle = fake;
+    let report = reduce::run(
+        &input(None),
+        Strategy::ForwardSelection,
+        &config(Some(1.0)),
+        &oracle,
+        None,
+    )
+    .unwrap();
+    let rules = report.result.to_rules();
+    // The most improving first (weights 3, 2, 1); solved after the third, so the bonus rule
+    // that would still raise the reward is not added.
+    let found: Vec<(f64, f64, f64)> = rules
+        .iter()
+        .map(|r| (r.states[0], r.action, r.q.signum()))
+        .collect();
+    assert_eq!(found, GOOD.to_vec());
+    assert_eq!(report.after.successes(), 3);
+    // q is ±L, L the input's largest |q|.
+    assert!(rules.iter().all(|r| r.q.abs() == 5.0), "{rules:?}");
+    // Baseline and one accepted trial per round, each one rule larger.
+    let sizes: Vec<usize> = report.trials.iter().map(|t| t.rules).collect();
+    assert_eq!(sizes, [6, 1, 2, 3]);
+}
+
+#[test]
+fn without_a_target_the_inputs_success_rate_counts_as_solved() {
+    // The input lacks the third good rule: it succeeds in 2 of 3 episodes.
+    let rules = input(Some((2.0, 0.0)));
+    assert_eq!(fake(&rules).successes(), 2);
+    let oracle = fake;
+    let report = reduce::run(
+        &rules,
+        Strategy::ForwardSelection,
+        &config(None),
+        &oracle,
+        None,
+    )
+    .unwrap();
+    let found: Vec<(f64, f64, f64)> = report
+        .result
+        .rules()
+        .map(|r| (r.states[0], r.action, r.q.signum()))
+        .collect();
+    assert_eq!(found, GOOD[..2].to_vec());
+    assert_eq!(report.after.successes(), 2);
+}
+
+#[test]
+fn forward_selection_is_listed_and_parsed_but_not_in_all() {
+    assert_eq!(
+        "forward-selection".parse::<Strategy>().unwrap(),
+        Strategy::ForwardSelection
+    );
+    assert!(!Strategy::ALL.contains(&Strategy::ForwardSelection));
+    let o = friq_ok(&["list", "strategies"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("\n23  forward-selection "), "{text}");
+}
+
+/// The success rate and the smallest steps `friq evaluate --format json` reports.
+fn evaluate(file: &str, steps: &str) -> f64 {
+    let o = friq_ok(&[
+        "evaluate",
+        file,
+        "--episodes",
+        "500",
+        "--seed",
+        "2026",
+        "--max-steps",
+        steps,
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["success_rate"].as_f64().unwrap()
+}
+
+/// Issue 11's goal: `friq extract` on the shipped seed, then 500 starts training and reduction
+/// never used (seed 2026; they used seed 11).
+#[test]
+fn the_cartpole_robust_seed_meets_the_goal() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robust");
+    let out = out.to_str().unwrap();
+    friq_ok(&[
+        "extract",
+        "rulebases/cartpole-robust.frb",
+        "-o",
+        out,
+        "--quiet",
+    ]);
+    let reduced = format!("{out}/reduced.frb");
+    let rb = crate::common::load(std::path::Path::new(&reduced));
+    assert!(rb.rules.len() <= 6, "{} rules", rb.rules.len());
+    let short = evaluate(&reduced, "1000");
+    assert!(short >= 0.97, "success rate at 1000 steps {short}");
+    let long = evaluate(&reduced, "10000");
+    assert!(long >= 0.95, "success rate at 10,000 steps {long}");
+}
