@@ -11,7 +11,7 @@
 //! tries pairs, because every one-rule base is the same constant policy (one rule interpolates
 //! to its q everywhere, so the first action wins everywhere): a pair `+L` and `-L` at the
 //! highest action and two state positions pushes one way near the first and the other way
-//! near the second. Selection stops when the success rate reaches the target
+//! near the second (at most [`MAX_PAIRS`] of them). Selection stops when the success rate reaches the target
 //! (`reduction_success_rate`, else the input's rate, and above 0), when no candidate
 //! improves, or at the input's rule count. A built rule-base with a lower success rate than
 //! the input's is not kept: the result is then the input.
@@ -49,6 +49,11 @@ pub const SCREEN: usize = 20;
 
 /// Candidates of a round judged again on all starts.
 pub const CONFIRM: usize = 32;
+
+/// The most pairs the first round tries; with more (S·(S−1) for S state positions: acrobot's
+/// 225 positions give 50,400) it tries single rules only, and the second round completes the
+/// first pair.
+pub const MAX_PAIRS: usize = 20_000;
 
 /// How a rule-base did on some starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -558,7 +563,10 @@ impl<'a> Selection<'a> {
             .map(|i| vec![i])
             .collect();
         if self.current.is_empty() && self.input.len() >= 2 {
-            out.extend(pairs(&self.pool).into_iter().map(Vec::from));
+            let pairs = pairs(&self.pool);
+            if pairs.len() <= MAX_PAIRS {
+                out.extend(pairs.into_iter().map(Vec::from));
+            }
         }
         out
     }
