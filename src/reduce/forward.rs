@@ -281,7 +281,11 @@ impl TableJudge {
             template: run,
             engine,
             actions,
-            starts: if problem_fixed { 1 } else { count(SettingName::ReductionEpisodes).unwrap_or(1).max(1) },
+            starts: if problem_fixed {
+                1
+            } else {
+                count(SettingName::ReductionEpisodes).unwrap_or(1).max(1)
+            },
             pool: Mutex::new(Vec::new()),
         })
     }
