@@ -481,7 +481,7 @@ impl<'a> Selection<'a> {
             events: Vec::new(),
         };
         let n = s.input.len();
-        s.record(Change::Baseline, n, n, before, Verdict::Baseline);
+        s.record(Change::Baseline, n, before);
         Ok(s)
     }
 
@@ -668,7 +668,7 @@ impl<'a> Selection<'a> {
         self.current = next;
         self.score = Some(score);
         self.after = outcome;
-        self.record(change, before, before - 1, outcome, Verdict::Accepted);
+        self.record(change, before, outcome);
         Ok(())
     }
 
@@ -685,21 +685,20 @@ impl<'a> Selection<'a> {
             kept: vec![],
             added: self.current.ids().collect(),
         };
-        let after = self.current.len();
-        self.record(change, before, after, outcome, Verdict::Accepted);
+        self.record(change, before, outcome);
         Ok(())
     }
 
-    fn record(
-        &mut self,
-        change: Change,
-        rules_before: usize,
-        rules: usize,
-        outcome: Outcome,
-        verdict: Verdict,
-    ) {
+    /// Log a trial on the current rule-base (the first is the baseline, on the input), which
+    /// had `rules_before` rules before it; every later trial was accepted.
+    fn record(&mut self, change: Change, rules_before: usize, outcome: Outcome) {
+        let number = self.trials.len() + 1;
+        let (rules, verdict) = match number {
+            1 => (self.input.len(), Verdict::Baseline),
+            _ => (self.current.len(), Verdict::Accepted),
+        };
         let trial = Trial {
-            number: self.trials.len() + 1,
+            number,
             change,
             rules_before,
             rules,
@@ -707,7 +706,7 @@ impl<'a> Selection<'a> {
             verdict,
         };
         if let Some(o) = self.observer {
-            o.trial(&trial, self.current.len());
+            o.trial(&trial, rules);
         }
         self.trials.push(trial);
     }
@@ -719,18 +718,12 @@ mod tests {
     use crate::model::SettingValue;
     use crate::reduce::EpisodeOracle;
 
-    fn seed(name: &str) -> RuleBase {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("rulebases")
-            .join(name);
-        crate::language::load(&path).unwrap()
-    }
-
     /// The table judge's episodes are the oracle's: the same successes and mean reward, bit
     /// for bit, on a rule-base from a grid search's first rounds and on its seed.
     #[test]
     fn the_table_judge_agrees_with_the_oracle() {
-        let mut rb = seed("cartpole-robust.frb");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut rb = crate::language::load(&path.join("rulebases/cartpole-robust.frb")).unwrap();
         rb.settings
             .set(SettingName::ReductionEpisodes, SettingValue::Number(12.0));
         rb.settings
