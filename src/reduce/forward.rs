@@ -11,10 +11,13 @@
 //! tries pairs, because every one-rule base is the same constant policy (one rule interpolates
 //! to its q everywhere, so the first action wins everywhere): a pair `+L` and `-L` at the
 //! highest action and two state positions pushes one way near the first and the other way
-//! near the second (at most [`MAX_PAIRS`] of them). Selection stops when the success rate reaches the target
+//! near the second (at most [`MAX_PAIRS`] of them). After an addition a rule is left out
+//! again while that beats the best rule-base of the smaller size seen so far (floating
+//! search, Pudil et al. 1994). Selection stops when the success rate reaches the target
 //! (`reduction_success_rate`, else the input's rate, and above 0), when no candidate
-//! improves, or at the input's rule count. A built rule-base with a lower success rate than
-//! the input's is not kept: the result is then the input.
+//! improves, or at the input's rule count; then rules are pruned while the task stays
+//! solved. A built rule-base with a lower success rate than the input's is not kept: the
+//! result is then the input.
 //!
 //! **Judging.** A candidate is judged on the first [`SCREEN`] starts, and the best
 //! [`CONFIRM`] of a round again on all N (`reduction_episodes`). With a built-in environment

@@ -339,7 +339,8 @@ fn friq_list_strategies_numbers_them_as_the_spec() {
             .lines()
             .filter(|l| l.contains("deterministic") || l.contains("seeded  "))
             .count(),
-        22
+        // The framework's 22 and friq's forward selection.
+        23
     );
     assert!(stdout.starts_with(" 1  min-q"));
 }
