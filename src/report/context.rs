@@ -11,6 +11,8 @@ use serde::Serialize;
 use crate::language::{print_fuzzy_set, print_scaling, print_universe};
 use crate::model::{Dimension, Rule, RuleBase, Term};
 
+use super::words::{self, Standing, Words};
+
 /// How close (absolutely) a value must be to a term's value to be read as that term: the
 /// reference's humanize tolerance (docs/friq-spec.md 6).
 pub const TERM_TOLERANCE: f64 = 1e-4;
@@ -34,6 +36,9 @@ pub struct RuleBaseContext {
     pub rules: Vec<RuleContext>,
     /// The rules as ready-made tables.
     pub tables: Tables,
+    /// Which words the shipped templates describe rules with: `relative` (each rule's
+    /// `standing`) or `absolute` (its `quality` and `badness`).
+    pub words: Words,
 }
 
 /// Where quality words come from.
@@ -118,6 +123,9 @@ pub struct RuleContext {
     /// `bad` or `very bad` when the rule says what not to do: the quality word contains "very
     /// bad" or "bad", or (humanized) q < 0.
     pub badness: Option<Badness>,
+    /// The rule's action against the other actions at its position (docs/friq-spec.md 9);
+    /// none when the rule-base has no answer there.
+    pub standing: Option<Standing>,
 }
 
 /// How bad a rule's action is.
@@ -143,8 +151,9 @@ pub struct CellContext {
     pub name: String,
     /// The term's label, the number or `*`.
     pub label: String,
-    /// The dimension's phrase with `{term}` replaced by the term's phrase or the number; none
-    /// for don't care.
+    /// The dimension's phrase with `{term}` replaced by the term's phrase or, between terms,
+    /// the nearest term's phrase with a hedge (`about P`, `between P and Q`; the number when
+    /// the dimension has no gap to measure by); none for don't care.
     pub clause: Option<String>,
 }
 
@@ -166,8 +175,9 @@ pub struct Tables {
     /// Table I of the paper: R#, one column per state (by name), the action, q; cells are
     /// term names.
     pub names: Table,
-    /// Table II of the paper: the same with dimension and term labels, and the quality word
-    /// (else q) in the last column.
+    /// Table II of the paper: the same with dimension and term labels, and in the last column
+    /// the rule's standing (`best here`, `worse than LABEL`) or, with [`Words::Absolute`] or
+    /// without a standing, the quality word (else q).
     pub labels: Table,
 }
 
@@ -195,21 +205,28 @@ pub enum Align {
 }
 
 impl RuleBaseContext {
-    /// The view of a rule-base.
+    /// The view of a rule-base, with rules described by their standing ([`Words::Relative`]).
     pub fn new(rb: &RuleBase) -> RuleBaseContext {
+        RuleBaseContext::with_words(rb, Words::default())
+    }
+
+    /// The view of a rule-base, with rules described by `words`.
+    pub fn with_words(rb: &RuleBase, words: Words) -> RuleBaseContext {
         let states: Vec<DimensionContext> = rb
             .states
             .iter()
             .map(|d| DimensionContext::new(d, Role::State))
             .collect();
         let action = DimensionContext::new(&rb.action, Role::Action);
+        let standings = words::standings(rb, &action);
         let rules: Vec<RuleContext> = rb
             .rules
             .iter()
+            .zip(standings)
             .enumerate()
-            .map(|(i, r)| RuleContext::new(rb, &states, &action, i + 1, r))
+            .map(|(i, (r, s))| RuleContext::new(rb, &states, &action, i + 1, r, s))
             .collect();
-        let tables = Tables::new(&states, &action, &rules);
+        let tables = Tables::new(&states, &action, &rules, words);
         RuleBaseContext {
             name: rb.name.clone(),
             description: rb.description.clone(),
@@ -223,6 +240,7 @@ impl RuleBaseContext {
             },
             rules,
             tables,
+            words,
         }
     }
 }
@@ -248,7 +266,7 @@ impl DimensionContext {
     }
 
     /// The cell for value `v` of this dimension.
-    fn cell(&self, v: f64) -> CellContext {
+    pub(super) fn cell(&self, v: f64) -> CellContext {
         if v.is_nan() {
             return CellContext {
                 kind: CellKind::Any,
@@ -271,7 +289,8 @@ impl DimensionContext {
             ),
             None => {
                 let text = display_number(v);
-                (CellKind::Number, text.clone(), text.clone(), text)
+                let words = self.hedge(v).unwrap_or_else(|| text.clone());
+                (CellKind::Number, text.clone(), text, words)
             }
         };
         CellContext {
@@ -281,6 +300,18 @@ impl DimensionContext {
             label,
             clause: Some(self.phrase.replace("{term}", &words)),
         }
+    }
+}
+
+impl DimensionContext {
+    /// A value between terms in words ([`words::hedge`]).
+    fn hedge(&self, v: f64) -> Option<String> {
+        let terms: Vec<(f64, &str)> = self
+            .terms
+            .iter()
+            .map(|t| (t.value, t.phrase.as_str()))
+            .collect();
+        words::hedge(&terms, self.resolution, v, self.role == Role::Action)
     }
 }
 
@@ -304,6 +335,7 @@ impl RuleContext {
         action: &DimensionContext,
         number: usize,
         r: &Rule,
+        standing: Option<Standing>,
     ) -> RuleContext {
         let cells: Vec<CellContext> = states
             .iter()
@@ -320,6 +352,7 @@ impl RuleContext {
             q_text: display_number(r.q),
             badness: badness(rb, r.q, quality.as_deref()),
             quality,
+            standing,
         }
     }
 
@@ -343,6 +376,7 @@ impl Tables {
         states: &[DimensionContext],
         action: &DimensionContext,
         rules: &[RuleContext],
+        words: Words,
     ) -> Tables {
         let dims: Vec<&DimensionContext> = states.iter().chain(std::iter::once(action)).collect();
         // One number format per column: the q column's decimals come from all its values.
@@ -369,7 +403,10 @@ impl Tables {
                 .iter()
                 .zip(&q_column)
                 .map(|(r, q)| {
-                    let quality = r.quality.clone().unwrap_or_else(|| q.clone());
+                    let quality = match (&r.standing, words) {
+                        (Some(s), Words::Relative) => s.label.clone(),
+                        _ => r.quality.clone().unwrap_or_else(|| q.clone()),
+                    };
                     framed(
                         r.number.to_string(),
                         r.cells().map(|c| c.label.clone()),

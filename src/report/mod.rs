@@ -8,7 +8,9 @@
 //! - `table`: Table I of the paper, one column per state with term names, the action and q;
 //! - `labels`: Table II, the same with labels and the quality word;
 //! - `sentences`: "If the cart is to the right of the center and ... then full throttle to
-//!   the right.", with "... is a bad idea: do something else." for bad rules;
+//!   the right is the best action here.", each rule's action against the other actions at
+//!   its position ([`Words::Relative`], docs/friq-spec.md 9), or with [`Words::Absolute`]
+//!   "... is a bad idea: do something else." for bad rules;
 //! - `report`: what was learned first (the summary: solved or not, the stop test, the greedy
 //!   run, the success rate over seeded starts, the strategy), the rules in words and as tables,
 //!   the policy surface, rule usage, learning curve and reduction history when the context has
@@ -19,6 +21,7 @@ mod document;
 mod outcome;
 mod surface;
 mod templates;
+mod words;
 
 pub use context::{
     Align, Badness, CellContext, CellKind, DimensionContext, QualitySource, Role, RuleBaseContext,
@@ -31,6 +34,7 @@ pub use document::{
 pub use outcome::{GreedyRun, OutcomeContext, StopTest, SuccessRate, Verdict};
 pub use surface::{Held, SurfaceChoice, SurfaceContext, choose_surface};
 pub use templates::{Template, Templates, embedded_names};
+pub use words::{Rank, Standing, Words, hedge};
 
 use crate::error::Error;
 use crate::model::RuleBase;
@@ -65,7 +69,8 @@ impl Template {
     }
 }
 
-/// The rules of a rule-base as a table.
+/// The rules of a rule-base as a table, with relative words (for other words, render a
+/// [`RuleBaseContext::with_words`] with [`Template::table`]).
 pub fn table(
     rb: &RuleBase,
     style: TableStyle,
@@ -75,7 +80,8 @@ pub fn table(
     templates.render(Template::table(style, format), &RuleBaseContext::new(rb))
 }
 
-/// The rules of a rule-base as numbered sentences.
+/// The rules of a rule-base as numbered sentences, with relative words (for other words,
+/// render a [`RuleBaseContext::with_words`] with [`Template::Sentences`]).
 pub fn sentences(rb: &RuleBase, templates: &Templates) -> Result<String, Error> {
     templates.render(Template::Sentences, &RuleBaseContext::new(rb))
 }

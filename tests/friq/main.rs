@@ -18,4 +18,5 @@ mod process;
 mod reduce;
 mod report;
 mod robust;
+mod words;
 mod workflow;

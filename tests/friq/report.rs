@@ -8,7 +8,7 @@ use friq::logs::{ReductionLog, TrainingLog};
 use friq::report::{
     self, GreedyRun, LearningContext, OutcomeContext, ReductionContext, ReportContext,
     RuleBaseContext, Stage, StopTest, SuccessRate, TableStyle, Template, Templates, TextFormat,
-    UsageContext,
+    UsageContext, Words,
 };
 
 /// table2.frb and every shipped seed.
@@ -45,10 +45,16 @@ fn tables_labels_and_sentences_snapshots() {
     }
 }
 
+/// The paper's words: quality words of q alone (`--words absolute`).
+fn absolute(rb: &friq::RuleBase, template: Template) -> String {
+    let ctx = RuleBaseContext::with_words(rb, Words::Absolute);
+    Templates::embedded().render(template, &ctx).unwrap()
+}
+
 #[test]
 fn table_two_reads_like_the_paper() {
     let rb = load(&valid_fixture("table2.frb"));
-    let text = report::sentences(&rb, &Templates::embedded()).unwrap();
+    let text = absolute(&rb, Template::Sentences);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 5);
     assert_eq!(
@@ -70,13 +76,7 @@ fn table_two_reads_like_the_paper() {
     assert!(!lines[2].contains("bad idea"));
 
     // Table II: labels, and the quality word in place of q.
-    let labels = report::table(
-        &rb,
-        TableStyle::Labels,
-        TextFormat::Text,
-        &Templates::embedded(),
-    )
-    .unwrap();
+    let labels = absolute(&rb, Template::Labels);
     let row: Vec<&str> = labels
         .lines()
         .nth(6)
@@ -109,12 +109,16 @@ fn numbers_and_dont_cares_in_tables_and_sentences() {
     assert_eq!(first.states[2].name, "0.05");
     assert_eq!(
         first.conditions,
-        ["the cart is to the right of the center", "the pole is 0.05"]
+        [
+            "the cart is to the right of the center",
+            "the pole is about a little bit to the right"
+        ]
     );
-    let text = report::sentences(&rb, &Templates::embedded()).unwrap();
+    let text = absolute(&rb, Template::Sentences);
     assert!(
         text.contains(
-            "1. If the cart is to the right of the center and the pole is 0.05 then 0.35.\n"
+            "1. If the cart is to the right of the center and the pole is about a little bit to \
+             the right then something like go to the right slowly.\n"
         ),
         "{text}"
     );
@@ -140,9 +144,12 @@ fn humanized_quality_without_quality_words() {
             Some("very bad")
         ]
     );
-    let text = report::sentences(&rb, &Templates::embedded()).unwrap();
+    let text = absolute(&rb, Template::Sentences);
     assert!(
-        text.contains("4. If the level is 0.5 and it is rising then close the valve is a bad idea"),
+        text.contains(
+            "4. If the level is between middle and high and it is rising then close the valve is a \
+             bad idea"
+        ),
         "{text}"
     );
     insta::assert_snapshot!("sentences@fuzzy", text);
