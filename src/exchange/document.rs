@@ -118,6 +118,8 @@ pub struct DimensionDoc {
     pub phrase: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
     pub universe: UniverseDoc,
     /// A steepness, or the word `terms`.
     pub scaling: Value,
@@ -139,6 +141,8 @@ pub struct DimensionDoc {
 pub struct ItemComments {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub label: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unit: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub universe: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -352,6 +356,7 @@ fn dimension_doc(d: &Dimension) -> DimensionDoc {
         name: d.name.clone(),
         phrase: d.phrase.clone(),
         label: d.label.clone(),
+        unit: d.unit.clone(),
         universe: match &d.universe {
             UniverseSpec::Range { min, max, step } => UniverseDoc::Range {
                 min: Num(*min),
@@ -393,6 +398,7 @@ fn dimension_doc(d: &Dimension) -> DimensionDoc {
         comments: d.comments.clone(),
         item_comments: ItemComments {
             label: c.label.clone(),
+            unit: c.unit.clone(),
             universe: c.universe.clone(),
             scaling: c.scaling.clone(),
             resolution: c.resolution.clone(),
@@ -422,6 +428,7 @@ fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension
         name: d.name.clone(),
         phrase: d.phrase.clone(),
         label: d.label.clone(),
+        unit: d.unit.clone(),
         universe: match &d.universe {
             UniverseDoc::Range { min, max, step } => UniverseSpec::Range {
                 min: min.0,
@@ -472,6 +479,7 @@ fn dimension(file: &str, d: &DimensionDoc, errors: &mut Vec<Error>) -> Dimension
         comments: d.comments.clone(),
         item_comments: DimensionComments {
             label: c.label.clone(),
+            unit: c.unit.clone(),
             universe: c.universe.clone(),
             scaling: c.scaling.clone(),
             resolution: c.resolution.clone(),

@@ -607,6 +607,7 @@ impl<'s> Lowerer<'s> {
             name,
             phrase: None,
             label: None,
+            unit: None,
             universe: UniverseSpec::Points(Vec::new()),
             scaling: Scaling::Constant(1.0),
             resolution: None,
@@ -618,6 +619,7 @@ impl<'s> Lowerer<'s> {
         let mut universe_pair = None;
         let mut scaling_pair = None;
         let mut start_pair = None;
+        let mut unit_pair = None;
         let mut term_pairs = Vec::new();
         for item in inner {
             let item_comments = self.comments_above(&item);
@@ -630,6 +632,13 @@ impl<'s> Lowerer<'s> {
                 G::label => {
                     dim.item_comments.label = item_comments;
                     dim.label = Some(self.string(first(item)));
+                }
+                G::unit => {
+                    dim.item_comments.unit = item_comments;
+                    if self.once(&unit_pair, &item, "unit") {
+                        dim.unit = self.unit(first(item.clone()));
+                    }
+                    unit_pair = Some(item);
                 }
                 G::universe => {
                     dim.item_comments.universe = item_comments;
@@ -700,6 +709,28 @@ impl<'s> Lowerer<'s> {
             name_pair,
             term_pairs,
             start_pair,
+        }
+    }
+
+    /// A unit is shown beside numbers (`shift (m)`): one short piece of text.
+    fn unit(&mut self, pair: Pair<'_, G>) -> Option<String> {
+        let unit = self.string(pair.clone());
+        let problem = if unit.trim().is_empty() {
+            Some("a unit cannot be empty")
+        } else if unit.trim() != unit {
+            Some("a unit cannot start or end with a space")
+        } else if unit.chars().any(|c| c.is_control() || c == '{' || c == '}') {
+            Some("a unit cannot hold control characters or braces")
+        } else {
+            None
+        };
+        match problem {
+            None => Some(unit),
+            Some(message) => {
+                self.error(ErrorKind::InvalidValue, &pair, message)
+                    .hint_mut("write the unit alone, e.g. `unit \"m/s\"`, or leave the line out");
+                None
+            }
         }
     }
 

@@ -107,6 +107,10 @@ fn dimension(out: &mut String, keyword: &str, d: &Dimension) {
         comments(out, "    ", &c.label);
         let _ = writeln!(out, "    label {}", quote_string(l));
     }
+    if let Some(u) = &d.unit {
+        comments(out, "    ", &c.unit);
+        let _ = writeln!(out, "    unit {}", quote_string(u));
+    }
     comments(out, "    ", &c.universe);
     let _ = writeln!(out, "    universe {}", universe(&d.universe));
     comments(out, "    ", &c.scaling);

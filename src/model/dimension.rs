@@ -1,5 +1,14 @@
 //! Dimensions: universe, scaling, learning resolution and terms (docs/friq-spec.md 2.1-2.2, 3.1).
 
+/// `TEXT (UNIT)`, or `TEXT` alone without a unit: an axis title or a column header. A unit is
+/// presentation only (docs/friq-spec.md 9).
+pub fn with_unit(text: &str, unit: Option<&str>) -> String {
+    match unit {
+        Some(u) => format!("{text} ({u})"),
+        None => text.to_string(),
+    }
+}
+
 /// How a dimension's universe (the sorted grid FIVE snaps onto) is given.
 #[derive(Debug, Clone, PartialEq)]
 pub enum UniverseSpec {
@@ -74,6 +83,8 @@ pub struct Dimension {
     pub phrase: Option<String>,
     /// Column header in tables; defaults to the name.
     pub label: Option<String>,
+    /// The unit of the values (`m/s`), for plot axes and table headers; presentation only.
+    pub unit: Option<String>,
     /// The universe FIVE snaps onto.
     pub universe: UniverseSpec,
     /// The scaling function.
@@ -91,12 +102,14 @@ pub struct Dimension {
     pub item_comments: DimensionComments,
 }
 
-/// Comment lines above a dimension's `label`, `universe`, `scaling`, `resolution` and `start` lines and
+/// Comment lines above a dimension's `label`, `unit`, `universe`, `scaling`, `resolution` and `start` lines and
 /// above its closing `}`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct DimensionComments {
     /// Above `label`.
     pub label: Vec<String>,
+    /// Above `unit`.
+    pub unit: Vec<String>,
     /// Above `universe`.
     pub universe: Vec<String>,
     /// Above `scaling`.

@@ -202,12 +202,18 @@ fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
     Ok(())
 }
 
-/// A dimension's axis description: its label, with the name in parentheses when they differ.
+/// A dimension's axis description: its label, with the name (when they differ) and the unit
+/// in parentheses: `shift (m)`, `pole pos (pole, rad)`.
 fn dimension_desc(dim: &Dimension) -> String {
-    if dim.display_label() == dim.name {
-        dim.name.clone()
+    let mut notes: Vec<&str> = Vec::new();
+    if dim.display_label() != dim.name {
+        notes.push(&dim.name);
+    }
+    notes.extend(dim.unit.as_deref());
+    if notes.is_empty() {
+        dim.display_label().to_string()
     } else {
-        format!("{} ({})", dim.display_label(), dim.name)
+        format!("{} ({})", dim.display_label(), notes.join(", "))
     }
 }
 

@@ -68,6 +68,9 @@ pub struct DimensionContext {
     pub name: String,
     /// The column header of label tables: the `label`, else the name.
     pub label: String,
+    /// The unit of the values (`m/s`), if the file gives one; the tables' headers show it
+    /// as `NAME (UNIT)`.
+    pub unit: Option<String>,
     /// `state` or `action`.
     pub role: Role,
     /// The sentence fragment, `{term}` standing for a term's phrase: the file's phrase, else
@@ -255,6 +258,7 @@ impl DimensionContext {
         DimensionContext {
             name: d.name.clone(),
             label,
+            unit: d.unit.clone(),
             role,
             phrase,
             universe: print_universe(&d.universe),
@@ -304,6 +308,11 @@ impl DimensionContext {
 }
 
 impl DimensionContext {
+    /// A column header: `TEXT (UNIT)`, or `TEXT` without a unit.
+    fn header(&self, text: &str) -> String {
+        crate::model::with_unit(text, self.unit.as_deref())
+    }
+
     /// A value between terms in words ([`words::hedge`]).
     fn hedge(&self, v: f64) -> Option<String> {
         let terms: Vec<(f64, &str)> = self
@@ -382,7 +391,7 @@ impl Tables {
         // One number format per column: the q column's decimals come from all its values.
         let q_column = display_column(&rules.iter().map(|r| r.q).collect::<Vec<_>>());
         let names = Table::new(
-            framed("R#".into(), dims.iter().map(|d| d.name.clone()), "q".into()),
+            framed("R#".into(), dims.iter().map(|d| d.header(&d.name)), "q".into()),
             rules
                 .iter()
                 .zip(&q_column)
@@ -396,7 +405,7 @@ impl Tables {
         let labels = Table::new(
             framed(
                 "R#".into(),
-                dims.iter().map(|d| d.label.clone()),
+                dims.iter().map(|d| d.header(&d.label)),
                 "quality".into(),
             ),
             rules
