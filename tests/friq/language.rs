@@ -276,3 +276,33 @@ fn end_of_line_comments_survive_formatting() {
         printed
     );
 }
+
+#[test]
+fn units_round_trip_and_head_the_table_columns() {
+    let text = std::fs::read_to_string(root().join("tests/fixtures/valid/tiny.frb")).unwrap();
+    let with_unit = text.replace(
+        "state velocity {\n",
+        "state velocity {\n    # metres per second\n    unit \"m/s\"\n",
+    );
+    let rb = parse_str("u.frb", &with_unit).unwrap_or_else(|d| panic!("{d:#}"));
+    let dim = rb.dimensions().find(|d| d.unit.is_some()).expect("a unit");
+    assert_eq!(dim.unit.as_deref(), Some("m/s"));
+    let printed = print(&rb);
+    assert!(printed.contains("    # metres per second\n    unit \"m/s\"\n"), "{printed}");
+    assert_eq!(print(&parse_str("again.frb", &printed).unwrap()), printed);
+    let table = friq::report::table(
+        &rb,
+        friq::report::TableStyle::Names,
+        friq::report::TextFormat::Text,
+        &friq::Templates::embedded(),
+    )
+    .unwrap();
+    let header = table.lines().next().unwrap();
+    assert!(header.contains(&format!("{} (m/s)", dim.name)), "{header}");
+
+    // A unit twice is located at the second.
+    let twice = with_unit.replace("    unit \"m/s\"\n", "    unit \"m/s\"\n    unit \"s\"\n");
+    let err = format!("{:#}", parse_str("twice.frb", &twice).unwrap_err());
+    assert!(err.contains("`unit` is given twice"), "{err}");
+    assert!(err.contains("twice.frb:"), "{err}");
+}
