@@ -11,7 +11,9 @@ mod rule;
 mod rulebase;
 mod settings;
 
-pub use dimension::{Dimension, DimensionComments, FuzzySet, Scaling, Term, UniverseSpec, with_unit};
+pub use dimension::{
+    Dimension, DimensionComments, FuzzySet, Scaling, Term, UniverseSpec, with_unit,
+};
 pub use environment::{EnvironmentDecl, Start};
 pub use quality::{QualityWord, humanize, word_for};
 pub use rule::{Rule, same_value};

@@ -13,8 +13,9 @@ mod curve;
 mod partition;
 mod surface;
 
-use std::ops::{Range, RangeInclusive};
+use std::ops::Range;
 
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -48,9 +49,7 @@ const REJECTED: RGBColor = RGBColor(214, 39, 40);
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 /// A chart with f64 axes.
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Xy>;
-/// A chart with a secondary y axis on the right.
-type Dual<'a, 'b> = plotters::chart::DualCoordChartContext<'a, SVGBackend<'b>, Xy, Xy>;
-type Xy = Cartesian2d<RangedCoordf64, RangedCoordf64>;
+type Xy = Cartesian2d<RangedCoordf64, Ticked>;
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for Error {
     fn from(e: DrawingAreaErrorKind<E>) -> Error {
@@ -132,10 +131,9 @@ struct Axes<'a> {
     y: Range<f64>,
     x_desc: &'a str,
     y_desc: &'a str,
-    /// The y values that get a tick label (the rest of the range is room for annotations).
-    y_labelled: RangeInclusive<f64>,
-    /// Leave room for a secondary axis on the right.
-    right_axis: bool,
+    /// The y ticks, each labelled, when they are not plotters' choice over the whole range: a
+    /// range with room for annotations then has no unlabelled tick at its ends.
+    y_ticks: Option<Vec<f64>>,
     /// Draw the light grid lines (not under a heat map).
     grid: bool,
 }
@@ -144,12 +142,11 @@ impl<'a> Axes<'a> {
     /// Axes labelled over their whole range, without a right axis.
     fn new(x: Range<f64>, y: Range<f64>, x_desc: &'a str, y_desc: &'a str) -> Axes<'a> {
         Axes {
-            y_labelled: y.start..=y.end,
+            y_ticks: None,
             x,
             y,
             x_desc,
             y_desc,
-            right_axis: false,
             grid: true,
         }
     }
@@ -165,27 +162,65 @@ fn build_chart<'a, 'b>(
     if let Some(c) = caption {
         builder.caption(c, (FONT, CAPTION_SIZE));
     }
-    if axes.right_axis {
-        builder.right_y_label_area_size(64);
-    }
     Ok(builder
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(64)
-        .build_cartesian_2d(axes.x.clone(), axes.y.clone())?)
+        .build_cartesian_2d(axes.x.clone(), y_coord(axes))?)
+}
+
+/// The y coordinate: the given ticks, else plotters' own key points over the range (as many
+/// as its default of eleven labels allows, as without given ticks).
+fn y_coord(axes: &Axes) -> Ticked {
+    let ticks = match &axes.y_ticks {
+        Some(t) => t.clone(),
+        None => key_points(&axes.y, 11),
+    };
+    Ticked {
+        inner: axes.y.clone().into(),
+        ticks,
+    }
+}
+
+/// Plotters' round tick values over a range, at most `n` of them.
+fn key_points(range: &Range<f64>, n: usize) -> Vec<f64> {
+    RangedCoordf64::from(range.clone()).key_points(n)
+}
+
+/// An f64 axis with fixed ticks (plotters' `WithKeyPoints` has no default label format, so
+/// the mesh could not label it).
+#[derive(Clone)]
+struct Ticked {
+    inner: RangedCoordf64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for Ticked {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        // Light points (between the ticks) are never drawn.
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.inner.range()
+    }
 }
 
 /// The axes, with numbers for reading, and a light mesh.
 fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
     let x_span = axes.x.end - axes.x.start;
     let y_span = axes.y.end - axes.y.start;
-    let y_label = |y: &f64| {
-        if axes.y_labelled.contains(y) {
-            tick_label(*y, y_span)
-        } else {
-            String::new()
-        }
-    };
     let mut mesh = chart.configure_mesh();
     if !axes.grid {
         mesh.disable_mesh();
@@ -195,7 +230,7 @@ fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
         .label_style((FONT, LABEL_SIZE))
         .axis_desc_style((FONT, LABEL_SIZE))
         .x_label_formatter(&|x| tick_label(*x, x_span))
-        .y_label_formatter(&y_label)
+        .y_label_formatter(&|y| tick_label(*y, y_span))
         .x_desc(axes.x_desc)
         .y_desc(axes.y_desc)
         .draw()?;

@@ -1,22 +1,28 @@
 //! The partition plot of one dimension: its terms (grey lines, labelled by name), their fuzzy
-//! sets (green triangles and trapezoids, when given), the scaling function (a blue line on the
-//! right axis) and where the rules sit (one red dot per distinct rule value, with the number of
-//! rules there when more than one).
+//! sets (green triangles and trapezoids, when given) and where the rules sit (one red dot per
+//! distinct rule value, with the number of rules there when more than one) over membership,
+//! and under them, on an axis of its own, the scaling function (a blue line), so that a
+//! constant steepness never hides the tops of the terms. Both panels share the x axis, which
+//! spans the terms, their sets and the rule positions exactly; every tick is labelled.
 
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{
-    Area, Axes, Chart, Dual, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart,
-    dimension_desc, draw_mesh, estimated_width, legend, padded, tick_label, with_legend,
+    Area, Axes, Chart, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, dimension_desc,
+    draw_mesh, estimated_width, key_points, legend, with_legend,
 };
 use crate::error::Error;
 use crate::inference::vague_env;
-use crate::model::{Dimension, FuzzySet, RuleBase, Scaling};
+use crate::model::{Dimension, FuzzySet, RuleBase, Scaling, Term};
 use crate::number::display_number;
 
 /// The plot size in pixels.
-const SIZE: (u32, u32) = (900, 440);
+const SIZE: (u32, u32) = (900, 560);
+/// The height of the scaling panel under the membership panel, in pixels.
+const SCALING_PANEL: u32 = 150;
+/// The labelled (and only) membership ticks.
+const MEMBERSHIP_TICKS: [f64; 6] = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
 /// The bottom of the membership axis: room for the rule counts under the markers.
 const BOTTOM: f64 = -0.22;
 /// Rule markers' radius in pixels.
@@ -108,6 +114,8 @@ impl<'a> Partition<'a> {
 
     fn draw(&self, root: &Area) -> Result<(), Error> {
         let (area, strip) = with_legend(root);
+        let (_, height) = area.dim_in_pixel();
+        let (upper, lower) = area.split_vertically(height - SCALING_PANEL);
         let rotate = self.labels_crowded();
         let top = if rotate { 1.55 } else { 1.2 };
         let caption = format!(
@@ -117,29 +125,52 @@ impl<'a> Partition<'a> {
             self.positions.iter().map(|(_, n)| n).sum::<usize>() + self.dont_care,
             self.positions.len()
         );
-        let x_desc = dimension_desc(self.dim);
         let axes = Axes {
-            y_labelled: 0.0..=1.0,
-            right_axis: true,
-            ..Axes::new(self.x.clone(), BOTTOM..top, &x_desc, "membership")
+            y_ticks: Some(MEMBERSHIP_TICKS.to_vec()),
+            ..Axes::new(self.x.clone(), BOTTOM..top, "", "membership")
         };
-        let chart = build_chart(&area, Some(&caption), &axes)?;
-        let mut dual = self.scaling_axis(chart, top)?;
-        draw_mesh(&mut dual, &axes)?;
-        self.draw_terms(&mut dual, rotate)?;
-        self.draw_sets(&mut dual)?;
-        self.draw_rules(&mut dual)?;
+        let mut chart = build_chart(&upper, Some(&caption), &axes)?;
+        draw_mesh(&mut chart, &axes)?;
+        self.draw_terms(&mut chart, rotate)?;
+        self.draw_sets(&mut chart)?;
+        self.draw_rules(&mut chart)?;
+        self.draw_scaling(&lower)?;
         legend(&strip, &self.legend())
+    }
+
+    /// Pixels per unit of the x axis (about: the plot area's width is estimated).
+    fn px(&self) -> f64 {
+        (SIZE.0 as f64 - 100.0) / (self.x.end - self.x.start)
+    }
+
+    /// Where a term's horizontal name is anchored: centred over the term, unless that would
+    /// cross an end of the axis, where it starts (or ends) at the term instead.
+    fn anchor(&self, t: &Term) -> HPos {
+        let half = estimated_width(&t.name) as f64 / 2.0;
+        if (t.value - self.x.start) * self.px() < half {
+            HPos::Left
+        } else if (self.x.end - t.value) * self.px() < half {
+            HPos::Right
+        } else {
+            HPos::Center
+        }
+    }
+
+    /// How far a term's horizontal name reaches left and right of the term, in pixels.
+    fn reach(&self, t: &Term) -> (f64, f64) {
+        let w = estimated_width(&t.name) as f64;
+        match self.anchor(t) {
+            HPos::Left => (0.0, w),
+            HPos::Right => (w, 0.0),
+            HPos::Center => (w / 2.0, w / 2.0),
+        }
     }
 
     /// Whether the term names would overlap if written horizontally.
     fn labels_crowded(&self) -> bool {
-        let width = SIZE.0 as f64 - 160.0;
-        let px = width / (self.x.end - self.x.start);
         self.dim.terms.windows(2).any(|w| {
-            let room = (w[1].value - w[0].value) * px;
-            let need = (estimated_width(&w[0].name) + estimated_width(&w[1].name)) as f64 / 2.0;
-            room < need + 6.0
+            let room = (w[1].value - w[0].value) * self.px();
+            room < self.reach(&w[0]).1 + self.reach(&w[1]).0 + 6.0
         })
     }
 
@@ -151,17 +182,19 @@ impl<'a> Partition<'a> {
                 .map(|t| PathElement::new(vec![(t.value, 0.0), (t.value, 1.0)], TERM)),
         )?;
         let font = (FONT, LABEL_SIZE).into_font();
-        let style = if rotate {
-            TextStyle::from(font.transform(FontTransform::Rotate270))
-                .pos(Pos::new(HPos::Left, VPos::Center))
-        } else {
-            TextStyle::from(font).pos(Pos::new(HPos::Center, VPos::Bottom))
+        let style = |t: &Term| {
+            if rotate {
+                TextStyle::from(font.clone().transform(FontTransform::Rotate270))
+                    .pos(Pos::new(HPos::Left, VPos::Center))
+            } else {
+                TextStyle::from(font.clone()).pos(Pos::new(self.anchor(t), VPos::Bottom))
+            }
         };
         chart.draw_series(
             self.dim
                 .terms
                 .iter()
-                .map(|t| Text::new(t.name.clone(), (t.value, 1.04), style.clone())),
+                .map(|t| Text::new(t.name.clone(), (t.value, 1.04), style(t))),
         )?;
         Ok(())
     }
@@ -198,35 +231,27 @@ impl<'a> Partition<'a> {
         Ok(())
     }
 
-    /// The scaling line on a right axis whose largest finite steepness sits at membership 1;
+    /// The scaling function on its own panel, from 0 to above its largest finite steepness;
     /// an infinite steepness is drawn at the top.
-    fn scaling_axis<'c, 'd>(&self, chart: Chart<'c, 'd>, top: f64) -> Result<Dual<'c, 'd>, Error> {
+    fn draw_scaling(&self, area: &Area) -> Result<(), Error> {
         let max = self
             .scaling
             .iter()
             .map(|(_, s)| *s)
             .filter(|s| s.is_finite())
             .fold(0.0, f64::max);
-        let k = if max > 0.0 { max } else { 1.0 };
-        let mut dual = chart.set_secondary_coord(self.x.clone(), BOTTOM * k..top * k);
-        dual.configure_secondary_axes()
-            .label_style((FONT, LABEL_SIZE))
-            .axis_desc_style((FONT, LABEL_SIZE))
-            .y_desc("scaling")
-            .y_label_formatter(&|s| {
-                if (0.0..=k).contains(s) {
-                    tick_label(*s, k)
-                } else {
-                    String::new()
-                }
-            })
-            .draw()?;
-        let line = self
-            .scaling
-            .iter()
-            .map(|(u, s)| (*u, s.min((top - 0.02) * k)));
-        dual.draw_secondary_series(LineSeries::new(line, SCALING.stroke_width(2)))?;
-        Ok(dual)
+        let top = if max > 0.0 { max * 1.25 } else { 1.0 };
+        let x_desc = dimension_desc(self.dim);
+        let axes = Axes {
+            // A low panel: few ticks, so that their labels do not touch.
+            y_ticks: Some(key_points(&(0.0..top), 5)),
+            ..Axes::new(self.x.clone(), 0.0..top, &x_desc, "scaling")
+        };
+        let mut chart = build_chart(area, None, &axes)?;
+        draw_mesh(&mut chart, &axes)?;
+        let line = self.scaling.iter().map(|(u, s)| (*u, s.min(top * 0.98)));
+        chart.draw_series(LineSeries::new(line, SCALING.stroke_width(2)))?;
+        Ok(())
     }
 
     fn legend(&self) -> Vec<(String, RGBColor)> {
@@ -235,8 +260,8 @@ impl<'a> Partition<'a> {
             entries.push(("fuzzy sets".to_string(), SET));
         }
         let scaling = match self.dim.scaling {
-            Scaling::Constant(s) => format!("scaling {} (right axis)", display_number(s)),
-            Scaling::Terms => "scaling from the sets (right axis)".to_string(),
+            Scaling::Constant(s) => format!("scaling {} (lower panel)", display_number(s)),
+            Scaling::Terms => "scaling from the sets (lower panel)".to_string(),
         };
         entries.push((scaling, SCALING));
         entries.push(("terms".to_string(), TERM));
@@ -249,8 +274,9 @@ impl<'a> Partition<'a> {
     }
 }
 
-/// The plotted range: the terms, their fuzzy sets and the rule positions, padded, within the
-/// universe.
+/// The plotted range: from the smallest to the largest of the term values, their fuzzy sets'
+/// points and the rule positions, within the universe. A single value is widened by the grid
+/// step on each side (the whole universe without one).
 fn x_range(dim: &Dimension, positions: &[(f64, usize)]) -> std::ops::Range<f64> {
     let set_points = dim.terms.iter().flat_map(|t| match &t.set {
         Some(FuzzySet::Triangle(p)) => p.to_vec(),
@@ -267,10 +293,11 @@ fn x_range(dim: &Dimension, positions: &[(f64, usize)]) -> std::ops::Range<f64> 
             (lo.min(v), hi.max(v))
         });
     let (umin, umax) = dim.bounds();
-    if hi > lo {
-        let r = padded(lo, hi);
-        r.start.max(umin)..r.end.min(umax)
+    let step = if hi > lo {
+        0.0
     } else {
-        umin..umax
-    }
+        dim.grid_step().unwrap_or(f64::INFINITY)
+    };
+    let (lo, hi) = ((lo - step).max(umin), (hi + step).min(umax));
+    if hi > lo { lo..hi } else { umin..umax }
 }

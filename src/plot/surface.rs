@@ -189,10 +189,18 @@ impl Surface<'_> {
         let mut chart = build_chart(&main, None, &axes)?;
         let colour = self.colouring();
         let n = self.spec.cells;
+        // Each cell reaches two pixels' worth into its right and upper neighbours (at least
+        // one after rounding), which are drawn after it and cover the overlap: no background
+        // shows between cells, at any zoom.
+        let (w, h) = chart.plotting_area().dim_in_pixel();
+        let dx = 2.0 * (self.x.end - self.x.start) / f64::from(w.max(1));
+        let dy = 2.0 * (self.y.end - self.y.start) / f64::from(h.max(1));
         chart.draw_series(self.cells.iter().enumerate().map(|(k, cell)| {
             let (i, j) = (k % n, k / n);
+            let right = self.xs[i + 1] + if i + 1 < n { dx } else { 0.0 };
+            let top = self.ys[j + 1] + if j + 1 < n { dy } else { 0.0 };
             Rectangle::new(
-                [(self.xs[i], self.ys[j]), (self.xs[i + 1], self.ys[j + 1])],
+                [(self.xs[i], self.ys[j]), (right, top)],
                 colour(cell).filled(),
             )
         }))?;
@@ -320,6 +328,9 @@ impl Surface<'_> {
             .label_style((FONT, LABEL_SIZE))
             .axis_desc_style((FONT, LABEL_SIZE))
             .y_desc("best q")
+            // Plotters sizes ticks by the plot area, 1 px on a bar this narrow; its labels
+            // sit twice the tick size away, so a 5 px tick keeps them off the bar.
+            .set_tick_mark_size(LabelAreaPosition::Right, 5)
             .x_labels(0)
             .y_label_formatter(&|q| tick_label(*q, hi - lo))
             .draw()?;

@@ -391,7 +391,11 @@ impl Tables {
         // One number format per column: the q column's decimals come from all its values.
         let q_column = display_column(&rules.iter().map(|r| r.q).collect::<Vec<_>>());
         let names = Table::new(
-            framed("R#".into(), dims.iter().map(|d| d.header(&d.name)), "q".into()),
+            framed(
+                "R#".into(),
+                dims.iter().map(|d| d.header(&d.name)),
+                "q".into(),
+            ),
             rules
                 .iter()
                 .zip(&q_column)

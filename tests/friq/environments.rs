@@ -58,8 +58,12 @@ fn editing_a_term_changes_clean_learning_and_warns_in_reference() {
         ),
         "{err}"
     );
+    let line = 1 + with_fast_term(&reference)
+        .lines()
+        .position(|l| l.contains("term fast"))
+        .unwrap();
     assert!(
-        err.contains("fast.frb:56:5"),
+        err.contains(&format!("fast.frb:{line}:5")),
         "located on the new term: {err}"
     );
     let out = dir.path().join("out.frb");

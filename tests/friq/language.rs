@@ -288,7 +288,10 @@ fn units_round_trip_and_head_the_table_columns() {
     let dim = rb.dimensions().find(|d| d.unit.is_some()).expect("a unit");
     assert_eq!(dim.unit.as_deref(), Some("m/s"));
     let printed = print(&rb);
-    assert!(printed.contains("    # metres per second\n    unit \"m/s\"\n"), "{printed}");
+    assert!(
+        printed.contains("    # metres per second\n    unit \"m/s\"\n"),
+        "{printed}"
+    );
     assert_eq!(print(&parse_str("again.frb", &printed).unwrap()), printed);
     let table = friq::report::table(
         &rb,
