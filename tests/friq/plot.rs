@@ -617,3 +617,144 @@ fn surface_arguments_are_checked_with_helpful_errors() {
     ]);
     surface_svg(&std::fs::read_to_string(out).unwrap(), 5);
 }
+
+/// A polyline's points in pixels.
+fn points(e: &Element) -> Vec<(f64, f64)> {
+    e.attr("points")
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+/// Every tick mark (a short black segment) has a label: a text within 25 pixels.
+fn assert_every_tick_is_labelled(els: &[Element], what: &str) {
+    let labels: Vec<(f64, f64)> = els
+        .iter()
+        .filter(|e| e.name == "text" && !e.text.is_empty())
+        .map(|e| (e.attr("x").parse().unwrap(), e.attr("y").parse().unwrap()))
+        .collect();
+    let ticks = els.iter().filter(|e| {
+        let p = points(e);
+        e.name == "polyline"
+            && e.attr("stroke") == "#000000"
+            && p.len() == 2
+            && (p[0].0 - p[1].0).abs() + (p[0].1 - p[1].1).abs() <= 6.0
+    });
+    let mut n = 0;
+    for tick in ticks {
+        n += 1;
+        let p = points(tick);
+        let (x, y) = ((p[0].0 + p[1].0) / 2.0, (p[0].1 + p[1].1) / 2.0);
+        assert!(
+            labels
+                .iter()
+                .any(|(lx, ly)| (lx - x).hypot(ly - y) <= 25.0),
+            "{what}: the tick at ({x}, {y}) has no label"
+        );
+    }
+    assert!(n > 5, "{what}: {n} ticks");
+}
+
+#[test]
+fn partitions_span_the_terms_with_the_scaling_below_and_every_tick_labelled() {
+    let rb = load(&crate::common::root().join("rulebases/cartpole.frb"));
+    for (i, dim) in rb.dimensions().enumerate() {
+        let els = elements(&plot::partition(&rb, i).unwrap());
+        let what = &dim.name;
+        let terms: Vec<(f64, f64)> = els
+            .iter()
+            .filter(|e| e.name == "polyline" && e.attr("stroke") == TERM)
+            .flat_map(points)
+            .collect();
+        let (lo, hi) = terms.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+            (lo.min(p.0), hi.max(p.0))
+        });
+        // The x axes (long horizontal black lines, one per panel) end at the outer terms.
+        let axes: Vec<Vec<(f64, f64)>> = els
+            .iter()
+            .filter(|e| e.name == "polyline" && e.attr("stroke") == "#000000")
+            .map(points)
+            .filter(|p| p.len() == 2 && p[0].1 == p[1].1 && p[1].0 - p[0].0 > 100.0)
+            .collect();
+        assert_eq!(axes.len(), 2, "{what}: two panels");
+        for axis in &axes {
+            assert!(
+                (axis[0].0 - lo).abs() <= 1.0 && (axis[1].0 - hi).abs() <= 1.0,
+                "{what}: axis {axis:?}, terms from {lo} to {hi}"
+            );
+        }
+        // The scaling line lies below every term line: it hides no term's top.
+        let scaling = els
+            .iter()
+            .find(|e| e.name == "polyline" && e.attr("stroke") == SCALING)
+            .unwrap();
+        let lowest_term = terms.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        assert!(
+            points(scaling).iter().all(|p| p.1 > lowest_term),
+            "{what}: the scaling line is on its own panel"
+        );
+        assert_every_tick_is_labelled(&els, what);
+    }
+    // Units on the axes.
+    let pole = elements(&plot::partition(&rb, 2).unwrap());
+    assert!(pole.iter().any(|e| e.text == "pole pos (pole, rad)"));
+    let speed = elements(&plot::partition(&rb, 1).unwrap());
+    assert!(speed.iter().any(|e| e.text == "speed (m/s)"));
+}
+
+#[test]
+fn surface_cells_leave_no_seams_and_the_colour_bar_labels_keep_off_the_bar() {
+    let rb = load(&valid_fixture("table2.frb"));
+    let spec = plot::SurfaceSpec {
+        x: 2,
+        y: 3,
+        state: vec![1.0, 0.0, f64::NAN, f64::NAN],
+        value: plot::SurfaceValue::Q,
+        cells: 12,
+    };
+    let els = elements(&plot::surface(&rb, &spec).unwrap());
+    let px = |e: &Element, k: &str| e.attr(k).parse::<i32>().unwrap();
+    let mut cells: Vec<(i32, i32, i32, i32)> = els
+        .iter()
+        .filter(|e| e.name == "rect" && px(e, "width") >= 20 && px(e, "height") >= 20)
+        .filter(|e| e.attr("fill") != "#FFFFFF")
+        .map(|e| (px(e, "x"), px(e, "y"), px(e, "width"), px(e, "height")))
+        .collect();
+    assert_eq!(cells.len(), 144);
+    cells.sort();
+    let xs: std::collections::BTreeSet<i32> = cells.iter().map(|c| c.0).collect();
+    let ys: std::collections::BTreeSet<i32> = cells.iter().map(|c| c.1).collect();
+    let x_end = cells.iter().map(|c| c.0 + c.2).max().unwrap();
+    for &(x, y, w, h) in &cells {
+        // Each cell reaches into the next cell on the right and the one above it (in pixels,
+        // up is a smaller y): abutting edges would show the background at some zooms.
+        match xs.range(x + 1..).next() {
+            Some(next_x) => assert!(x + w > *next_x, "a seam right of ({x}, {y})"),
+            None => assert_eq!(x + w, x_end),
+        }
+        if let Some(below_y) = ys.range(y + 1..).next() {
+            assert!(y + h > *below_y, "a seam under ({x}, {y})");
+        }
+    }
+    // The colour bar: its labels start at least 5 pixels right of the bar.
+    let bar_right = els
+        .iter()
+        .filter(|e| e.name == "rect" && px(e, "width") < 40 && px(e, "height") < 10)
+        .map(|e| px(e, "x") + px(e, "width"))
+        .max()
+        .unwrap();
+    let bar_labels: Vec<i32> = els
+        .iter()
+        .filter(|e| e.name == "text" && e.text.parse::<f64>().is_ok())
+        .map(|e| e.attr("x").parse::<i32>().unwrap())
+        .filter(|x| *x > bar_right - 40)
+        .collect();
+    assert!(bar_labels.len() > 3, "{bar_labels:?}");
+    assert!(
+        bar_labels.iter().all(|x| *x >= bar_right + 5),
+        "bar ends at {bar_right}, labels at {bar_labels:?}"
+    );
+}
