@@ -266,7 +266,7 @@ fn end_of_line_comments_survive_formatting() {
     };
     assert_eq!(
         comments(example).len(),
-        8,
+        9,
         "the README example's comment lines"
     );
     assert_eq!(comments(&printed), comments(example), "{printed}");

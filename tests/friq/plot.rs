@@ -649,9 +649,7 @@ fn assert_every_tick_is_labelled(els: &[Element], what: &str) {
         let p = points(tick);
         let (x, y) = ((p[0].0 + p[1].0) / 2.0, (p[0].1 + p[1].1) / 2.0);
         assert!(
-            labels
-                .iter()
-                .any(|(lx, ly)| (lx - x).hypot(ly - y) <= 25.0),
+            labels.iter().any(|(lx, ly)| (lx - x).hypot(ly - y) <= 25.0),
             "{what}: the tick at ({x}, {y}) has no label"
         );
     }
