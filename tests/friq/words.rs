@@ -21,17 +21,21 @@ fn mountain_car_28(dir: &Path) -> PathBuf {
         "-o",
         learned.to_str().unwrap(),
     ]);
-    let reduced = dir.join("mc28.frb");
+    reduce(&learned, "min-q", &dir.join("mc28.frb"))
+}
+
+/// `friq reduce INPUT --strategy STRATEGY -o OUT`; returns OUT.
+fn reduce(input: &Path, strategy: &str, out: &Path) -> PathBuf {
     friq_ok(&[
         "reduce",
-        learned.to_str().unwrap(),
+        input.to_str().unwrap(),
         "--strategy",
-        "min-q",
+        strategy,
         "-o",
-        reduced.to_str().unwrap(),
+        out.to_str().unwrap(),
         "--quiet",
     ]);
-    reduced
+    out.to_path_buf()
 }
 
 /// The action the greedy episode took at each quantised state it visited, from `run --trace`.
@@ -156,16 +160,11 @@ fn values_between_terms_read_as_the_nearest_term_with_a_hedge() {
 fn k_means_centroids_read_without_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let cp182 = crate::cli::reference_cartpole(dir.path());
-    let out = dir.path().join("centroids.frb");
-    friq_ok(&[
-        "reduce",
-        cp182.to_str().unwrap(),
-        "--strategy",
+    let out = reduce(
+        &cp182,
         "kmeans-build-centroid",
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+        &dir.path().join("centroids.frb"),
+    );
     let rb = load(&out);
     let off_grid = rb
         .rules
