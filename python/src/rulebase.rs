@@ -3,10 +3,9 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use friq::env::{FileGrid, StateGrid};
 use friq::five::{self, ExactHit};
 use friq::inference::{EnginePath, Interpolator, exact_hit_policy};
-use friq::learn::{Problem, resolution};
+use friq::learn::Quantizer;
 use friq::{language, workflow};
 use pyo3::prelude::*;
 
@@ -23,18 +22,8 @@ pub struct PyRuleBase {
     states: OnceLock<Interpolator>,
     /// `friq infer`'s engine for one state-action point: the general path.
     points: OnceLock<Interpolator>,
-    /// The learner's quantiser, built on the first `policy`.
-    quantiser: OnceLock<Quantiser>,
-}
-
-/// How `policy` turns an observation into a state, as learning does (docs/friq-spec.md 4, 9).
-enum Quantiser {
-    /// The file's environment: its problem's quantiser (the reference quantiser of the
-    /// paper's benchmarks in `compat = reference`, else the file's grid).
-    Problem(Box<Problem>),
-    /// No environment line (a Python environment trained it): the file's grid, as
-    /// `Problem::with_sessions` quantises.
-    Grid(FileGrid),
+    /// The learner's quantiser ([`Quantizer::of`]), built on the first `policy`.
+    quantiser: OnceLock<Quantizer>,
 }
 
 /// One rule: its conditions, action and q.
@@ -126,26 +115,11 @@ impl PyRuleBase {
         Ok((self.rb.action.terms[best].value, q))
     }
 
-    fn quantiser(&self) -> PyResult<&Quantiser> {
+    fn quantiser(&self) -> PyResult<&Quantizer> {
         if let Some(q) = self.quantiser.get() {
             return Ok(q);
         }
-        let q = if self.rb.environment.is_some() {
-            Quantiser::Problem(Box::new(Problem::new(&self.rb).map_err(friq_error)?))
-        } else {
-            let grids: Vec<StateGrid> = self
-                .rb
-                .states
-                .iter()
-                .map(|d| StateGrid {
-                    values: d.grid(),
-                    step: resolution(d),
-                })
-                .collect();
-            let grid = FileGrid::new("file", &grids)
-                .map_err(|e| usage_error(format!("rule-base `{}`: {e}", self.rb.name)))?;
-            Quantiser::Grid(grid)
-        };
+        let q = Quantizer::of(&self.rb).map_err(friq_error)?;
         Ok(self.quantiser.get_or_init(|| q))
     }
 }
@@ -181,10 +155,7 @@ impl PyRuleBase {
     fn policy(&self, observation: Vec<f64>) -> PyResult<f64> {
         let obs = self.checked_state(observation, "the observation")?;
         let mut state = vec![0.0; obs.len()];
-        match self.quantiser()? {
-            Quantiser::Problem(p) => p.quantize(&obs, &mut state),
-            Quantiser::Grid(g) => g.quantize(&obs, &mut state),
-        }
+        self.quantiser()?.quantize(&obs, &mut state);
         Ok(self.best_of(&state)?.0)
     }
 

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::error::{Error, ErrorKind};
 use crate::inference::{EnginePath, Interpolator, PartialPoint, parse_point};
-use crate::learn::Problem;
+use crate::learn::Quantizer;
 use crate::model::RuleBase;
 use crate::{language, number, output};
 
@@ -20,8 +20,8 @@ use crate::{language, number, output};
 /// answers a batch: a header of dimension names and one query per row; the output has q per
 /// action (or the one q) per row. With `--policy` the state is a raw observation: it is
 /// quantised as `friq train` and `friq run` do (the file's grid, or the reference quantiser of
-/// the paper's benchmarks in `compat = reference`) and the best action there is the one
-/// `friq run` takes.
+/// the paper's benchmarks in `compat = reference`; [`Quantizer::of`]) and the best action
+/// there is the one `friq run` takes.
 #[derive(clap::Args)]
 pub struct Args {
     /// The `.frb` file.
@@ -49,7 +49,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "auto")]
     path: PathArg,
     /// Treat the state as a raw observation and quantise it as learning does first, so the
-    /// best action is the one `friq run` takes there (needs the file's environment).
+    /// best action is the one `friq run` takes there (without an `environment` line, the
+    /// file's grid, as a caller's environment is learned on).
     #[arg(long)]
     policy: bool,
 }
@@ -86,10 +87,14 @@ struct Query {
 
 impl Query {
     /// The query of `point`; with `policy`, its state quantised as learning does.
-    fn new(rb: &RuleBase, point: &PartialPoint, policy: Option<&Problem>) -> Result<Query, Error> {
+    fn new(
+        rb: &RuleBase,
+        point: &PartialPoint,
+        policy: Option<&Quantizer>,
+    ) -> Result<Query, Error> {
         let mut states = point.states(rb)?;
         let action = point.action();
-        if let Some(problem) = policy {
+        if let Some(quantizer) = policy {
             if action.is_some() {
                 return Err(Error::new(
                     ErrorKind::InvalidValue,
@@ -106,7 +111,7 @@ impl Query {
                 ));
             }
             let raw = states.clone();
-            problem.quantize(&raw, &mut states);
+            quantizer.quantize(&raw, &mut states);
         }
         Ok(Query { states, action })
     }
@@ -131,8 +136,8 @@ pub fn run(args: Args) -> i32 {
 
 fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
     let rb = language::load(&args.file)?;
-    let problem = if args.policy {
-        Some(Problem::new(&rb)?)
+    let quantizer = if args.policy {
+        Some(Quantizer::of(&rb)?)
     } else {
         None
     };
@@ -149,10 +154,10 @@ fn answer(args: &Args) -> Result<String, crate::Diagnostics> {
     }
     match (&args.at, &args.csv) {
         (Some(at), _) => {
-            let query = Query::new(&rb, &parse_point(&rb, at)?, problem.as_ref())?;
+            let query = Query::new(&rb, &parse_point(&rb, at)?, quantizer.as_ref())?;
             Ok(single(&rb, &query, args)?)
         }
-        (None, Some(path)) => Ok(batch(&rb, path, args, problem.as_ref())?),
+        (None, Some(path)) => Ok(batch(&rb, path, args, quantizer.as_ref())?),
         (None, None) => Err(Error::new(ErrorKind::Missing, "give `--at` or `--csv`").into()),
     }
 }
@@ -276,7 +281,7 @@ fn batch(
     rb: &RuleBase,
     path: &std::path::Path,
     args: &Args,
-    policy: Option<&Problem>,
+    policy: Option<&Quantizer>,
 ) -> Result<String, Error> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
     let mut lines = text

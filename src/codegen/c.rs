@@ -392,18 +392,8 @@ fn quantise(s: &mut String, q: &Quantiser, p: &str, m: &str) {
 static void {p}_quantise(const double o[{m}_STATE_DIMS], double x[{m}_STATE_DIMS]) {{
 "
     );
-    match q {
-        Quantiser::Identity => {
-            let _ = writeln!(
-                s,
-                "    int32_t k;\n    for (k = 0; k < {m}_STATE_DIMS; k++) x[k] = o[k];"
-            );
-        }
-        Quantiser::PerDimension(rules) => {
-            for (k, rule) in rules.iter().enumerate() {
-                quantise_rule(s, k, rule);
-            }
-        }
+    for (k, rule) in q.0.iter().enumerate() {
+        quantise_rule(s, k, rule);
     }
     s.push_str("}\n\n");
 }

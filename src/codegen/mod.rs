@@ -136,12 +136,13 @@ fn about(c: &Controller, lang: Lang) -> Vec<String> {
         }
         _ => "An exact hit answers with the mean of the hitting rules (compat = clean).".into(),
     });
-    lines.push(match c.quantiser {
-        Quantiser::Identity => {
-            "The rule-base names no environment: `policy` uses the observation as it is.".into()
+    lines.push(match c.quantiser.0.first() {
+        Some(quantiser::Rule::Snap(_)) => {
+            "`policy` quantises the observation onto the rule-base's grid (its terms and `resolution` lattice), as friq's learner does, then takes the best action."
+                .into()
         }
-        Quantiser::PerDimension(_) => {
-            "`policy` quantises the observation as friq's learner does, then takes the best action."
+        _ => {
+            "`policy` quantises the observation with the benchmark's reference quantiser, as friq's learner does, then takes the best action."
                 .into()
         }
     });

@@ -175,17 +175,16 @@ mod tests {
         assert!(c.dims.iter().all(|d| d.snap == Snap::Nearest));
         assert_eq!(c.power, Power::Exact(3));
         assert_eq!(c.exact_hit, ExactHit::First);
-        assert_eq!(c.quantiser, Quantiser::Identity);
+        // No environment: `policy` snaps onto the file's grid, as a caller's environment is
+        // learned on (docs/friq-spec.md 9).
+        assert!(matches!(&c.quantiser.0[..], [Rule::Snap(_), Rule::Snap(_)]));
         // `if level is high then close`: trend is `any`.
         assert_eq!(c.dims[1].rule_index[1], None);
 
         let mut rb = load("rulebases/mountaincar.frb");
         let c = Controller::new(&rb).unwrap();
         assert!(matches!(c.dims[0].snap, Snap::Fixed { .. }));
-        let Quantiser::PerDimension(rules) = &c.quantiser else {
-            panic!("mountain car quantises")
-        };
-        assert!(matches!(&rules[0], Rule::Grid(g) if g.step == 0.205));
+        assert!(matches!(&c.quantiser.0[0], Rule::Grid(g) if g.step == 0.205));
         rb.settings.set(
             crate::model::SettingName::CompatMode,
             crate::model::SettingValue::Word("clean".into()),

@@ -1,15 +1,15 @@
 //! How `policy` turns an observation into the state learning chose actions in.
 //!
-//! A [`Quantiser`] describes the environment's quantiser (docs/friq-spec.md 4) as data, so the
+//! A [`Quantiser`] describes the learner's quantiser ([`learn::Quantizer::of`]) as data, so the
 //! emitters print it without knowing environments: cart-pole's own rule (4.1), the generic grid
-//! rule of 4.2 (mountain car, acrobot), or none for a rule-base without an environment. A
-//! rule-base that quantises onto its own grid only needs another [`Quantiser::of`] arm.
+//! rule of 4.2 (mountain car, acrobot) in `compat = reference`, else the file's grid
+//! (docs/friq-spec.md 9), also for a rule-base without an environment.
 
 use std::f64::consts::PI;
 
 use crate::env::{self, StateGrid};
 use crate::error::{Error, ErrorKind};
-use crate::learn::Problem;
+use crate::learn::{self, Problem};
 use crate::model::RuleBase;
 
 /// One state dimension's quantiser.
@@ -37,62 +37,52 @@ pub enum Rule {
     Snap(env::grid::SnapAxis),
 }
 
-/// The quantiser of every state dimension, or none.
+/// The quantiser of every state dimension, in state order.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Quantiser {
-    /// Observations are used as they are (the rule-base names no environment).
-    Identity,
-    /// One rule per state dimension, in state order.
-    PerDimension(Vec<Rule>),
-}
+pub struct Quantiser(pub Vec<Rule>);
 
 impl Quantiser {
-    /// The quantiser friq's learner uses for `rb` (src/learn/problem.rs builds the same grids).
+    /// The quantiser friq's learner uses for `rb`: [`learn::Quantizer::of`], the one rule
+    /// shared with the learner, `friq infer --policy` and the Python package (a file without
+    /// an environment quantises onto its own grid, docs/friq-spec.md 9).
     ///
     /// # Errors
     /// An environment friq does not know, or grids it cannot use.
     pub fn of(rb: &RuleBase) -> Result<Quantiser, Error> {
-        if rb.environment.is_none() {
-            return Ok(Quantiser::Identity);
-        }
-        // The learner's own problem: the environment, its name and grids checked as learning
-        // checks them.
-        let problem =
-            Problem::new(rb).map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
-        let grids = problem.grids().to_vec();
-        let Some(name) = problem.reference_quantizer() else {
-            return Ok(file_grid(&problem));
-        };
-        Ok(Quantiser::PerDimension(match name {
-            env::cartpole::NAME => vec![
-                Rule::Sign,
-                Rule::RoundClamp { limit: 1.0 },
-                // π/60 and π/15 with π = M_PI (spec 4.1, Q12).
-                Rule::FloorClamp {
-                    step: PI / 60.0,
-                    limit: PI / 15.0,
-                },
-                Rule::Sign,
-            ],
-            env::mountaincar::NAME | env::acrobot::NAME | env::pong::NAME => {
-                grids.into_iter().map(Rule::Grid).collect()
+        let quantizer = learn::Quantizer::of(rb)
+            .map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
+        Ok(Quantiser(match &quantizer {
+            learn::Quantizer::Grid(grid) => {
+                (0..grid.dims()).map(|k| Rule::Snap(grid.axis(k))).collect()
             }
-            other => {
-                return Err(Error::new(
-                    ErrorKind::InvalidValue,
-                    format!("no quantiser for environment `{other}` in code generation"),
-                ));
-            }
+            learn::Quantizer::Reference(env) => reference(env.name(), rb)?,
         }))
     }
 }
 
-/// The file's grid (docs/friq-spec.md 9): every dimension snaps onto its terms and lattice.
-fn file_grid(problem: &Problem) -> Quantiser {
-    let grid = env::FileGrid::new("file", problem.grids());
-    Quantiser::PerDimension(match grid {
-        Ok(grid) => (0..grid.dims()).map(|k| Rule::Snap(grid.axis(k))).collect(),
-        // The problem's own grid was built from the same grids.
-        Err(_) => unreachable!("the problem checked its grids"),
+/// The reference quantiser of one of the paper's benchmarks (spec 4.1, 4.2).
+fn reference(name: &str, rb: &RuleBase) -> Result<Vec<Rule>, Error> {
+    Ok(match name {
+        env::cartpole::NAME => vec![
+            Rule::Sign,
+            Rule::RoundClamp { limit: 1.0 },
+            // π/60 and π/15 with π = M_PI (spec 4.1, Q12).
+            Rule::FloorClamp {
+                step: PI / 60.0,
+                limit: PI / 15.0,
+            },
+            Rule::Sign,
+        ],
+        env::mountaincar::NAME | env::acrobot::NAME => {
+            let problem =
+                Problem::new(rb).map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
+            problem.grids().iter().cloned().map(Rule::Grid).collect()
+        }
+        other => {
+            return Err(Error::new(
+                ErrorKind::InvalidValue,
+                format!("no quantiser for environment `{other}` in code generation"),
+            ));
+        }
     })
 }

@@ -368,16 +368,11 @@ fn quantise(s: &mut String, q: &Quantiser) {
 fn quantise(o: &[f64; STATE_DIMS]) -> [f64; STATE_DIMS] {
 ",
     );
-    match q {
-        Quantiser::Identity => s.push_str("    *o\n"),
-        Quantiser::PerDimension(rules) => {
-            s.push_str("    let mut x = [0.0f64; STATE_DIMS];\n");
-            for (k, rule) in rules.iter().enumerate() {
-                let _ = writeln!(s, "    {}", quantise_rule(k, rule));
-            }
-            s.push_str("    x\n");
-        }
+    s.push_str("    let mut x = [0.0f64; STATE_DIMS];\n");
+    for (k, rule) in q.0.iter().enumerate() {
+        let _ = writeln!(s, "    {}", quantise_rule(k, rule));
     }
+    s.push_str("    x\n");
     s.push_str("}\n\n");
 }
 

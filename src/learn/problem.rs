@@ -54,13 +54,56 @@ impl fmt::Debug for Source {
     }
 }
 
-/// How observations become the states rules are looked up at.
+/// How observations become the states rules are looked up at: the one rule for "how does
+/// learning quantise this file", shared by the learner, `friq infer --policy`, `friq codegen`
+/// and the Python package's `policy` ([`Quantizer::of`]).
 #[derive(Debug, Clone)]
-enum Quantizer {
+pub enum Quantizer {
     /// The reference quantiser of one of the paper's benchmarks (spec 4.1, 4.2).
     Reference(Arc<dyn Environment>),
-    /// The file's grid.
+    /// The file's grid (docs/friq-spec.md 9).
     Grid(FileGrid),
+}
+
+impl Quantizer {
+    /// The quantiser learning uses for `rb`: its [`Problem`]'s when the file names an
+    /// environment (the reference quantiser of the paper's benchmarks in
+    /// `compat = reference`, else the file's grid); the file's grid when it names none,
+    /// since such a file is learned on sessions a caller supplies
+    /// ([`Problem::with_sessions`], e.g. a Python object), which quantise onto the grid.
+    ///
+    /// # Errors
+    /// What [`Problem::new`] refuses for a file with an environment; grids that cannot be
+    /// used (fewer than two terms, a bad `resolution`) for one without.
+    pub fn of(rb: &RuleBase) -> Result<Quantizer, Diagnostics> {
+        if rb.environment.is_some() {
+            return Ok(Problem::new(rb)?.quantizer);
+        }
+        check_dimensions(rb)?;
+        Ok(Quantizer::Grid(
+            FileGrid::new("file", &state_grids(rb)).map_err(env_error)?,
+        ))
+    }
+
+    /// Quantises an observation: one value per state dimension into `out`.
+    ///
+    /// # Panics
+    /// If `obs` or `out` does not have one value per state dimension.
+    pub fn quantize(&self, obs: &[f64], out: &mut [f64]) {
+        match self {
+            Quantizer::Reference(env) => env.quantize(obs, out),
+            Quantizer::Grid(grid) => grid.quantize(obs, out),
+        }
+    }
+
+    /// The name of the benchmark whose reference quantiser this is, or `None` for the file's
+    /// grid.
+    pub fn reference(&self) -> Option<&'static str> {
+        match self {
+            Quantizer::Reference(env) => Some(env.name()),
+            Quantizer::Grid(_) => None,
+        }
+    }
 }
 
 /// A rule-base's learning problem: what is fixed for the whole run.
@@ -251,10 +294,12 @@ impl Problem {
     /// The name of the benchmark whose reference quantiser is used (spec 4.1, 4.2), or `None`
     /// when observations are quantised onto the file's grid.
     pub fn reference_quantizer(&self) -> Option<&'static str> {
-        match &self.quantizer {
-            Quantizer::Reference(env) => Some(env.name()),
-            Quantizer::Grid(_) => None,
-        }
+        self.quantizer.reference()
+    }
+
+    /// How observations are quantised ([`Quantizer::of`] the rule-base).
+    pub fn quantizer(&self) -> &Quantizer {
+        &self.quantizer
     }
 
     /// Whether the reference's first-step quirk applies: the first action is chosen on the
@@ -269,10 +314,7 @@ impl Problem {
     /// # Panics
     /// If `obs` or `out` does not have one value per state dimension.
     pub fn quantize(&self, obs: &[f64], out: &mut [f64]) {
-        match &self.quantizer {
-            Quantizer::Reference(env) => env.quantize(obs, out),
-            Quantizer::Grid(grid) => grid.quantize(obs, out),
-        }
+        self.quantizer.quantize(obs, out);
     }
 
     /// The seed of episode `episode` (0-based) of this run: [`env::episode_seed`] of the
