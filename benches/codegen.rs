@@ -88,7 +88,9 @@ fn main() {
     let names = Names::new(Some("cp")).expect("a valid name");
     let mut sizes = Vec::new();
     for lang in [Lang::C, Lang::Rust] {
-        for f in codegen::generate(&rb, lang, &names).expect("code generates") {
+        for f in
+            codegen::generate(&rb, lang, codegen::Precision::Exact, &names).expect("code generates")
+        {
             std::fs::write(dir.join(&f.name), &f.text).expect("writable temp dir");
             sizes.push((f.name, f.text.len()));
         }

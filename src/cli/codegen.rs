@@ -1,8 +1,8 @@
-//! `friq codegen RB.frb --lang c|rust [-o DIR] [--name PREFIX]`: a standalone controller.
+//! `friq codegen RB.frb --lang c|rust [-o DIR] [--name PREFIX] [--f32]`: a standalone controller.
 
 use std::path::PathBuf;
 
-use crate::codegen::{self, Lang, Names};
+use crate::codegen::{self, Lang, Names, Precision};
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::{language, output};
 
@@ -13,6 +13,8 @@ use crate::{language, output};
 /// `-ffp-contract=off`). C gives `DIR/PREFIX.h` and `DIR/PREFIX.c` with `friq_q`,
 /// `friq_q_values`, `friq_best_action` and `friq_policy` (`--name` replaces `friq`);
 /// Rust gives one module `DIR/PREFIX.rs` with `q`, `q_values`, `best_action` and `policy`.
+/// `--f32` generates single precision for small microcontrollers: smaller and faster, with q
+/// within the bound the header states.
 #[derive(clap::Args)]
 pub struct Args {
     /// The rule-base.
@@ -27,6 +29,10 @@ pub struct Args {
     /// File stem and symbol prefix (default: files `friq_controller.*`, symbols `friq_*`).
     #[arg(long, value_name = "PREFIX")]
     name: Option<String>,
+    /// Single precision (`float`/`f32`) for small microcontrollers: not bit for bit, q within
+    /// the bound the generated header states.
+    #[arg(long = "f32")]
+    single: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -50,7 +56,12 @@ fn generate(args: &Args) -> Result<(), Diagnostics> {
         LangArg::C => Lang::C,
         LangArg::Rust => Lang::Rust,
     };
-    let files = codegen::generate(&rb, lang, &names).map_err(|e| {
+    let precision = if args.single {
+        Precision::Single
+    } else {
+        Precision::Exact
+    };
+    let files = codegen::generate(&rb, lang, precision, &names).map_err(|e| {
         let located = Error::new(
             e.kind(),
             format!("{}: {}", args.file.display(), e.message()),

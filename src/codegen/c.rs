@@ -8,7 +8,7 @@ use super::literal::{self, list};
 use super::model::{Controller, Dim, Snap};
 use super::power::Power;
 use super::quantiser::{Quantiser, Rule};
-use super::{File, Lang, Names, about};
+use super::{File, Lang, Names, Precision, about};
 use crate::five::{ExactHit, VeMode};
 
 /// The header and the source of `c`.
@@ -27,7 +27,7 @@ pub fn emit(c: &Controller, names: &Names) -> Vec<File> {
 
 fn comment(c: &Controller) -> String {
     let mut s = String::from("/*\n");
-    for line in about(c, Lang::C) {
+    for line in about(c, Lang::C, Precision::Exact) {
         let _ = writeln!(s, " * {line}");
     }
     s + " */\n"

@@ -37,6 +37,32 @@ pub fn rust(x: f64) -> String {
     }
 }
 
+/// A C99 `float` literal: the exact hexadecimal constant of `x` with the `f` suffix.
+pub fn c32(x: f32) -> String {
+    let wide = f64::from(x);
+    if wide.is_finite() {
+        c(wide) + "f"
+    } else {
+        c(wide)
+    }
+}
+
+/// A Rust `f32` literal: the shortest decimal that reads back to `x`.
+pub fn rust32(x: f32) -> String {
+    if x.is_nan() {
+        "f32::NAN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 {
+            "f32::INFINITY"
+        } else {
+            "f32::NEG_INFINITY"
+        }
+        .into()
+    } else {
+        format!("{x:?}f32")
+    }
+}
+
 /// `items` as a comma-separated list, `per_line` to a line, each line indented by four spaces.
 pub fn list<T>(items: &[T], per_line: usize, f: impl Fn(&T) -> String) -> String {
     items
@@ -63,6 +89,9 @@ mod tests {
         assert_eq!(rust(1.0), "1.0");
         assert_eq!(rust(1e300), "1e300");
         assert_eq!(rust(f64::INFINITY), "f64::INFINITY");
+        assert_eq!(c32(0.1), "0x1.99999a0000000p-4f");
+        assert_eq!(c32(f32::INFINITY), "INFINITY");
+        assert_eq!(rust32(0.1), "0.1f32");
         assert_eq!(list(&[1, 2, 3], 2, |x| x.to_string()), "    1, 2,\n    3,");
     }
 }

@@ -7,13 +7,13 @@ use super::literal::{self, list};
 use super::model::{Controller, Dim, Snap};
 use super::power::Power;
 use super::quantiser::{Quantiser, Rule};
-use super::{File, Lang, Names, about};
+use super::{File, Lang, Names, Precision, about};
 use crate::five::{ExactHit, VeMode};
 
 /// The module of `c`.
 pub fn emit(c: &Controller, names: &Names) -> Vec<File> {
     let mut s = String::new();
-    for line in about(c, Lang::Rust) {
+    for line in about(c, Lang::Rust, Precision::Exact) {
         let _ = writeln!(s, "//! {line}");
     }
     let _ = write!(

@@ -9,10 +9,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use friq::codegen::{self, Power};
+use friq::codegen::{self, Power, Single};
 use friq::five::first_max;
 use friq::inference::{EnginePath, Interpolator};
-use friq::learn::Problem;
+use friq::learn::Quantizer;
 use friq::model::Compat;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -289,6 +289,52 @@ fn pow_{name}(text: &str, out: &mut String) {{
     )
 }
 
+/// The C harness's part for the single-precision controller: the inputs rounded to `float`,
+/// the answers widened back, in the order of [`c_harness`].
+fn c_harness_f32(name: &str, n: usize, actions: usize) -> String {
+    format!(
+        r#"#include "{name}_f32.c"
+static void f32_{name}(FILE *in) {{
+    uint64_t b[{n1}];
+    double s;
+    float f[{n1}], q[{actions}], bq, best, pol, qa;
+    int i;
+    for (;;) {{
+        for (i = 0; i < {n1}; i++) if (fscanf(in, "%" SCNx64, &b[i]) != 1) return;
+        for (i = 0; i < {n1}; i++) {{ memcpy(&s, &b[i], 8); f[i] = (float)s; }}
+        {name}_f32_q_values(f, q);
+        best = {name}_f32_best_action(f, &bq);
+        pol = {name}_f32_policy(f);
+        qa = {name}_f32_q(f, f[{n}]);
+        for (i = 0; i < {actions}; i++) put(q[i]);
+        put(best); put(bq); put(pol); put(qa);
+        printf("\n");
+    }}
+}}
+"#,
+        n1 = n + 1
+    )
+}
+
+fn rust_harness_f32(name: &str, n: usize) -> String {
+    format!(
+        r#"#[path = "{name}_f32.rs"]
+mod {name}_f32;
+fn f32_{name}(text: &str, out: &mut String) {{
+    for line in text.lines() {{
+        let v: Vec<f32> = parse(line).iter().map(|&x| x as f32).collect();
+        let s: [f32; {n}] = v[..{n}].try_into().unwrap();
+        for q in {name}_f32::q_values(&s) {{ put(out, q.into()); }}
+        let (best, bq) = {name}_f32::best_action(&s);
+        put(out, best.into()); put(out, bq.into()); put(out, {name}_f32::policy(&s).into());
+        put(out, {name}_f32::q(&s, v[{n}]).into());
+        out.push('\n');
+    }}
+}}
+"#
+    )
+}
+
 fn run_tool(cmd: &mut Command, what: &str, install: &str) {
     let o = cmd.output().unwrap_or_else(|e| {
         panic!("cannot run {what} ({e}): the codegen tests need it; install {install}")
@@ -320,27 +366,34 @@ fn parse(line: &str) -> Vec<f64> { line.split_whitespace().map(|h| f64::from_bit
     for case in cases {
         let name = &case.name;
         let (n, actions) = (case.rb.states.len(), case.rb.action.terms.len());
+        let single = format!("{name}_f32");
         for lang in ["c", "rust"] {
-            friq_ok(&[
-                "codegen",
-                case.path.to_str().unwrap(),
-                "--lang",
-                lang,
-                "-o",
-                dir.to_str().unwrap(),
-                "--name",
-                name,
-            ]);
+            for (stem, f32) in [(name, None), (&single, Some("--f32"))] {
+                let mut args = vec![
+                    "codegen",
+                    case.path.to_str().unwrap(),
+                    "--lang",
+                    lang,
+                    "-o",
+                    dir.to_str().unwrap(),
+                    "--name",
+                    stem,
+                ];
+                args.extend(f32);
+                friq_ok(&args);
+            }
         }
         c.push_str(&c_harness(name, n, actions));
+        c.push_str(&c_harness_f32(name, n, actions));
         rs.push_str(&rust_harness(name, n));
+        rs.push_str(&rust_harness_f32(name, n));
         let _ = writeln!(
             c_main,
-            "    if (!strcmp(argv[2], \"{name}\")) {{ if (!strcmp(argv[1], \"pow\")) pow_{name}(in); else q_{name}(in); return 0; }}"
+            "    if (!strcmp(argv[2], \"{name}\")) {{ if (!strcmp(argv[1], \"pow\")) pow_{name}(in); else if (!strcmp(argv[1], \"f32\")) f32_{name}(in); else q_{name}(in); return 0; }}"
         );
         let _ = writeln!(
             rs_main,
-            "        (\"q\", \"{name}\") => q_{name}(&text, &mut out),\n        (\"pow\", \"{name}\") => pow_{name}(&text, &mut out),"
+            "        (\"q\", \"{name}\") => q_{name}(&text, &mut out),\n        (\"pow\", \"{name}\") => pow_{name}(&text, &mut out),\n        (\"f32\", \"{name}\") => f32_{name}(&text, &mut out),"
         );
     }
     c.push_str(&c_main);
@@ -402,7 +455,7 @@ fn stdout_of(o: &std::process::Output) -> String {
 fn expected(
     case: &Case,
     fi: &Interpolator,
-    problem: Option<&Problem>,
+    quantizer: &Quantizer,
     x: &[f64],
     infer_too: bool,
 ) -> Vec<f64> {
@@ -422,9 +475,7 @@ fn expected(
     }
     let (best, bq) = first_max(&q);
     let mut quantized = state.to_vec();
-    if let Some(p) = problem {
-        p.quantize(state, &mut quantized);
-    }
+    quantizer.quantize(state, &mut quantized);
     let qq = engine
         .action_values(&quantized, fi.actions(), rule, &mut ws)
         .unwrap()
@@ -478,6 +529,166 @@ fn compare(case: &Case, lang: &str, inputs: &[Vec<f64>], got: &[Vec<f64>], want:
         if sorted.len() < 2 || sorted[0] - sorted[1] > 2.0 * tol {
             assert_eq!(g[actions], w[actions], "{} {lang} best at {x:?}", case.name);
         }
+    }
+}
+
+/// friq's answers at a state rounded to `f32`, and the gap between the two best q there and
+/// at its quantised state (near ties may choose another action within the bound).
+struct Expected32 {
+    answers: Vec<f64>,
+    best_gap: f64,
+    policy_gap: f64,
+}
+
+fn top_gap(q: &[f64]) -> f64 {
+    let mut sorted = q.to_vec();
+    sorted.sort_by(|a, b| b.total_cmp(a));
+    if sorted.len() < 2 {
+        f64::INFINITY
+    } else {
+        sorted[0] - sorted[1]
+    }
+}
+
+fn expected32(case: &Case, fi: &Interpolator, quantizer: &Quantizer, x: &[f64]) -> Expected32 {
+    let n = case.rb.states.len();
+    let rule = codegen::exact_hit_rule(&case.rb);
+    let mut ws = fi.workspace();
+    let answers = expected(case, fi, quantizer, x, false);
+    let mut quantized = x[..n].to_vec();
+    quantizer.quantize(&x[..n], &mut quantized);
+    let qq = fi
+        .engine()
+        .action_values(&quantized, fi.actions(), rule, &mut ws)
+        .unwrap()
+        .to_vec();
+    Expected32 {
+        best_gap: top_gap(&answers[..case.rb.action.terms.len()]),
+        policy_gap: top_gap(&qq),
+        answers,
+    }
+}
+
+/// The single-precision controller against friq at the same `f32` inputs: every q within
+/// the controller's documented bound, the best action and `policy` equal wherever friq's two
+/// best q are more than twice the bound apart. Returns the figures for the README.
+fn compare32(
+    case: &Case,
+    lang: &str,
+    single: &Single,
+    inputs: &[Vec<f64>],
+    got: &[Vec<f64>],
+    want: &[Expected32],
+) -> String {
+    assert_eq!(
+        got.len(),
+        inputs.len(),
+        "{} {lang} f32: one answer per state",
+        case.name
+    );
+    let tol = single.tolerance.absolute;
+    let a = case.rb.action.terms.len();
+    let (mut worst, mut best_same, mut policy_same) = (0.0f64, 0, 0);
+    for ((x, g), w) in inputs.iter().zip(got).zip(want) {
+        let w32 = &w.answers;
+        for i in (0..a).chain([a + 1, a + 3]) {
+            let err = (g[i] - w32[i]).abs();
+            assert!(
+                err <= tol || (g[i].is_nan() && w32[i].is_nan()) || g[i] == w32[i],
+                "{} {lang} f32 at {x:?}: answer {i} is {} vs friq's {} (bound {tol:e})",
+                case.name,
+                g[i],
+                w32[i]
+            );
+            if err.is_finite() {
+                worst = worst.max(err);
+            }
+        }
+        for (same, at, gap, what) in [
+            (&mut best_same, a, w.best_gap, "best action"),
+            (&mut policy_same, a + 2, w.policy_gap, "policy"),
+        ] {
+            // The action values are `f32` constants in the generated code.
+            if g[at] == f64::from(w32[at] as f32) {
+                *same += 1;
+            } else {
+                assert!(
+                    gap <= 2.0 * tol,
+                    "{} {lang} f32 {what} at {x:?}: {} vs friq's {} with q {gap:e} apart",
+                    case.name,
+                    g[at],
+                    w32[at]
+                );
+            }
+        }
+    }
+    let n = inputs.len() as f64;
+    format!(
+        "f32 {} {lang}: {} states, bound {tol:.3e} ({:.3e} of max |q|), worst {worst:.3e}, best action same {:.2}%, policy same {:.2}%",
+        case.name,
+        inputs.len(),
+        single.tolerance.relative,
+        100.0 * f64::from(best_same) / n,
+        100.0 * f64::from(policy_same) / n
+    )
+}
+
+/// For a rule-base without an environment, `friq infer --policy` (the file's grid, as
+/// learning on a caller's environment quantises) answers the best action the library's
+/// policy gives, on the states without `any`.
+fn infer_policy(case: &Case, inputs: &[Vec<f64>], want: &[Vec<f64>], dir: &Path) {
+    let n = case.rb.states.len();
+    let a = case.rb.action.terms.len();
+    let rows: Vec<(&Vec<f64>, &Vec<f64>)> = inputs
+        .iter()
+        .zip(want)
+        .filter(|(x, _)| x[..n].iter().all(|v| !v.is_nan()))
+        .collect();
+    let mut csv = case
+        .rb
+        .states
+        .iter()
+        .map(|d| d.name.clone())
+        .collect::<Vec<_>>()
+        .join(",");
+    csv.push('\n');
+    for (x, _) in &rows {
+        let v: Vec<String> = x[..n].iter().map(|v| format!("{v:?}")).collect();
+        csv.push_str(&v.join(","));
+        csv.push('\n');
+    }
+    let path = dir.join(format!("{}.policy.csv", case.name));
+    std::fs::write(&path, csv).unwrap();
+    let out = stdout(&friq_ok(&[
+        "infer",
+        case.path.to_str().unwrap(),
+        "--policy",
+        "--csv",
+        path.to_str().unwrap(),
+    ]));
+    let names: Vec<&str> = case
+        .rb
+        .action
+        .terms
+        .iter()
+        .map(|t| t.name.as_str())
+        .collect();
+    let lines: Vec<&str> = out.lines().skip(1).collect();
+    assert_eq!(lines.len(), rows.len(), "{}: one answer per row", case.name);
+    assert!(
+        rows.len() > case.states / 2,
+        "{}: most states have no `any`",
+        case.name
+    );
+    for (line, (x, w)) in lines.iter().zip(&rows) {
+        let best = line.rsplit(',').next().unwrap();
+        let i = names.iter().position(|&t| t == best).expect("a term name");
+        assert_eq!(
+            case.rb.action.terms[i].value,
+            w[a + 2],
+            "{} infer --policy at {x:?}",
+            case.name
+        );
     }
 }
 
@@ -552,23 +763,22 @@ fn generated_controllers_reproduce_friq() {
     let cases = cases(dir);
     let (c_bin, rs_bin) = build_harnesses(dir, &cases);
     let mut pows_checked = Vec::new();
+    let mut f32_stats = Vec::new();
     for (i, case) in cases.iter().enumerate() {
         let fi = Interpolator::new(&case.rb, EnginePath::Auto).unwrap();
-        let problem = case
-            .rb
-            .environment
-            .as_ref()
-            .map(|_| Problem::new(&case.rb).unwrap_or_else(|d| panic!("{d:#}")));
+        // How learning quantises the file: also for one without an environment (its grid).
+        let quantizer = Quantizer::of(&case.rb).unwrap_or_else(|d| panic!("{d:#}"));
         let inputs = states(&case.rb, case.states, i as u64);
         let want: Vec<Vec<f64>> = inputs
             .iter()
             .enumerate()
-            .map(|(j, x)| expected(case, &fi, problem.as_ref(), x, j % 10 == 0))
+            .map(|(j, x)| expected(case, &fi, &quantizer, x, j % 10 == 0))
             .collect();
         let text: String = inputs.iter().map(|x| hex_line(x)).collect();
-        let rows = if problem.is_some() {
+        let rows = if case.rb.environment.is_some() {
             trace(case, dir)
         } else {
+            infer_policy(case, &inputs, &want, dir);
             Vec::new()
         };
         let mut trace_text = String::new();
@@ -579,9 +789,20 @@ fn generated_controllers_reproduce_friq() {
                 trace_text.push_str(&hex_line(&x));
             }
         }
+        let single = Single::new(&case.rb).unwrap();
+        let inputs32: Vec<Vec<f64>> = inputs
+            .iter()
+            .map(|x| x.iter().map(|&v| f64::from(v as f32)).collect())
+            .collect();
+        let want32: Vec<Expected32> = inputs32
+            .iter()
+            .map(|x| expected32(case, &fi, &quantizer, x))
+            .collect();
         for (lang, bin) in [("c", &c_bin), ("rust", &rs_bin)] {
             let got = answers(bin, "q", &case.name, &text, dir);
             compare(case, lang, &inputs, &got, &want);
+            let got = answers(bin, "f32", &case.name, &text, dir);
+            f32_stats.push(compare32(case, lang, &single, &inputs32, &got, &want32));
             if !rows.is_empty() {
                 let got = answers(bin, "q", &case.name, &trace_text, dir);
                 check_trace(case, lang, &rows, &got);
@@ -606,6 +827,11 @@ fn generated_controllers_reproduce_friq() {
                 }
             }
         }
+    }
+    // The single-precision figures the README quotes (`cargo test --test friq
+    // generated_controllers -- --nocapture`).
+    for s in &f32_stats {
+        println!("{s}");
     }
     assert_eq!(
         pows_checked.len(),
