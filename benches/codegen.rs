@@ -4,7 +4,9 @@
 //! Generates the C and Rust controllers, compiles each with a small timing harness (`cc -O2
 //! -ffp-contract=off`, `rustc -O`), and times best-action searches on the same seeded states
 //! as the library. Prints the code sizes (source bytes; text and data of the C object from
-//! `size`) and best actions per second, and checks that all three give the same actions.
+//! `size`) and best actions per second, and how many actions agree with friq's. The same for
+//! the single-precision controllers (`--f32`), whose actions are compared with friq's at the
+//! states rounded to `f32`.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -12,7 +14,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-use friq::codegen::{self, Lang, Names};
+use friq::codegen::{self, Lang, Names, Precision};
 use friq::exchange::{Format, import};
 use friq::five::ExactHit;
 use friq::inference::{EnginePath, Interpolator};
@@ -26,8 +28,9 @@ const C_HARNESS: &str = r#"#define _POSIX_C_SOURCE 199309L
 #include <string.h>
 #include <inttypes.h>
 #include <time.h>
-#include "cp.h"
-static double s[4096][4], act[4096];
+#include "PREFIX.h"
+static REAL s[4096][4];
+static double act[4096];
 int main(int argc, char **argv) {
     FILE *in = fopen(argv[1], "r");
     uint64_t b;
@@ -36,12 +39,12 @@ int main(int argc, char **argv) {
     struct timespec t0, t1;
     if (argc != 2 || !in) return 2;
     for (n = 0; n < 4096; n++) {
-        for (k = 0; k < 4; k++) { if (fscanf(in, "%" SCNx64, &b) != 1) goto done; memcpy(&s[n][k], &b, 8); }
+        for (k = 0; k < 4; k++) { double x; if (fscanf(in, "%" SCNx64, &b) != 1) goto done; memcpy(&x, &b, 8); s[n][k] = (REAL)x; }
     }
 done:
     for (rep = 0; rep < 6; rep++) {
         clock_gettime(CLOCK_MONOTONIC, &t0);
-        for (i = 0; i < n; i++) act[i] = cp_best_action(s[i], NULL);
+        for (i = 0; i < n; i++) act[i] = PREFIX_best_action(s[i], NULL);
         clock_gettime(CLOCK_MONOTONIC, &t1);
         if (rep > 0) { double t = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec); if (t < best) best = t; }
     }
@@ -51,14 +54,14 @@ done:
 }
 "#;
 
-const RUST_HARNESS: &str = r#"mod cp;
+const RUST_HARNESS: &str = r#"mod PREFIX;
 fn main() {
     let text = std::fs::read_to_string(std::env::args().nth(1).unwrap()).unwrap();
-    let states: Vec<[f64; 4]> = text
+    let states: Vec<[REAL; 4]> = text
         .lines()
         .map(|l| {
             let v: Vec<f64> = l.split_whitespace().map(|h| f64::from_bits(u64::from_str_radix(h, 16).unwrap())).collect();
-            [v[0], v[1], v[2], v[3]]
+            [v[0] as REAL, v[1] as REAL, v[2] as REAL, v[3] as REAL]
         })
         .collect();
     let mut act = vec![0.0; states.len()];
@@ -66,7 +69,7 @@ fn main() {
     for rep in 0..6 {
         let t = std::time::Instant::now();
         for (a, s) in act.iter_mut().zip(&states) {
-            *a = std::hint::black_box(cp::best_action(std::hint::black_box(s))).0;
+            *a = f64::from(std::hint::black_box(PREFIX::best_action(std::hint::black_box(s))).0);
         }
         if rep > 0 { best = best.min(t.elapsed().as_secs_f64()); }
     }
@@ -74,6 +77,38 @@ fn main() {
     for a in act { println!("{:016x}", a.to_bits()); }
 }
 "#;
+
+/// One generated controller: its precision, symbol prefix and the harnesses' number type
+/// (C, Rust).
+struct Variant {
+    precision: Precision,
+    prefix: &'static str,
+    c_real: &'static str,
+    rust_real: &'static str,
+}
+
+const VARIANTS: [Variant; 2] = [
+    Variant {
+        precision: Precision::Exact,
+        prefix: "cp",
+        c_real: "double",
+        rust_real: "f64",
+    },
+    Variant {
+        precision: Precision::Single,
+        prefix: "cp32",
+        c_real: "float",
+        rust_real: "f32",
+    },
+];
+
+/// What one variant measured.
+struct Measured {
+    sizes: String,
+    object: String,
+    c: (f64, Vec<u64>),
+    rust: (f64, Vec<u64>),
+}
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -85,16 +120,6 @@ fn main() {
     let rb = import("reference", &table, Format::Csv, Some(&seed)).expect("reference imports");
     let tmp = tempfile::tempdir().expect("a temp dir");
     let dir = tmp.path();
-    let names = Names::new(Some("cp")).expect("a valid name");
-    let mut sizes = Vec::new();
-    for lang in [Lang::C, Lang::Rust] {
-        for f in
-            codegen::generate(&rb, lang, codegen::Precision::Exact, &names).expect("code generates")
-        {
-            std::fs::write(dir.join(&f.name), &f.text).expect("writable temp dir");
-            sizes.push((f.name, f.text.len()));
-        }
-    }
     let states = states();
     let input: String = states
         .iter()
@@ -105,90 +130,131 @@ fn main() {
         .collect();
     std::fs::write(dir.join("states.txt"), input).expect("writable temp dir");
 
-    std::fs::write(dir.join("harness.c"), C_HARNESS).expect("writable temp dir");
-    std::fs::write(dir.join("main.rs"), RUST_HARNESS).expect("writable temp dir");
-    run(
-        Command::new("cc").args([
-            "-std=c99",
-            "-O2",
-            "-ffp-contract=off",
-            "-c",
-            "cp.c",
-            "-o",
-            "cp.o",
-        ]),
-        dir,
-    );
-    run(
-        Command::new("cc").args([
-            "-O2",
-            "-ffp-contract=off",
-            "-o",
-            "bench_c",
-            "harness.c",
-            "cp.o",
-            "-lm",
-        ]),
-        dir,
-    );
-    run(
-        Command::new("rustc").args(["--edition", "2021", "-O", "-o", "bench_rs", "main.rs"]),
-        dir,
-    );
-    let object = object_size(dir);
-
     let fi = Interpolator::new(&rb, EnginePath::Auto).expect("engine builds");
     let mut ws = fi.workspace();
+    let mut best_action = |s: &[f64]| {
+        let (i, _) = fi
+            .engine()
+            .best_action(black_box(s), fi.actions(), ExactHit::First, &mut ws)
+            .expect("a state of 4 dimensions");
+        fi.actions().values()[i]
+    };
     let mut lib_actions = vec![0.0; states.len()];
     // Timed as the harnesses time themselves: the best of five batches after a warm-up.
     let mut best = f64::INFINITY;
     for rep in 0..6 {
         let t = Instant::now();
         for (a, s) in lib_actions.iter_mut().zip(&states) {
-            let (i, _) = fi
-                .engine()
-                .best_action(black_box(s), fi.actions(), ExactHit::First, &mut ws)
-                .expect("a state of 4 dimensions");
-            *a = fi.actions().values()[i];
+            *a = best_action(s);
         }
         if rep > 0 {
             best = best.min(t.elapsed().as_secs_f64());
         }
     }
     let lib_rate = states.len() as f64 / best;
-    let (c_rate, c_actions) = harness(&dir.join("bench_c"), dir);
-    let (rs_rate, rs_actions) = harness(&dir.join("bench_rs"), dir);
     let lib_bits: Vec<u64> = lib_actions.iter().map(|a| a.to_bits()).collect();
+    // friq's actions at the states rounded to f32, what the single-precision code sees.
+    let lib32_bits: Vec<u64> = states
+        .iter()
+        .map(|s| {
+            let s: Vec<f64> = s.iter().map(|&x| f64::from(x as f32)).collect();
+            f64::from(best_action(&s) as f32).to_bits()
+        })
+        .collect();
+    let measured: Vec<Measured> = VARIANTS.iter().map(|v| measure(&rb, v, dir)).collect();
 
     println!(
         "generated controllers of the {}-rule cart-pole rule-base, {} states",
         rb.rules.len(),
         states.len()
     );
-    let mut line = String::new();
-    for (name, bytes) in &sizes {
-        let _ = write!(line, "{name} {bytes} B, ");
-    }
-    println!("source: {line}C object (cc -O2): {object}");
     println!(
         "{:>22}: {lib_rate:>10.0} best actions/s",
         "friq (library, fast)"
     );
-    println!(
-        "{:>22}: {c_rate:>10.0} best actions/s ({:.2}x)",
-        "generated C",
-        c_rate / lib_rate
+    for (v, m) in VARIANTS.iter().zip(&measured) {
+        let (label, want) = match v.precision {
+            Precision::Exact => ("f64", &lib_bits),
+            Precision::Single => ("f32", &lib32_bits),
+        };
+        println!("{label} source: {}C object (cc -O2): {}", m.sizes, m.object);
+        for (lang, (rate, actions)) in [("C", &m.c), ("Rust", &m.rust)] {
+            let same = actions.iter().zip(want).filter(|(a, b)| a == b).count();
+            println!(
+                "{:>22}: {rate:>10.0} best actions/s ({:.2}x); same best action as friq: {same} of {}",
+                format!("generated {lang} {label}"),
+                rate / lib_rate,
+                want.len()
+            );
+        }
+    }
+}
+
+/// Generates, compiles and times one variant.
+fn measure(rb: &friq::RuleBase, v: &Variant, dir: &Path) -> Measured {
+    let names = Names::new(Some(v.prefix)).expect("a valid name");
+    let mut sizes = String::new();
+    for lang in [Lang::C, Lang::Rust] {
+        for f in codegen::generate(rb, lang, v.precision, &names).expect("code generates") {
+            std::fs::write(dir.join(&f.name), &f.text).expect("writable temp dir");
+            let _ = write!(sizes, "{} {} B, ", f.name, f.text.len());
+        }
+    }
+    let p = v.prefix;
+    let c_src = format!("harness_{p}.c");
+    let rs_src = format!("main_{p}.rs");
+    std::fs::write(
+        dir.join(&c_src),
+        C_HARNESS.replace("PREFIX", p).replace("REAL", v.c_real),
+    )
+    .expect("writable temp dir");
+    std::fs::write(
+        dir.join(&rs_src),
+        RUST_HARNESS
+            .replace("PREFIX", p)
+            .replace("REAL", v.rust_real),
+    )
+    .expect("writable temp dir");
+    let (obj, c_bin, rs_bin) = (
+        format!("{p}.o"),
+        format!("bench_c_{p}"),
+        format!("bench_rs_{p}"),
     );
-    println!(
-        "{:>22}: {rs_rate:>10.0} best actions/s ({:.2}x)",
-        "generated Rust",
-        rs_rate / lib_rate
+    let c_file = format!("{p}.c");
+    run(
+        Command::new("cc").args([
+            "-std=c99",
+            "-O2",
+            "-ffp-contract=off",
+            "-c",
+            &c_file,
+            "-o",
+            &obj,
+        ]),
+        dir,
     );
-    println!(
-        "same best actions: C {}, Rust {}",
-        c_actions == lib_bits,
-        rs_actions == lib_bits
+    run(
+        Command::new("cc").args([
+            "-O2",
+            "-ffp-contract=off",
+            "-o",
+            &c_bin,
+            &c_src,
+            &obj,
+            "-lm",
+        ]),
+        dir,
     );
+    run(
+        Command::new("rustc").args(["--edition", "2021", "-O", "-o", &rs_bin, &rs_src]),
+        dir,
+    );
+    Measured {
+        sizes,
+        object: object_size(dir, &obj),
+        c: harness(&dir.join(&c_bin), dir),
+        rust: harness(&dir.join(&rs_bin), dir),
+    }
 }
 
 /// Seeded states over the cart-pole state box, with grid points now and then (exact hits).
@@ -216,9 +282,9 @@ fn run(cmd: &mut Command, dir: &Path) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
-/// `text + data` bytes of `cp.o` from `size`, or the file size when `size` is missing.
-fn object_size(dir: &Path) -> String {
-    match Command::new("size").arg("cp.o").current_dir(dir).output() {
+/// `text + data` bytes of an object from `size`, or the file size when `size` is missing.
+fn object_size(dir: &Path, obj: &str) -> String {
+    match Command::new("size").arg(obj).current_dir(dir).output() {
         Ok(o) if o.status.success() => {
             let text = String::from_utf8_lossy(&o.stdout);
             let v: Vec<u64> = text
@@ -237,7 +303,7 @@ fn object_size(dir: &Path) -> String {
         }
         _ => format!(
             "{} B",
-            std::fs::metadata(dir.join("cp.o")).map_or(0, |m| m.len())
+            std::fs::metadata(dir.join(obj)).map_or(0, |m| m.len())
         ),
     }
 }

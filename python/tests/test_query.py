@@ -7,7 +7,8 @@ import random
 import friq
 import pytest
 
-from conftest import SEEDS
+from conftest import ROOT, SEEDS
+from envs import CORRIDOR_FRB, Corridor
 
 STATES = 300
 POINTS = 100
@@ -33,13 +34,13 @@ def random_states(rb, n, rng):
     return [[rng.uniform(lo, hi) for lo, hi in spans] for _ in range(n)]
 
 
-def infer_csv(cli, tmp_path, path, rows, header):
+def infer_csv(cli, tmp_path, path, rows, header, *options):
     queries = tmp_path / "queries.csv"
     with open(queries, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
         w.writerows([[repr(v) for v in row] for row in rows])
-    return json.loads(cli("infer", path, "--csv", queries, "--format", "json"))
+    return json.loads(cli("infer", path, "--csv", queries, "--format", "json", *options))
 
 
 @pytest.fixture(params=range(5), ids=["acrobot", "cartpole", "mountaincar", "cartpole-182", "mountaincar-110"])
@@ -113,3 +114,25 @@ def test_any_is_none():
     )
     assert [r.states for r in rb.rules] == [[None], [1.0]]
     assert rb.policy([0.3]) == rb.best_action([0.3])[0]
+
+
+
+@pytest.mark.parametrize("name", ["corridor", "fuzzy"])
+def test_policy_of_a_file_without_environment_is_friq_infer_policy(name, cli, tmp_path):
+    """Without an `environment` line, `policy` quantises onto the file's grid as learning on a
+    Python environment did, and so does `friq infer --policy` (and the generated code,
+    tests/friq/codegen.rs)."""
+    if name == "corridor":
+        path = tmp_path / "learned.frb"
+        rb = friq.train(friq.parse(CORRIDOR_FRB), env=Corridor(), seed=0, out=path)
+    else:
+        path = ROOT / "tests" / "fixtures" / "valid" / "fuzzy.frb"
+        rb = friq.load(path)
+    assert rb.environment is None
+    rng = random.Random(5)
+    states = [[rng.uniform(lo - 0.3, hi + 0.3) for lo, hi in universe(rb)] for _ in range(STATES)]
+    answers = infer_csv(cli, tmp_path, path, states, rb.state_names, "--policy")
+    policies = [rb.policy(s) for s in states]
+    assert policies == [rb.actions[rb.action_names.index(a["best"])] for a in answers]
+    # Quantising matters: on some states the raw state's best action is another one.
+    assert any(p != rb.best_action(s)[0] for p, s in zip(policies, states))

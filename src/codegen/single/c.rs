@@ -101,7 +101,8 @@ static const {int} {p}_ai[{m}_ACTIONS] = {{\n{}\n}};\n",
     s
 }
 
-/// A [`Steps`] table: `NAME_b` (at least one entry: C has no empty arrays) and `NAME_i`.
+/// A [`Steps`] table: `NAME_b` (at least one entry: C has no empty arrays) and `NAME_i`
+/// unless the indices count up from 0.
 fn steps(s: &mut String, name: &str, t: &Steps, int: &str) {
     let bounds = if t.bounds.is_empty() {
         "    INFINITY,".to_string()
@@ -110,15 +111,26 @@ fn steps(s: &mut String, name: &str, t: &Steps, int: &str) {
     };
     let _ = writeln!(
         s,
-        "static const float {name}_b[{}] = {{\n{bounds}\n}};\nstatic const {int} {name}_i[{}] = {{\n{}\n}};",
+        "static const float {name}_b[{}] = {{\n{bounds}\n}};",
         t.bounds.len().max(1),
-        t.index.len(),
-        list(&t.index, 16, |i| i.to_string())
     );
+    if !t.is_identity() {
+        let _ = writeln!(
+            s,
+            "static const {int} {name}_i[{}] = {{\n{}\n}};",
+            t.index.len(),
+            list(&t.index, 16, |i| i.to_string())
+        );
+    }
 }
 
 fn lookup(name: &str, t: &Steps, p: &str, x: &str) -> String {
-    let found = format!("{p}_step({name}_b, {name}_i, {}, {x})", t.bounds.len());
+    let index = if t.is_identity() {
+        "NULL".to_string()
+    } else {
+        format!("{name}_i")
+    };
+    let found = format!("{p}_step({name}_b, {index}, {}, {x})", t.bounds.len());
     match t.nan {
         None => format!("({x} == {x} ? {found} : -1)"),
         Some(i) => format!("({x} == {x} ? {found} : {i})"),
@@ -128,14 +140,14 @@ fn lookup(name: &str, t: &Steps, p: &str, x: &str) -> String {
 fn functions(s: &mut String, c: &Single, p: &str, m: &str, int: &str) {
     let _ = write!(
         s,
-        "/* the index of x by a bounds table (x not NaN): the number of bounds at or below x */
+        "/* the index of x by a bounds table (x not NaN): the number of bounds at or below x, through ix unless NULL */
 static int32_t {p}_step(const float *b, const {int} *ix, int32_t len, float x) {{
     int32_t lo = 0, hi = len, mid;
     while (lo < hi) {{
         mid = lo + (hi - lo) / 2;
         if (b[mid] <= x) lo = mid + 1; else hi = mid;
     }}
-    return ix[lo];
+    return ix != NULL ? ix[lo] : lo;
 }}
 
 "

@@ -106,6 +106,11 @@ impl Steps {
         Ok(Steps { bounds, index, nan })
     }
 
+    /// Whether the indices are `0, 1, 2, ...` (the table of indices is then left out).
+    pub fn is_identity(&self) -> bool {
+        self.index.iter().enumerate().all(|(j, &i)| i == j)
+    }
+
     /// The index of `x` by the table (what the generated code computes).
     pub fn lookup(&self, x: f32) -> Option<usize> {
         if x.is_nan() {

@@ -72,20 +72,32 @@ static AI: [{int}; ACTIONS] = [\n{}\n];\n",
     }]
 }
 
+/// A [`Steps`] table: `NAME_B` and `NAME_I` unless the indices count up from 0.
 fn steps(s: &mut String, name: &str, t: &Steps, int: &str) {
     let _ = writeln!(
         s,
-        "static {name}_B: [f32; {}] = [\n{}\n];\nstatic {name}_I: [{int}; {}] = [\n{}\n];",
+        "static {name}_B: [f32; {}] = [\n{}\n];",
         t.bounds.len(),
         list(&t.bounds, 4, |x| literal::rust32(*x)),
-        t.index.len(),
-        list(&t.index, 16, |i| i.to_string())
     );
+    if !t.is_identity() {
+        let _ = writeln!(
+            s,
+            "static {name}_I: [{int}; {}] = [\n{}\n];",
+            t.index.len(),
+            list(&t.index, 16, |i| i.to_string())
+        );
+    }
 }
 
 fn lookup(name: &str, t: &Steps, x: &str) -> String {
     let nan = t.nan.map_or(-1, |i| i as i64);
-    format!("if {x}.is_nan() {{ {nan} }} else {{ step(&{name}_B, &{name}_I, {x}) }}")
+    let found = if t.is_identity() {
+        format!("{name}_B.partition_point(|&b| b <= {x}) as i32")
+    } else {
+        format!("step(&{name}_B, &{name}_I, {x})")
+    };
+    format!("if {x}.is_nan() {{ {nan} }} else {{ {found} }}")
 }
 
 fn functions(s: &mut String, c: &Single, int: &str) {
