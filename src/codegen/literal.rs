@@ -39,12 +39,21 @@ pub fn rust(x: f64) -> String {
 
 /// A C99 `float` literal: the exact hexadecimal constant of `x` with the `f` suffix.
 pub fn c32(x: f32) -> String {
-    let wide = f64::from(x);
-    if wide.is_finite() {
-        c(wide) + "f"
-    } else {
-        c(wide)
+    let bits = x.to_bits();
+    let exp = (bits >> 23) & 0xff;
+    if exp == 0 || exp == 0xff {
+        // Zero, subnormal (normal as a double) and non-finite values.
+        let wide = f64::from(x);
+        return if wide.is_finite() {
+            c(wide) + "f"
+        } else {
+            c(wide)
+        };
     }
+    let sign = if bits >> 31 == 1 { "-" } else { "" };
+    // The 23 fraction bits as six hexadecimal digits.
+    let frac = (bits & 0x7f_ffff) << 1;
+    format!("{sign}0x1.{frac:06x}p{:+}f", i64::from(exp) - 127)
 }
 
 /// A Rust `f32` literal: the shortest decimal that reads back to `x`.
@@ -89,7 +98,9 @@ mod tests {
         assert_eq!(rust(1.0), "1.0");
         assert_eq!(rust(1e300), "1e300");
         assert_eq!(rust(f64::INFINITY), "f64::INFINITY");
-        assert_eq!(c32(0.1), "0x1.99999a0000000p-4f");
+        assert_eq!(c32(0.1), "0x1.99999ap-4f");
+        assert_eq!(c32(-3.0), "-0x1.800000p+1f");
+        assert_eq!(c32(1e-40), "0x1.16c2000000000p-133f");
         assert_eq!(c32(f32::INFINITY), "INFINITY");
         assert_eq!(rust32(0.1), "0.1f32");
         assert_eq!(list(&[1, 2, 3], 2, |x| x.to_string()), "    1, 2,\n    3,");
