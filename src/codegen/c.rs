@@ -34,24 +34,33 @@ fn comment(c: &Controller) -> String {
 }
 
 fn header(c: &Controller, names: &Names) -> String {
+    header_text(
+        &comment(c),
+        names,
+        c.state_dims(),
+        c.actions.len(),
+        Real::DOUBLE,
+    )
+}
+
+/// The header: the sizes and the four functions over `real`.
+pub(super) fn header_text(comment: &str, names: &Names, n: usize, a: usize, real: Real) -> String {
     let p = &names.prefix;
     let m = p.to_uppercase();
+    let ty = real.ty;
     let guard = format!("{}_H", names.stem.to_uppercase());
     format!(
         "{comment}#ifndef {guard}\n#define {guard}\n\n#ifdef __cplusplus\nextern \"C\" {{\n#endif\n\n\
 #define {m}_STATE_DIMS {n}\n#define {m}_ACTIONS {a}\n\n\
 /* The interpolated q at (state, action), by the general path (the action is snapped). */\n\
-double {p}_q(const double state[{m}_STATE_DIMS], double action);\n\
+{ty} {p}_q(const {ty} state[{m}_STATE_DIMS], {ty} action);\n\
 /* q of every action term, in order. */\n\
-void {p}_q_values(const double state[{m}_STATE_DIMS], double q[{m}_ACTIONS]);\n\
+void {p}_q_values(const {ty} state[{m}_STATE_DIMS], {ty} q[{m}_ACTIONS]);\n\
 /* The best action's value: the first maximum (docs/friq-spec.md 3.5); its q into *q unless q is NULL. */\n\
-double {p}_best_action(const double state[{m}_STATE_DIMS], double *q);\n\
+{ty} {p}_best_action(const {ty} state[{m}_STATE_DIMS], {ty} *q);\n\
 /* Quantise the observation as learning did, then the best action. */\n\
-double {p}_policy(const double observation[{m}_STATE_DIMS]);\n\n\
-#ifdef __cplusplus\n}}\n#endif\n\n#endif\n",
-        comment = comment(c),
-        n = c.state_dims(),
-        a = c.actions.len(),
+{ty} {p}_policy(const {ty} observation[{m}_STATE_DIMS]);\n\n\
+#ifdef __cplusplus\n}}\n#endif\n\n#endif\n"
     )
 }
 
@@ -172,20 +181,7 @@ static int32_t {p}_snap_nearest(const double *u, int32_t len, double x) {{
         );
     }
     if c.dims.iter().any(|d| d.mode == VeMode::PerInterval) {
-        let _ = write!(
-            s,
-            "/* per-interval delta, docs/friq-spec.md 2.7: minus the number of infinite entries when the sum is infinite */
-static double {p}_delta(const double *ve, int32_t i1, int32_t i2) {{
-    int32_t lo = i1 <= i2 ? i1 : i2, hi = i1 <= i2 ? i2 : i1, j;
-    double sum = 0.0, count = 0.0;
-    for (j = lo + 1; j <= hi; j++) sum = sum + ve[j];
-    if (sum != INFINITY) return sum;
-    for (j = lo + 1; j <= hi; j++) if (ve[j] == INFINITY) count += 1.0;
-    return -count;
-}}
-
-"
-        );
+        delta_fn(s, Real::DOUBLE, p);
     }
 }
 
@@ -341,16 +337,60 @@ static void {p}_state_sums(const double x[{m}_STATE_DIMS], double sq[{m}_RULES_]
 fn conclude(s: &mut String, c: &Controller, p: &str, m: &str) {
     let a = c.state_dims();
     let term = add_term(c.action(), a, p, "sq", "neg");
-    let hit = match c.exact_hit {
-        ExactHit::First => "        if (d == 0.0) return {p}_rq[r];\n".replace("{p}", p),
-        _ => "        if (d == 0.0 && first < 0) first = r;\n".into(),
+    conclude_fn(
+        s,
+        Real::DOUBLE,
+        c.exact_hit,
+        &format!("{p}_r{a}"),
+        &term,
+        p,
+        m,
+    );
+}
+
+/// A C floating type: its name and the suffix of its literals and `<math.h>` functions.
+#[derive(Clone, Copy)]
+pub(super) struct Real {
+    ty: &'static str,
+    f: &'static str,
+}
+
+impl Real {
+    /// `double`: friq's bits.
+    pub(super) const DOUBLE: Real = Real {
+        ty: "double",
+        f: "",
     };
-    let mean = match c.exact_hit {
+    /// `float` (`--f32`).
+    pub(super) const FLOAT: Real = Real {
+        ty: "float",
+        f: "f",
+    };
+}
+
+/// `PREFIX_conclude`: FIVE at the action index `qi` from the per-rule state sums, with the
+/// exact-hit rule or the Shepard mean (docs/friq-spec.md 2.9); `action_rules` is the action
+/// dimension's rule-index table and `term` adds its term to `sq`/`neg`.
+pub(super) fn conclude_fn(
+    s: &mut String,
+    real: Real,
+    exact_hit: ExactHit,
+    action_rules: &str,
+    term: &str,
+    p: &str,
+    m: &str,
+) {
+    let Real { ty, f } = real;
+    let hit = match exact_hit {
+        ExactHit::First => format!("        if (d == 0.0{f}) return {p}_rq[r];\n"),
+        _ => format!("        if (d == 0.0{f} && first < 0) first = r;\n"),
+    };
+    let mean = match exact_hit {
         ExactHit::First => String::new(),
         _ => format!(
             "    if (first >= 0) {{ /* the mean of the hitting rules */
-        double sum = {p}_rq[first], count = 1.0;
-        for (r = first + 1; r < {m}_RULES_; r++) if (dist[r] == 0.0) {{ sum += {p}_rq[r]; count += 1.0; }}
+        {ty} sum = {p}_rq[first], count = 1.0{f};
+        for (r = first + 1; r < {m}_RULES_; r++) if (dist[r] == 0.0{f}) {{ sum += {p}_rq[r]; count += 1.0{f}; }}
         return sum / count;
     }}
 "
@@ -359,25 +399,44 @@ fn conclude(s: &mut String, c: &Controller, p: &str, m: &str) {
     let _ = write!(
         s,
         "/* FIVE at (state, action index qi), docs/friq-spec.md 2.9 */
-static double {p}_conclude(const double ssq[{m}_RULES_], const double sneg[{m}_RULES_], int32_t qi) {{
-    double dist[{m}_RULES_], vagc = 0.0, ws = 0.0;
+static {ty} {p}_conclude(const {ty} ssq[{m}_RULES_], const {ty} sneg[{m}_RULES_], int32_t qi) {{
+    {ty} dist[{m}_RULES_], vagc = 0.0{f}, ws = 0.0{f};
     int32_t r, first = -1;
     int any_pos = 0;
     for (r = 0; r < {m}_RULES_; r++) {{
-        double sq = ssq[r], neg = sneg[r], d;
-        if (qi >= 0 && {p}_r{a}[r] >= 0) {term}
-        d = neg > 0.0 ? -sqrt(neg) : sqrt(sq);
+        {ty} sq = ssq[r], neg = sneg[r], d;
+        if (qi >= 0 && {action_rules}[r] >= 0) {term}
+        d = neg > 0.0{f} ? -sqrt{f}(neg) : sqrt{f}(sq);
 {hit}        dist[r] = d;
-        if (d > 0.0) any_pos = 1;
+        if (d > 0.0{f}) any_pos = 1;
     }}
 {mean}    (void)first;
     for (r = 0; r < {m}_RULES_; r++) {{
-        double d = any_pos && dist[r] < 0.0 ? INFINITY : dist[r];
-        double w = 1.0 / {p}_pow(fabs(d));
+        {ty} d = any_pos && dist[r] < 0.0{f} ? INFINITY : dist[r];
+        {ty} w = 1.0{f} / {p}_pow(fabs{f}(d));
         vagc += w * {p}_rq[r];
         ws += w;
     }}
-    return ws == 0.0 ? NAN : vagc / ws;
+    return ws == 0.0{f} ? NAN : vagc / ws;
+}}
+
+"
+    );
+}
+
+/// `PREFIX_delta`, the per-interval δ (docs/friq-spec.md 2.7).
+pub(super) fn delta_fn(s: &mut String, real: Real, p: &str) {
+    let Real { ty, f } = real;
+    let _ = write!(
+        s,
+        "/* per-interval delta, docs/friq-spec.md 2.7: minus the number of infinite entries when the sum is infinite */
+static {ty} {p}_delta(const {ty} *ve, int32_t i1, int32_t i2) {{
+    int32_t lo = i1 <= i2 ? i1 : i2, hi = i1 <= i2 ? i2 : i1, j;
+    {ty} sum = 0.0{f}, count = 0.0{f};
+    for (j = lo + 1; j <= hi; j++) sum = sum + ve[j];
+    if (sum != INFINITY) return sum;
+    for (j = lo + 1; j <= hi; j++) if (ve[j] == INFINITY) count += 1.0{f};
+    return -count;
 }}
 
 "

@@ -16,17 +16,12 @@ pub fn emit(c: &Controller, names: &Names) -> Vec<File> {
     for line in about(c, Lang::Rust, Precision::Exact) {
         let _ = writeln!(s, "//! {line}");
     }
-    let _ = write!(
-        s,
-        "//! Use it as a module: `mod {stem};` next to this file.\n\n\
-#![allow(clippy::all, dead_code, unused_mut, unused_parens, unused_variables)]\n\n\
-/// Number of state dimensions.\npub const STATE_DIMS: usize = {n};\n\
-/// Number of action terms.\npub const ACTIONS: usize = {a};\n\
-const RULES: usize = {nr};\n\n",
-        stem = names.stem,
-        n = c.state_dims(),
-        a = c.actions.len(),
-        nr = c.rules(),
+    prelude(
+        &mut s,
+        &names.stem,
+        c.state_dims(),
+        c.actions.len(),
+        c.rules(),
     );
     tables(&mut s, c);
     helpers(&mut s, c);
@@ -39,6 +34,18 @@ const RULES: usize = {nr};\n\n",
         name: format!("{}.rs", names.stem),
         text: s,
     }]
+}
+
+/// How to use the module, its lint allowances and its sizes.
+pub(super) fn prelude(s: &mut String, stem: &str, n: usize, a: usize, rules: usize) {
+    let _ = write!(
+        s,
+        "//! Use it as a module: `mod {stem};` next to this file.\n\n\
+#![allow(clippy::all, dead_code, unused_mut, unused_parens, unused_variables)]\n\n\
+/// Number of state dimensions.\npub const STATE_DIMS: usize = {n};\n\
+/// Number of action terms.\npub const ACTIONS: usize = {a};\n\
+const RULES: usize = {rules};\n\n"
+    );
 }
 
 fn tables(s: &mut String, c: &Controller) {
@@ -128,21 +135,7 @@ fn snap_nearest(u: &[f64], x: f64) -> i32 {
         );
     }
     if c.dims.iter().any(|d| d.mode == VeMode::PerInterval) {
-        s.push_str(
-            "/// Per-interval delta, docs/friq-spec.md 2.7: minus the number of infinite entries when
-/// the sum is infinite.
-fn delta(ve: &[f64], i1: i32, i2: i32) -> f64 {
-    let (lo, hi) = if i1 <= i2 { (i1, i2) } else { (i2, i1) };
-    let range = &ve[lo as usize + 1..=hi as usize];
-    let sum = range.iter().fold(0.0, |acc, &v| acc + v);
-    if sum != f64::INFINITY {
-        return sum;
-    }
-    -(range.iter().filter(|&&v| v == f64::INFINITY).count() as f64)
-}
-
-",
-        );
+        delta_fn(s, "f64");
     }
 }
 
@@ -312,50 +305,86 @@ fn state_sums(x: &[f64; STATE_DIMS], sq: &mut [f64; RULES], neg: &mut [f64; RULE
 fn conclude(s: &mut String, c: &Controller) {
     let a = c.state_dims();
     let term = add_term(c.action(), a, "sq", "neg");
-    let (hit, mean) = match c.exact_hit {
+    conclude_fn(s, "f64", c.exact_hit, &format!("R{a}"), &term);
+}
+
+/// `conclude`: FIVE at the action index `qi` from the per-rule state sums, with the exact-hit
+/// rule or the Shepard mean (docs/friq-spec.md 2.9), in the float type `ty`; `action_rules`
+/// is the action dimension's rule-index table and `term` adds its term to `sq`/`neg`.
+pub(super) fn conclude_fn(
+    s: &mut String,
+    ty: &str,
+    exact_hit: ExactHit,
+    action_rules: &str,
+    term: &str,
+) {
+    let (hit, mean) = match exact_hit {
         ExactHit::First => (
-            "        if d == 0.0 {\n            return RQ[r];\n        }\n",
-            "",
+            "        if d == 0.0 {\n            return RQ[r];\n        }\n".to_string(),
+            String::new(),
         ),
         _ => (
-            "        if d == 0.0 && first.is_none() {\n            first = Some(r);\n        }\n",
-            "    if let Some(first) = first {
+            "        if d == 0.0 && first.is_none() {\n            first = Some(r);\n        }\n"
+                .to_string(),
+            format!(
+                "    if let Some(first) = first {{
         // the mean of the hitting rules
         let (mut sum, mut count) = (RQ[first], 1usize);
-        for r in first + 1..RULES {
-            if dist[r] == 0.0 {
+        for r in first + 1..RULES {{
+            if dist[r] == 0.0 {{
                 sum += RQ[r];
                 count += 1;
-            }
-        }
-        return sum / count as f64;
-    }
-",
+            }}
+        }}
+        return sum / count as {ty};
+    }}
+"
+            ),
         ),
     };
     let _ = write!(
         s,
         "/// FIVE at (state, action index qi), docs/friq-spec.md 2.9.
-fn conclude(ssq: &[f64; RULES], sneg: &[f64; RULES], qi: i32) -> f64 {{
-    let mut dist = [0.0f64; RULES];
+fn conclude(ssq: &[{ty}; RULES], sneg: &[{ty}; RULES], qi: i32) -> {ty} {{
+    let mut dist = [0.0{ty}; RULES];
     let mut first: Option<usize> = None;
     let mut any_pos = false;
     for r in 0..RULES {{
         let (mut sq, mut neg) = (ssq[r], sneg[r]);
-        if qi >= 0 && R{a}[r] >= 0 {term}
+        if qi >= 0 && {action_rules}[r] >= 0 {term}
         let d = if neg > 0.0 {{ -neg.sqrt() }} else {{ sq.sqrt() }};
 {hit}        dist[r] = d;
         any_pos |= d > 0.0;
     }}
 {mean}    let _ = first;
-    let (mut vagc, mut ws) = (0.0f64, 0.0f64);
+    let (mut vagc, mut ws) = (0.0{ty}, 0.0{ty});
     for r in 0..RULES {{
-        let d = if any_pos && dist[r] < 0.0 {{ f64::INFINITY }} else {{ dist[r] }};
+        let d = if any_pos && dist[r] < 0.0 {{ {ty}::INFINITY }} else {{ dist[r] }};
         let w = 1.0 / pow(d.abs());
         vagc += w * RQ[r];
         ws += w;
     }}
-    if ws == 0.0 {{ f64::NAN }} else {{ vagc / ws }}
+    if ws == 0.0 {{ {ty}::NAN }} else {{ vagc / ws }}
+}}
+
+"
+    );
+}
+
+/// `delta`, the per-interval δ (docs/friq-spec.md 2.7), in the float type `ty`.
+pub(super) fn delta_fn(s: &mut String, ty: &str) {
+    let _ = write!(
+        s,
+        "/// Per-interval delta, docs/friq-spec.md 2.7: minus the number of infinite entries when
+/// the sum is infinite.
+fn delta(ve: &[{ty}], i1: i32, i2: i32) -> {ty} {{
+    let (lo, hi) = if i1 <= i2 {{ (i1, i2) }} else {{ (i2, i1) }};
+    let range = &ve[lo as usize + 1..=hi as usize];
+    let sum = range.iter().fold(0.0, |acc, &v| acc + v);
+    if sum != {ty}::INFINITY {{
+        return sum;
+    }}
+    -(range.iter().filter(|&&v| v == {ty}::INFINITY).count() as {ty})
 }}
 
 "

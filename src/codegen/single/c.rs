@@ -3,10 +3,11 @@
 use std::fmt::Write as _;
 
 use super::{Single, Steps};
+use crate::codegen::c::{Real, conclude_fn, delta_fn, header_text};
 use crate::codegen::literal::{self, list};
 use crate::codegen::power::Power;
 use crate::codegen::{File, Names};
-use crate::five::{ExactHit, VeMode};
+use crate::five::VeMode;
 
 /// The header and the source of `c`.
 pub fn emit(c: &Single, about: &[String], names: &Names) -> Vec<File> {
@@ -28,24 +29,7 @@ pub fn emit(c: &Single, about: &[String], names: &Names) -> Vec<File> {
 }
 
 fn header(c: &Single, comment: &str, names: &Names) -> String {
-    let p = &names.prefix;
-    let m = p.to_uppercase();
-    let guard = format!("{}_H", names.stem.to_uppercase());
-    format!(
-        "{comment}#ifndef {guard}\n#define {guard}\n\n#ifdef __cplusplus\nextern \"C\" {{\n#endif\n\n\
-#define {m}_STATE_DIMS {n}\n#define {m}_ACTIONS {a}\n\n\
-/* The interpolated q at (state, action), by the general path (the action is snapped). */\n\
-float {p}_q(const float state[{m}_STATE_DIMS], float action);\n\
-/* q of every action term, in order. */\n\
-void {p}_q_values(const float state[{m}_STATE_DIMS], float q[{m}_ACTIONS]);\n\
-/* The best action's value: the first maximum (docs/friq-spec.md 3.5); its q into *q unless q is NULL. */\n\
-float {p}_best_action(const float state[{m}_STATE_DIMS], float *q);\n\
-/* Quantise the observation as learning did, then the best action. */\n\
-float {p}_policy(const float observation[{m}_STATE_DIMS]);\n\n\
-#ifdef __cplusplus\n}}\n#endif\n\n#endif\n",
-        n = c.state_dims(),
-        a = c.actions.len(),
-    )
+    header_text(comment, names, c.state_dims(), c.actions.len(), Real::FLOAT)
 }
 
 fn source(c: &Single, comment: &str, names: &Names) -> String {
@@ -153,20 +137,7 @@ static int32_t {p}_step(const float *b, const {int} *ix, int32_t len, float x) {
 "
     );
     if c.dims.iter().any(|d| d.mode == VeMode::PerInterval) {
-        let _ = write!(
-            s,
-            "/* per-interval delta, docs/friq-spec.md 2.7: minus the number of infinite entries when the sum is infinite */
-static float {p}_delta(const float *ve, int32_t i1, int32_t i2) {{
-    int32_t lo = i1 <= i2 ? i1 : i2, hi = i1 <= i2 ? i2 : i1, j;
-    float sum = 0.0f, count = 0.0f;
-    for (j = lo + 1; j <= hi; j++) sum = sum + ve[j];
-    if (sum != INFINITY) return sum;
-    for (j = lo + 1; j <= hi; j++) if (ve[j] == INFINITY) count += 1.0f;
-    return -count;
-}}
-
-"
-        );
+        delta_fn(s, Real::FLOAT, p);
     }
     let body = match c.power {
         Power::Exact(1) => "    return x;".to_string(),
@@ -204,46 +175,18 @@ static void {p}_state_sums(const int32_t qi[{m}_STATE_DIMS], float sq[{m}_RULES_
     }
     s.push_str("}\n\n");
     let a = c.state_dims();
-    let hit = match c.exact_hit {
-        ExactHit::First => format!("        if (d == 0.0f) return {p}_rq[r];\n"),
-        _ => "        if (d == 0.0f && first < 0) first = r;\n".into(),
-    };
-    let mean = match c.exact_hit {
-        ExactHit::First => String::new(),
-        _ => format!(
-            "    if (first >= 0) {{ /* the mean of the hitting rules */
-        float sum = {p}_rq[first], count = 1.0f;
-        for (r = first + 1; r < {m}_RULES_; r++) if (dist[r] == 0.0f) {{ sum += {p}_rq[r]; count += 1.0f; }}
-        return sum / count;
-    }}
-"
-        ),
-    };
+    conclude_fn(
+        s,
+        Real::FLOAT,
+        c.exact_hit,
+        &format!("{p}_r{a}"),
+        &term(a, "qi", "sq", "neg"),
+        p,
+        m,
+    );
     let _ = write!(
         s,
-        "/* FIVE at (state, action index qi), docs/friq-spec.md 2.9 */
-static float {p}_conclude(const float ssq[{m}_RULES_], const float sneg[{m}_RULES_], int32_t qi) {{
-    float dist[{m}_RULES_], vagc = 0.0f, ws = 0.0f;
-    int32_t r, first = -1;
-    int any_pos = 0;
-    for (r = 0; r < {m}_RULES_; r++) {{
-        float sq = ssq[r], neg = sneg[r], d;
-        if (qi >= 0 && {p}_r{a}[r] >= 0) {term}
-        d = neg > 0.0f ? -sqrtf(neg) : sqrtf(sq);
-{hit}        dist[r] = d;
-        if (d > 0.0f) any_pos = 1;
-    }}
-{mean}    (void)first;
-    for (r = 0; r < {m}_RULES_; r++) {{
-        float d = any_pos && dist[r] < 0.0f ? INFINITY : dist[r];
-        float w = 1.0f / {p}_pow(fabsf(d));
-        vagc += w * {p}_rq[r];
-        ws += w;
-    }}
-    return ws == 0.0f ? NAN : vagc / ws;
-}}
-
-static void {p}_values_at(const int32_t qi[{m}_STATE_DIMS], float q[{m}_ACTIONS]) {{
+        "static void {p}_values_at(const int32_t qi[{m}_STATE_DIMS], float q[{m}_ACTIONS]) {{
     float sq[{m}_RULES_], neg[{m}_RULES_];
     int32_t i;
     {p}_state_sums(qi, sq, neg);
@@ -259,8 +202,7 @@ static float {p}_best_at(const int32_t qi[{m}_STATE_DIMS], float *q) {{
     return {p}_a[best];
 }}
 
-",
-        term = term(a, "qi", "sq", "neg"),
+"
     );
     let snap: String = (0..a)
         .map(|k| {

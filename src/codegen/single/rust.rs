@@ -5,8 +5,9 @@ use std::fmt::Write as _;
 use super::{Single, Steps};
 use crate::codegen::literal::{self, list};
 use crate::codegen::power::Power;
+use crate::codegen::rust::{conclude_fn, delta_fn, prelude};
 use crate::codegen::{File, Names};
-use crate::five::{ExactHit, VeMode};
+use crate::five::VeMode;
 
 /// The module of `c`.
 pub fn emit(c: &Single, about: &[String], names: &Names) -> Vec<File> {
@@ -15,17 +16,12 @@ pub fn emit(c: &Single, about: &[String], names: &Names) -> Vec<File> {
         let _ = writeln!(s, "//! {line}");
     }
     let int = if c.fits_i16() { "i16" } else { "i32" };
-    let _ = write!(
-        s,
-        "//! Use it as a module: `mod {stem};` next to this file.\n\n\
-#![allow(clippy::all, dead_code, unused_mut, unused_parens, unused_variables)]\n\n\
-/// Number of state dimensions.\npub const STATE_DIMS: usize = {n};\n\
-/// Number of action terms.\npub const ACTIONS: usize = {a};\n\
-const RULES: usize = {nr};\n\n",
-        stem = names.stem,
-        n = c.state_dims(),
-        a = c.actions.len(),
-        nr = c.rules(),
+    prelude(
+        &mut s,
+        &names.stem,
+        c.state_dims(),
+        c.actions.len(),
+        c.rules(),
     );
     for (k, d) in c.dims.iter().enumerate() {
         let _ = writeln!(
@@ -111,21 +107,7 @@ fn step(b: &[f32], ix: &[{int}], x: f32) -> i32 {{
 "
     );
     if c.dims.iter().any(|d| d.mode == VeMode::PerInterval) {
-        s.push_str(
-            "/// Per-interval delta, docs/friq-spec.md 2.7: minus the number of infinite entries when
-/// the sum is infinite.
-fn delta(ve: &[f32], i1: i32, i2: i32) -> f32 {
-    let (lo, hi) = if i1 <= i2 { (i1, i2) } else { (i2, i1) };
-    let range = &ve[lo as usize + 1..=hi as usize];
-    let sum = range.iter().fold(0.0f32, |acc, &v| acc + v);
-    if sum != f32::INFINITY {
-        return sum;
-    }
-    -(range.iter().filter(|&&v| v == f32::INFINITY).count() as f32)
-}
-
-",
-        );
+        delta_fn(s, "f32");
     }
     let body = match c.power {
         Power::Exact(1) => "    x".to_string(),
@@ -162,53 +144,16 @@ fn state_sums(qi: &[i32; STATE_DIMS]) -> ([f32; RULES], [f32; RULES]) {
     }
     s.push_str("    (sq, neg)\n}\n\n");
     let a = c.state_dims();
-    let (hit, mean) = match c.exact_hit {
-        ExactHit::First => (
-            "        if d == 0.0 {\n            return RQ[r];\n        }\n",
-            "",
-        ),
-        _ => (
-            "        if d == 0.0 && first.is_none() {\n            first = Some(r);\n        }\n",
-            "    if let Some(first) = first {
-        // the mean of the hitting rules
-        let (mut sum, mut count) = (RQ[first], 1.0f32);
-        for r in first + 1..RULES {
-            if dist[r] == 0.0 {
-                sum += RQ[r];
-                count += 1.0;
-            }
-        }
-        return sum / count;
-    }
-",
-        ),
-    };
+    conclude_fn(
+        s,
+        "f32",
+        c.exact_hit,
+        &format!("R{a}"),
+        &term(a, "qi", "sq", "neg"),
+    );
     let _ = write!(
         s,
-        "/// FIVE at (state, action index qi), docs/friq-spec.md 2.9.
-fn conclude(ssq: &[f32; RULES], sneg: &[f32; RULES], qi: i32) -> f32 {{
-    let mut dist = [0.0f32; RULES];
-    let mut first: Option<usize> = None;
-    let mut any_pos = false;
-    for r in 0..RULES {{
-        let (mut sq, mut neg) = (ssq[r], sneg[r]);
-        if qi >= 0 && R{a}[r] >= 0 {term}
-        let d = if neg > 0.0 {{ -neg.sqrt() }} else {{ sq.sqrt() }};
-{hit}        dist[r] = d;
-        any_pos |= d > 0.0;
-    }}
-{mean}    let _ = first;
-    let (mut vagc, mut ws) = (0.0f32, 0.0f32);
-    for r in 0..RULES {{
-        let d = if any_pos && dist[r] < 0.0 {{ f32::INFINITY }} else {{ dist[r] }};
-        let w = 1.0 / pow(d.abs());
-        vagc += w * RQ[r];
-        ws += w;
-    }}
-    if ws == 0.0 {{ f32::NAN }} else {{ vagc / ws }}
-}}
-
-fn values_at(qi: &[i32; STATE_DIMS]) -> [f32; ACTIONS] {{
+        "fn values_at(qi: &[i32; STATE_DIMS]) -> [f32; ACTIONS] {{
     let (sq, neg) = state_sums(qi);
     let mut q = [0.0f32; ACTIONS];
     for (i, q) in q.iter_mut().enumerate() {{
@@ -256,7 +201,6 @@ pub fn policy(observation: &[f32; STATE_DIMS]) -> f32 {{
 {observe}    best_at(&qi).0
 }}
 ",
-        term = term(a, "qi", "sq", "neg"),
         snap = (0..a)
             .map(|k| format!(
                 "    qi[{k}] = {};\n",
