@@ -50,10 +50,11 @@ def test_in_process_and_process_protocol_learn_the_same_rules(tmp_path, cli, see
     assert len(in_process) > 10
     assert rules(in_process) == rules(over_process)
     assert without_environment(in_process.to_frb()) == without_environment(over_process.to_frb())
-    # The command line over the protocol writes the same rule file as the package does.
+    # The command line over the protocol writes the same rule file as the package does (exit
+    # 1: the stop test did not hold within the episodes, what was learned is written).
     cli(
         "train", path, "-o", tmp_path / "cli.frb", "--seed", seed, "--quiet",
-        "--set", "max_episodes=300", "--set", "stop_window=301",
+        "--set", "max_episodes=300", "--set", "stop_window=301", ok=(0, 1),
     )
     assert (tmp_path / "cli.frb").read_text() == (tmp_path / "process.frb").read_text()
     # The logs agree episode by episode (steps, reward, rules, max |dq|), all but the time.
