@@ -57,6 +57,11 @@ enum What {
         #[arg(long, value_name = "N", default_value_t = 60,
               value_parser = clap::value_parser!(u16).range(1..=1000))]
         resolution: u16,
+        /// Show the policy that runs: each cell quantised as learning did, as `friq run` and
+        /// `infer --policy` see it (the report's surface). Without it the cells show the raw
+        /// interpolation between the rules, as `infer --at` answers.
+        #[arg(long)]
+        policy: bool,
         /// The SVG file to write.
         #[arg(long, short, value_name = "OUT.svg")]
         output: PathBuf,
@@ -105,9 +110,14 @@ pub fn run(args: Args) -> i32 {
             fix,
             value,
             resolution,
+            policy,
             output,
         } => match language::load(&file) {
             Ok(rb) => surface_spec(&rb, &x, &y, &fix, value, resolution.into())
+                .map(|spec| SurfaceSpec {
+                    quantize: policy,
+                    ..spec
+                })
                 .and_then(|spec| plot::surface(&rb, &spec))
                 .and_then(|svg| output::write_atomic(&output, svg.as_bytes())),
             Err(d) => return super::fail(&d),
@@ -229,6 +239,7 @@ fn surface_spec(
             ValueArg::Q => SurfaceValue::Q,
         },
         cells,
+        quantize: false,
     })
 }
 

@@ -16,8 +16,9 @@ use super::{
     Area, Axes, CAPTION_SIZE, FONT, LABEL_SIZE, axis_range, build_chart, dimension_desc, draw_mesh,
     estimated_width, fraction, tick_label,
 };
-use crate::error::{Error, ErrorKind};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::inference::{EnginePath, Interpolator};
+use crate::learn::Quantizer;
 use crate::model::{Dimension, RuleBase};
 use crate::number::display_number;
 
@@ -58,6 +59,11 @@ pub struct SurfaceSpec {
     pub value: SurfaceValue,
     /// Cells per axis: the plot has `cells × cells` of them.
     pub cells: usize,
+    /// Query each cell as the controller sees it: the cell's state quantised as learning
+    /// did ([`Quantizer::of`], the states `friq run` and `infer --policy` look rules up at),
+    /// so the surface is the policy that runs, blocky where the grid is coarse. Without it the
+    /// cells show the raw interpolation between the rules.
+    pub quantize: bool,
 }
 
 /// The range state dimension `k` is plotted over: the smallest to the largest of its term
@@ -112,13 +118,20 @@ pub fn surface(rb: &RuleBase, spec: &SurfaceSpec) -> Result<String, Error> {
     let yr = surface_axis(rb, spec.y);
     let fi = Interpolator::new(rb, EnginePath::Auto)?;
     let mut ws = fi.workspace();
+    let quantizer = if spec.quantize {
+        Some(Quantizer::of(rb).map_err(first_error)?)
+    } else {
+        None
+    };
     let mut state = spec.state.clone();
+    let mut query = state.clone();
     let mut cells: Vec<Cell> = Vec::with_capacity(spec.cells * spec.cells);
     for j in 0..spec.cells {
         state[spec.y] = centre(&yr, j, spec.cells);
         for i in 0..spec.cells {
             state[spec.x] = centre(&xr, i, spec.cells);
-            let a = fi.at_state(&state, 0, &mut ws)?;
+            controller_view(quantizer.as_ref(), &state, &mut query);
+            let a = fi.at_state(&query, 0, &mut ws)?;
             let q = a.q[a.best];
             cells.push((!q.is_nan()).then_some((a.best, q)));
         }
@@ -133,6 +146,30 @@ pub fn surface(rb: &RuleBase, spec: &SurfaceSpec) -> Result<String, Error> {
         cells,
     };
     super::svg(SIZE, |root| plot.draw(root))
+}
+
+/// The state a cell is looked up at: `state` itself, or quantised by `quantizer`, where a
+/// don't-care (NaN) coordinate stays a don't-care.
+fn controller_view(quantizer: Option<&Quantizer>, state: &[f64], query: &mut [f64]) {
+    query.copy_from_slice(state);
+    let Some(q) = quantizer else { return };
+    let finite: Vec<f64> = state
+        .iter()
+        .map(|v| if v.is_nan() { 0.0 } else { *v })
+        .collect();
+    q.quantize(&finite, query);
+    for (out, v) in query.iter_mut().zip(state) {
+        if v.is_nan() {
+            *out = f64::NAN;
+        }
+    }
+}
+
+/// The first of a rule-base's diagnostics (a plot reports one error).
+fn first_error(d: Diagnostics) -> Error {
+    d.0.into_iter()
+        .next()
+        .unwrap_or_else(|| Error::new(ErrorKind::InvalidValue, "the rule-base cannot be quantised"))
 }
 
 fn check(rb: &RuleBase, spec: &SurfaceSpec) -> Result<(), Error> {

@@ -77,6 +77,9 @@ pub fn choose_surface(rb: &RuleBase, usage: &Usage) -> Option<SurfaceChoice> {
             state: rb.rules[rule].states.clone(),
             value: SurfaceValue::Action,
             cells: CELLS,
+            // The report shows the policy that runs (issue: a smooth raw surface misleads
+            // where the controller snaps to a coarse grid).
+            quantize: true,
         },
         rule,
     })

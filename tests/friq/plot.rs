@@ -387,6 +387,7 @@ fn a_surface_has_one_rectangle_per_cell_and_a_legend_entry_per_action_that_occur
         state: vec![1.0, 0.0, f64::NAN, f64::NAN],
         value: plot::SurfaceValue::Action,
         cells: 12,
+        quantize: false,
     };
     let svg = plot::surface(&rb, &spec).unwrap();
     assert_eq!(svg, plot::surface(&rb, &spec).unwrap(), "same bytes");
@@ -712,6 +713,7 @@ fn surface_cells_leave_no_seams_and_the_colour_bar_labels_keep_off_the_bar() {
         state: vec![1.0, 0.0, f64::NAN, f64::NAN],
         value: plot::SurfaceValue::Q,
         cells: 12,
+        quantize: false,
     };
     let els = elements(&plot::surface(&rb, &spec).unwrap());
     let px = |e: &Element, k: &str| e.attr(k).parse::<i32>().unwrap();
@@ -755,4 +757,72 @@ fn surface_cells_leave_no_seams_and_the_colour_bar_labels_keep_off_the_bar() {
         bar_labels.iter().all(|x| *x >= bar_right + 5),
         "bar ends at {bar_right}, labels at {bar_labels:?}"
     );
+}
+
+#[test]
+fn the_quantised_surface_is_the_policy_friq_infer_policy_gives() {
+    // Each cell's colour is the action `friq infer --policy` takes at the cell's centre: the
+    // surface the report shows is the controller's, not the raw interpolation.
+    let path = valid_fixture("table2.frb");
+    let rb = load(&path);
+    let n = 12;
+    let spec = plot::SurfaceSpec {
+        x: 2,
+        y: 3,
+        state: vec![1.0, 0.0, f64::NAN, f64::NAN],
+        value: plot::SurfaceValue::Action,
+        cells: n,
+        quantize: true,
+    };
+    let quantised = plot::surface(&rb, &spec).unwrap();
+    let raw = plot::surface(
+        &rb,
+        &plot::SurfaceSpec {
+            quantize: false,
+            ..spec.clone()
+        },
+    )
+    .unwrap();
+    assert_ne!(quantised, raw, "the grid changes what the cells show");
+    let s = surface_svg(&quantised, n);
+    let label: HashMap<&String, &String> = s.legend.iter().map(|(c, l)| (c, l)).collect();
+    let (xr, yr) = (plot::surface_axis(&rb, 2), plot::surface_axis(&rb, 3));
+    let centre = |r: &std::ops::Range<f64>, i: usize| {
+        r.start + (i as f64 + 0.5) * (r.end - r.start) / n as f64
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("q.csv");
+    let mut text = String::from("shift,speed,pole,fall\n");
+    // Cells are sorted bottom row first, left to right (surface_svg).
+    for j in 0..n {
+        for i in 0..n {
+            text.push_str(&format!("1,0,{},{}\n", centre(&xr, i), centre(&yr, j)));
+        }
+    }
+    std::fs::write(&csv, text).unwrap();
+    let o = friq(&[
+        "infer",
+        path.to_str().unwrap(),
+        "--policy",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let out = String::from_utf8(o.stdout).unwrap();
+    let best: Vec<&str> = out
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap())
+        .collect();
+    assert_eq!(best.len(), n * n);
+    for (k, colour) in s.cells.iter().enumerate() {
+        // Legend entries read "TERM (phrase)".
+        let term = label[colour].split(" (").next().unwrap();
+        assert_eq!(term, best[k], "cell {k}");
+    }
 }
