@@ -222,7 +222,16 @@ impl QCache {
                 }
             };
             for (lane, i) in (block..n.min(block + LANES)).enumerate() {
-                self.values[i] = match first_hit(e, stride, i, rules) {
+                // Only a hit's NaN weight makes the sum NaN (weights are otherwise
+                // non-negative numbers, padding 0), so a number means no rule of `rules`
+                // hits: this skips first_hit's O(|rules|) search for an `Ordered` list
+                // whenever the engine has a hit that `rules` leaves out. Same answers.
+                let hit = if sum[lane].is_nan() {
+                    first_hit(e, stride, i, rules)
+                } else {
+                    None
+                };
+                self.values[i] = match hit {
                     Some(h) => exact_value(e, q, (stride, i), rules, h, self.policy),
                     None => shepard_or(acc[lane], sum[lane], || {
                         rescaled(e, q, stride, i, rules, sum[lane])
