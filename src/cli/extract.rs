@@ -18,7 +18,10 @@ use crate::workflow::{self, ExtractPlan};
 /// SVGs (`friq report`): the reduced rules as tables and sentences, the partitions, rule usage,
 /// the learning curve and the reduction history. The files a previous extract wrote into DIR
 /// are removed once training succeeded. Ctrl-C stops the current phase and finishes the folder with what was
-/// done (exit code 130).
+/// done (exit code 130). Exit code 1 when the reduced rule-base fails from every start its
+/// reduction judged it on; a training that is not solved (its stop test never held, or its
+/// greedy run fails, as `friq train` says) is a warning, because the reduction may still
+/// build a rule-base that works (forward selection does). The folder is written in full either way.
 #[derive(clap::Args)]
 pub struct Args {
     /// The seed rule-base.
@@ -80,6 +83,19 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
     if progress.interrupted() {
         eprintln!("interrupted: the folder holds what was done, not a finished run");
         return Ok(INTERRUPTED);
+    }
+    if !done.trained.solved() {
+        let learned = args.output.join("learned.frb");
+        eprintln!(
+            "warning: training is {}",
+            super::train::unsolved(&done.trained, &learned)
+        );
+    }
+    if after.successes() == 0 {
+        eprintln!(
+            "not solved: the reduced rule-base fails from every start it was judged on ({after}); the report says how it fails"
+        );
+        return Ok(super::VERDICT_NO);
     }
     Ok(super::SUCCESS)
 }

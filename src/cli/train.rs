@@ -116,7 +116,7 @@ fn train(args: &Args) -> Result<i32, Diagnostics> {
 }
 
 /// Why a finished run is no success, and what to try.
-fn unsolved(trained: &Trained, out: &Path) -> String {
+pub(super) fn unsolved(trained: &Trained, out: &Path) -> String {
     let (summary, config) = (&trained.summary, &trained.learned.settings);
     let mut why = Vec::new();
     if !summary.stop_met {

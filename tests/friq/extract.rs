@@ -9,13 +9,20 @@ fn extract_runs_the_whole_job_on_every_seed() {
     for seed in shipped_rulebases() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("run");
-        friq_ok(&[
+        let o = friq(&[
             "extract",
             seed.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
             "--quiet",
         ]);
+        // Exit 1 is the verdict that the reduced rules fail everywhere; the folder is whole.
+        let err = String::from_utf8_lossy(&o.stderr);
+        match o.status.code() {
+            Some(0) => {}
+            Some(1) => assert!(err.contains("not solved: "), "{}: {err}", seed.display()),
+            c => panic!("{}: exit {c:?}: {err}", seed.display()),
+        }
         let reduced = load(&out.join("reduced.frb"));
         let learned = load(&out.join("learned.frb"));
         assert!(reduced.rules.len() < learned.rules.len());

@@ -156,7 +156,8 @@ fn extract_takes_the_training_flags_clears_its_old_files_and_writes_few_progress
     for name in stale.iter().chain([&"notes.txt".to_string()]) {
         std::fs::write(out.join(name), "old").unwrap();
     }
-    let o = friq_ok(&[
+    // Three episodes teach nothing: the reduced rules fail, exit 1 (the folder is whole).
+    let o = friq_unsolved(&[
         "extract",
         "rulebases/mountaincar.frb",
         "--max-episodes",
