@@ -45,20 +45,30 @@ impl Staged {
     }
 }
 
+/// Refuses an output path that is a folder, before any work is done for it (a long run would
+/// otherwise end in this error).
+///
+/// # Errors
+/// `path` is an existing folder.
+pub fn refuse_folder(path: &Path) -> Result<(), Error> {
+    if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+        return Err(
+            Error::io(path, "write", std::io::Error::other("it is a folder"))
+                .hint("name a file inside it"),
+        );
+    }
+    Ok(())
+}
+
 /// Everything of [`write_atomic`] but the rename, so that several outputs can be written first
 /// and renamed together (a rule file and its log).
 pub(crate) fn stage(path: &Path, contents: &[u8]) -> Result<Staged, Error> {
     // Write through a symbolic link rather than replacing it.
     let resolved = std::fs::canonicalize(path).ok();
     let path = resolved.as_deref().unwrap_or(path);
+    refuse_folder(path)?;
     let existing = std::fs::metadata(path).ok();
     match &existing {
-        Some(m) if m.is_dir() => {
-            return Err(
-                Error::io(path, "write", std::io::Error::other("it is a directory"))
-                    .hint("name a file inside it"),
-            );
-        }
         Some(m) if !m.is_file() => {
             write_through(path, contents)?;
             return Ok(Staged {

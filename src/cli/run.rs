@@ -44,6 +44,9 @@ pub fn run(args: Args) -> i32 {
 
 /// Runs the episodes; whether all succeeded.
 fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
+    if let Some(path) = &args.trace {
+        crate::output::refuse_folder(path)?;
+    }
     let mut rb = language::load(&args.file)?;
     if let Some(text) = &args.start {
         workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;

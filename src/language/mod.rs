@@ -85,11 +85,17 @@ pub fn parse_assignment(text: &str) -> Result<(SettingName, SettingValue), Error
         }
         return Err(e);
     };
+    // The value's span in the whole `NAME=VALUE`, for the caret.
+    let start = text.len() - value.trim_start().len();
+    let span = start..start + value.trim().len();
     let value_source = Source::new("--set", value.trim());
     let pair = syntax::parse_setting_value(&value_source)?;
     let value = lower::setting_value(pair);
-    setting
-        .check(&value)
-        .map_err(|m| Error::new(ErrorKind::InvalidValue, m))?;
+    setting.check(&value).map_err(|m| {
+        Error::new(ErrorKind::InvalidValue, m).at(Location {
+            source: source.clone(),
+            span,
+        })
+    })?;
     Ok((setting, value))
 }

@@ -259,3 +259,40 @@ fn an_exact_hit_of_duplicates_is_the_first_or_the_mean_by_compat() {
         assert_eq!(q, 15.0, "{compat}");
     }
 }
+
+#[test]
+fn a_trace_into_a_folder_is_refused_before_the_episode_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = friq(&[
+        "run",
+        "rulebases/cartpole.frb",
+        "--trace",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("it is a folder"), "{}", stderr(&o));
+    assert!(
+        o.stdout.is_empty(),
+        "no episode ran: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+#[test]
+fn a_set_value_out_of_range_points_at_the_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.frb");
+    let o = friq(&[
+        "train",
+        "rulebases/cartpole.frb",
+        "-o",
+        out.to_str().unwrap(),
+        "--set",
+        "alpha=3",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("`alpha` must be in (0, 1], got 3"), "{err}");
+    assert!(err.contains("--> --set:1:7"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}
