@@ -269,7 +269,9 @@ mod tests {
     fn a_directory_is_refused() {
         let dir = tempfile::tempdir().unwrap();
         let e = write_atomic(dir.path(), b"x").unwrap_err();
-        assert!(e.to_string().contains("directory"), "{e}");
+        assert!(e.to_string().contains("it is a folder"), "{e}");
+        assert!(refuse_folder(dir.path()).is_err());
+        assert!(refuse_folder(&dir.path().join("new.txt")).is_ok());
     }
 
     #[cfg(unix)]
