@@ -269,7 +269,7 @@ const SHAPES: &[Shape] = &[
         actions: (-1.0, 1.0),
         section: "docs/friq-spec.md 4.3",
         start: "t1 = 0, t2 = 0, w1 = 0, w2 = 0",
-        reward: "+1000 and terminated when -cos t1 - cos t2 ≥ 1; else -10",
+        reward: "+1000 and terminated when -cos t1 - cos t2 ≥ 1 (compat = clean: the tip height, -cos t1 - cos(t1 + t2) > 1); else -10",
     },
     Shape {
         name: pong::NAME,

@@ -125,12 +125,13 @@ pub fn surface(rb: &RuleBase, spec: &SurfaceSpec) -> Result<String, Error> {
     };
     let mut state = spec.state.clone();
     let mut query = state.clone();
+    let mut finite = state.clone();
     let mut cells: Vec<Cell> = Vec::with_capacity(spec.cells * spec.cells);
     for j in 0..spec.cells {
         state[spec.y] = centre(&yr, j, spec.cells);
         for i in 0..spec.cells {
             state[spec.x] = centre(&xr, i, spec.cells);
-            controller_view(quantizer.as_ref(), &state, &mut query);
+            controller_view(quantizer.as_ref(), &state, &mut finite, &mut query);
             let a = fi.at_state(&query, 0, &mut ws)?;
             let q = a.q[a.best];
             cells.push((!q.is_nan()).then_some((a.best, q)));
@@ -150,14 +151,19 @@ pub fn surface(rb: &RuleBase, spec: &SurfaceSpec) -> Result<String, Error> {
 
 /// The state a cell is looked up at: `state` itself, or quantised by `quantizer`, where a
 /// don't-care (NaN) coordinate stays a don't-care.
-fn controller_view(quantizer: Option<&Quantizer>, state: &[f64], query: &mut [f64]) {
+/// `finite` is scratch space of the same length (the quantiser takes numbers only).
+fn controller_view(
+    quantizer: Option<&Quantizer>,
+    state: &[f64],
+    finite: &mut [f64],
+    query: &mut [f64],
+) {
     query.copy_from_slice(state);
     let Some(q) = quantizer else { return };
-    let finite: Vec<f64> = state
-        .iter()
-        .map(|v| if v.is_nan() { 0.0 } else { *v })
-        .collect();
-    q.quantize(&finite, query);
+    for (f, v) in finite.iter_mut().zip(state) {
+        *f = if v.is_nan() { 0.0 } else { *v };
+    }
+    q.quantize(finite, query);
     for (out, v) in query.iter_mut().zip(state) {
         if v.is_nan() {
             *out = f64::NAN;
