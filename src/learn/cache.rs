@@ -551,8 +551,62 @@ impl Weights<'_> {
 
 /// `Σ w_r·q_r` and `Σ w_r` over `rules` for the actions `block..block + LANES`, each sum in
 /// rule order from 0.0 (padding lanes are garbage). O(|rules|·LANES), in registers.
+///
+/// The hottest loop of learning and of every full simulation. On x86-64 it runs in the
+/// widest vector registers the processor has (detected once, then an atomic load): the
+/// lanes are independent sums and vector multiplies and adds round exactly like scalar ones
+/// (no fused multiply-add is formed), so every width gives the same bits.
 #[inline]
 fn accumulate(
+    e: &Entry,
+    q: &[f64],
+    stride: usize,
+    block: usize,
+    rules: impl Iterator<Item = usize>,
+) -> ([f64; LANES], [f64; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked just above.
+            return unsafe { accumulate_avx512(e, q, stride, block, rules) };
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { accumulate_avx2(e, q, stride, block, rules) };
+        }
+    }
+    accumulate_lanes(e, q, stride, block, rules)
+}
+
+/// [`accumulate`] compiled for AVX-512F (one register holds all 8 lanes).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn accumulate_avx512(
+    e: &Entry,
+    q: &[f64],
+    stride: usize,
+    block: usize,
+    rules: impl Iterator<Item = usize>,
+) -> ([f64; LANES], [f64; LANES]) {
+    accumulate_lanes(e, q, stride, block, rules)
+}
+
+/// [`accumulate`] compiled for AVX2 (two registers of 4 lanes).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn accumulate_avx2(
+    e: &Entry,
+    q: &[f64],
+    stride: usize,
+    block: usize,
+    rules: impl Iterator<Item = usize>,
+) -> ([f64; LANES], [f64; LANES]) {
+    accumulate_lanes(e, q, stride, block, rules)
+}
+
+/// The portable body of [`accumulate`].
+#[inline(always)]
+fn accumulate_lanes(
     e: &Entry,
     q: &[f64],
     stride: usize,
