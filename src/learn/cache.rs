@@ -71,6 +71,9 @@ struct Entry {
 /// Cached FIVE answers per snapped state (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct QCache {
+    /// Which entries the ids of [`QCache::entry_id`] name: new for every cache, copy and
+    /// [`QCache::clear`].
+    identity: Identity,
     n_actions: usize,
     stride: usize,
     index: HashMap<Box<[usize]>, usize>,
@@ -87,6 +90,25 @@ pub struct QCache {
     budget: Box<Budget>,
     /// The answer at an exact hit (docs/friq-spec.md 2.9, Q9).
     policy: ExactHit,
+}
+
+/// The identity of one set of cache entries (see [`QCache::entry_id`]). A copy of a cache is
+/// another set: its entries may grow apart.
+#[derive(Debug)]
+struct Identity(u64);
+
+impl Identity {
+    fn fresh() -> Identity {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        Identity(NEXT.fetch_add(1, Ordering::Relaxed))
+    }
+}
+
+impl Clone for Identity {
+    fn clone(&self) -> Identity {
+        Identity::fresh()
+    }
 }
 
 /// The memory limit of a [`QCache`] and the scratch entry of a full one.
@@ -133,6 +155,7 @@ impl QCache {
         );
         let n_actions = actions.len();
         QCache {
+            identity: Identity::fresh(),
             n_actions,
             stride: n_actions.div_ceil(LANES) * LANES,
             index: HashMap::new(),
@@ -175,6 +198,7 @@ impl QCache {
 
     /// Forget everything (after antecedents changed other than by appending).
     pub fn clear(&mut self) {
+        self.identity = Identity::fresh();
         self.index.clear();
         self.entries.clear();
         self.recent = [NONE; 2];
@@ -309,6 +333,72 @@ impl QCache {
         let id = self.entry(engine, actions, state);
         Weights {
             entry: self.get(id),
+            stride: self.stride,
+            n_actions: self.n_actions,
+            policy: self.policy,
+        }
+    }
+
+    /// Whether an exact hit is answered by the first hitting rule alone
+    /// ([`ExactHit::First`], `compat = reference`).
+    pub(crate) fn first_hit_answers(&self) -> bool {
+        self.policy == ExactHit::First
+    }
+
+    /// The length of an entry's row of weights per rule: the actions, padded to a block.
+    pub(crate) fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The identity of this cache's entries: an id of [`QCache::entry_id`] names the same
+    /// state for as long as the identity stays.
+    pub(crate) fn identity(&self) -> u64 {
+        self.identity.0
+    }
+
+    /// The id of `state`'s entry, created or extended to all rules of `engine`, or `None`
+    /// when the cache is full and the state is not kept. O(m) to find, as a query.
+    pub(crate) fn entry_id(
+        &mut self,
+        engine: &Engine,
+        actions: &ActionSet,
+        state: &[f64],
+    ) -> Option<u32> {
+        let id = self.entry(engine, actions, state);
+        (id != SCRATCH).then(|| u32::try_from(id).ok()).flatten()
+    }
+
+    /// [`QCache::weights`] of the entry `id` named while the cache had `identity`, without
+    /// looking `state` up: O(1) when the id still names it with every rule of `engine`,
+    /// else the lookup of [`QCache::weights`].
+    pub(crate) fn weights_by_id(
+        &mut self,
+        identity: u64,
+        id: Option<u32>,
+        engine: &Engine,
+        actions: &ActionSet,
+        state: &[f64],
+    ) -> Weights<'_> {
+        let known = id.map(|id| id as usize).filter(|&id| {
+            identity == self.identity.0
+                && self
+                    .entries
+                    .get(id)
+                    .is_some_and(|e| e.covered == engine.len())
+        });
+        let Some(id) = known else {
+            return self.weights(engine, actions, state);
+        };
+        debug_assert!(
+            self.entries[id]
+                .state
+                .iter()
+                .zip(state)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "the id names this state"
+        );
+        Weights {
+            entry: &self.entries[id],
             stride: self.stride,
             n_actions: self.n_actions,
             policy: self.policy,
@@ -496,6 +586,45 @@ impl Weights<'_> {
     #[inline]
     pub(crate) fn at(&self, rule: usize, action: usize) -> f64 {
         self.entry.w[rule * self.stride + action]
+    }
+
+    /// Whether `Σ_r w_ri·(max(hi_i − q_r, q_r − lo_i) + t2_i) < tw_i` over `rules` (at most
+    /// a few) at every action `i`, `limits` being the four rows `lo`, `hi`, `t2`, `tw` of
+    /// the stride's length ([`replay`](super::replay)'s limits; the padding's weights are
+    /// 0): each sum rounded up by its operations first (all terms are non-negative), so the
+    /// real sums are below too. A hit (NaN weight) never is. O(|rules|·N), a block of actions
+    /// at a time.
+    #[inline]
+    pub(crate) fn within(&self, rules: &[usize], q: &[f64], limits: &[f64]) -> bool {
+        let stride = self.stride;
+        debug_assert_eq!(limits.len(), 4 * stride);
+        // Three roundings per term and k − 1 additions, relative to non-negative terms.
+        let up = 1.0 + (rules.len() as f64 + 6.0) * f64::EPSILON;
+        let (lo, rest) = limits.split_at(stride);
+        let (hi, rest) = rest.split_at(stride);
+        let (t2, tw) = rest.split_at(stride);
+        let block = |v: &[f64], b: usize| -> [f64; LANES] {
+            v[b..b + LANES].try_into().expect("padded rows")
+        };
+        (0..stride).step_by(LANES).all(|b| {
+            let (lo, hi, t2, tw) = (block(lo, b), block(hi, b), block(t2, b), block(tw, b));
+            let mut sum = [0.0f64; LANES];
+            for &r in rules {
+                let row = block(&self.entry.w, r * stride + b);
+                let qr = q[r];
+                for lane in 0..LANES {
+                    // Plain comparisons (the operands are finite): vector max, not maxnum.
+                    let (above, below) = (hi[lane] - qr, qr - lo[lane]);
+                    let d = if above > below { above } else { below };
+                    sum[lane] += row[lane] * (d + t2[lane]);
+                }
+            }
+            let mut fits = true;
+            for lane in 0..LANES {
+                fits &= sum[lane] * up < tw[lane];
+            }
+            fits
+        })
     }
 
     /// The first rule of `rules` hitting `A[action]` exactly.

@@ -52,12 +52,27 @@
 //! the bounds of its sums to the fresh `γ_n` ones; corrected ones add their correction's
 //! bound, so the trajectory of an accepted candidate can be the reference of the next.
 //!
-//! A decision costs O(|R|·N) and one division instead of O(|C'|·N) (plus the cache's state
-//! lookup and writing the record); after the divergence the episode costs what a full
-//! simulation costs. The property test below compares replay with full simulation on random
-//! rule-bases, along chains of removals.
+//! # Most decisions without the boxes
+//!
+//! Before the box tests a decision gets a cheaper sufficient test: per recorded decision
+//! and action, the record keeps once (`Limits`) how much weight left-out rules may have
+//! there, given their q, without any action's value crossing the chosen one's (a weighted
+//! mean moves by at most the removed weight's share of its distance to the removed q). A
+//! candidate is then O(|R|·N) additions and comparisons per decision, no division and no
+//! record: the weights come from the cache entry named once per record
+//! (`QCache::weights_by_id`, no state lookup), and a candidate that never changes its
+//! action shares its reference's record ([`Trajectory`]: the record, and the rules it
+//! lacks), so MIN_Q's chain of accepted removals writes nothing per step. A trajectory
+//! lacking more than `SHARE_REMOVED` of its record's rules, or whose decisions the limits
+//! no longer decide for the rules its reference lacked, gets its own record (fresh limits).
+//!
+//! A decision costs O(|R|·N) instead of O(|C'|·N); after the divergence the episode costs
+//! what a full simulation costs. The property tests below compare replay with full
+//! simulation on random rule-bases, along chains of removals and of single removals (where
+//! records are shared), in both compat modes.
 
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::five::{ActionSet, Engine};
 
@@ -92,7 +107,7 @@ impl Generation {
     }
 }
 
-/// One action at one decision: the sums over the trajectory's rules and their error bounds.
+/// One action at one decision: the sums over the record's rules and their error bounds.
 #[derive(Debug, Clone, Copy)]
 struct Sums {
     /// Within `es` of the real `Σ w_r·q_r`; unused with a hit.
@@ -105,9 +120,13 @@ struct Sums {
     hit: usize,
 }
 
-/// A recorded greedy episode on a set of rules: per decision (the start and every step) the
-/// unquantised and quantised state, the reward summed so far, the chosen action and the sums
-/// of every action. About `(2m + 2 + 5N)·8` bytes per step.
+/// A recorded greedy episode on a set of rules.
+///
+/// Its decisions are a `Record`: its own, or, when it was replayed without a change of
+/// action, the record it was replayed against, which holds more rules (`removed` are the
+/// ones it lacks). Such a trajectory costs nothing per decision where a record costs
+/// `(2m + 2 + 5N)·8` bytes, and replaying a candidate against it is replaying against that
+/// record with the removed rules of both.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     generation: Generation,
@@ -117,6 +136,24 @@ pub struct Trajectory {
     rules: Vec<usize>,
     /// The rules as a bit set, for the superset test.
     bits: Vec<u64>,
+    outcome: EpisodeOutcome,
+    /// Decisions computed over all the rules (a full simulation's cost), not replayed.
+    simulated: usize,
+    /// The states, actions and sums of every decision, over `rules ∪ removed`.
+    record: Arc<Record>,
+    /// The rules the record has and this trajectory lacks, strictly increasing.
+    removed: Vec<usize>,
+}
+
+/// The weight cache entry of every decision's state ([`QCache::entry_id`]), `None` where the
+/// cache was full.
+type EntryIds = Arc<[Option<u32>]>;
+
+/// Per decision (the start and every step) of a greedy episode: the unquantised
+/// and quantised state, the reward summed so far, the chosen action and the sums of every
+/// action. About `(2m + 2 + 5N)·8` bytes per decision.
+#[derive(Debug)]
+struct Record {
     dims: usize,
     n_actions: usize,
     raw: Vec<f64>,
@@ -124,42 +161,15 @@ pub struct Trajectory {
     totals: Vec<f64>,
     chosen: Vec<usize>,
     sums: Vec<Sums>,
-    outcome: EpisodeOutcome,
-    /// Decisions computed over all the rules (a full simulation's cost), not replayed.
-    simulated: usize,
+    /// Per decision, how much weight removed rules may have at each action without
+    /// changing the chosen one ([`Limits`]), computed once.
+    limits: OnceLock<Limits>,
+    /// The weight cache entries of the decisions' states, for the cache (by identity) they
+    /// were named in last.
+    entries: Mutex<Option<(u64, EntryIds)>>,
 }
 
 impl Trajectory {
-    /// `bits` are `rules` as a bit set ([`bitset`]).
-    fn new(
-        generation: Generation,
-        seed: Option<u64>,
-        rules: &[usize],
-        bits: Vec<u64>,
-        dims: usize,
-        n_actions: usize,
-    ) -> Trajectory {
-        Trajectory {
-            generation,
-            seed,
-            rules: rules.to_vec(),
-            bits,
-            dims,
-            n_actions,
-            raw: Vec::new(),
-            quantized: Vec::new(),
-            totals: Vec::new(),
-            chosen: Vec::new(),
-            sums: Vec::new(),
-            outcome: EpisodeOutcome {
-                steps: 0,
-                reward: 0.0,
-                success: false,
-            },
-            simulated: 0,
-        }
-    }
-
     /// How many decisions were computed over all the candidate's rules rather than replayed
     /// (every decision of a full simulation).
     pub fn simulated(&self) -> usize {
@@ -183,7 +193,7 @@ impl Trajectory {
 
     /// The chosen action of every decision, the start's first.
     pub fn actions(&self) -> &[usize] {
-        &self.chosen
+        &self.record.chosen
     }
 
     /// How many rules of this trajectory `keep` (a bit set of [`bitset`]) leaves out, when
@@ -202,6 +212,23 @@ impl Trajectory {
     /// Whether it was recorded with these consequents.
     pub(crate) fn is_of(&self, generation: Generation) -> bool {
         self.generation == generation
+    }
+}
+
+impl Record {
+    /// An empty record.
+    fn new(dims: usize, n_actions: usize) -> Record {
+        Record {
+            dims,
+            n_actions,
+            raw: Vec::new(),
+            quantized: Vec::new(),
+            totals: Vec::new(),
+            chosen: Vec::new(),
+            sums: Vec::new(),
+            limits: OnceLock::new(),
+            entries: Mutex::new(None),
+        }
     }
 
     fn decisions(&self) -> usize {
@@ -223,18 +250,67 @@ impl Trajectory {
         &self.sums[k * self.n_actions..(k + 1) * self.n_actions]
     }
 
-    /// Room for as many decisions as `other` has.
-    fn reserve(&mut self, other: &Trajectory) {
-        self.raw.reserve(other.raw.len());
-        self.quantized.reserve(other.quantized.len());
-        self.totals.reserve(other.totals.len());
-        self.chosen.reserve(other.chosen.len());
-        self.sums.reserve(other.sums.len());
+    /// Room for `decisions` decisions like those of `other`.
+    fn reserve(&mut self, other: &Record, decisions: usize) {
+        let per = |len: usize| len / other.decisions().max(1) * decisions;
+        self.raw.reserve(per(other.raw.len()));
+        self.quantized.reserve(per(other.quantized.len()));
+        self.totals.reserve(decisions);
+        self.chosen.reserve(decisions);
+        self.sums.reserve(decisions * self.n_actions);
     }
 
     fn push_state(&mut self, raw: &[f64], total: f64) {
         self.raw.extend_from_slice(raw);
         self.totals.push(total);
+    }
+
+    /// Decision `k` of `other` (state, reward so far and action) with the sums `sums`.
+    fn push_decision_of(&mut self, other: &Record, k: usize, sums: &[Sums]) {
+        self.push_state(other.raw(k), other.totals[k]);
+        self.quantized.extend_from_slice(other.quantized(k));
+        self.chosen.push(other.chosen[k]);
+        self.sums.extend_from_slice(sums);
+    }
+
+    /// The limits of every decision (see [`Limits`]), computed on first use.
+    /// O(decisions·N) once.
+    fn limits(
+        &self,
+        bounds: &Bounds,
+        q: &[f64],
+        stride: usize,
+        first_hit_answers: bool,
+    ) -> &Limits {
+        self.limits.get_or_init(|| {
+            let mut rows = vec![0.0; self.decisions() * 4 * stride];
+            let mut w_lo = vec![0.0; self.n_actions];
+            for (k, row) in rows.chunks_exact_mut(4 * stride).enumerate() {
+                let (sums, a) = (self.sums(k), self.chosen[k]);
+                limit_row(sums, a, q, bounds, first_hit_answers, &mut w_lo, row);
+            }
+            Limits { rows, stride }
+        })
+    }
+
+    /// The ids of the decisions' cache entries in `cache`, named on first use with this
+    /// cache (a lookup per decision), then shared. O(decisions) once per cache.
+    /// With the identity they name entries under ([`QCache::weights_by_id`]).
+    fn entries(&self, cache: &mut QCache, engine: &Engine, actions: &ActionSet) -> (u64, EntryIds) {
+        let mut known = self.entries.lock().expect("no panics while locked");
+        let identity = cache.identity();
+        if let Some((_, ids)) = known.as_ref().filter(|(of, _)| *of == identity) {
+            return (identity, Arc::clone(ids));
+        }
+        let ids: EntryIds = (0..self.decisions())
+            .map(|k| cache.entry_id(engine, actions, self.quantized(k)))
+            .collect();
+        // Naming may have emptied a full cache (appended rules): then the ids name nothing
+        // under the new identity and every use looks its state up; they are not kept.
+        if cache.identity() == identity {
+            *known = Some((identity, Arc::clone(&ids)));
+        }
+        (identity, ids)
     }
 }
 
@@ -310,6 +386,147 @@ fn next_down(x: f64) -> f64 {
     }
 }
 
+/// Per decision and action, how much weight the rules a candidate leaves out may have
+/// there without changing the chosen action: `Σ_R w_ri·(d_ri + 2t_i) < t_i·w_lo_i` at
+/// every action `i` is enough ([`Weights::within`]). The error analysis, with `V_i` the real value of action `i`
+/// over the record's rules (stored weights and q, or the first exact hit) and `C` the
+/// candidate, the record's rules without `R`:
+///
+/// - `V_i^C − V_i = Σ_R w_ri·(V_i − q_r) / (W_i − Σ_R w_ri)` (exact algebra), so with
+///   `Wr_i = Σ_R w_ri`, `d_ri = max(hi_i − q_r, q_r − lo_i) ≥ |V_i − q_r|` and
+///   `W_i ≥ w_lo_i`, `|V_i^C − V_i| ≤ δ_i = Σ_R w_ri·d_ri/(W_i − Wr_i)`: a weighted mean
+///   moves by at most the removed weight's share of its distance to the removed q. An exact hit that no removed rule hits keeps
+///   its value (the first hit stays the first, [C]); a removed hit is a NaN weight, which
+///   no limit admits.
+/// - The full simulation's `fl(Ŝ/Ŵ)` is within `ε = (2γ_n/(1 − γ_n) + u)·qmax +
+///   (underflow)/W` of `V_i^C` (the sums' bounds of the module documentation, `|V| ≤ qmax`
+///   for a mean with non-negative weights, one rounding of the division).
+/// - With the record's brackets `[lo_i, hi_i]` of `V_i`, `G_j = lo_a − hi_j − 2ε` for the
+///   chosen `a` and `G = min_j G_j`: tolerances `t_a = G/2` and `t_j = G_j − G/2` add up to
+///   at most `G_j`, so `δ_i < t_i` everywhere makes `a` the strict first maximum; and
+///   `δ_i < t_i ⇔ Σ_R w_ri·(d_ri + t_i) < t_i·W_i`, which the test implies; its `2t_i`
+///   also keeps `Wr_i < w_lo_i/2`, so the candidate's weight sum stays above
+///   [`TINY_WEIGHT`] for the underflow term of `ε`.
+///
+/// A decision with a non-finite or possibly overflowing sum, a weight sum that may be tiny,
+/// no positive `G`, or an exact hit answered by a mean (`compat = clean`) has limits of
+/// `−∞`: the box tests decide it.
+#[derive(Debug)]
+struct Limits {
+    /// Per decision four rows of the stride's length ([`Weights::within`]): `lo_i`, `hi_i`,
+    /// `2·t_i` and `t_i·w_lo_i` (rounded down); in the padding 0, 0, 0, `+∞`.
+    rows: Vec<f64>,
+    stride: usize,
+}
+
+impl Limits {
+    fn row(&self, k: usize) -> &[f64] {
+        &self.rows[k * 4 * self.stride..(k + 1) * 4 * self.stride]
+    }
+}
+
+/// Below this the weight sums are not trusted to bound underflow (see [`Limits`]).
+const TINY_WEIGHT: f64 = 1e-200;
+
+/// The limits of one decision whose chosen action is `a` into `row` (four rows, see
+/// [`Limits`]; `t_i·w_lo_i` left at 0 when there are none), with `w_lo` a scratch row of
+/// `N`. O(N), two divisions per action.
+fn limit_row(
+    sums: &[Sums],
+    a: usize,
+    q: &[f64],
+    b: &Bounds,
+    first_hit_answers: bool,
+    w_lo: &mut [f64],
+    row: &mut [f64],
+) {
+    // Products and sums of the full simulation that underflow err by at most
+    // `n·MIN_POSITIVE` in all, over a weight sum of at least TINY_WEIGHT.
+    let eps2 = 2.0 * ((b.gamma + 2.0 * U) * b.qmax + b.tiny / TINY_WEIGHT) * SAFE;
+    let n = sums.len();
+    let stride = row.len() / 4;
+    let (lo, rest) = row.split_at_mut(stride);
+    let (hi, rest) = rest.split_at_mut(stride);
+    let (t2, tw) = rest.split_at_mut(stride);
+    // The brackets: outward rounded, a point for an exact hit answered by its first rule
+    // (kept unless a removed rule hits: a NaN weight, never within).
+    for (i, r) in sums.iter().enumerate() {
+        if r.hit != NONE {
+            if !first_hit_answers {
+                return;
+            }
+            (lo[i], hi[i], w_lo[i]) = (q[r.hit], q[r.hit], f64::INFINITY);
+            continue;
+        }
+        let Some((s_lo, s_hi, w_min, w_max)) = r.box_of(b) else {
+            return;
+        };
+        lo[i] = (if s_lo >= 0.0 {
+            s_lo / w_max
+        } else {
+            s_lo / w_min
+        })
+        .next_down();
+        hi[i] = (if s_hi >= 0.0 {
+            s_hi / w_min
+        } else {
+            s_hi / w_max
+        })
+        .next_up();
+        w_lo[i] = w_min;
+    }
+    // G_j (into `t2` for now) and their least.
+    let mut least = f64::INFINITY;
+    for j in (0..n).filter(|&j| j != a) {
+        t2[j] = ((lo[a] - hi[j]).next_down() - eps2).next_down();
+        least = least.min(t2[j]);
+    }
+    // NaN is not positive either.
+    if least.is_nan() || least <= 0.0 {
+        t2[..n].fill(0.0);
+        return;
+    }
+    let half = (least / 2.0).next_down();
+    for i in 0..n {
+        let t = if i == a {
+            half
+        } else {
+            (t2[i] - half).next_down()
+        };
+        t2[i] = 2.0 * t;
+        tw[i] = if w_lo[i] == f64::INFINITY {
+            f64::INFINITY
+        } else {
+            // Rounded down.
+            let c = t * w_lo[i] * (1.0 - 4.0 * U);
+            if c.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                c.next_down()
+            }
+        };
+    }
+    tw[n..].fill(f64::INFINITY);
+}
+
+impl Sums {
+    /// The box `[s_lo, s_hi] × [w_lo, w_hi]` of the real sums these stand for, outward
+    /// rounded; `None` when a sum is not finite, the weight sum may be below
+    /// `4·`[`TINY_WEIGHT`] (a candidate within its limits keeps a third of it), or a
+    /// subset's `Σ w_r·q_r` could overflow into the fallback of docs/friq-spec.md 2.9 (every
+    /// subset's weights sum to at most `w_hi`).
+    fn box_of(&self, b: &Bounds) -> Option<(f64, f64, f64, f64)> {
+        let (s_lo, s_hi) = ((self.s - self.es).next_down(), (self.s + self.es).next_up());
+        let (w_lo, w_hi) = ((self.w - self.ew).next_down(), (self.w + self.ew).next_up());
+        let finite = s_lo.is_finite() && s_hi.is_finite() && w_hi.is_finite();
+        // A NaN lower end is not a weight sum either.
+        if !finite || w_lo.is_nan() || w_lo < 4.0 * TINY_WEIGHT || b.qmax * w_hi >= f64::MAX / 4.0 {
+            return None;
+        }
+        Some((s_lo, s_hi, w_lo, w_hi))
+    }
+}
+
 /// What a replay or recording works on: one engine, its cache and the candidate's rules.
 pub(crate) struct Run<'a> {
     pub cache: &'a mut QCache,
@@ -332,7 +549,9 @@ pub(crate) struct Run<'a> {
 struct Recorder<'a, 'b> {
     run: &'b mut Run<'a>,
     bounds: Bounds,
-    out: &'b mut Trajectory,
+    out: &'b mut Record,
+    /// Decisions computed in full.
+    simulated: usize,
     sums: Vec<(f64, f64)>,
     values: Vec<f64>,
     /// The engine's rules not in the candidate (strictly increasing), when few.
@@ -346,6 +565,16 @@ struct Recorder<'a, 'b> {
 /// (a correction costs a product per left-out rule and action, a full sum one per kept).
 const CORRECT_UP_TO: usize = 4;
 
+/// A trajectory shares its reference's record unless more than one decision in this many
+/// needed the box tests only because of the rules the reference already lacked, or it
+/// lacks more than [`SHARE_REMOVED`] of the record's rules: past that its own record (fresh
+/// limits) is cheaper to replay against.
+const SHARE_UP_TO: usize = 8;
+
+/// The most rules a trajectory sharing a record may lack of it (every replay against it
+/// adds their weights up at every decision).
+const SHARE_REMOVED: usize = 16;
+
 impl Recorder<'_, '_> {
     /// The decision at `state` as a full simulation takes it, recorded. The value returned
     /// with the action is NaN when the decision was confirmed without computing it (greedy
@@ -355,6 +584,7 @@ impl Recorder<'_, '_> {
             run,
             bounds,
             out,
+            simulated,
             sums,
             values,
             left_out,
@@ -367,7 +597,7 @@ impl Recorder<'_, '_> {
             None => {
                 let w = run.cache.weights(run.engine, run.actions, state);
                 w.all_sums(q, run.keep, sums);
-                out.simulated += 1;
+                *simulated += 1;
                 exact_values(&w, q, run.keep, sums, bounds, values, &mut out.sums)
             }
             Some(left_out) => {
@@ -376,7 +606,7 @@ impl Recorder<'_, '_> {
                     run.cache
                         .weights_with_totals(run.engine, run.actions, state, key);
                 if left_out.is_empty() {
-                    out.simulated += 1;
+                    *simulated += 1;
                     exact_values(&w, q, run.keep, totals, bounds, values, &mut out.sums)
                 } else {
                     for (i, (r, &t)) in reference.iter_mut().zip(totals).enumerate() {
@@ -392,14 +622,13 @@ impl Recorder<'_, '_> {
                     step.corrections(corr);
                     let guess = step.guess(reference, corr, values);
                     let confirmed = step.certainly(reference, guess, fresh, corr);
-                    out.sums.extend_from_slice(fresh);
                     if confirmed {
+                        out.sums.extend_from_slice(fresh);
                         (guess, f64::NAN)
                     } else {
-                        out.simulated += 1;
+                        *simulated += 1;
                         let a = step.exact(fresh, sums, values);
-                        let at = out.sums.len() - fresh.len();
-                        out.sums[at..].copy_from_slice(fresh);
+                        out.sums.extend_from_slice(fresh);
                         (a, values[a])
                     }
                 }
@@ -446,8 +675,27 @@ impl Policy for Recorder<'_, '_> {
     }
 }
 
+/// A replay's scratch space, one per action.
+struct Scratch {
+    fresh: Vec<Sums>,
+    corr: Vec<Corr>,
+    sums: Vec<(f64, f64)>,
+    values: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Scratch {
+        Scratch {
+            fresh: vec![Sums::placeholder(); n],
+            corr: vec![Corr::default(); n],
+            sums: vec![(0.0, 0.0); n],
+            values: vec![0.0; n],
+        }
+    }
+}
+
 impl<'a> Run<'a> {
-    fn recorder<'b>(&'b mut self, out: &'b mut Trajectory) -> Recorder<'a, 'b> {
+    fn recorder<'b>(&'b mut self, out: &'b mut Record) -> Recorder<'a, 'b> {
         let n = self.actions.len();
         let left = self.engine.len() - self.keep.len();
         let left_out = (left * CORRECT_UP_TO <= self.keep.len())
@@ -456,6 +704,7 @@ impl<'a> Run<'a> {
             bounds: Bounds::new(self.engine),
             run: self,
             out,
+            simulated: 0,
             sums: vec![(0.0, 0.0); n],
             values: vec![0.0; n],
             left_out,
@@ -465,16 +714,25 @@ impl<'a> Run<'a> {
         }
     }
 
-    /// An empty record of the candidate from `reset(seed)`, its rules as `bits`.
-    fn empty(&self, problem: &Problem, seed: Option<u64>, bits: Vec<u64>) -> Trajectory {
-        Trajectory::new(
-            self.generation,
+    /// A trajectory of the candidate from `reset(seed)` with its own record.
+    fn own(
+        &self,
+        seed: Option<u64>,
+        bits: Vec<u64>,
+        record: Record,
+        outcome: EpisodeOutcome,
+        simulated: usize,
+    ) -> Trajectory {
+        Trajectory {
+            generation: self.generation,
             seed,
-            self.keep,
+            rules: self.keep.to_vec(),
             bits,
-            problem.state_dims(),
-            self.actions.len(),
-        )
+            outcome,
+            simulated,
+            record: Arc::new(record),
+            removed: Vec::new(),
+        }
     }
 
     /// A full simulation of the candidate from `reset(seed)`, recorded. O(steps·|keep|·N) once
@@ -489,21 +747,21 @@ impl<'a> Run<'a> {
         buffers: &mut Buffers,
         seed: Option<u64>,
     ) -> Result<Trajectory, Failure> {
-        let mut out = self.empty(problem, seed, bitset(self.keep, self.engine.len()));
-        out.outcome = episode::run(
-            problem,
-            session,
-            &mut self.recorder(&mut out),
-            buffers,
-            seed,
-            None,
-        )?;
-        Ok(out)
+        let mut out = Record::new(problem.state_dims(), self.actions.len());
+        let mut recorder = self.recorder(&mut out);
+        let outcome = episode::run(problem, session, &mut recorder, buffers, seed, None)?;
+        let simulated = recorder.simulated;
+        let bits = bitset(self.keep, self.engine.len());
+        Ok(self.own(seed, bits, out, outcome, simulated))
     }
 
     /// The candidate's episode by replay of `reference`, recorded: bit-identical to
-    /// [`Run::record`] from the start `reference` was recorded from. O(steps·|R|·N) up to the
-    /// first divergence, a full simulation in `session` (restored there) after.
+    /// [`Run::record`] from the start `reference` was recorded from. Per decision O(|R|·N)
+    /// for the rules `R` the candidate leaves out of `reference` and O(1) for those
+    /// `reference` already lacked, when its [`Limits`] decide; O(|R'|·N) for all the rules
+    /// `R'` its record has and the candidate lacks when the box tests of the module
+    /// documentation must; a full simulation in `session` (restored there) from the first
+    /// divergence.
     ///
     /// # Errors
     /// The session failed.
@@ -519,60 +777,167 @@ impl<'a> Run<'a> {
         reference: &Trajectory,
     ) -> Result<Trajectory, Failure> {
         assert!(reference.is_of(self.generation), "a trajectory of these q");
-        let removed = difference(&reference.rules, self.keep);
-        // The reference's rules without the removed ones: O(n/64 + |R|).
+        let base = Arc::clone(&reference.record);
+        // Left out now, and left out of the record in all: O(n/64 + |R'|).
+        let now = difference(&reference.rules, self.keep);
+        let removed = merge(&reference.removed, &now);
         let mut bits = reference.bits.clone();
-        removed
-            .iter()
-            .for_each(|&r| bits[r / 64] &= !(1 << (r % 64)));
-        let mut out = self.empty(problem, reference.seed, bits);
-        out.reserve(reference);
-        let n = self.actions.len();
-        let mut fresh = vec![Sums::placeholder(); n];
-        let mut corr = vec![Corr::default(); n];
-        let (mut sums, mut values) = (vec![(0.0, 0.0); n], vec![0.0; n]);
+        now.iter().for_each(|&r| bits[r / 64] &= !(1 << (r % 64)));
         let bounds = Bounds::new(self.engine);
-        for k in 0..reference.decisions() {
-            let state = reference.quantized(k);
-            let recorded = reference.chosen[k];
+        let first_hit_answers = self.cache.first_hit_answers();
+        let stride = self.cache.stride();
+        let limits = base.limits(&bounds, self.engine.qs(), stride, first_hit_answers);
+        let (identity, ids) = base.entries(self.cache, self.engine, self.actions);
+        let mut scratch = Scratch::new(self.actions.len());
+        let (mut stale, mut simulated) = (0, 0);
+        for k in 0..base.decisions() {
+            let state = base.quantized(k);
+            let recorded = base.chosen[k];
+            let w = self
+                .cache
+                .weights_by_id(identity, ids[k], self.engine, self.actions, state);
+            let q = self.engine.qs();
+            if w.within(&removed, q, limits.row(k)) {
+                continue;
+            }
+            // The rules the reference already lacked are what the limits cannot take: a
+            // record of the reference's own would have decided it.
+            stale += usize::from(removed.len() > now.len() && w.within(&now, q, limits.row(k)));
             let step = Step {
-                w: self.cache.weights(self.engine, self.actions, state),
+                w,
                 q: self.engine.qs(),
                 keep: self.keep,
                 removed: &removed,
                 bounds,
             };
-            step.corrections(&mut corr);
-            let chosen = if step.certainly(reference.sums(k), recorded, &mut fresh, &corr) {
-                recorded
-            } else {
-                out.simulated += 1;
-                step.exact(&mut fresh, &mut sums, &mut values)
-            };
-            out.push_state(reference.raw(k), reference.totals[k]);
-            out.quantized.extend_from_slice(state);
-            out.chosen.push(chosen);
-            out.sums.extend_from_slice(&fresh);
+            let chosen = step.decide(base.sums(k), recorded, &mut scratch, &mut simulated);
             if chosen != recorded {
-                out.outcome = if k < reference.outcome.steps {
-                    let at = Resume {
-                        raw: reference.raw(k),
-                        quantized: state,
-                        steps: k,
-                        total: reference.totals[k],
-                        action: chosen,
-                    };
-                    episode::resume(problem, session, &mut self.recorder(&mut out), buffers, at)?
-                } else {
-                    // The last decision never acts: the episode ended before it.
-                    reference.outcome
+                let diverged = Divergence {
+                    at: k,
+                    chosen,
+                    sums: scratch.fresh,
                 };
-                return Ok(out);
+                return self.diverge(
+                    problem, session, buffers, reference, &removed, diverged, simulated,
+                );
             }
         }
-        out.outcome = reference.outcome;
-        Ok(out)
+        let mut replayed = Trajectory {
+            generation: self.generation,
+            seed: reference.seed,
+            rules: self.keep.to_vec(),
+            bits,
+            outcome: reference.outcome,
+            simulated,
+            record: base,
+            removed,
+        };
+        let decisions = replayed.record.decisions();
+        if stale * SHARE_UP_TO > decisions || replayed.removed.len() > SHARE_REMOVED {
+            let own = self.materialize(&replayed.record, &replayed.removed, decisions);
+            replayed.record = Arc::new(own);
+            replayed.removed.clear();
+        }
+        Ok(replayed)
     }
+
+    /// The candidate's own record of the decisions `0..upto` of `base`, a record of its
+    /// rules and `removed`: the same states and actions, the sums without `removed`.
+    /// O(upto·min(|removed|, |keep|)·N).
+    fn materialize(&mut self, base: &Record, removed: &[usize], upto: usize) -> Record {
+        let mut out = Record::new(base.dims, base.n_actions);
+        out.reserve(base, upto + 1);
+        let (identity, ids) = base.entries(self.cache, self.engine, self.actions);
+        let bounds = Bounds::new(self.engine);
+        let mut scratch = Scratch::new(self.actions.len());
+        let correct = removed.len() <= self.keep.len();
+        for k in 0..upto {
+            let state = base.quantized(k);
+            let w = self
+                .cache
+                .weights_by_id(identity, ids[k], self.engine, self.actions, state);
+            let step = Step {
+                w,
+                q: self.engine.qs(),
+                keep: self.keep,
+                removed,
+                bounds,
+            };
+            if correct {
+                step.corrections(&mut scratch.corr);
+                step.fresh_sums(base.sums(k), &scratch.corr, &mut scratch.fresh);
+            } else {
+                step.exact(&mut scratch.fresh, &mut scratch.sums, &mut scratch.values);
+            }
+            out.push_decision_of(base, k, &scratch.fresh);
+        }
+        out
+    }
+
+    /// The candidate's trajectory when its action at `diverged.at` differs from the one
+    /// `reference` recorded: its own record, the decisions before materialized, the rest
+    /// simulated from the restored state.
+    #[allow(clippy::too_many_arguments)]
+    fn diverge(
+        &mut self,
+        problem: &Problem,
+        session: &mut dyn Session,
+        buffers: &mut Buffers,
+        reference: &Trajectory,
+        removed: &[usize],
+        diverged: Divergence,
+        simulated: usize,
+    ) -> Result<Trajectory, Failure> {
+        let k = diverged.at;
+        let base = Arc::clone(&reference.record);
+        let mut out = self.materialize(&base, removed, k);
+        out.push_state(base.raw(k), base.totals[k]);
+        out.quantized.extend_from_slice(base.quantized(k));
+        out.chosen.push(diverged.chosen);
+        out.sums.extend_from_slice(&diverged.sums);
+        let (outcome, more) = if k < reference.outcome.steps {
+            let at = Resume {
+                raw: base.raw(k),
+                quantized: base.quantized(k),
+                steps: k,
+                total: base.totals[k],
+                action: diverged.chosen,
+            };
+            let mut recorder = self.recorder(&mut out);
+            let outcome = episode::resume(problem, session, &mut recorder, buffers, at)?;
+            (outcome, recorder.simulated)
+        } else {
+            // The last decision never acts: the episode ended before it.
+            (reference.outcome, 0)
+        };
+        let bits = bitset(self.keep, self.engine.len());
+        Ok(self.own(reference.seed, bits, out, outcome, simulated + more))
+    }
+}
+
+/// Where a replay's action changed: the decision, the candidate's action and sums there.
+struct Divergence {
+    at: usize,
+    chosen: usize,
+    sums: Vec<Sums>,
+}
+
+/// `a ∪ b`, both strictly increasing and disjoint. O(|a| + |b|).
+fn merge(a: &[usize], b: &[usize]) -> Vec<usize> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        if a[i] < b[j] {
+            out.push(a[i]);
+            i += 1;
+        } else {
+            out.push(b[j]);
+            j += 1;
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
 }
 
 impl Sums {
@@ -647,15 +1012,7 @@ impl Step<'_> {
     /// rules' [`Step::corrections`] `cw`: O(N), one division.
     fn certainly(&self, reference: &[Sums], a: usize, fresh: &mut [Sums], cw: &[Corr]) -> bool {
         let value = |i: usize, fresh: &mut [Sums]| -> Value {
-            let r = &reference[i];
-            let (v, sums) = if r.hit == NONE {
-                self.corrected(r, cw[i])
-            } else if self.w.first_hit_answers() && self.removed.binary_search(&r.hit).is_err() {
-                // Only the first hit answers ([C]) and it is kept: still the first of `C'`.
-                (Value::Exact(self.q[r.hit]), *r)
-            } else {
-                self.exact_action(i)
-            };
+            let (v, sums) = self.value_at(&reference[i], cw[i], i);
             fresh[i] = sums;
             v
         };
@@ -677,6 +1034,47 @@ impl Step<'_> {
             };
         }
         sure
+    }
+
+    /// Action `i`'s value under the candidate as far as the reference's sums `r` and the
+    /// removed rules' correction `c` tell it, and the candidate's sums. O(1), O(|keep|) when
+    /// a hit must be recomputed.
+    fn value_at(&self, r: &Sums, c: Corr, i: usize) -> (Value, Sums) {
+        if r.hit == NONE {
+            self.corrected(r, c)
+        } else if self.w.first_hit_answers() && self.removed.binary_search(&r.hit).is_err() {
+            // Only the first hit answers ([C]) and it is kept: still the first of `C'`.
+            (Value::Exact(self.q[r.hit]), *r)
+        } else {
+            self.exact_action(i)
+        }
+    }
+
+    /// The candidate's sums of every action from the reference's, given the removed rules'
+    /// [`Step::corrections`]. O(N), O(|keep|) per hit to recompute.
+    fn fresh_sums(&self, reference: &[Sums], cw: &[Corr], fresh: &mut [Sums]) {
+        for (i, (r, f)) in reference.iter().zip(fresh.iter_mut()).enumerate() {
+            *f = self.value_at(r, cw[i], i).1;
+        }
+    }
+
+    /// The candidate's greedy action where the reference chose `recorded`, its sums in
+    /// `scratch.fresh`: by the box tests when they decide, else computed in full (counted in
+    /// `simulated`). O(|R|·N), O(|keep|·N) in full.
+    fn decide(
+        &self,
+        reference: &[Sums],
+        recorded: usize,
+        scratch: &mut Scratch,
+        simulated: &mut usize,
+    ) -> usize {
+        self.corrections(&mut scratch.corr);
+        if self.certainly(reference, recorded, &mut scratch.fresh, &scratch.corr) {
+            recorded
+        } else {
+            *simulated += 1;
+            self.exact(&mut scratch.fresh, &mut scratch.sums, &mut scratch.values)
+        }
     }
 
     /// `Σ_R w_r·q_r`, `Σ_R w_r` and `Σ_R |w_r·q_r|` of every action, row by row. O(|R|·N).
@@ -964,6 +1362,61 @@ mod tests {
         Ok(())
     }
 
+    /// Replay along a chain of single removals, as MIN_Q makes them: each candidate is the
+    /// last one without the rule `picks` names, replayed against the last trajectory whose
+    /// actions it kept (so against records it shares, [`SHARE_REMOVED`] deep) and checked
+    /// against a full simulation. Returns how many replayed trajectories shared a record.
+    fn check_removals(rb: &RuleBase, picks: &[usize]) -> Result<usize, TestCaseError> {
+        let problem = Problem::new(rb).unwrap();
+        let mut ev = Evaluator::new(&problem, rb, Backend::Cached).unwrap();
+        let all: Vec<usize> = (0..rb.rules.len()).collect();
+        let mut reference = ev.run_recorded(&problem, 0, &all, None).unwrap().1.unwrap();
+        let mut shared = 0;
+        for &pick in picks {
+            let gone = reference.rules()[pick % reference.rules().len()];
+            let keep: Vec<usize> = reference
+                .rules()
+                .iter()
+                .copied()
+                .filter(|&r| r != gone)
+                .collect();
+            if keep.len() < 2 {
+                break;
+            }
+            let mut active = vec![false; rb.rules.len()];
+            keep.iter().for_each(|&r| active[r] = true);
+            let full = ev.run_subset(&problem, &active).unwrap();
+            let (outcome, replayed) = ev
+                .run_recorded(&problem, 0, &keep, Some(&reference))
+                .unwrap();
+            let replayed = replayed.unwrap();
+            prop_assert_eq!(outcome.steps, full.steps);
+            prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());
+            prop_assert_eq!(outcome.success, full.success);
+            let fresh = ev
+                .run_recorded(&problem, 0, &keep, None)
+                .unwrap()
+                .1
+                .unwrap();
+            prop_assert_eq!(replayed.actions(), fresh.actions());
+            shared += usize::from(!replayed.removed.is_empty());
+            // MIN_Q goes on from an accepted candidate: here, one that kept the episode.
+            if outcome == reference.outcome() {
+                reference = replayed;
+            }
+        }
+        Ok(shared)
+    }
+
+    #[test]
+    fn single_removals_share_records_and_equal_full_simulation() {
+        // The learned cart-pole rule-base, MIN_Q's order of a kind: most removals keep
+        // the episode, so most replays share a record.
+        let picks: Vec<usize> = (0..60).map(|i| i * 37 + 5).collect();
+        let shared = check_removals(learned(), &picks).unwrap();
+        assert!(shared > 20, "{shared} of 60 replays shared a record");
+    }
+
     /// The rules of `from` with each one left out when its draw is below `share`.
     fn thin(from: &[usize], draws: &[f64], share: f64) -> Vec<usize> {
         from.iter()
@@ -1007,6 +1460,25 @@ mod tests {
             shares in proptest::collection::vec(0.0f64..0.4, 1..4),
         ) {
             check_chain(&rb, &draws, &shares)?;
+        }
+
+        /// Replay along single removals, where replayed trajectories share records and
+        /// the limits decide most decisions.
+        #[test]
+        fn single_removal_replay_equals_full_simulation(
+            rb in rulebase(),
+            picks in proptest::collection::vec(any::<usize>(), 1..40),
+        ) {
+            check_removals(&rb, &picks)?;
+        }
+
+        /// The same in `compat = clean`, with exact hits answered by the mean and q near 1e308.
+        #[test]
+        fn clean_single_removal_replay_equals_full_simulation(
+            rb in clean_rulebase(),
+            picks in proptest::collection::vec(any::<usize>(), 1..40),
+        ) {
+            check_removals(&rb, &picks)?;
         }
 
         /// The same in `compat = clean` with several rules hitting exactly (the mean
