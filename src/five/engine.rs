@@ -799,6 +799,46 @@ impl Engine {
         Ok(&ws.action_q)
     }
 
+    /// The distances of every rule in `rules` to the points `(state, A[i])`, rule by rule:
+    /// `each(r, d)` with `d[i]` the distance of rule `r` to `(state, A[i])`, equal bit for bit
+    /// to [`Engine::rule_distance`] of that point. The state is snapped once and each rule's
+    /// state terms summed once, as in [`Engine::action_values`]. O(|rules|·(m + N)).
+    ///
+    /// # Errors
+    /// `state.len() != m - 1`, `rules` beyond the rule count, or `actions` built for another
+    /// engine configuration.
+    pub fn action_distances(
+        &self,
+        state: &[f64],
+        actions: &ActionSet,
+        rules: std::ops::Range<usize>,
+        ws: &mut Workspace,
+        mut each: impl FnMut(usize, &[f64]),
+    ) -> Result<(), FiveError> {
+        let a = self.state_dims();
+        self.check_len(state.len(), a)?;
+        self.check_actions(actions)?;
+        if rules.end > self.len() {
+            return Err(FiveError::RuleOutOfRange {
+                index: rules.end - 1,
+                len: self.len(),
+            });
+        }
+        self.fill_point(state, &mut ws.point);
+        for r in rules {
+            let acc = self.rule_acc(r, &ws.point, a);
+            ws.dist.clear();
+            ws.dist
+                .extend(actions.idx.iter().zip(&actions.ve).map(|(&ai, &av)| {
+                    let mut acc = acc;
+                    self.add_term(&mut acc, a, r, ai, av);
+                    acc.distance()
+                }));
+            each(r, &ws.dist);
+        }
+        Ok(())
+    }
+
     /// Greedy action (docs/friq-spec.md 3.5): `(i, Q(state, A[i]))` for the first maximum over
     /// [`Engine::action_values`]; a later action replaces the incumbent only when strictly
     /// greater, and NaN never wins (the incumbent starts at `-inf`, index 0). When every value
@@ -1007,7 +1047,7 @@ impl Engine {
         } else {
             d
         };
-        1.0 / core_math::pow(d.abs(), self.power)
+        1.0 / super::power::pow(d.abs(), self.power)
     }
 
     /// Shepard sums in one loop in rule-base order; NaN when the weight sum is 0. When `Σ w·q`

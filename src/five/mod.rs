@@ -3,14 +3,17 @@
 //! - [`universe`]: the sorted grid of one dimension and snapping to it (2.1, 2.6).
 //! - [`scaling`]: scaling points, sampling them on a universe, merging (2.2–2.4).
 //! - [`vague`]: the vague environment of one dimension and the one-dimension distance (2.5, 2.7).
+//! - [`power`]: the correctly rounded Shepard power, with an exact shortcut for whole powers.
 //! - [`engine`]: the rule base, rule distances, Shepard interpolation, weights and the
 //!   best-action search (2.8–2.11, 3.5, 8).
 //!
-//! All arithmetic is `f64` in the order the spec writes it, without FMA; powers use the
-//! correctly rounded `core_math::pow`.
+//! All arithmetic is `f64` in the order the spec writes it, without FMA; powers are the
+//! correctly rounded `core_math::pow` ([`power::pow`], the same bits by a faster path for whole
+//! powers).
 
 pub mod engine;
 pub mod error;
+pub mod power;
 pub mod scaling;
 pub mod universe;
 pub mod vague;

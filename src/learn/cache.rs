@@ -526,7 +526,7 @@ impl QCache {
 
     /// Weights of the rules `covered..len` of entry `id`, appended in rule order: a new entry
     /// takes all distances of a point at once, an old one only those of the new rules.
-    /// O(N·(len − covered)·m) distance work and as many powers.
+    /// O((len − covered)·(m + N)) distance work and N·(len − covered) powers.
     fn extend(&mut self, engine: &Engine, actions: &ActionSet, id: usize) {
         let stride = self.stride;
         let e = if id == SCRATCH {
@@ -539,35 +539,29 @@ impl QCache {
             self.budget.used += (len - from) * stride * 8;
         }
         e.w.resize(len * stride, 0.0);
-        let ns = e.state.len();
-        self.x[..ns].copy_from_slice(&e.state);
-        for (i, &a) in actions.values().iter().enumerate() {
-            self.x[ns] = a;
-            let mut set = |r: usize, d: f64| {
-                e.w[r * stride + i] = if d == 0.0 {
-                    if e.hit[i] == NONE {
-                        e.hit[i] = r;
+        let (power, hit) = (engine.power(), &mut e.hit);
+        let w = &mut e.w[from * stride..];
+        // Rule by rule, every action of a rule side by side: the state is snapped once, each
+        // rule's state terms are summed once (the same distances as a full point's), and the
+        // powers of a row are taken in vector registers.
+        let each = |r: usize, d: &[f64]| {
+            let row = &mut w[(r - from) * stride..][..d.len()];
+            // docs/friq-spec.md 2.9: w = 1/|d|^P with the correctly rounded pow. Distances are
+            // never negative in cumulative mode.
+            crate::five::power::reciprocal_powers(d, power, row);
+            for (i, (w, &d)) in row.iter_mut().zip(d).enumerate() {
+                if d == 0.0 {
+                    // Rules come in order: the first hit of an action is the first one set.
+                    if hit[i] == NONE {
+                        hit[i] = r;
                     }
-                    f64::NAN
-                } else {
-                    // docs/friq-spec.md 2.9: w = 1/|d|^P with the correctly rounded pow. Distances
-                    // are never negative in cumulative mode.
-                    1.0 / core_math::pow(d.abs(), engine.power())
-                };
-            };
-            let fail = "a rule index and a point of the engine's dimensions";
-            if from == 0 {
-                let d = engine.distances(&self.x, &mut self.ws).expect(fail);
-                d.iter().enumerate().for_each(|(r, &d)| set(r, d));
-            } else {
-                for r in from..len {
-                    set(
-                        r,
-                        engine.rule_distance(r, &self.x, &mut self.ws).expect(fail),
-                    );
+                    *w = f64::NAN;
                 }
             }
-        }
+        };
+        engine
+            .action_distances(&e.state, actions, from..len, &mut self.ws, each)
+            .expect("a state of the engine's state dimensions");
         e.covered = len;
     }
 }
