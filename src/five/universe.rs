@@ -128,20 +128,51 @@ impl Universe {
     /// O(log L): a binary search finds the neighbours of `p`; when the lower side wins, a second
     /// binary search finds the start of its run of equal rounded distances (the computed
     /// distances are monotone on each side of `p`, because rounding is monotone).
+    ///
+    /// On a fixed-step universe both searches start with a guess from `(p − U[0])/h`, taken
+    /// only when the neighbouring points confirm it (O(1) then).
     pub fn snap_nearest(&self, p: f64) -> usize {
         let u = &self.points;
-        let i = u.partition_point(|&x| x < p);
+        let i = self.lower_bound(p);
         if i == 0 {
             // p <= U[0], or p is NaN: the distances never decrease from index 0 on.
             return 0;
         }
         let d_lo = p - u[i - 1];
         if i == u.len() || d_lo <= u[i] - p {
-            // The best lower-side distance; find the first index reaching it.
-            u[..i].partition_point(|&x| p - x > d_lo)
+            // The best lower-side distance; find the first index reaching it: `i − 1` itself
+            // unless the point before is as near (a rounding tie far from 0).
+            if i == 1 || p - u[i - 2] > d_lo {
+                i - 1
+            } else {
+                u[..i].partition_point(|&x| p - x > d_lo)
+            }
         } else {
             i
         }
+    }
+
+    /// The number of points below `p` (`partition_point(|x| x < p)`): on a fixed-step
+    /// universe the index `ceil((p − U[0])/h)` when the points around it confirm it, else a
+    /// binary search.
+    #[inline]
+    fn lower_bound(&self, p: f64) -> usize {
+        let u = &self.points;
+        if self.step.is_some() && u.len() > 1 {
+            let t = (p - u[0]) / self.h;
+            if t >= 0.0 && t < u.len() as f64 {
+                // ceil(t) by the cast, without a call to `ceil`.
+                let g = t as usize;
+                let g = g + usize::from((g as f64) < t);
+                // Sorted points: `g` is the count iff U[g−1] < p <= U[g] (U[len] as +inf).
+                let below = g == 0 || u[g - 1] < p;
+                let above = g == u.len() || !(u[g] < p);
+                if below && above {
+                    return g;
+                }
+            }
+        }
+        u.partition_point(|&x| x < p)
     }
 
     /// docs/friq-spec.md 2.6 \[C\] fixres snapping (the reference rule), O(1):
@@ -156,8 +187,11 @@ impl Universe {
         if len == 1 {
             return 0;
         }
-        let t = ((p - u[0]) / self.h).trunc();
-        if t.is_nan() || t < 0.0 {
+        let t = (p - u[0]) / self.h;
+        // `trunc(t) < 0` or NaN gives 0. A `t` in (-1, 0) truncates to 0, whose neighbour test
+        // below keeps 0 as well (`p < U[0] < U[1]`), so every `t < 0` can return here; the
+        // rest truncates by the cast (no call to `trunc`).
+        if !(t >= 0.0) {
             return 0;
         }
         if t >= len as f64 {
@@ -367,7 +401,58 @@ mod tests {
         })
     }
 
+    /// The C steps of [`Universe::snap_fixed`] as written, with `trunc`.
+    fn snap_fixed_by_trunc(u: &Universe, p: f64) -> usize {
+        let (pts, len) = (u.points(), u.len());
+        if len == 1 {
+            return 0;
+        }
+        let t = ((p - pts[0]) / u.h()).trunc();
+        if t.is_nan() || t < 0.0 {
+            return 0;
+        }
+        if t >= len as f64 {
+            return len - 1;
+        }
+        let l = t as usize;
+        let next = if l + 1 < len {
+            pts[l + 1]
+        } else {
+            f64::INFINITY
+        };
+        if (pts[l] - p).abs() <= (next - p).abs() {
+            l
+        } else {
+            l + 1
+        }
+    }
+
     proptest! {
+        /// Fixed-step universes take the guessed index; it must be the search's answer.
+        #[test]
+        fn fixed_step_snapping_equals_the_scan_and_the_c_steps(
+            half in prop_oneof![0.5..20.0f64, Just(8.0), Just(std::f64::consts::FRAC_PI_2)],
+            points in 1usize..1200,
+            offset in prop_oneof![Just(0.0), -5.0..5.0f64],
+            at in -0.2..1.2f64,
+            pick in 0usize..1200,
+            nudge in -3i64..=3,
+        ) {
+            let (min, max) = if offset == 0.0 { (-half, half) } else { (offset, offset + half) };
+            let step = (max - min) / points as f64;
+            let u = Universe::fixed_step(min, max, step).unwrap();
+            prop_assume!(u.is_fixed_step());
+            let pts = u.points().to_vec();
+            // Anywhere, on a point, next to one by a few ulps, and on a midpoint.
+            let i = pick % pts.len();
+            let near = f64::from_bits((pts[i].to_bits() as i64 + nudge) as u64);
+            let mid = if i + 1 < pts.len() { (pts[i] + pts[i + 1]) / 2.0 } else { pts[i] };
+            for p in [min + at * (max - min), pts[i], near, mid, f64::NAN, -1e300, 1e300] {
+                prop_assert_eq!(u.snap_nearest(p), linear_scan(&pts, p), "nearest {}", p);
+                prop_assert_eq!(u.snap_fixed(p), snap_fixed_by_trunc(&u, p), "fixed {}", p);
+            }
+        }
+
         #[test]
         fn snap_nearest_equals_linear_scan(
             points in universe_points(),
