@@ -825,15 +825,27 @@ impl Engine {
             });
         }
         self.fill_point(state, &mut ws.point);
+        // Cumulative action terms with every action on the grid: `d = sqrt(S_r + t²)` for
+        // each action, as add_term and distance compute it, in a loop without branches.
+        let plain = self.modes[a] == VeMode::Cumulative && !actions.idx.contains(&DONT_CARE);
+        let col = &self.cols[a];
         for r in rules {
             let acc = self.rule_acc(r, &ws.point, a);
             ws.dist.clear();
-            ws.dist
-                .extend(actions.idx.iter().zip(&actions.ve).map(|(&ai, &av)| {
-                    let mut acc = acc;
-                    self.add_term(&mut acc, a, r, ai, av);
-                    acc.distance()
+            if plain && acc.neg == 0.0 && col.idx[r] != DONT_CARE {
+                let ve = col.ve[r];
+                ws.dist.extend(actions.ve.iter().map(|&av| {
+                    let t = ve - av;
+                    (acc.sq + t * t).sqrt()
                 }));
+            } else {
+                ws.dist
+                    .extend(actions.idx.iter().zip(&actions.ve).map(|(&ai, &av)| {
+                        let mut acc = acc;
+                        self.add_term(&mut acc, a, r, ai, av);
+                        acc.distance()
+                    }));
+            }
             each(r, &ws.dist);
         }
         Ok(())
