@@ -26,21 +26,23 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
 }
 
 /// A write prepared by [`stage`]: a synced temp file beside the output, waiting for its rename,
-/// or nothing left to do (the output was a device or FIFO and has been written through).
-pub(crate) struct Staged {
+/// or the contents for a device or FIFO, written through on commit. Dropped uncommitted, it
+/// removes its temp file and leaves the output as it was.
+pub(crate) struct Staged<'a> {
     path: PathBuf,
     tmp: Option<tempfile::NamedTempFile>,
+    through: &'a [u8],
 }
 
-impl Staged {
-    /// Rename the temp file over the output.
+impl Staged<'_> {
+    /// Rename the temp file over the output (or write a device or FIFO through).
     pub(crate) fn commit(self) -> Result<(), Error> {
         match self.tmp {
             Some(tmp) => tmp
                 .persist(&self.path)
                 .map(drop)
                 .map_err(|e| Error::io(&self.path, "replace", e.error)),
-            None => Ok(()),
+            None => write_through(&self.path, self.through),
         }
     }
 }
@@ -61,8 +63,8 @@ pub fn refuse_folder(path: &Path) -> Result<(), Error> {
 }
 
 /// Everything of [`write_atomic`] but the rename, so that several outputs can be written first
-/// and renamed together (a rule file and its log).
-pub(crate) fn stage(path: &Path, contents: &[u8]) -> Result<Staged, Error> {
+/// and renamed together (a rule file and its log). A device or FIFO is only written on commit.
+pub(crate) fn stage<'a>(path: &Path, contents: &'a [u8]) -> Result<Staged<'a>, Error> {
     // Write through a symbolic link rather than replacing it.
     let resolved = std::fs::canonicalize(path).ok();
     let path = resolved.as_deref().unwrap_or(path);
@@ -70,10 +72,10 @@ pub(crate) fn stage(path: &Path, contents: &[u8]) -> Result<Staged, Error> {
     let existing = std::fs::metadata(path).ok();
     match &existing {
         Some(m) if !m.is_file() => {
-            write_through(path, contents)?;
             return Ok(Staged {
                 path: path.to_path_buf(),
                 tmp: None,
+                through: contents,
             });
         }
         _ => {}
@@ -115,6 +117,7 @@ pub(crate) fn stage(path: &Path, contents: &[u8]) -> Result<Staged, Error> {
     Ok(Staged {
         path: path.to_path_buf(),
         tmp: Some(tmp),
+        through: &[],
     })
 }
 

@@ -76,23 +76,53 @@ pub(crate) fn relocate(rb: &mut crate::RuleBase, out: &Path) {
     *folder = (!rel.as_os_str().is_empty()).then(|| rel.to_string_lossy().into_owned());
 }
 
-/// Write a rule file and its log as a pair: both temp files are written and synced first,
-/// then the log is renamed into place, then the rule file. A failure before the renames
-/// leaves both old files; a crash between them leaves a new log beside the old rule file,
-/// which the fingerprint in the rule file's provenance reveals when the pair is read
-/// ([`super::check_log`]).
-pub(crate) fn write_pair(
+/// Write a rule file and its log as a pair once `check` (that the rule file reads back) has
+/// passed: both temp files are written and synced first, then the log is renamed into place,
+/// then the rule file. A failure before the renames leaves both old files; a crash between
+/// them leaves a new log beside the old rule file, which the fingerprint in the rule file's
+/// provenance reveals when the pair is read ([`super::check_log`]). When `check` fails,
+/// nothing is renamed and its error is returned (before any error of the writing).
+///
+/// The temp files are written and synced on a second thread while `check` runs, so that the
+/// wait for the disk (`fsync`, often milliseconds on a busy file system) overlaps the check
+/// instead of following it. Every file is still synced before its rename, as before: the
+/// overlap moves no rename earlier than its sync and drops none. (Measured on this project's
+/// ext4 machine, `fdatasync` instead of `fsync` and syncing the two files from two threads
+/// were no faster: the journal commit is the wait either way.)
+pub(crate) fn write_pair_checked<E: From<Error>>(
     rule_file: &Path,
     rules: &str,
     log: &Path,
     log_text: &str,
-) -> Result<(), Error> {
+    check: impl FnOnce() -> Result<(), E>,
+) -> Result<(), E> {
     // The temp files of `output::stage`: named as friq's own, stale ones removed, mode and
-    // owner kept, devices written through.
-    let staged_log = crate::output::stage(log, log_text.as_bytes())?;
-    let staged_rules = crate::output::stage(rule_file, rules.as_bytes())?;
+    // owner kept, devices written through on commit.
+    let stage_both = || -> Result<_, Error> {
+        let staged_log = crate::output::stage(log, log_text.as_bytes())?;
+        let staged_rules = crate::output::stage(rule_file, rules.as_bytes())?;
+        Ok((staged_log, staged_rules))
+    };
+    let (checked, staged) = std::thread::scope(|s| {
+        match std::thread::Builder::new().spawn_scoped(s, stage_both) {
+            Ok(staging) => {
+                let checked = check();
+                let staged = staging
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                (checked, Some(staged))
+            }
+            // No second thread: one after the other, the check first.
+            Err(_) => (check(), None),
+        }
+    });
+    checked?;
+    let (staged_log, staged_rules) = match staged {
+        Some(staged) => staged?,
+        None => stage_both()?,
+    };
     staged_log.commit()?;
-    staged_rules.commit()
+    Ok(staged_rules.commit()?)
 }
 
 #[cfg(test)]
@@ -118,7 +148,7 @@ mod tests {
     fn a_pair_is_written_whole() {
         let dir = tempfile::tempdir().unwrap();
         let (rb, log) = (dir.path().join("o.frb"), dir.path().join("o.log.csv"));
-        write_pair(&rb, "rules", &log, "log").unwrap();
+        write_pair_checked(&rb, "rules", &log, "log", || Ok::<_, Error>(())).unwrap();
         assert_eq!(std::fs::read_to_string(&rb).unwrap(), "rules");
         assert_eq!(std::fs::read_to_string(&log).unwrap(), "log");
         assert_eq!(
@@ -126,5 +156,24 @@ mod tests {
             2,
             "no temp files left"
         );
+    }
+
+    #[test]
+    fn a_failed_check_leaves_the_old_pair_and_no_temp_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let (rb, log) = (dir.path().join("o.frb"), dir.path().join("o.log.csv"));
+        std::fs::write(&rb, "old rules").unwrap();
+        std::fs::write(&log, "old log").unwrap();
+        let refuse = || Err(Error::new(ErrorKind::Syntax, "does not read back"));
+        let err = write_pair_checked(&rb, "new", &log, "new", refuse).unwrap_err();
+        assert_eq!(err.to_string(), "does not read back");
+        assert_eq!(std::fs::read_to_string(&rb).unwrap(), "old rules");
+        assert_eq!(std::fs::read_to_string(&log).unwrap(), "old log");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+        // The check's error comes first, even when the writing fails as well.
+        let nowhere = dir.path().join("missing/o.frb");
+        let err = write_pair_checked(&nowhere, "x", &log, "x", refuse).unwrap_err();
+        assert_eq!(err.to_string(), "does not read back");
+        assert!(write_pair_checked(&nowhere, "x", &log, "x", || Ok::<_, Error>(())).is_err());
     }
 }

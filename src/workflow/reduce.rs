@@ -135,11 +135,15 @@ fn write(
     let mut reduced = provenance::reduced_rulebase(rb, &report, config, &log);
     output::relocate(&mut reduced, out);
     let text = language::print(&reduced);
-    // Same input, same bytes: the file holds no time. It must read back, too.
-    language::parse_str(&out.display().to_string(), &text)
-        .map_err(|d| unwritable(&d, report.strategy))?;
+    // Same input, same bytes: the file holds no time. It must read back, too (checked while
+    // the pair is staged and synced; renamed only once it passed).
+    let check = || {
+        language::parse_str(&out.display().to_string(), &text)
+            .map(drop)
+            .map_err(|d| unwritable(&d, report.strategy))
+    };
     let log_path = logs::reduction_log_path(out);
-    output::write_pair(out, &text, &log_path, &log.to_csv())?;
+    output::write_pair_checked(out, &text, &log_path, &log.to_csv(), check)?;
     Ok(Reduced {
         rulebase: reduced,
         report,

@@ -122,10 +122,11 @@ fn train_in(
     provenance::annotate_training(&mut learned, seed, &changes, &summary, config, &log);
     output::relocate(&mut learned, out);
     let text = language::print(&learned);
-    // What we write must read back: `check` accepts it and `train` can continue from it.
-    language::parse_str(&out.display().to_string(), &text)?;
     let log_path = logs::training_log_path(out);
-    output::write_pair(out, &text, &log_path, &log.to_csv())?;
+    // What we write must read back: `check` accepts it and `train` can continue from it. The
+    // pair is staged and synced while that is checked, and renamed only once it passed.
+    let check = || language::parse_str(&out.display().to_string(), &text).map(drop);
+    output::write_pair_checked(out, &text, &log_path, &log.to_csv(), check)?;
     let written = |what: &str| {
         format!(
             "what was learned in the {} episodes {what} was written to {} (log {})",
