@@ -25,6 +25,7 @@ use crate::model::{Compat, Rule, RuleBase};
 
 use super::config::LearnConfig;
 use super::episode::{self, Buffers, EpisodeOutcome, Policy, Transition, first_max};
+use super::evaluate::Evaluator;
 use super::position::InsertionGrids;
 use super::problem::{Problem, SessionFactory};
 use super::qvalues::{Backend, QValues};
@@ -344,6 +345,15 @@ impl Learner {
             }
         }
         Ok(summary)
+    }
+
+    /// The learned rules with the learner's Q source, for a greedy run of what was learned
+    /// without recomputing what the learner's weight cache holds.
+    pub(crate) fn into_evaluator(self, problem: &Problem) -> Evaluator {
+        let Agent {
+            engine, actions, q, ..
+        } = self.agent;
+        Evaluator::from_learned(problem, engine, actions, q)
     }
 
     /// `seed` with the learned rules: its own rules keep their comments and take the learned

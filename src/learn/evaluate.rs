@@ -117,6 +117,31 @@ impl Evaluator {
         }
     }
 
+    /// An evaluator for the engine a learner ends with, keeping the learner's Q source (its
+    /// weight cache answers every query with the bits of a fresh one: [`QCache`]'s entries are
+    /// exact for the engine's rules, whatever it has seen).
+    ///
+    /// [`QCache`]: super::QCache
+    pub(crate) fn from_learned(
+        problem: &Problem,
+        engine: Engine,
+        actions: ActionSet,
+        q: QValues,
+    ) -> Evaluator {
+        Evaluator {
+            policy: crate::inference::exact_hit_policy(problem.config().compat()),
+            cache_limit: problem.config().cache_limit(),
+            active: Vec::with_capacity(engine.len()),
+            buffers: Buffers::new(problem.state_dims()),
+            generation: Generation::fresh(),
+            backend: q.backend(),
+            q,
+            engine,
+            actions,
+            session: None,
+        }
+    }
+
     /// The rules evaluated.
     pub fn engine(&self) -> &Engine {
         &self.engine

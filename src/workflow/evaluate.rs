@@ -7,7 +7,8 @@ use serde::Serialize;
 
 use crate::env;
 use crate::error::{Diagnostics, Error, ErrorKind};
-use crate::learn::{Backend, Evaluator, Problem, SessionFactory, StepRecord};
+use crate::five::Engine;
+use crate::learn::{Backend, Evaluator, Learner, Problem, SessionFactory, StepRecord};
 use crate::model::{RuleBase, SettingName, SettingValue};
 
 /// How to evaluate, checked: built with [`EvaluateOptions::new`] and its setters.
@@ -163,7 +164,7 @@ pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
 /// A rule-base that cannot run (settings, environment, rules FIVE cannot load), or an
 /// environment that failed (naming the episode and step).
 pub fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
-    evaluate_in(rb, None, options)
+    evaluate_in(rb, None, options, None)
 }
 
 /// [`evaluate`] in sessions `sessions` opens instead of the file's environment (an
@@ -176,13 +177,31 @@ pub fn evaluate_with_sessions(
     sessions: SessionFactory,
     options: &EvaluateOptions,
 ) -> Result<Evaluation, Diagnostics> {
-    evaluate_in(rb, Some(sessions), options)
+    evaluate_in(rb, Some(sessions), options, None)
+}
+
+/// [`evaluate`] (in `sessions` when given) of the rule-base `learner` learned, `rb` being
+/// what it learned ([`Learner::rulebase`], the environment maybe relocated): the episodes run
+/// on the learner's engine and weight cache, so the states it has seen cost no new weights.
+/// The same figures as [`evaluate`] on `rb`: the cache answers with the engine's bits, and
+/// the learner's rules are checked to be those of `rb` (a fresh evaluator otherwise).
+///
+/// # Errors
+/// As [`evaluate`].
+pub(crate) fn evaluate_learned(
+    rb: &RuleBase,
+    learner: Learner,
+    sessions: Option<SessionFactory>,
+    options: &EvaluateOptions,
+) -> Result<Evaluation, Diagnostics> {
+    evaluate_in(rb, sessions, options, Some(learner))
 }
 
 fn evaluate_in(
     rb: &RuleBase,
     sessions: Option<SessionFactory>,
     options: &EvaluateOptions,
+    learner: Option<Learner>,
 ) -> Result<Evaluation, Diagnostics> {
     let mut rb = rb.clone();
     if let Some(h) = options.max_steps {
@@ -194,7 +213,10 @@ fn evaluate_in(
         Some(sessions) => Problem::with_sessions(&rb, sessions)?,
     };
     let seed = options.seed.unwrap_or(problem.config().seed());
-    let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
+    let mut evaluator = match learner {
+        Some(learner) if same_rules(learner.engine(), &rb) => learner.into_evaluator(&problem),
+        _ => Evaluator::new(&problem, &rb, Backend::Cached)?,
+    };
     let mut runs = Vec::with_capacity(options.episodes);
     for i in 0..options.episodes {
         let episode_seed = env::episode_seed(seed, i as u64);
@@ -217,6 +239,23 @@ fn evaluate_in(
         });
     }
     Ok(summarise(&rb, &problem, seed, runs, options.worst))
+}
+
+/// Whether `engine` holds the rules of `rb` in order, bit for bit, with its Shepard power:
+/// then it is the engine [`Evaluator::new`] would load from `rb`. O(rules × dimensions).
+fn same_rules(engine: &Engine, rb: &RuleBase) -> bool {
+    let n = rb.states.len();
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+    engine.len() == rb.rules.len()
+        && engine.dims() == n + 1
+        && same(engine.power(), rb.shepard_power())
+        && rb.rules.iter().enumerate().all(|(r, rule)| {
+            same(engine.qs()[r], rule.q)
+                && rule
+                    .antecedents()
+                    .enumerate()
+                    .all(|(k, a)| engine.antecedent(r, k).is_some_and(|e| same(e, a)))
+        })
 }
 
 fn summarise(
@@ -271,6 +310,42 @@ fn summarise(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_learner_s_cache_gives_the_figures_of_a_fresh_evaluation() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/cartpole.frb");
+        let seed = crate::language::load(&path).unwrap();
+        let mut learner = Learner::new(&seed, Backend::Cached).unwrap();
+        for _ in 0..5 {
+            learner.episode().unwrap();
+        }
+        let learned = learner.rulebase(&seed);
+        assert!(learned.rules.len() > seed.rules.len(), "rules were learned");
+        assert!(
+            same_rules(learner.engine(), &learned),
+            "the learner's engine is reused"
+        );
+        let one = EvaluateOptions::new(1).unwrap();
+        let fresh = evaluate(&learned, &one).unwrap();
+        assert_eq!(
+            evaluate_learned(&learned, learner, None, &one).unwrap(),
+            fresh
+        );
+        // Other rules (one q changed) are not the learner's: a fresh evaluator runs them.
+        let mut other = learned.clone();
+        other.rules[0].q += 1.0;
+        let mut learner = Learner::new(&seed, Backend::Cached).unwrap();
+        for _ in 0..5 {
+            learner.episode().unwrap();
+        }
+        assert!(same_rules(learner.engine(), &learned));
+        assert!(!same_rules(learner.engine(), &other));
+        let changed = evaluate(&other, &one).unwrap();
+        assert_eq!(
+            evaluate_learned(&other, learner, None, &one).unwrap(),
+            changed
+        );
+    }
 
     #[test]
     fn wilson_intervals_match_published_values() {

@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::evaluate::{EvaluateOptions, Evaluation, evaluate, evaluate_with_sessions};
+use super::evaluate::{EvaluateOptions, Evaluation};
 use super::observer::Observer;
 use super::{output, provenance};
 use crate::error::{Diagnostics, Error, ErrorKind};
@@ -142,10 +142,7 @@ fn train_in(
         None
     } else {
         let one = EvaluateOptions::new(1)?;
-        let run = match sessions {
-            None => evaluate(&learned, &one),
-            Some(sessions) => evaluate_with_sessions(&learned, sessions, &one),
-        };
+        let run = super::evaluate::evaluate_learned(&learned, learner, sessions, &one);
         let note = |d: Diagnostics| {
             Diagnostics(
                 d.0.into_iter()
