@@ -32,59 +32,10 @@ use std::collections::HashMap;
 
 use crate::five::{ActionSet, Engine, ExactHit, SnappedPoint, VeMode, Workspace};
 
+use super::hasher::BuildKeyHasher;
+
 /// No exact hit.
 const NONE: usize = usize::MAX;
-
-/// The index's hasher: the state keys are friq's own snapped indices, and the index is only
-/// looked up, never iterated, so a fixed multiply-rotate hash (no per-process random keys, as
-/// SipHash has) changes no result and costs a few cycles per key.
-type BuildKeyHasher = std::hash::BuildHasherDefault<KeyHasher>;
-
-/// A multiply-rotate hash over the words of a key, mixed once at the end so that the low bits
-/// the table indexes by depend on every word.
-#[derive(Debug, Clone, Copy, Default)]
-struct KeyHasher(u64);
-
-impl KeyHasher {
-    const K: u64 = 0x9e37_79b9_7f4a_7c15;
-
-    #[inline]
-    fn add(&mut self, word: u64) {
-        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(Self::K);
-    }
-}
-
-impl std::hash::Hasher for KeyHasher {
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        let mut words = bytes.chunks_exact(8);
-        for w in &mut words {
-            self.add(u64::from_le_bytes(w.try_into().expect("8 bytes")));
-        }
-        let rest = words.remainder();
-        if !rest.is_empty() {
-            let mut last = [0u8; 8];
-            last[..rest.len()].copy_from_slice(rest);
-            self.add(u64::from_le_bytes(last) ^ ((rest.len() as u64) << 59));
-        }
-    }
-
-    #[inline]
-    fn write_u64(&mut self, n: u64) {
-        self.add(n);
-    }
-
-    #[inline]
-    fn write_usize(&mut self, n: usize) {
-        self.add(n as u64);
-    }
-
-    #[inline]
-    fn finish(&self) -> u64 {
-        let h = self.0;
-        (h ^ (h >> 32)).wrapping_mul(Self::K) ^ (h >> 29)
-    }
-}
 
 /// Actions accumulated together; the weight rows are padded to a multiple of this.
 const LANES: usize = 8;
@@ -127,6 +78,7 @@ pub struct QCache {
     identity: Identity,
     n_actions: usize,
     stride: usize,
+    /// Looked up, never iterated: a fixed hash changes no result (`learn::hasher`).
     index: HashMap<Box<[usize]>, usize, BuildKeyHasher>,
     entries: Vec<Entry>,
     x: Vec<f64>,

@@ -49,6 +49,7 @@ pub mod config;
 pub mod construct;
 pub mod episode;
 pub mod evaluate;
+mod hasher;
 pub mod position;
 pub mod problem;
 mod qvalues;

@@ -25,6 +25,7 @@ use crate::model::Compat;
 
 use super::config::LearnConfig;
 use super::episode::Transition;
+use super::hasher::BuildKeyHasher;
 use super::position::InsertionGrids;
 use super::qvalues::QValues;
 
@@ -39,7 +40,8 @@ pub(crate) struct Updater {
     new: bool,
     /// The antecedent bits of every rule: a position found here certainly has a rule at
     /// distance 0, which answers most insertion attempts without a pass over the rules.
-    positions: HashSet<Box<[u64]>>,
+    /// Looked up, never iterated: a fixed hash changes no result.
+    positions: HashSet<Box<[u64]>, BuildKeyHasher>,
     position: Vec<f64>,
     key: Vec<u64>,
     weights: Vec<f64>,
