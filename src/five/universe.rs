@@ -166,7 +166,8 @@ impl Universe {
                 let g = g + usize::from((g as f64) < t);
                 // Sorted points: `g` is the count iff U[g−1] < p <= U[g] (U[len] as +inf).
                 let below = g == 0 || u[g - 1] < p;
-                let above = g == u.len() || !(u[g] < p);
+                // (p is no NaN here: t would be NaN.)
+                let above = g == u.len() || u[g] >= p;
                 if below && above {
                     return g;
                 }
@@ -191,7 +192,7 @@ impl Universe {
         // `trunc(t) < 0` or NaN gives 0. A `t` in (-1, 0) truncates to 0, whose neighbour test
         // below keeps 0 as well (`p < U[0] < U[1]`), so every `t < 0` can return here; the
         // rest truncates by the cast (no call to `trunc`).
-        if !(t >= 0.0) {
+        if t.is_nan() || t < 0.0 {
             return 0;
         }
         if t >= len as f64 {

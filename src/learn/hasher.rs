@@ -74,7 +74,7 @@ mod tests {
         // 1000 keys into 1024 buckets: a uniform hash fills about 632.
         assert!(buckets.len() > 550, "{} buckets", buckets.len());
         let same: Box<[usize]> = vec![1, 2].into();
-        assert_eq!(build.hash_one(&same), build.hash_one(&same.clone()));
+        assert_eq!(build.hash_one(&same), build.hash_one(same.clone()));
         assert_ne!(
             build.hash_one(&[1usize, 2][..]),
             build.hash_one(&[2usize, 1][..])
