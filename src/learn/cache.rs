@@ -588,15 +588,17 @@ impl Weights<'_> {
     /// Whether `Σ_r w_ri·(max(hi_i − q_r, q_r − lo_i) + t2_i) < tw_i` over `rules` (at most
     /// a few) at every action `i`, `limits` being the four rows `lo`, `hi`, `t2`, `tw` of
     /// the stride's length ([`replay`](super::replay)'s limits; the padding's weights are
-    /// 0): each sum rounded up by its operations first (all terms are non-negative), so the
-    /// real sums are below too. A hit (NaN weight) never is. O(|rules|·N), a block of actions
-    /// at a time.
+    /// 0): each sum rounded up by its operations first (all terms are non-negative), and by
+    /// `|rules|·2⁻¹⁰⁷⁴` for products that underflow (each loses at most half the smallest
+    /// subnormal), so the real sums are below too. A hit (NaN weight) never is.
+    /// O(|rules|·N), a block of actions at a time.
     #[inline]
     pub(crate) fn within(&self, rules: &[usize], q: &[f64], limits: &[f64]) -> bool {
         let stride = self.stride;
         debug_assert_eq!(limits.len(), 4 * stride);
         // Three roundings per term and k − 1 additions, relative to non-negative terms.
         let up = 1.0 + (rules.len() as f64 + 6.0) * f64::EPSILON;
+        let underflow = rules.len() as f64 * f64::from_bits(1);
         let (lo, rest) = limits.split_at(stride);
         let (hi, rest) = rest.split_at(stride);
         let (t2, tw) = rest.split_at(stride);
@@ -618,7 +620,7 @@ impl Weights<'_> {
             }
             let mut fits = true;
             for lane in 0..LANES {
-                fits &= sum[lane] * up < tw[lane];
+                fits &= sum[lane] * up + underflow < tw[lane];
             }
             fits
         })

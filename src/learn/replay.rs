@@ -477,12 +477,14 @@ fn limit_row(
     }
     // G_j (into `t2` for now) and their least.
     let mut least = f64::INFINITY;
+    let mut positive = true;
     for j in (0..n).filter(|&j| j != a) {
         t2[j] = ((lo[a] - hi[j]).next_down() - eps2).next_down();
+        // NaN is not positive either (and `f64::min` would skip it).
+        positive &= t2[j] > 0.0;
         least = least.min(t2[j]);
     }
-    // NaN is not positive either.
-    if least.is_nan() || least <= 0.0 {
+    if !positive {
         t2[..n].fill(0.0);
         return;
     }
@@ -512,7 +514,7 @@ fn limit_row(
 impl Sums {
     /// The box `[s_lo, s_hi] × [w_lo, w_hi]` of the real sums these stand for, outward
     /// rounded; `None` when a sum is not finite, the weight sum may be below
-    /// `4·`[`TINY_WEIGHT`] (a candidate within its limits keeps a third of it), or a
+    /// `4·`[`TINY_WEIGHT`] (a candidate within its limits keeps more than half of it), or a
     /// subset's `Σ w_r·q_r` could overflow into the fallback of docs/friq-spec.md 2.9 (every
     /// subset's weights sum to at most `w_hi`).
     fn box_of(&self, b: &Bounds) -> Option<(f64, f64, f64, f64)> {
@@ -1108,7 +1110,9 @@ impl Step<'_> {
         first_max(values).0
     }
 
-    /// The sums without the removed rules, and the box of the full simulation's sums.
+    /// The sums without the removed rules, and the box of the full simulation's sums. The
+    /// box's ends are rounded to nearest, not outward: the doubled `γ_n·qmax·W'` of its
+    /// half-widths is at least `n·u·|s|`, far more than those two roundings.
     fn corrected(&self, r: &Sums, c: Corr) -> (Value, Sums) {
         let b = &self.bounds;
         let g = 2.0 * (self.removed.len() as f64 + 2.0) * U;
