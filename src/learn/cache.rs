@@ -706,31 +706,35 @@ fn accumulate(
     accumulate_lanes(e, q, stride, block, rules)
 }
 
-/// [`accumulate`] compiled for AVX-512F (one register holds all 8 lanes).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn accumulate_avx512(
-    e: &Entry,
-    q: &[f64],
-    stride: usize,
-    block: usize,
-    rules: impl Iterator<Item = usize>,
-) -> ([f64; LANES], [f64; LANES]) {
-    accumulate_lanes(e, q, stride, block, rules)
+/// [`accumulate`] compiled for one x86-64 vector extension: the portable body in wider
+/// registers.
+macro_rules! accumulate_with {
+    ($name:ident, $feature:literal, $doc:literal) => {
+        #[doc = $doc]
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        fn $name(
+            e: &Entry,
+            q: &[f64],
+            stride: usize,
+            block: usize,
+            rules: impl Iterator<Item = usize>,
+        ) -> ([f64; LANES], [f64; LANES]) {
+            accumulate_lanes(e, q, stride, block, rules)
+        }
+    };
 }
 
-/// [`accumulate`] compiled for AVX2 (two registers of 4 lanes).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn accumulate_avx2(
-    e: &Entry,
-    q: &[f64],
-    stride: usize,
-    block: usize,
-    rules: impl Iterator<Item = usize>,
-) -> ([f64; LANES], [f64; LANES]) {
-    accumulate_lanes(e, q, stride, block, rules)
-}
+accumulate_with!(
+    accumulate_avx512,
+    "avx512f",
+    "[`accumulate`] compiled for AVX-512F (one register holds all 8 lanes)."
+);
+accumulate_with!(
+    accumulate_avx2,
+    "avx2",
+    "[`accumulate`] compiled for AVX2 (two registers of 4 lanes)."
+);
 
 /// The portable body of [`accumulate`].
 #[inline(always)]

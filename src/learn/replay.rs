@@ -1347,23 +1347,32 @@ mod tests {
         for (round, &share) in shares.iter().enumerate() {
             let keep = thin(reference.rules(), &draws[round % draws.len()..], share);
             prop_assume!(!keep.is_empty());
-            let mut active = vec![false; rb.rules.len()];
-            keep.iter().for_each(|&r| active[r] = true);
-            let full = ev.run_subset(&problem, &active).unwrap();
-            let (_, fresh) = ev.run_recorded(&problem, 0, &keep, None).unwrap();
-            let fresh = fresh.unwrap();
-            let (outcome, replayed) = ev
-                .run_recorded(&problem, 0, &keep, Some(&reference))
-                .unwrap();
-            let replayed = replayed.unwrap();
-            prop_assert_eq!(outcome.steps, full.steps);
-            prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());
-            prop_assert_eq!(fresh.outcome(), full);
-            prop_assert_eq!(replayed.actions(), fresh.actions());
-            prop_assert_eq!(replayed.rules(), &keep[..]);
-            reference = replayed;
+            reference = replay_is_full_simulation(&mut ev, &problem, &keep, &reference)?;
         }
         Ok(())
+    }
+
+    /// The replay of `keep` against `reference`: the full simulation's outcome, the actions
+    /// of a fresh recording, the candidate's rules. Returns the replayed trajectory.
+    fn replay_is_full_simulation(
+        ev: &mut Evaluator,
+        problem: &Problem,
+        keep: &[usize],
+        reference: &Trajectory,
+    ) -> Result<Trajectory, TestCaseError> {
+        let mut active = vec![false; ev.engine().len()];
+        keep.iter().for_each(|&r| active[r] = true);
+        let full = ev.run_subset(problem, &active).unwrap();
+        let fresh = ev.run_recorded(problem, 0, keep, None).unwrap().1.unwrap();
+        let (outcome, replayed) = ev.run_recorded(problem, 0, keep, Some(reference)).unwrap();
+        let replayed = replayed.unwrap();
+        prop_assert_eq!(outcome.steps, full.steps);
+        prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());
+        prop_assert_eq!(outcome.success, full.success);
+        prop_assert_eq!(fresh.outcome(), full);
+        prop_assert_eq!(replayed.actions(), fresh.actions());
+        prop_assert_eq!(replayed.rules(), keep);
+        Ok(replayed)
     }
 
     /// Replay along a chain of single removals, as MIN_Q makes them: each candidate is the
@@ -1387,25 +1396,11 @@ mod tests {
             if keep.len() < 2 {
                 break;
             }
-            let mut active = vec![false; rb.rules.len()];
-            keep.iter().for_each(|&r| active[r] = true);
-            let full = ev.run_subset(&problem, &active).unwrap();
-            let (outcome, replayed) = ev
-                .run_recorded(&problem, 0, &keep, Some(&reference))
-                .unwrap();
-            let replayed = replayed.unwrap();
-            prop_assert_eq!(outcome.steps, full.steps);
-            prop_assert_eq!(outcome.reward.to_bits(), full.reward.to_bits());
-            prop_assert_eq!(outcome.success, full.success);
-            let fresh = ev
-                .run_recorded(&problem, 0, &keep, None)
-                .unwrap()
-                .1
-                .unwrap();
-            prop_assert_eq!(replayed.actions(), fresh.actions());
+            let before = reference.outcome();
+            let replayed = replay_is_full_simulation(&mut ev, &problem, &keep, &reference)?;
             shared += usize::from(!replayed.removed.is_empty());
             // MIN_Q goes on from an accepted candidate: here, one that kept the episode.
-            if outcome == reference.outcome() {
+            if replayed.outcome() == before {
                 reference = replayed;
             }
         }
