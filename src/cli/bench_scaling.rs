@@ -5,10 +5,12 @@
 //! - infer: best-action searches at random grid points, `d` = 2 to 8 state dimensions, 9
 //!   actions: uncached FIVE ([`Engine::action_values`]), the weight cache cold (weights
 //!   computed) and warm (the same points again), and the cache's memory;
-//! - episode, construction and MIN_Q: cart-pole's dimensions and settings with random rules
-//!   (the state dimensions are the environment's, so these scale with the rule count only);
+//! - episode, construction and MIN_Q: cart-pole's dimensions and settings with random rules;
 //!   one greedy episode uncached and cached, one learning episode uncached and cached, MIN_Q
-//!   with replay and, up to [`FULL_UP_TO`] rules, without it (every candidate simulated).
+//!   with replay and, up to [`FULL_UP_TO`] rules, without it (every candidate simulated);
+//! - the same against `d` = 2 to 8 state dimensions, [`DIMENSION_RULES`] random rules, in
+//!   [`Drift`], a synthetic environment of `d` coordinates (an environment outside friq's
+//!   registry, as a user's would be).
 //!
 //! Each row prints the cost per unit and the real peak memory of the measurement: the
 //! process's peak resident set (`VmHWM`), reset before it through `/proc/self/clear_refs`
@@ -21,6 +23,8 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
+use crate::env::EnvError;
+use crate::env::{Outcome, Session};
 use crate::error::Diagnostics;
 use crate::five::{Engine, ExactHit};
 use crate::inference::{EnginePath, Interpolator};
@@ -38,6 +42,9 @@ const FULL_UP_TO: usize = 1_000;
 /// The uncached paths are measured up to this many rules (a learning episode on 20,000
 /// rules recomputes 20,000 distances per query).
 const UNCACHED_UP_TO: usize = 20_000;
+
+/// Rules of the rule-bases measured against the number of state dimensions.
+const DIMENSION_RULES: usize = 1_000;
 
 /// Query points per infer measurement.
 const QUERIES: usize = 200;
@@ -83,7 +90,8 @@ pub fn scaling(seed_text: &str) -> Result<(), Diagnostics> {
             format!("k={:.2}", slope(&series[2]))
         )?;
     }
-    episodes(seed_text)
+    episodes(seed_text)?;
+    dimensions()
 }
 
 /// One greedy episode, one learning episode and MIN_Q on cart-pole with `n` random rules.
@@ -157,6 +165,129 @@ fn episodes(seed_text: &str) -> Result<(), Diagnostics> {
     Ok(())
 }
 
+/// One greedy episode, one learning episode and MIN_Q in [`Drift`] against the number of
+/// state dimensions, [`DIMENSION_RULES`] random rules each.
+fn dimensions() -> Result<(), Diagnostics> {
+    outln!(
+        "\nscaling: {DIMENSION_RULES} random rules in a {STEPS}-step synthetic environment of d coordinates (9 actions), seconds"
+    )?;
+    let head = [
+        "dims",
+        "steps",
+        "episode",
+        "uncached",
+        "learn ep.",
+        "uncached",
+        "min-q",
+        "no replay",
+        "min-q MB",
+    ];
+    outln!("{}", row(&head.map(String::from)))?;
+    // Cart-pole's learning settings, clean mode without exploration, every episode a success.
+    let settings = format!(
+        "settings {{\n    alpha = 0.3\n    gamma = 1\n    epsilon = 0\n    dq_insert_above = 1\n    dq_insert_below = -200\n    stop_tolerance = 250\n    success_above = -1000000\n    max_steps = {STEPS}\n    max_episodes = 1\n    shepard_power = 5\n    seed = 0\n    compat = clean\n    reduction_strategy = min-q\n    reduction_tolerance = 0\n}}\n"
+    );
+    for dims in 2..=8 {
+        let rb = language::parse_str(
+            "synthetic",
+            &synthetic_text(dims, DIMENSION_RULES, &settings),
+        )?;
+        let sessions: crate::learn::SessionFactory =
+            std::sync::Arc::new(move || Ok(Box::new(Drift::new(dims)) as Box<dyn Session>));
+        let problem = Problem::with_sessions(&rb, sessions.clone())?;
+        let greedy = |backend| -> Result<(f64, usize), Diagnostics> {
+            let start = Instant::now();
+            let o = Evaluator::new(&problem, &rb, backend)?.run(&problem)?;
+            Ok((start.elapsed().as_secs_f64(), o.steps))
+        };
+        let learn = |backend| -> Result<f64, Diagnostics> {
+            let mut learner = Learner::with_sessions(&rb, sessions.clone(), backend)?;
+            let start = Instant::now();
+            learner.episode()?;
+            Ok(start.elapsed().as_secs_f64())
+        };
+        let setup = ReduceConfig::from_rulebase(&rb)?;
+        let min_q = |oracle: EpisodeOracle| -> Result<f64, Diagnostics> {
+            let start = Instant::now();
+            reduce::run(&rb.rules, Strategy::MinQ, &setup, &oracle, None)?;
+            Ok(start.elapsed().as_secs_f64())
+        };
+        let (cached, steps) = greedy(Backend::Cached)?;
+        let (replay, peak) =
+            peak_of(|| min_q(EpisodeOracle::with_sessions(&rb, sessions.clone())?));
+        let times = [
+            cached,
+            greedy(Backend::Direct)?.0,
+            learn(Backend::Cached)?,
+            learn(Backend::Direct)?,
+            replay?,
+            min_q(EpisodeOracle::with_sessions(&rb, sessions.clone())?.without_replay())?,
+        ];
+        let mut cells = vec![dims.to_string(), steps.to_string()];
+        cells.extend(times.iter().map(|t| format!("{t:.4}")));
+        cells.push(peak);
+        outln!("{}", row(&cells))?;
+    }
+    Ok(())
+}
+
+/// Steps of a [`Drift`] episode (`max_steps`).
+const STEPS: usize = 200;
+
+/// A synthetic environment of `d` coordinates in [-1, 1]: each step every coordinate decays
+/// by 5% and moves by a tenth of the action, even coordinates one way and odd ones the other;
+/// the reward is minus the squared distance from the origin. A seeded start, restorable.
+#[derive(Debug, Clone)]
+struct Drift {
+    x: Vec<f64>,
+}
+
+impl Drift {
+    fn new(dims: usize) -> Drift {
+        Drift { x: vec![0.0; dims] }
+    }
+}
+
+impl Session for Drift {
+    fn observation_dims(&self) -> usize {
+        self.x.len()
+    }
+
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
+        let mut rng = Pcg64::seed_from_u64(seed.unwrap_or(0));
+        self.x.iter_mut().for_each(|v| *v = grid_value(&mut rng));
+        obs.copy_from_slice(&self.x);
+        Ok(())
+    }
+
+    fn step(&mut self, action: f64, obs: &mut [f64]) -> Result<Outcome, EnvError> {
+        for (k, v) in self.x.iter_mut().enumerate() {
+            let way = if k % 2 == 0 { 1.0 } else { -1.0 };
+            *v = (0.95 * *v + 0.1 * action * way).clamp(-1.0, 1.0);
+        }
+        obs.copy_from_slice(&self.x);
+        Ok(Outcome {
+            reward: -self.x.iter().map(|v| v * v).sum::<f64>(),
+            terminated: false,
+            truncated: false,
+        })
+    }
+
+    fn snapshot(&self, out: &mut Vec<f64>) -> bool {
+        out.clear();
+        out.extend_from_slice(&self.x);
+        true
+    }
+
+    fn restore(&mut self, snapshot: &[f64]) -> bool {
+        if snapshot.len() != self.x.len() {
+            return false;
+        }
+        self.x.copy_from_slice(snapshot);
+        true
+    }
+}
+
 /// Cells right-aligned in columns of 10 (the first two narrower).
 fn row(cells: &[String]) -> String {
     let mut line = String::new();
@@ -227,7 +358,13 @@ fn grid_value(rng: &mut Pcg64) -> f64 {
 
 /// A rule-base of `dims` state dimensions on [-1, 1], 9 actions and `n` random rules.
 fn synthetic(dims: usize, n: usize) -> Result<(Engine, crate::five::ActionSet), Diagnostics> {
-    let mut text = format!("rulebase \"synthetic-{dims}-{n}\"\n");
+    let rb = language::parse_str("synthetic", &synthetic_text(dims, n, ""))?;
+    Ok(Interpolator::new(&rb, EnginePath::Auto)?.into_parts())
+}
+
+/// The text of [`synthetic`]'s rule-base, with `settings` (a settings block or nothing).
+fn synthetic_text(dims: usize, n: usize, settings: &str) -> String {
+    let mut text = format!("rulebase \"synthetic-{dims}-{n}\"\n{settings}");
     for k in 0..dims {
         let _ = writeln!(
             text,
@@ -252,8 +389,7 @@ fn synthetic(dims: usize, n: usize) -> Result<(Engine, crate::five::ActionSet), 
             rng.random_range(-1000..1000)
         );
     }
-    let rb = language::parse_str("synthetic", &text)?;
-    Ok(Interpolator::new(&rb, EnginePath::Auto)?.into_parts())
+    text
 }
 
 /// The cart-pole seed's header with `n` random rules on its grid.

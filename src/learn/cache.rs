@@ -392,14 +392,8 @@ impl QCache {
         let Some(id) = known else {
             return self.weights(engine, actions, state);
         };
-        debug_assert!(
-            self.entries[id]
-                .state
-                .iter()
-                .zip(state)
-                .all(|(a, b)| a.to_bits() == b.to_bits()),
-            "the id names this state"
-        );
+        // The id names the entry of `state`'s snapped key, as the lookup would (an entry keeps
+        // the first observation with its key, which may differ from `state` in its bits).
         Weights {
             entry: &self.entries[id],
             stride: self.stride,
