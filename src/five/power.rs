@@ -9,7 +9,7 @@
 //!
 //! Error bound. With `u = 2^-53`, let `V_k = h + l` approximate `x^k` with
 //! `|V_k − x^k| ≤ ε_k·x^k` and `|l| ≤ u·|h|` (`V_1 = x`, `ε_1 = 0`). One step multiplies by
-//! `x`: `p + e = h·x` exactly ([`two_prod`]), `t = fl(l·x)`, `s = fl(e + t)`, and
+//! `x`: `p + e = h·x` exactly (`two_prod`), `t = fl(l·x)`, `s = fl(e + t)`, and
 //! `(H, L) = fast_two_sum(p, s)` with `H + L = p + s` exactly (`|s| ≤ 2u·|p|`). So
 //! `H + L − (h + l)·x = l·x·δ₁ + (e + t)·δ₂` with `|δ₁|, |δ₂| ≤ u`, at most
 //! `u²·|h·x|·(3 + 2u)`: `ε_{k+1} ≤ ε_k + 3.0001·u²·(1 + ε_k)`, so `ε_p ≤ 3.001·(p − 1)·u²
