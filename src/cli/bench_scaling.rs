@@ -29,7 +29,8 @@ use crate::error::Diagnostics;
 use crate::five::{Engine, ExactHit};
 use crate::inference::{EnginePath, Interpolator};
 use crate::language;
-use crate::learn::{Backend, Evaluator, Learner, Problem, QCache, Rules};
+use crate::learn::{Backend, Evaluator, Learner, Problem, QCache, Rules, SessionFactory};
+use crate::model::RuleBase;
 use crate::reduce::{self, EpisodeOracle, ReduceConfig, Strategy};
 
 /// Rule counts measured.
@@ -94,70 +95,32 @@ pub fn scaling(seed_text: &str) -> Result<(), Diagnostics> {
     dimensions()
 }
 
+/// The columns of the episode tables after the first (what varies).
+const COSTS: [&str; 8] = [
+    "steps",
+    "episode",
+    "uncached",
+    "learn ep.",
+    "uncached",
+    "min-q",
+    "no replay",
+    "min-q MB",
+];
+
 /// One greedy episode, one learning episode and MIN_Q on cart-pole with `n` random rules.
 fn episodes(seed_text: &str) -> Result<(), Diagnostics> {
     outln!("\nscaling: cart-pole with n random rules (4 state dimensions, 21 actions), seconds")?;
-    let head = [
-        "rules",
-        "steps",
-        "episode",
-        "uncached",
-        "learn ep.",
-        "uncached",
-        "min-q",
-        "no replay",
-        "min-q MB",
-    ];
-    outln!("{}", row(&head.map(String::from)))?;
+    outln!("{}", row(&head("rules")))?;
     let mut series: [Vec<(f64, f64)>; 6] = Default::default();
     for &n in &COUNTS {
         let rb = language::parse_str("synthetic-cartpole", &cartpole(seed_text, n))?;
-        let problem = Problem::new(&rb)?;
-        let greedy = |backend| -> Result<(f64, usize), Diagnostics> {
-            let start = Instant::now();
-            let o = Evaluator::new(&problem, &rb, backend)?.run(&problem)?;
-            Ok((start.elapsed().as_secs_f64(), o.steps))
-        };
-        let learn = |backend| -> Result<f64, Diagnostics> {
-            let mut learner = Learner::new(&rb, backend)?;
-            let start = Instant::now();
-            learner.episode()?;
-            Ok(start.elapsed().as_secs_f64())
-        };
-        let setup = ReduceConfig::from_rulebase(&rb)?;
-        let min_q = |oracle: EpisodeOracle| -> Result<f64, Diagnostics> {
-            let start = Instant::now();
-            reduce::run(&rb.rules, Strategy::MinQ, &setup, &oracle, None)?;
-            Ok(start.elapsed().as_secs_f64())
-        };
-        let uncached = n <= UNCACHED_UP_TO;
-        let (cached, steps) = greedy(Backend::Cached)?;
-        let mut t = [
-            Some(cached),
-            None,
-            Some(learn(Backend::Cached)?),
-            None,
-            None,
-            None,
-        ];
-        if uncached {
-            t[1] = Some(greedy(Backend::Direct)?.0);
-            t[3] = Some(learn(Backend::Direct)?);
-        }
-        let (replay, peak) = peak_of(|| min_q(EpisodeOracle::new(&rb)?));
-        t[4] = Some(replay?);
-        if n <= FULL_UP_TO {
-            t[5] = Some(min_q(EpisodeOracle::new(&rb)?.without_replay())?);
-        }
-        let mut cells = vec![n.to_string(), steps.to_string()];
-        for (k, v) in t.iter().enumerate() {
-            cells.push(v.map_or("-".into(), |v| format!("{v:.4}")));
+        let measured = Costs::of(&rb, None, n <= UNCACHED_UP_TO, n <= FULL_UP_TO)?;
+        for (k, v) in measured.times.iter().enumerate() {
             if let Some(v) = v {
                 series[k].push((n as f64, *v));
             }
         }
-        cells.push(peak);
-        outln!("{}", row(&cells))?;
+        outln!("{}", row(&measured.cells(n)))?;
     }
     let mut slopes = vec!["n^k".to_string(), String::new()];
     slopes.extend(series.iter().map(|s| format!("k={:.2}", slope(s))));
@@ -171,64 +134,108 @@ fn dimensions() -> Result<(), Diagnostics> {
     outln!(
         "\nscaling: {DIMENSION_RULES} random rules in a {STEPS}-step synthetic environment of d coordinates (9 actions), seconds"
     )?;
-    let head = [
-        "dims",
-        "steps",
-        "episode",
-        "uncached",
-        "learn ep.",
-        "uncached",
-        "min-q",
-        "no replay",
-        "min-q MB",
-    ];
-    outln!("{}", row(&head.map(String::from)))?;
+    outln!("{}", row(&head("dims")))?;
     // Cart-pole's learning settings, clean mode without exploration, every episode a success.
     let settings = format!(
         "settings {{\n    alpha = 0.3\n    gamma = 1\n    epsilon = 0\n    dq_insert_above = 1\n    dq_insert_below = -200\n    stop_tolerance = 250\n    success_above = -1000000\n    max_steps = {STEPS}\n    max_episodes = 1\n    shepard_power = 5\n    seed = 0\n    compat = clean\n    reduction_strategy = min-q\n    reduction_tolerance = 0\n}}\n"
     );
     for dims in 2..=8 {
-        let rb = language::parse_str(
-            "synthetic",
-            &synthetic_text(dims, DIMENSION_RULES, &settings),
-        )?;
-        let sessions: crate::learn::SessionFactory =
+        let text = synthetic_text(dims, DIMENSION_RULES, &settings);
+        let rb = language::parse_str("synthetic", &text)?;
+        let sessions: SessionFactory =
             std::sync::Arc::new(move || Ok(Box::new(Drift::new(dims)) as Box<dyn Session>));
-        let problem = Problem::with_sessions(&rb, sessions.clone())?;
+        let measured = Costs::of(&rb, Some(sessions), true, true)?;
+        outln!("{}", row(&measured.cells(dims)))?;
+    }
+    Ok(())
+}
+
+/// The header of an episode table whose first column is `first`.
+fn head(first: &str) -> Vec<String> {
+    std::iter::once(first)
+        .chain(COSTS)
+        .map(String::from)
+        .collect()
+}
+
+/// One row of an episode table: the greedy episode's steps, the seconds of a greedy episode
+/// cached and uncached, of a learning episode cached and uncached, of MIN_Q with replay and
+/// without (`None` where not measured), and MIN_Q's peak memory.
+struct Costs {
+    steps: usize,
+    times: [Option<f64>; 6],
+    peak: String,
+}
+
+impl Costs {
+    /// The costs of `rb` in its environment, or in `sessions` (an environment outside the
+    /// registry); the uncached paths when `uncached`, MIN_Q without replay when `full`.
+    fn of(
+        rb: &RuleBase,
+        sessions: Option<SessionFactory>,
+        uncached: bool,
+        full: bool,
+    ) -> Result<Costs, Diagnostics> {
+        let problem = match &sessions {
+            Some(s) => Problem::with_sessions(rb, s.clone())?,
+            None => Problem::new(rb)?,
+        };
         let greedy = |backend| -> Result<(f64, usize), Diagnostics> {
             let start = Instant::now();
-            let o = Evaluator::new(&problem, &rb, backend)?.run(&problem)?;
+            let o = Evaluator::new(&problem, rb, backend)?.run(&problem)?;
             Ok((start.elapsed().as_secs_f64(), o.steps))
         };
         let learn = |backend| -> Result<f64, Diagnostics> {
-            let mut learner = Learner::with_sessions(&rb, sessions.clone(), backend)?;
+            let mut learner = match &sessions {
+                Some(s) => Learner::with_sessions(rb, s.clone(), backend)?,
+                None => Learner::new(rb, backend)?,
+            };
             let start = Instant::now();
             learner.episode()?;
             Ok(start.elapsed().as_secs_f64())
         };
-        let setup = ReduceConfig::from_rulebase(&rb)?;
+        let oracle = || match &sessions {
+            Some(s) => EpisodeOracle::with_sessions(rb, s.clone()),
+            None => EpisodeOracle::new(rb),
+        };
+        let setup = ReduceConfig::from_rulebase(rb)?;
         let min_q = |oracle: EpisodeOracle| -> Result<f64, Diagnostics> {
             let start = Instant::now();
             reduce::run(&rb.rules, Strategy::MinQ, &setup, &oracle, None)?;
             Ok(start.elapsed().as_secs_f64())
         };
         let (cached, steps) = greedy(Backend::Cached)?;
-        let (replay, peak) =
-            peak_of(|| min_q(EpisodeOracle::with_sessions(&rb, sessions.clone())?));
-        let times = [
-            cached,
-            greedy(Backend::Direct)?.0,
-            learn(Backend::Cached)?,
-            learn(Backend::Direct)?,
-            replay?,
-            min_q(EpisodeOracle::with_sessions(&rb, sessions.clone())?.without_replay())?,
+        let mut times = [
+            Some(cached),
+            None,
+            Some(learn(Backend::Cached)?),
+            None,
+            None,
+            None,
         ];
-        let mut cells = vec![dims.to_string(), steps.to_string()];
-        cells.extend(times.iter().map(|t| format!("{t:.4}")));
-        cells.push(peak);
-        outln!("{}", row(&cells))?;
+        if uncached {
+            times[1] = Some(greedy(Backend::Direct)?.0);
+            times[3] = Some(learn(Backend::Direct)?);
+        }
+        let (replay, peak) = peak_of(|| min_q(oracle()?));
+        times[4] = Some(replay?);
+        if full {
+            times[5] = Some(min_q(oracle()?.without_replay())?);
+        }
+        Ok(Costs { steps, times, peak })
     }
-    Ok(())
+
+    /// The row's cells after `first`.
+    fn cells(&self, first: usize) -> Vec<String> {
+        let mut cells = vec![first.to_string(), self.steps.to_string()];
+        cells.extend(
+            self.times
+                .iter()
+                .map(|v| v.map_or("-".into(), |v| format!("{v:.4}"))),
+        );
+        cells.push(self.peak.clone());
+        cells
+    }
 }
 
 /// Steps of a [`Drift`] episode (`max_steps`).
