@@ -44,6 +44,7 @@ pub mod reduce;
 pub mod report;
 mod source;
 pub mod usage;
+mod vectors;
 pub mod workflow;
 
 pub use error::{Diagnostics, Error, ErrorKind};

@@ -77,35 +77,10 @@ pub fn reciprocal_powers(xs: &[f64], p: f64, out: &mut [f64]) {
     }
 }
 
-/// [`whole_pow`] of one block of lanes, compiled for the widest vector unit there is.
-#[inline]
-fn whole_pow_dispatch(x: [f64; LANES], n: u32) -> ([f64; LANES], [bool; LANES]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, checked just above.
-            return unsafe { whole_pow_avx512(x, n) };
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            return unsafe { whole_pow_avx2(x, n) };
-        }
-    }
-    whole_pow(x, n)
-}
-
-/// [`whole_pow`] compiled for AVX-512F.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn whole_pow_avx512(x: [f64; LANES], n: u32) -> ([f64; LANES], [bool; LANES]) {
-    whole_pow(x, n)
-}
-
-/// [`whole_pow`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn whole_pow_avx2(x: [f64; LANES], n: u32) -> ([f64; LANES], [bool; LANES]) {
-    whole_pow(x, n)
+crate::vectors::widest! {
+    /// [`whole_pow`] of one block of lanes, in the widest vector registers there are
+    /// (`crate::vectors`).
+    fn whole_pow_dispatch(x: [f64; LANES], n: u32) -> ([f64; LANES], [bool; LANES]) = whole_pow;
 }
 
 /// Per lane `x^n` in double-word arithmetic and whether it is the correctly rounded `x^n`

@@ -671,64 +671,19 @@ impl Weights<'_> {
     }
 }
 
-/// `Σ w_r·q_r` and `Σ w_r` over `rules` for the actions `block..block + LANES`, each sum in
-/// rule order from 0.0 (padding lanes are garbage). O(|rules|·LANES), in registers.
-///
-/// The hottest loop of learning and of every full simulation. On x86-64 it runs in the
-/// widest vector registers the processor has (detected once, then an atomic load): the
-/// lanes are independent sums and vector multiplies and adds round exactly like scalar ones
-/// (no fused multiply-add is formed), so every width gives the same bits.
-#[inline]
-fn accumulate(
-    e: &Entry,
-    q: &[f64],
-    stride: usize,
-    block: usize,
-    rules: impl Iterator<Item = usize>,
-) -> ([f64; LANES], [f64; LANES]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, checked just above.
-            return unsafe { accumulate_avx512(e, q, stride, block, rules) };
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            return unsafe { accumulate_avx2(e, q, stride, block, rules) };
-        }
-    }
-    accumulate_lanes(e, q, stride, block, rules)
+crate::vectors::widest! {
+    /// `Σ w_r·q_r` and `Σ w_r` over `rules` for the actions `block..block + LANES`, each sum
+    /// in rule order from 0.0 (padding lanes are garbage). O(|rules|·LANES), in registers:
+    /// the hottest loop of learning and of every full simulation, in the widest vector
+    /// registers there are (`crate::vectors`; every width gives the same bits).
+    fn accumulate(
+        e: &Entry,
+        q: &[f64],
+        stride: usize,
+        block: usize,
+        rules: impl Iterator<Item = usize>,
+    ) -> ([f64; LANES], [f64; LANES]) = accumulate_lanes;
 }
-
-/// [`accumulate`] compiled for one x86-64 vector extension: the portable body in wider
-/// registers.
-macro_rules! accumulate_with {
-    ($name:ident, $feature:literal, $doc:literal) => {
-        #[doc = $doc]
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = $feature)]
-        fn $name(
-            e: &Entry,
-            q: &[f64],
-            stride: usize,
-            block: usize,
-            rules: impl Iterator<Item = usize>,
-        ) -> ([f64; LANES], [f64; LANES]) {
-            accumulate_lanes(e, q, stride, block, rules)
-        }
-    };
-}
-
-accumulate_with!(
-    accumulate_avx512,
-    "avx512f",
-    "[`accumulate`] compiled for AVX-512F (one register holds all 8 lanes)."
-);
-accumulate_with!(
-    accumulate_avx2,
-    "avx2",
-    "[`accumulate`] compiled for AVX2 (two registers of 4 lanes)."
-);
 
 /// The portable body of [`accumulate`].
 #[inline(always)]
