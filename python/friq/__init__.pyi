@@ -12,6 +12,7 @@ __all__ = [
     "FriqFileNotFoundError",
     "FriqValueError",
     "Interrupted",
+    "NotReducedWarning",
     "NotSolvedWarning",
     "Rule",
     "RuleBase",
@@ -48,6 +49,9 @@ class Interrupted(KeyboardInterrupt):
 
 class NotSolvedWarning(UserWarning):
     """`train` finished without solving the task (the command line's exit code 1)."""
+
+class NotReducedWarning(UserWarning):
+    """`reduce` kept its input unchanged, or its result does not hold on the held-out starts."""
 
 class Environment(Protocol):
     """Any object with Gymnasium's `Env` interface.

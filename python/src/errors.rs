@@ -8,7 +8,8 @@
 //! KeyboardInterrupt
 //! └── Interrupted                    Ctrl-C stopped a run; `result` holds what was done
 //! UserWarning
-//! └── NotSolvedWarning               `train` finished without solving the task
+//! ├── NotSolvedWarning               `train` finished without solving the task
+//! └── NotReducedWarning              `reduce` kept its input, or its result is not validated
 //! ```
 //!
 //! [`error`] is the one place where a friq error becomes a Python exception: the class from
@@ -53,6 +54,23 @@ pyo3::create_exception!(
      code 1). The result is returned all the same; its `solved` and `stop_test_held` say \
      which. Silence it with `warnings.simplefilter(\"ignore\", friq.NotSolvedWarning)`."
 );
+
+pyo3::create_exception!(
+    friq,
+    NotReducedWarning,
+    PyUserWarning,
+    "`friq.reduce` did not finish with a reduction that holds: nothing it built did as well \
+     as the input, so the result is the input unchanged, or forward selection's result does \
+     not hold on its held-out starts (the command line's `not validated`, exit code 1). The \
+     result is returned all the same. Silence it with \
+     `warnings.simplefilter(\"ignore\", friq.NotReducedWarning)`."
+);
+
+/// Warn with `W` (a warning class of this module) and `text`, from the caller's line.
+pub fn warn<W: pyo3::PyTypeInfo>(py: Python<'_>, text: String) -> PyResult<()> {
+    let text = std::ffi::CString::new(text.replace('\0', " "))?;
+    PyErr::warn(py, &py.get_type::<W>(), &text, 1)
+}
 
 /// The exception classes with two bases, made once per interpreter.
 static VALUE_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();

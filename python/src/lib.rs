@@ -22,7 +22,7 @@ mod _friq {
     use pyo3::prelude::*;
 
     #[pymodule_export]
-    use crate::errors::{FriqError, Interrupted, NotSolvedWarning};
+    use crate::errors::{FriqError, Interrupted, NotReducedWarning, NotSolvedWarning};
     #[pymodule_export]
     use crate::report::report;
     #[pymodule_export]

@@ -11,7 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::environment::{self, Env};
-use crate::errors::{Interrupted, NotSolvedWarning, friq_error, plain_error};
+use crate::errors::{
+    self, Interrupted, NotReducedWarning, NotSolvedWarning, friq_error, plain_error,
+};
 use crate::interrupt::{Guard, Stopper};
 use crate::rulebase::{PyRuleBase, Training};
 use crate::session::Sessions;
@@ -133,12 +135,7 @@ impl Run {
                     let text = format!(
                         "not solved: {why}; {holder} holds what was learned (train it again, or raise `max_episodes`)"
                     );
-                    PyErr::warn(
-                        py,
-                        &py.get_type::<NotSolvedWarning>(),
-                        &std::ffi::CString::new(text)?,
-                        1,
-                    )?;
+                    errors::warn::<NotSolvedWarning>(py, text)?;
                 }
                 let result = Py::new(py, learned(t))?;
                 self.interrupted(py, result)
@@ -309,6 +306,13 @@ impl Output {
 /// Interrupted
 ///     Ctrl-C: stopped after the current trial; ``result`` holds what was accepted.
 ///
+/// Warns
+/// -----
+/// NotReducedWarning
+///     Nothing the strategy built did as well as the input (the result is the input,
+///     unchanged), or forward selection's result does not hold on its held-out starts.
+///     Try another strategy, more `reduction_episodes`, or a lower `validation_success_rate`.
+///
 /// Examples
 /// --------
 /// With `learned` from `train`'s example:
@@ -340,7 +344,12 @@ pub fn reduce(
     let run = Run::start(py, &env, &input)?;
     let runner = run.runner();
     let reduced = py.detach(|| runner.reduce_to_file(&input, strategy, &config, &output.path));
-    run.finish(py, reduced.map(|r| output.result(r.rulebase)))
+    let shortfall = reduced.as_ref().ok().and_then(|r| r.shortfall());
+    let result = run.finish(py, reduced.map(|r| output.result(r.rulebase)))?;
+    if let Some(why) = shortfall {
+        errors::warn::<NotReducedWarning>(py, format!("not reduced: {why}"))?;
+    }
+    Ok(result)
 }
 
 /// Greedy episodes without learning (`friq evaluate`): how often the rule-base succeeds.

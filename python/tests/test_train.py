@@ -44,3 +44,21 @@ def test_bad_settings_and_strategies_are_located():
         friq.reduce(seed, strategy="min_q")
     with pytest.raises(friq.FriqError, match="names no environment"):
         friq.train(friq.parse(seed.to_frb().replace("environment mountaincar\n", "")))
+
+
+def test_a_reduction_that_does_not_hold_warns_and_returns_its_result():
+    """Issue 24 item 7: forward selection whose result does not hold on the held-out starts
+    (the command line's `not validated`, exit 1) warns `NotReducedWarning` and returns it."""
+    seed = friq.load(ROOT / "rulebases" / "cartpole-robust.frb")
+    with pytest.warns(friq.NotSolvedWarning):
+        learned = friq.train(seed, max_episodes=3)
+    judging = {
+        "reduction_episodes": 4,
+        "reduction_horizon": 30,
+        "reduction_success_rate": 0.25,
+        "validation_episodes": 30,
+        "validation_success_rate": 1,
+    }
+    with pytest.warns(friq.NotReducedWarning, match=r"^not reduced: not validated: no rule-base the search built reached at least 100% on the held-out starts"):
+        reduced = friq.reduce(learned, strategy="forward-selection", settings=judging)
+    assert 1 <= len(reduced) <= len(learned)

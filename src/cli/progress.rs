@@ -47,8 +47,19 @@ struct Ticker {
     running: bool,
 }
 
-/// How often a reduction without a terminal says how far it got.
+/// How often a reduction without a terminal says how far it got, unless
+/// `FRIQ_PROGRESS_SECONDS` says otherwise ([`tick`]).
 const TICK: Duration = Duration::from_secs(10);
+
+/// [`TICK`], or `FRIQ_PROGRESS_SECONDS` (a positive number of seconds, e.g. `60` for a
+/// quieter CI log) when it is set and valid.
+fn tick() -> Duration {
+    std::env::var("FRIQ_PROGRESS_SECONDS")
+        .ok()
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s > 0.0 && *s < 1e9)
+        .map_or(TICK, Duration::from_secs_f64)
+}
 
 /// How often a reduction's progress may change the bar's message.
 const REDRAW: Duration = Duration::from_millis(100);
@@ -90,7 +101,7 @@ impl Progress {
         }
     }
 
-    /// Start printing the latest progress line every [`TICK`] until the reduction ends
+    /// Start printing the latest progress line every [`tick`] until the reduction ends
     /// (without a terminal).
     fn start_ticker(&self) {
         if self.mode != Mode::Milestones {
@@ -104,8 +115,9 @@ impl Progress {
             };
         }
         let ticker = Arc::clone(&self.ticker);
+        let every = tick();
         std::thread::spawn(move || {
-            let step = Duration::from_millis(100);
+            let step = Duration::from_millis(100).min(every);
             let mut waited = Duration::ZERO;
             loop {
                 std::thread::sleep(step);
@@ -114,7 +126,7 @@ impl Progress {
                 if !t.running {
                     return;
                 }
-                if waited >= TICK {
+                if waited >= every {
                     waited = Duration::ZERO;
                     if let Some(line) = &t.line {
                         eprintln!("{line}");

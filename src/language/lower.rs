@@ -1327,7 +1327,7 @@ impl<'s> Lowerer<'s> {
                     );
                     return None;
                 }
-                Some(v)
+                Some(dim.read_position(inner.as_str()).unwrap_or(v))
             }
             _ => {
                 let name = self.name(inner.clone());

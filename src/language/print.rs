@@ -170,7 +170,7 @@ pub fn value(d: &Dimension, v: f64) -> String {
     }
     match d.term_at(v) {
         Some(t) => quote_name(&t.name),
-        None => num(v),
+        None => d.position_text(v),
     }
 }
 

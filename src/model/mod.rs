@@ -6,6 +6,7 @@
 
 mod dimension;
 mod environment;
+mod position;
 mod quality;
 mod rule;
 pub(crate) mod rulebase;

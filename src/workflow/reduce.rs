@@ -42,6 +42,35 @@ pub struct Reduced {
     pub log_path: PathBuf,
 }
 
+impl Reduced {
+    /// Why the result is not a finished reduction that holds, if it is not: nothing built
+    /// did as well as the input (the result is the input), or the result does not hold on
+    /// the held-out starts ([`Report::validation`]). `friq reduce` and `extract` exit 1 on
+    /// the second; Python warns on both.
+    ///
+    /// ```
+    /// # use friq::{ReduceConfig, Strategy};
+    /// # use friq::workflow::{self, Silent};
+    /// # let dir = tempfile::tempdir()?;
+    /// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+    /// let config = ReduceConfig::from_rulebase(&rb)?;
+    /// let out = dir.path().join("reduced.frb");
+    /// let reduced = workflow::reduce_to_file(&rb, Strategy::MinQ, &config, &out, &Silent)?;
+    /// assert_eq!(reduced.shortfall(), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn shortfall(&self) -> Option<String> {
+        if self.report.kept_input() {
+            return Some(
+                "no rule-base it built did as well as the input: the result is the input, unchanged"
+                    .into(),
+            );
+        }
+        let v = self.report.validation.as_ref().filter(|v| !v.held)?;
+        Some(super::validation::verdict(v))
+    }
+}
+
 /// Reduce `rb` with `strategy`, running greedy episodes of its environment, then write the
 /// result to `out` and its trial log to `OUT.reduce.csv` ([`logs::reduction_log_path`]).
 ///

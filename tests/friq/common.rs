@@ -51,12 +51,14 @@ pub fn images(report: &str) -> Vec<String> {
         .collect()
 }
 
-/// What `friq train SEED -o DIR/out.frb` did when Ctrl-C came after its first milestone line
-/// ([`train_until_ctrl_c`]).
+/// What a command did when Ctrl-C came after a line of its standard error ([`until_ctrl_c`];
+/// [`train_until_ctrl_c`]: `friq train SEED -o DIR/out.frb` after its first milestone line).
 pub struct Interrupted {
     /// Its exit code.
     pub code: Option<i32>,
-    /// Its standard error after the milestone line.
+    /// Its standard error up to the line it waited for (the last).
+    pub before: Vec<String>,
+    /// Its standard error after that line.
     pub rest: Vec<String>,
     /// The folder of `out.frb` and `out.log.csv`.
     pub dir: tempfile::TempDir,
@@ -66,30 +68,48 @@ pub struct Interrupted {
 /// milestone line: to friq alone, or (`group`) to friq's whole process group, as a terminal
 /// does.
 pub fn train_until_ctrl_c(seed: &Path, group: bool) -> Interrupted {
-    use std::io::{BufRead, BufReader};
-    use std::os::unix::process::CommandExt;
-    use std::process::{Command, Stdio};
     let dir = tempfile::tempdir().unwrap();
-    let mut command = Command::new(env!("CARGO_BIN_EXE_friq"));
+    let out = dir.path().join("out.frb");
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_friq"));
     command
         .arg("train")
         .arg(seed)
         .arg("-o")
-        .arg(dir.path().join("out.frb"))
+        .arg(out)
         // success_above that no reward reaches: the stop test never holds.
-        .args(["--set", "success_above=1e300", "--max-episodes", "1000000"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+        .args(["--set", "success_above=1e300", "--max-episodes", "1000000"]);
+    until_ctrl_c(command, "episode 1:", group, dir)
+}
+
+/// Run `command` (whose outputs go into `dir`) until its standard error shows a line starting
+/// with `first`, then send SIGINT to it alone or (`group`) to its whole process group.
+pub fn until_ctrl_c(
+    mut command: std::process::Command,
+    first: &str,
+    group: bool,
+    dir: tempfile::TempDir,
+) -> Interrupted {
+    use std::io::{BufRead, BufReader};
+    use std::os::unix::process::CommandExt;
+    use std::process::{Command, Stdio};
+    command.stdout(Stdio::null()).stderr(Stdio::piped());
     if group {
         command.process_group(0);
     }
     let mut child = command.spawn().unwrap();
     let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
-    lines
-        .by_ref()
-        .map(|l| l.unwrap())
-        .find(|l| l.starts_with("episode 1:"))
-        .expect("a first milestone line on a pipe");
+    let mut before = Vec::new();
+    for line in lines.by_ref().map(|l| l.unwrap()) {
+        let found = line.starts_with(first);
+        before.push(line);
+        if found {
+            break;
+        }
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "it ended before a line starting with `{first}`: {before:?}"
+    );
     let target = match group {
         true => format!("-{}", child.id()),
         false => child.id().to_string(),
@@ -102,6 +122,7 @@ pub fn train_until_ctrl_c(seed: &Path, group: bool) -> Interrupted {
     let rest = lines.map(|l| l.unwrap()).collect();
     Interrupted {
         code: child.wait().unwrap().code(),
+        before,
         rest,
         dir,
     }

@@ -164,6 +164,164 @@ fn every_reference_grid_warning_holds_in_a_training_run() {
     }
 }
 
+/// One step of a trace: the observation and the state it was quantised to.
+type Step = (Vec<f64>, Vec<f64>);
+
+/// A training run of `text` (`episodes` episodes), then one greedy episode of what it learned
+/// with `friq run --trace`: every step's observation and the state it was quantised to
+/// (without the first step, which the reference takes unquantised, Q6), and the warnings
+/// `check` gives on `text`.
+fn visited(text: &str, episodes: &str) -> (Vec<Step>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let seed = dir.path().join("seed.frb");
+    std::fs::write(&seed, text).unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_owned();
+    let checked = friq_ok(&["check", &path("seed.frb")]);
+    let train = ["train", &path("seed.frb"), "-o", &path("learned.frb")];
+    let o = friq(&[&train[..], &["--max-episodes", episodes, "--quiet"]].concat());
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
+    let run = ["run", &path("learned.frb"), "--trace", &path("trace.csv")];
+    let o = friq(&run);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
+    let dims = parse(text).states.len();
+    let trace = std::fs::read_to_string(dir.path().join("trace.csv")).unwrap();
+    let rows = trace.lines().skip(1).map(|line| {
+        let v: Vec<f64> = line.split(',').map(|f| f.parse().unwrap()).collect();
+        (v[2..2 + dims].to_vec(), v[2 + dims..2 + 2 * dims].to_vec())
+    });
+    (rows.skip(1).collect(), stderr(&checked))
+}
+
+/// The file's own grid of `text` (its terms and `resolution` lattice, docs/friq-spec.md 9).
+fn file_grid(text: &str) -> friq::env::FileGrid {
+    let rb = parse(text);
+    let grids: Vec<friq::env::StateGrid> = rb
+        .states
+        .iter()
+        .map(|d| friq::env::StateGrid {
+            values: d.grid(),
+            step: d.grid_step().unwrap(),
+        })
+        .collect();
+    friq::env::FileGrid::new("test", &grids).unwrap()
+}
+
+/// How many visited states the file's grid would quantise otherwise in dimension `dim`.
+fn off_the_file_grid(text: &str, steps: &[Step], dim: usize) -> usize {
+    let grid = file_grid(text);
+    let mut snapped = vec![0.0; grid.dims()];
+    steps
+        .iter()
+        .filter(|(obs, quantised)| {
+            grid.quantise(obs, &mut snapped);
+            snapped[dim].to_bits() != quantised[dim].to_bits()
+        })
+        .count()
+}
+
+/// Issue 24 item 8, spec 4.2's warnings (mountain car, `compat = reference`): where `check`
+/// says the reference quantiser does not quantise onto a dimension's grid, a training run's
+/// states land elsewhere than the file's grid puts them; on the shipped seed, which gets no
+/// such warning, every state lands where the file's grid puts it.
+#[test]
+fn every_spec_42_grid_warning_holds_in_a_training_run() {
+    let seed = seed_text("mountaincar.frb");
+    let (steps, warnings) = visited(&seed, "30");
+    assert!(!warnings.contains("does not quantise"), "{warnings}");
+    assert!(steps.len() > 50, "{} steps", steps.len());
+    for dim in 0..2 {
+        assert_eq!(off_the_file_grid(&seed, &steps, dim), 0, "dimension {dim}");
+    }
+    let position = parse(&seed).states[0].clone();
+    let moved = &position.terms[2];
+    let uneven = seed.replacen(
+        &format!("= {}", friq::unstable::number::format(moved.value)),
+        &format!("= {}", friq::unstable::number::format(moved.value + 0.05)),
+        1,
+    );
+    assert_ne!(uneven, seed);
+    let (steps, warnings) = visited(&uneven, "30");
+    let header = format!("does not quantise onto the grid of `{}`", position.name);
+    assert!(warnings.contains(&header), "{warnings}");
+    assert!(
+        warnings.contains("observations land on other terms than the nearest"),
+        "{warnings}"
+    );
+    assert!(
+        off_the_file_grid(&uneven, &steps, 0) > 0,
+        "the run agrees with the file's grid"
+    );
+}
+
+/// Issue 24 item 8, the lattice warning (`compat = clean`): a term moved off the `resolution`
+/// lattice is "a grid point of its own between lattice points": a training run's states
+/// land on it and on the lattice point it left, which is no term any more.
+#[test]
+fn the_off_lattice_warning_holds_in_a_training_run() {
+    let seed = seed_text("cartpole-robust.frb");
+    let little_left = "term \"little left\" = -0.0524";
+    assert!(seed.contains(little_left));
+    let text = seed.replace(little_left, "term \"little left\" = -0.07");
+    let (steps, warnings) = visited(&text, "40");
+    assert!(
+        warnings.contains(
+            "term `little left` = -0.07 is not on the lattice of `resolution` 0.0524 steps"
+        ),
+        "{warnings}"
+    );
+    assert!(warnings.contains("so this term is a grid point of its own between lattice points"));
+    let pole: Vec<f64> = steps.iter().map(|(_, q)| q[2]).collect();
+    let lattice = -0.2094 + 3.0 * 0.0524;
+    assert!(pole.contains(&-0.07), "no state at the term: {pole:?}");
+    assert!(
+        pole.contains(&lattice),
+        "no state at the lattice point {lattice}: {pole:?}"
+    );
+    assert!(pole.iter().all(|&v| v != -0.0524), "{pole:?}");
+}
+
+/// Issue 24 item 8, the duplicate-rule warning: at their position `compat = reference`
+/// answers with the first of the two rules and `compat = clean` with their mean.
+#[test]
+fn the_duplicate_rule_warning_says_how_they_answer() {
+    let seed = seed_text("cartpole.frb");
+    let first = seed
+        .lines()
+        .find(|l| l.trim_start().starts_with("if "))
+        .unwrap()
+        .to_owned();
+    let rb = parse(&seed);
+    let rule = rb.rules[0].clone();
+    let again = first.replace(
+        &format!("(q = {})", friq::unstable::number::format(rule.q)),
+        &format!("(q = {})", friq::unstable::number::format(rule.q + 10.0)),
+    );
+    assert_ne!(again, first);
+    let text = seed.replacen(&first, &format!("{first}\n{again}"), 1);
+    let mean = (rule.q + (rule.q + 10.0)) / 2.0;
+    for (compat, expected) in [("reference", rule.q), ("clean", mean)] {
+        let text = text.replace("compat = reference", &format!("compat = {compat}"));
+        let (twice, warnings) = friq::parse_with_warnings(&friq::Source::new("twice.frb", text))
+            .unwrap_or_else(|d| panic!("{d:#}"));
+        let note = warnings
+            .iter()
+            .map(|w| format!("{w:#}"))
+            .collect::<String>();
+        assert!(
+            note.contains("duplicate rule: the same conditions and action as rule 1"),
+            "{note}"
+        );
+        assert!(note.contains("`compat = reference` answers with the first of them and `compat = clean` the mean of them"), "{note}");
+        let engine = friq::inference::Interpolator::new(&twice, Default::default()).unwrap();
+        let point = [&rule.states[..], &[rule.action]].concat();
+        let q = engine.q_at(&point, &mut engine.workspace()).unwrap();
+        assert!(
+            (q - expected).abs() < 1e-9,
+            "{compat}: q {q}, not {expected}"
+        );
+    }
+}
+
 #[test]
 fn start_lines_round_trip_and_are_checked() {
     let text = seed_text("mountaincar.frb").replace(

@@ -6,7 +6,7 @@
 use friq::model::{Compat, Rule};
 use friq::unstable::reduce;
 use friq::workflow::EpisodeOutcome;
-use friq::workflow::reduction::{Criteria, Outcome};
+use friq::workflow::reduction::{Criteria, Outcome, Progress, Stage};
 use friq::{ReduceConfig, Strategy};
 
 use crate::cli::friq_ok;
@@ -148,6 +148,114 @@ fn without_a_target_the_inputs_success_rate_counts_as_solved() {
         .collect();
     assert_eq!(found, GOOD[..2].to_vec());
     assert_eq!(report.after.successes(), 2);
+}
+
+/// The fake task of [`input`] where only a rule of q 3 succeeds: forward selection builds its
+/// rules with q = ±L (5), so nothing it builds does as well as an input holding one.
+fn needs_q_three(rules: &[Rule]) -> Outcome {
+    let ok = rules.iter().any(|r| r.q == 3.0);
+    let reward = if ok { 1.0 } else { -1.0 };
+    let episode = EpisodeOutcome {
+        steps: 10,
+        reward,
+        success: ok,
+    };
+    Outcome::over(&[episode; 3]).expect("three episodes")
+}
+
+/// Issue 24 item 7: when nothing built does as well, the result is the input, the report says
+/// so (`kept_input`, which the command line and Python turn into words), and the trial log
+/// ends on the result: its last row is the input's size and outcome.
+#[test]
+fn when_nothing_built_does_as_well_the_input_is_kept_and_the_log_ends_on_it() {
+    let mut rules = input(None);
+    rules[0].q = 3.0;
+    let oracle = needs_q_three;
+    let report = reduce::run(
+        &rules,
+        Strategy::ForwardSelection,
+        &config(None),
+        &oracle,
+        None,
+    )
+    .unwrap();
+    assert!(report.kept_input());
+    assert_eq!(report.result.to_rules(), rules);
+    assert_eq!(report.after, report.before);
+    let last = report.trials.last().unwrap();
+    assert!(report.trials.len() > 1, "{:?}", report.trials);
+    assert_eq!(
+        (last.rules, last.outcome),
+        (rules.len(), Some(report.after))
+    );
+}
+
+/// Tells of progress and stops once it has been told `after` times.
+struct StopAfter {
+    after: usize,
+    seen: std::sync::Mutex<Vec<Progress>>,
+}
+
+impl reduce::TrialObserver for StopAfter {
+    fn progress(&self, p: &Progress) {
+        self.seen.lock().unwrap().push(*p);
+    }
+    fn stop_requested(&self) -> bool {
+        self.seen.lock().unwrap().len() >= self.after
+    }
+}
+
+fn observed(after: usize) -> (friq::workflow::reduction::Report, Vec<Progress>) {
+    let observer = StopAfter {
+        after,
+        seen: Default::default(),
+    };
+    let oracle = fake;
+    let rules = input(None);
+    let config = config(Some(1.0));
+    let report = reduce::run(
+        &rules,
+        Strategy::ForwardSelection,
+        &config,
+        &oracle,
+        Some(&observer),
+    )
+    .unwrap();
+    (report, observer.seen.into_inner().unwrap())
+}
+
+/// Issue 24 item 7: forward selection tells its observer how far it got after every candidate
+/// (round, candidates, judgements, the best so far), and a stop request ends it within one
+/// candidate per worker thread.
+#[test]
+fn forward_selection_tells_its_progress_and_stops_within_a_candidate() {
+    let (report, seen) = observed(usize::MAX);
+    assert!(!report.stopped());
+    let judging = |p: &&Progress| p.stage != Stage::Validating;
+    assert!(
+        seen.iter().filter(judging).all(|p| p.judged >= 1),
+        "{seen:?}"
+    );
+    assert!(seen.iter().all(|p| p.candidates >= 1), "{seen:?}");
+    assert!(
+        seen.windows(2).all(|w| w[0].round <= w[1].round),
+        "{seen:?}"
+    );
+    let best = seen
+        .iter()
+        .filter_map(|p| p.best)
+        .next_back()
+        .expect("a best so far");
+    assert!(best.successes() >= 1, "{best:?}");
+    let total = seen.len();
+    let (stopped, told) = observed(2);
+    assert!(stopped.stopped());
+    let threads = rayon::current_num_threads();
+    assert!(
+        told.len() <= 2 + threads && told.len() < total,
+        "{} of {total}",
+        told.len()
+    );
 }
 
 #[test]

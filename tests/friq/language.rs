@@ -306,3 +306,69 @@ fn units_round_trip_and_head_the_table_columns() {
     assert!(err.contains("`unit` is given twice"), "{err}");
     assert!(err.contains("twice.frb:"), "{err}");
 }
+
+/// Issue 24 item 9: a rule position learning inserts between two grid values (3.7: `lo +
+/// |hi - lo|/2` in f64, -0.4 and -0.2 give -0.30000000000000004) is written as the value it
+/// stands for (`-0.3`) and read back as the very same double, for every midpoint learning can
+/// insert in every dimension of the shipped seeds and the tank example; a number off the tree
+/// reads as written, and a double near a midpoint but not it keeps its own bits.
+#[test]
+fn midpoint_positions_print_as_the_grid_value_and_read_back_bit_for_bit() {
+    let mut rb = load(&root().join("examples/tank/tank.frb"));
+    let noisy: f64 = -0.4 + (-0.2f64 - -0.4) / 2.0;
+    assert_eq!(noisy.to_bits(), (-0.30000000000000004f64).to_bits());
+    rb.rules = vec![friq::model::Rule::new(vec![noisy, 0.25], 0.5, 1.0)];
+    let text = print(&rb);
+    let line = "if error is -0.3 and valve is 0.25 then halve";
+    assert!(text.contains(line), "{text}");
+    let back = parse_str("tank.frb", &text).unwrap_or_else(|d| panic!("{d:#}"));
+    assert_eq!(back.rules[0].states[0].to_bits(), noisy.to_bits());
+    let off = text.replace(line, "if error is -0.31 and valve is 0.25 then halve");
+    let back = parse_str("tank.frb", &off).unwrap_or_else(|d| panic!("{d:#}"));
+    assert_eq!(back.rules[0].states[0], -0.31);
+    // The double of `-0.3` itself (one ulp from the midpoint) keeps its bits too.
+    rb.rules[0].states[0] = -0.3;
+    let back = parse_str("tank.frb", &print(&rb)).unwrap_or_else(|d| panic!("{d:#}"));
+    assert_eq!(back.rules[0].states[0].to_bits(), (-0.3f64).to_bits());
+    let seeds = shipped_rulebases()
+        .into_iter()
+        .chain([root().join("examples/tank/tank.frb")]);
+    let mut points = 0;
+    for path in seeds {
+        let rb = load(&path);
+        for d in rb.states.iter().chain([&rb.action]) {
+            for v in midpoints(&d.grid(), d.grid_step().unwrap_or(f64::NAN)) {
+                let written = d.position_text(v);
+                let read = d.read_position(&written).unwrap();
+                assert_eq!(
+                    read.to_bits(),
+                    v.to_bits(),
+                    "{}: `{}` {v} as {written}",
+                    path.display(),
+                    d.name
+                );
+                assert!(
+                    written.len() <= friq::unstable::number::format(v).len(),
+                    "{written}"
+                );
+                points += 1;
+            }
+        }
+    }
+    assert!(points > 20, "{points} midpoints");
+}
+
+/// Every midpoint docs/friq-spec.md 3.7 can insert into `grid` with step `step`.
+fn midpoints(grid: &[f64], step: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut gaps: Vec<(f64, f64)> = grid.windows(2).map(|w| (w[0], w[1])).collect();
+    while let Some((lo, hi)) = gaps.pop() {
+        let gap = (hi - lo).abs();
+        if step <= gap / 2.0 {
+            let mid = lo + gap / 2.0;
+            out.push(mid);
+            gaps.extend([(lo, mid), (mid, hi)]);
+        }
+    }
+    out
+}

@@ -351,10 +351,9 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-#[test]
-fn the_corridor_seed_learns_and_extracts() {
-    // The shipped files, with `$FRIQ_PYTHON` for `python3` (quoted: it may be any path).
-    let tmp = tempfile::tempdir().unwrap();
+/// The shipped corridor seed and script in `dir`, with `$FRIQ_PYTHON` for `python3` (quoted:
+/// it may be any path); the script's path.
+fn corridor_in(dir: &std::path::Path) -> PathBuf {
     let examples = root().join("examples/envs");
     let seed = std::fs::read_to_string(examples.join("corridor.frb")).unwrap();
     let line = r#"environment process "python3 corridor.py""#;
@@ -364,9 +363,16 @@ fn the_corridor_seed_learns_and_extracts() {
         line,
         &format!(r#"environment process "'{python}' corridor.py""#),
     );
-    std::fs::write(tmp.path().join("corridor.frb"), seed).unwrap();
+    std::fs::write(dir.join("corridor.frb"), seed).unwrap();
     let script = examples.join("corridor.py");
-    std::fs::copy(&script, tmp.path().join("corridor.py")).unwrap();
+    std::fs::copy(&script, dir.join("corridor.py")).unwrap();
+    script
+}
+
+#[test]
+fn the_corridor_seed_learns_and_extracts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = corridor_in(tmp.path());
     let out = friq_in(tmp.path(), &["extract", "corridor.frb", "-o", "out"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let summary = text(&out.stdout);
@@ -585,8 +591,8 @@ fn a_process_environment_s_threshold_decides_solved() {
 }
 
 /// Issue 24 item 12: the guide's tank (examples/tank) checks as docs/your-own-problem.md
-/// shows, and learns over the process protocol (a few episodes here; the guide pastes a
-/// whole `extract`).
+/// shows, and learns over the process protocol (20 episodes here; the guide pastes a whole
+/// `extract`).
 #[test]
 fn the_guides_tank_example_checks_and_learns() {
     let guide = std::fs::read_to_string(root().join("docs/your-own-problem.md")).unwrap();
@@ -603,7 +609,7 @@ fn the_guides_tank_example_checks_and_learns() {
         "train",
         "examples/tank/tank.frb",
         "--max-episodes",
-        "3",
+        "20",
         "-o",
     ];
     let o = friq_in(&root(), &[&args[..], &[out.to_str().unwrap()]].concat());
@@ -611,6 +617,42 @@ fn the_guides_tank_example_checks_and_learns() {
     assert!(matches!(o.status.code(), Some(0 | 1)), "{err}");
     let learned = crate::common::load(&out);
     assert!(learned.rules.len() > 8, "{} rules", learned.rules.len());
+    // Issue 24 item 9: the midpoints learning inserted between the sparse terms read as the
+    // grid (`error is -0.3`, not -0.30000000000000004), and the file is the learned rules
+    // bit for bit.
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rules: Vec<&str> = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("if "))
+        .collect();
+    let noisy = |l: &&&str| l.contains("000000000") || l.contains("999999999");
+    let conditions: Vec<&str> = rules
+        .iter()
+        .map(|l| l.split(" (q = ").next().unwrap())
+        .collect();
+    assert!(!conditions.iter().any(|l| noisy(&l)), "{conditions:?}");
+    let midpoints = learned
+        .rules
+        .iter()
+        .filter(|r| learned.states[0].term_at(r.states[0]).is_none());
+    assert!(
+        midpoints.count() > 0,
+        "no rule between the error's terms: {rules:?}"
+    );
+    let again = friq::parse_str("again", &friq::print(&learned)).unwrap();
+    let bits = |rb: &friq::RuleBase| -> Vec<Vec<u64>> {
+        rb.rules
+            .iter()
+            .map(|r| {
+                r.states
+                    .iter()
+                    .chain([&r.action, &r.q])
+                    .map(|v| v.to_bits())
+                    .collect()
+            })
+            .collect()
+    };
+    assert_eq!(bits(&again), bits(&learned));
 }
 
 /// Ctrl-C in a terminal signals the whole foreground process group: friq and, unless it
@@ -620,4 +662,55 @@ fn the_guides_tank_example_checks_and_learns() {
 fn ctrl_c_to_the_process_group_stops_train_on_a_process_environment_with_130() {
     let run = crate::common::train_until_ctrl_c(&root().join("examples/envs/corridor.frb"), true);
     run.assert_stopped_and_written();
+}
+
+/// A long forward selection on a process environment (issue 24 item 7): on a pipe it prints
+/// how far it got every `FRIQ_PROGRESS_SECONDS` (10 s by default), with the candidates and
+/// judgements so far; Ctrl-C to friq's process group stops it within a candidate, and it
+/// writes what was accepted, says so and exits 130.
+#[test]
+fn forward_selection_on_a_process_environment_shows_progress_and_stops_on_ctrl_c() {
+    let tmp = tempfile::tempdir().unwrap();
+    corridor_in(tmp.path());
+    let train = ["train", "corridor.frb", "-o", "learned.frb", "--quiet"];
+    let learned = friq_in(tmp.path(), &train);
+    assert!(
+        matches!(learned.status.code(), Some(0 | 1)),
+        "{}",
+        text(&learned.stderr)
+    );
+    let mut command = Command::new(env!("CARGO_BIN_EXE_friq"));
+    command
+        .current_dir(tmp.path())
+        .env("FRIQ_PROGRESS_SECONDS", "0.2")
+        .args(["reduce", "learned.frb", "--strategy", "forward-selection"])
+        // A mean reward no episode reaches: the search goes on until it is stopped.
+        .args([
+            "--set",
+            "reduction_episodes=50",
+            "--set",
+            "reduction_mean_above=1e9",
+        ])
+        .args(["-o", "reduced.frb"]);
+    let run = crate::common::until_ctrl_c(command, "round ", true, tmp);
+    let progress = run.before.last().unwrap();
+    assert!(
+        progress.starts_with("round 1, adding to 0 rules: ")
+            && progress.contains(" candidates, ")
+            && progress.contains(" judgements"),
+        "{progress}"
+    );
+    assert_eq!(run.code, Some(130), "{:?}\n{:?}", run.before, run.rest);
+    let said = run
+        .rest
+        .iter()
+        .any(|l| l.starts_with("interrupted: reduced.frb holds what was accepted"));
+    assert!(said, "{:?}", run.rest);
+    let reduced = crate::common::load(&run.dir.path().join("reduced.frb"));
+    assert!(
+        reduced.rules.len()
+            <= crate::common::load(&run.dir.path().join("learned.frb"))
+                .rules
+                .len()
+    );
 }
