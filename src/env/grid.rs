@@ -273,7 +273,10 @@ fn spec_42_ignored(dim: usize, g: &StateGrid) -> Option<Ignored> {
         return Some(Ignored {
             dim,
             term: Some(0),
-            reason: "the reference quantiser offsets observations by |first term| (docs/friq-spec.md 4.2), so with a positive first term they land one or more terms too high".to_owned(),
+            reason: format!(
+                "the reference quantiser counts `resolution` steps from -|first term| (docs/friq-spec.md 4.2), so with a positive first term an observation above it lands about {} steps higher than the nearest grid point (2·first term/`resolution`)",
+                crate::number::display_number(2.0 * first / g.step)
+            ),
         });
     }
     let term = g

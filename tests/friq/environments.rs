@@ -251,6 +251,39 @@ fn every_spec_42_grid_warning_holds_in_a_training_run() {
         off_the_file_grid(&uneven, &steps, 0) > 0,
         "the run agrees with the file's grid"
     );
+    // Every velocity term 0.084 higher (the universe up to 0.2): the first, 0.014, is
+    // positive, and states above it land 2·0.014/0.028 = 1 step high.
+    let shifted = shift_terms(&seed, "state velocity", 0.084).replace(
+        "universe -0.1 .. 0.1 step 0.005",
+        "universe -0.1 .. 0.2 step 0.005",
+    );
+    let (steps, warnings) = visited(&shifted, "30");
+    let header = "does not quantise onto the grid of `velocity`";
+    assert!(warnings.contains(header), "{warnings}");
+    let says = "so with a positive first term an observation above it lands about 1 steps higher";
+    assert!(warnings.contains(says), "{warnings}");
+    assert!(
+        off_the_file_grid(&shifted, &steps, 1) > 0,
+        "the run agrees with the file's grid"
+    );
+}
+
+/// `text` with every term value of the block that starts with `block` raised by `by`.
+fn shift_terms(text: &str, block: &str, by: f64) -> String {
+    let start = text.find(block).unwrap();
+    let end = start + text[start..].find("\n}").unwrap();
+    let shifted: Vec<String> = text[start..end]
+        .lines()
+        .map(|line| match line.split_once(" = ") {
+            Some((head, rest)) if line.trim_start().starts_with("term ") => {
+                let (value, tail) = rest.split_once(' ').unwrap_or((rest, ""));
+                let v = friq::unstable::number::parse(value).unwrap() + by;
+                format!("{head} = {} {tail}", friq::unstable::number::format(v))
+            }
+            _ => line.to_owned(),
+        })
+        .collect();
+    format!("{}{}{}", &text[..start], shifted.join("\n"), &text[end..])
 }
 
 /// Issue 24 item 8, the lattice warning (`compat = clean`): a term moved off the `resolution`
