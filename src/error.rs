@@ -68,7 +68,11 @@ pub enum ErrorKind {
 /// assert_eq!(format!("{mine:#}"), "error: `episodes` must be at least 1\n  = hint: give a positive number");
 /// ```
 #[derive(Debug, Clone)]
-pub struct Error {
+pub struct Error(Box<Inner>);
+
+/// An error's payload, boxed: a `Result<T, Error>` is a pointer wider than `T`.
+#[derive(Debug, Clone)]
+struct Inner {
     kind: ErrorKind,
     message: String,
     location: Option<Location>,
@@ -82,7 +86,7 @@ pub struct Error {
 impl Error {
     /// An error without a location.
     pub fn new(kind: ErrorKind, message: impl Into<String>) -> Error {
-        Error {
+        Error(Box::new(Inner {
             kind,
             message: message.into(),
             location: None,
@@ -90,57 +94,65 @@ impl Error {
             notes: Vec::new(),
             warning: false,
             source: None,
-        }
+        }))
+    }
+
+    /// The same error with `context` before its message (`context: message`): an error of a
+    /// stage seen from the caller, which knows what it was doing ("dimension `x`",
+    /// "episode 3, step 12").
+    pub fn within(mut self, context: impl std::fmt::Display) -> Error {
+        self.0.message = format!("{context}: {}", self.0.message);
+        self
     }
 
     /// Make this a warning: something worth a look that does not stop the input from being
     /// used. `{:#}` prints it as `warning:`.
     pub fn warning(mut self) -> Error {
-        self.warning = true;
+        self.0.warning = true;
         self
     }
 
     /// Whether this is a warning rather than an error.
     pub fn is_warning(&self) -> bool {
-        self.warning
+        self.0.warning
     }
 
     /// Attach the place the error points at.
     pub fn at(mut self, location: Location) -> Error {
-        self.location = Some(location);
+        self.0.location = Some(location);
         self
     }
 
     /// Attach a hint ("did you mean `right`?").
     pub fn hint(mut self, hint: impl Into<String>) -> Error {
-        self.hint = Some(hint.into());
+        self.0.hint = Some(hint.into());
         self
     }
 
     /// Attach a note, optionally pointing at another place ("first given here").
     pub fn note(mut self, location: Option<Location>, note: impl Into<String>) -> Error {
-        self.notes.push((location, note.into()));
+        self.0.notes.push((location, note.into()));
         self
     }
 
     /// The kind.
     pub fn kind(&self) -> ErrorKind {
-        self.kind
+        self.0.kind
     }
 
     /// The one-line message, without location.
     pub fn message(&self) -> &str {
-        &self.message
+        &self.0.message
     }
 
     /// The location, if any.
     pub fn location(&self) -> Option<&Location> {
-        self.location.as_ref()
+        self.0.location.as_ref()
     }
 
     /// The hint, if any.
     pub fn hint_text(&self) -> Option<&str> {
-        self.hint.as_deref()
+        self.0.hint.as_deref()
     }
 
     /// An I/O error on a path.
@@ -152,21 +164,21 @@ impl Error {
         if err.kind() == std::io::ErrorKind::NotFound {
             e = e.hint("check the path (relative paths start in the current directory)");
         }
-        e.source = Some(std::sync::Arc::new(err));
+        e.0.source = Some(std::sync::Arc::new(err));
         e
     }
 
     /// An [`ErrorKind::Io`] error with its own message, keeping the operating system's error.
     pub fn from_io(message: impl Into<String>, err: std::io::Error) -> Error {
         let mut e = Error::new(ErrorKind::Io, message);
-        e.source = Some(std::sync::Arc::new(err));
+        e.0.source = Some(std::sync::Arc::new(err));
         e
     }
 
     /// The kind of the operating system's error behind an io error
     /// ([`std::error::Error::source`] gives the error itself).
     pub fn io_kind(&self) -> Option<std::io::ErrorKind> {
-        self.source.as_ref().map(|e| e.kind())
+        self.0.source.as_ref().map(|e| e.kind())
     }
 }
 
@@ -214,24 +226,24 @@ fn excerpt(f: &mut fmt::Formatter<'_>, location: &Location) -> fmt::Result {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if !f.alternate() {
-            if let Some(loc) = &self.location {
+            if let Some(loc) = &self.0.location {
                 write!(f, "{}: ", loc.position())?;
             }
-            return f.write_str(&self.message);
+            return f.write_str(&self.0.message);
         }
-        let severity = if self.warning { "warning" } else { "error" };
-        write!(f, "{severity}: {}", self.message)?;
-        if let Some(loc) = &self.location {
+        let severity = if self.0.warning { "warning" } else { "error" };
+        write!(f, "{severity}: {}", self.0.message)?;
+        if let Some(loc) = &self.0.location {
             writeln!(f)?;
             excerpt(f, loc)?;
         }
-        for (loc, note) in &self.notes {
+        for (loc, note) in &self.0.notes {
             write!(f, "\n  = note: {note}")?;
             if let Some(loc) = loc {
                 write!(f, " ({})", loc.position())?;
             }
         }
-        if let Some(hint) = &self.hint {
+        if let Some(hint) = &self.0.hint {
             write!(f, "\n  = hint: {hint}")?;
         }
         Ok(())
@@ -240,7 +252,8 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        self.source
+        self.0
+            .source
             .as_deref()
             .map(|e| e as &(dyn std::error::Error + 'static))
     }

@@ -29,12 +29,7 @@ pub enum EnginePath {
 
 /// The vague environment of one dimension.
 pub(crate) fn vague_env(d: &Dimension) -> Result<VagueEnv, Error> {
-    let err = |e: five::FiveError| {
-        Error::new(
-            ErrorKind::InvalidValue,
-            format!("dimension `{}`: {e}", d.name),
-        )
-    };
+    let err = |e: five::FiveError| Error::from(e).within(format_args!("dimension `{}`", d.name));
     let universe = match &d.universe {
         UniverseSpec::Range { min, max, step } => five::Universe::fixed_step(*min, *max, *step),
         UniverseSpec::Points(p) => five::Universe::from_points(p.clone()),
@@ -95,12 +90,8 @@ impl Interpolator {
             .dimensions()
             .map(vague_env)
             .collect::<Result<Vec<_>, _>>()?;
-        let err = |e: five::FiveError| {
-            Error::new(
-                ErrorKind::InvalidValue,
-                format!("rule-base `{}`: {e}", rb.name),
-            )
-        };
+        let err =
+            |e: five::FiveError| Error::from(e).within(format_args!("rule-base `{}`", rb.name));
         let mut engine = Engine::new(envs)
             .and_then(|e| e.with_power(rb.shepard_power()))
             .map_err(err)?;
@@ -239,7 +230,7 @@ pub(crate) fn exact_hit_policy(compat: crate::model::Compat) -> ExactHit {
 }
 
 fn query_error(e: five::FiveError) -> Error {
-    Error::new(ErrorKind::InvalidValue, format!("query: {e}"))
+    Error::from(e).within("query")
 }
 
 /// Values given by name for some of a rule-base's dimensions (`shift=1,pole=upright`).

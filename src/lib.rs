@@ -29,6 +29,7 @@
 #![doc = include_str!("../docs/library.md")]
 #![warn(missing_docs)]
 
+mod check;
 pub mod codegen;
 pub mod diff;
 pub mod env;
@@ -51,8 +52,9 @@ mod usage;
 mod vectors;
 pub mod workflow;
 
+pub use check::{load, load_with_warnings, parse, parse_str, parse_with_warnings};
 pub use error::{Diagnostics, Error, ErrorKind};
-pub use language::{load, load_with_warnings, parse, parse_str, parse_with_warnings, print};
+pub use language::print;
 pub use learn::LearnConfig;
 pub use model::rulebase::RuleBase;
 pub use reduce::{ReduceConfig, Strategy};

@@ -52,7 +52,7 @@ pub mod reduce {
 /// canonical form, and `--set` assignments.
 pub mod language {
     pub use crate::language::{
-        parse_assignment, print_fuzzy_set, print_position, print_rule, print_scaling,
+        parse_assignment_in, print_fuzzy_set, print_position, print_rule, print_scaling,
         print_universe, print_value, quote_name, quote_string,
     };
 }

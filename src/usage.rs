@@ -6,7 +6,7 @@
 //! friq counts how often each rule carries the largest weight at the action actually chosen:
 //! the rule that "decided" that step.
 
-use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::error::{Diagnostics, Error};
 use crate::five::{Hit, first_max};
 use crate::inference::{EnginePath, Interpolator};
 use crate::learn::{Backend, EpisodeOutcome, Evaluator, Problem};
@@ -68,7 +68,7 @@ fn accumulate(
             let hit = fi
                 .engine()
                 .normalized_weights(&point, &mut ws, &mut w)
-                .map_err(|e| Error::new(ErrorKind::InvalidValue, format!("usage: {e}")))?;
+                .map_err(|e| Error::from(e).within("usage"))?;
             for (u, x) in usage.weight.iter_mut().zip(&w) {
                 *u += x;
             }

@@ -48,6 +48,15 @@ pub fn run(args: Args) -> i32 {
     }
 }
 
+/// An error of code generation as one line naming the rule file, with its hint.
+fn in_file(e: &Error, file: &std::path::Path) -> Error {
+    let named = Error::new(e.kind(), format!("{}: {}", file.display(), e.message()));
+    match e.hint_text() {
+        Some(h) => named.hint(h),
+        None => named,
+    }
+}
+
 /// Generates the files and writes them into the output folder, each atomically.
 fn generate(args: &Args) -> Result<(), Diagnostics> {
     let names = Names::new(args.name.as_deref())?;
@@ -61,16 +70,8 @@ fn generate(args: &Args) -> Result<(), Diagnostics> {
     } else {
         Precision::Exact
     };
-    let files = codegen::generate(&rb, lang, precision, &names).map_err(|e| {
-        let located = Error::new(
-            e.kind(),
-            format!("{}: {}", args.file.display(), e.message()),
-        );
-        match e.hint_text() {
-            Some(h) => located.hint(h),
-            None => located,
-        }
-    })?;
+    let files = codegen::generate(&rb, lang, precision, &names)
+        .map_err(|d| Diagnostics(d.0.iter().map(|e| in_file(e, &args.file)).collect()))?;
     std::fs::create_dir_all(&args.output).map_err(|e| {
         Error::new(
             ErrorKind::Io,

@@ -150,7 +150,7 @@ pub(crate) fn parse_sets(
 ) -> Result<Vec<(friq::model::SettingName, friq::model::SettingValue)>, friq::Diagnostics> {
     let (ok, errors): (Vec<_>, Vec<_>) = sets
         .iter()
-        .map(|t| friq::workflow::parse_assignment(t))
+        .map(|t| friq::unstable::language::parse_assignment_in("--set", t, "--set alpha=0.5"))
         .partition(Result::is_ok);
     if errors.is_empty() {
         Ok(ok.into_iter().map(Result::unwrap).collect())

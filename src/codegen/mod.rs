@@ -24,7 +24,7 @@ pub(crate) mod single;
 pub(crate) use model::Controller;
 pub(crate) use power::Power;
 
-use crate::error::{Error, ErrorKind};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::RuleBase;
 
 /// The target language.
@@ -112,7 +112,7 @@ pub fn generate(
     lang: Lang,
     precision: Precision,
     names: &Names,
-) -> Result<Vec<File>, Error> {
+) -> Result<Vec<File>, Diagnostics> {
     let controller = Controller::new(rb)?;
     if precision == Precision::Single {
         let single = single::Single::new(rb)?;

@@ -1,7 +1,7 @@
 //! What a generated controller contains: every table and choice, taken from the FIVE engine
 //! friq itself builds for the rule-base, so the emitters only print.
 
-use crate::error::{Error, ErrorKind};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::{DONT_CARE, ExactHit, SnapPath, VeMode};
 use crate::inference::{EnginePath, Interpolator};
 use crate::model::RuleBase;
@@ -65,13 +65,14 @@ impl Controller {
     /// # Errors
     /// A rule-base FIVE cannot load, one without rules or state dimensions, or an environment
     /// without a known quantiser (or whose learning settings are incomplete).
-    pub fn new(rb: &RuleBase) -> Result<Controller, Error> {
+    pub fn new(rb: &RuleBase) -> Result<Controller, Diagnostics> {
         if rb.rules.is_empty() {
             return Err(Error::new(
                 ErrorKind::InvalidValue,
                 format!("rule-base `{}` has no rules to generate code from", rb.name),
             )
-            .hint("add rules, or train the rule-base first (`friq train`)"));
+            .hint("add rules, or train the rule-base first (`friq train`)")
+            .into());
         }
         if rb.states.is_empty() {
             return Err(Error::new(
@@ -81,7 +82,8 @@ impl Controller {
                     rb.name
                 ),
             )
-            .hint("add a `state` block"));
+            .hint("add a `state` block")
+            .into());
         }
         let fi = Interpolator::new(rb, EnginePath::Auto)?;
         let engine = fi.engine();
@@ -182,6 +184,6 @@ mod tests {
         assert_eq!(Controller::new(&rb).unwrap().exact_hit, ExactHit::Mean);
         rb.rules.clear();
         let e = Controller::new(&rb).unwrap_err();
-        assert!(e.message().contains("has no rules"), "{}", e.message());
+        assert!(e.to_string().contains("has no rules"), "{e}");
     }
 }

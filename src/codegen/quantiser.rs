@@ -8,7 +8,7 @@
 use std::f64::consts::PI;
 
 use crate::env::{self, StateGrid};
-use crate::error::{Error, ErrorKind};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::learn::Problem;
 use crate::model::RuleBase;
 
@@ -48,9 +48,8 @@ impl Quantisation {
     ///
     /// # Errors
     /// An environment friq does not know, or grids it cannot use.
-    pub fn of(rb: &RuleBase) -> Result<Quantisation, Error> {
-        let quantiser = env::Quantiser::of(rb)
-            .map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
+    pub fn of(rb: &RuleBase) -> Result<Quantisation, Diagnostics> {
+        let quantiser = env::Quantiser::of(rb)?;
         Ok(Quantisation(match &quantiser {
             env::Quantiser::Grid(grid) => {
                 (0..grid.dims()).map(|k| Rule::Snap(grid.axis(k))).collect()
@@ -61,7 +60,7 @@ impl Quantisation {
 }
 
 /// The reference quantiser of one of the paper's benchmarks (spec 4.1, 4.2).
-fn reference(name: &str, rb: &RuleBase) -> Result<Vec<Rule>, Error> {
+fn reference(name: &str, rb: &RuleBase) -> Result<Vec<Rule>, Diagnostics> {
     Ok(match name {
         env::cartpole::NAME => vec![
             Rule::Sign,
@@ -74,15 +73,15 @@ fn reference(name: &str, rb: &RuleBase) -> Result<Vec<Rule>, Error> {
             Rule::Sign,
         ],
         env::mountaincar::NAME | env::acrobot::NAME => {
-            let problem =
-                Problem::new(rb).map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
+            let problem = Problem::new(rb)?;
             problem.grids().iter().cloned().map(Rule::Grid).collect()
         }
         other => {
             return Err(Error::new(
                 ErrorKind::InvalidValue,
                 format!("no quantiser for environment `{other}` in code generation"),
-            ));
+            )
+            .into());
         }
     })
 }

@@ -210,6 +210,44 @@ pub enum EnvError {
     External(String),
 }
 
+impl EnvError {
+    /// The kind of friq error this is: the one table from the environments' errors to
+    /// [`ErrorKind`](crate::ErrorKind)s.
+    pub fn kind(&self) -> crate::ErrorKind {
+        use crate::ErrorKind;
+        match self {
+            EnvError::UnknownName { .. } => ErrorKind::UnknownName,
+            EnvError::DimensionMismatch { .. }
+            | EnvError::ActionOutOfRange { .. }
+            | EnvError::NotAnActionIndex { .. }
+            | EnvError::InvalidGrid { .. } => ErrorKind::InvalidValue,
+            EnvError::ResetNeeded { .. } | EnvError::Process(_) | EnvError::External(_) => {
+                ErrorKind::Environment
+            }
+        }
+    }
+}
+
+/// An environment's error as a friq error of its [kind](EnvError::kind), with the
+/// environment's hint; the caller adds where it happened with
+/// [`Error::within`](crate::Error::within).
+impl From<EnvError> for crate::Error {
+    fn from(e: EnvError) -> crate::Error {
+        let err = crate::Error::new(e.kind(), e.to_string());
+        match e.hint() {
+            Some(h) => err.hint(h),
+            None => err,
+        }
+    }
+}
+
+/// A process environment's error as a friq error (through [`EnvError::Process`]).
+impl From<process::ProcessError> for crate::Error {
+    fn from(e: process::ProcessError) -> crate::Error {
+        EnvError::from(e).into()
+    }
+}
+
 impl From<process::ProcessError> for EnvError {
     fn from(e: process::ProcessError) -> EnvError {
         EnvError::Process(Box::new(e))

@@ -257,7 +257,7 @@ impl Document {
     pub fn into_rulebase(self, name: &str) -> Result<RuleBase, Diagnostics> {
         let rb = self.to_model(name)?;
         let text = language::print(&rb);
-        language::parse_str(&format!("{name} (as .frb)"), &text)
+        crate::check::parse_str(&format!("{name} (as .frb)"), &text)
     }
 
     fn to_model(&self, name: &str) -> Result<RuleBase, Diagnostics> {

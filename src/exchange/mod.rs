@@ -66,7 +66,7 @@ pub fn import(
             })?;
             let rb = table::read(name, text, seed)?;
             // Through the language again, so a table gets every check a rule file gets.
-            return language::parse_str(&format!("{name} (as .frb)"), &language::print(&rb));
+            return crate::check::parse_str(&format!("{name} (as .frb)"), &language::print(&rb));
         }
         Format::Yaml => serde_saphyr::from_str(text).map_err(|e| {
             let at = e

@@ -1,13 +1,13 @@
 //! Errors of the FIVE engine: every fallible constructor and every public entry point that
 //! takes caller-sized slices returns [`FiveError`].
 
-use thiserror::Error;
+use crate::error::{Error, ErrorKind};
 
 /// Largest universe [`crate::five::Universe::fixed_step`] will build (number of points).
 pub const MAX_UNIVERSE_LEN: usize = 1 << 26;
 
 /// What went wrong when building or querying a FIVE engine.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FiveError {
     /// A fixed-step universe needs a positive, finite step.
     #[error("universe step must be positive and finite, got {0}")]
@@ -175,4 +175,45 @@ pub enum FiveError {
         /// Weights given.
         got: usize,
     },
+}
+
+impl FiveError {
+    /// The kind of friq error this is: the one table from FIVE's errors to [`ErrorKind`]s.
+    pub fn kind(&self) -> ErrorKind {
+        use FiveError::*;
+        match self {
+            NonFinitePoint { .. } | NonFinitePosition(_) | InfiniteAntecedent { .. } => {
+                ErrorKind::NonFinite
+            }
+            UnsortedPoints { .. } => ErrorKind::OutOfOrder,
+            EmptyUniverse | EmptyScaling | NoDimensions | EmptyActionSet => ErrorKind::Missing,
+            InvalidStep(_)
+            | InvalidBounds { .. }
+            | UniverseTooLarge(_)
+            | InvalidSteepness(_)
+            | InvalidConstantSteepness(_)
+            | InvalidTriangle { .. }
+            | InvalidTrapezoid { .. }
+            | InvalidNonlinearCoefficient(_)
+            | SampleCountMismatch { .. }
+            | InvalidSample { .. }
+            | MergeLengthMismatch { .. }
+            | InvalidPower(_)
+            | PowerTooLarge { .. }
+            | FastPathUnavailable(_)
+            | DimensionMismatch { .. }
+            | RuleOutOfRange { .. }
+            | DimensionOutOfRange { .. }
+            | ForeignInput(_)
+            | WeightCountMismatch { .. } => ErrorKind::InvalidValue,
+        }
+    }
+}
+
+/// A FIVE error as a friq error of its [kind](FiveError::kind); the caller adds what it was
+/// doing with [`Error::within`].
+impl From<FiveError> for Error {
+    fn from(e: FiveError) -> Error {
+        Error::new(e.kind(), e.to_string())
+    }
 }

@@ -1,7 +1,10 @@
 //! Lowering: pest pairs to the typed model, one function per grammar rule.
 //!
 //! Semantic errors are built from the pairs' spans, so they look exactly like syntax errors.
-//! Lowering goes on after an error, collecting every error of the file.
+//! Lowering goes on after an error, collecting every error of the file. What the text alone
+//! decides is checked here (names, order, ranges, quality words); what needs the environments
+//! or learning (does the file fit its environment, is its Shepard power usable) is checked in
+//! `crate::check`, which locates its errors with the [`Spans`] lowering records.
 
 use pest::iterators::Pair;
 use std::collections::HashMap;
@@ -9,21 +12,58 @@ use std::sync::Arc;
 
 use super::comments::CommentIndex;
 use super::print::quote_name;
-use super::syntax::Rule as G;
-use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_joined, list_words};
+use super::syntax::Rule as Grammar;
+use crate::error::{Error, ErrorKind, did_you_mean, list_joined, list_words};
 use crate::model::{
-    Compat, Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
+    Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
     SettingName, SettingValue, Settings, Start, Term, UniverseSpec,
 };
 use crate::number;
 use crate::source::{Location, Source};
 
-/// Lower a parsed `file` pair into a rule-base, or every error found.
-/// Warnings come with the rule-base: they do not stop it from being used.
-pub fn file(
-    source: &Arc<Source>,
-    pair: Pair<'_, G>,
-) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
+/// Where the items the checks of `crate::check` point at stand in the source.
+#[derive(Debug, Clone)]
+pub struct Spans {
+    /// The header (`rulebase NAME ...`), where an error about the whole file points.
+    pub header: Location,
+    /// The target of the `environment` line (`cartpole`, `process "..."`).
+    pub environment: Option<Location>,
+    /// Where each setting's value is written.
+    pub settings: Vec<(SettingName, Location)>,
+    /// The state dimensions, in order.
+    pub states: Vec<DimensionSpans>,
+    /// The action dimension, when the file declares one.
+    pub action: Option<DimensionSpans>,
+}
+
+/// A dimension's name and terms in the source.
+#[derive(Debug, Clone)]
+pub struct DimensionSpans {
+    /// The dimension's name.
+    pub name: Location,
+    /// Its terms, in order.
+    pub terms: Vec<Location>,
+}
+
+/// What lowering makes of a file: the rule-base (when the file declares an action dimension)
+/// with the spans of its items, and the errors and warnings found so far, in the order found
+/// (`crate::check` adds its own and sorts them).
+#[derive(Debug)]
+pub struct Lowered {
+    /// The rule-base; `None` without an action dimension.
+    pub rulebase: Option<RuleBase>,
+    /// The `environment` line, also when there is no rule-base.
+    pub environment: Option<EnvironmentDecl>,
+    /// Where its items stand.
+    pub spans: Spans,
+    /// The errors, unsorted.
+    pub errors: Vec<Error>,
+    /// The warnings (duplicate rules).
+    pub warnings: Vec<Error>,
+}
+
+/// Lower a parsed `file` pair into a rule-base with its spans and every error found.
+pub fn file(source: &Arc<Source>, pair: Pair<'_, Grammar>) -> Lowered {
     let mut l = Lowerer {
         source,
         comments: CommentIndex::new(&source.text),
@@ -32,36 +72,39 @@ pub fn file(
         setting_locations: Vec::new(),
         misspelt_settings: Vec::new(),
     };
-    let rb = l.file(pair);
-    if l.errors.is_empty() {
-        let rb = rb.expect("a rule-base is built whenever no error was recorded");
-        Ok((rb, l.warnings))
-    } else {
-        l.errors
-            .sort_by_key(|e| e.location().map_or(usize::MAX, |loc| loc.span.start));
-        Err(Diagnostics(l.errors))
+    let (rulebase, environment, spans) = l.file(pair);
+    Lowered {
+        rulebase,
+        environment,
+        spans,
+        errors: l.errors,
+        warnings: l.warnings,
     }
 }
 
 /// Lower a `setting_value` pair (used by `--set`).
-pub fn setting_value(pair: Pair<'_, G>) -> SettingValue {
+pub fn setting_value(pair: Pair<'_, Grammar>) -> SettingValue {
     let inner = first(pair);
     match inner.as_rule() {
-        G::number => SettingValue::Number(number::parse(inner.as_str()).unwrap_or(f64::NAN)),
+        Grammar::number => SettingValue::Number(number::parse(inner.as_str()).unwrap_or(f64::NAN)),
         _ => SettingValue::Word(inner.as_str().to_string()),
     }
 }
 
-fn first(pair: Pair<'_, G>) -> Pair<'_, G> {
+fn first(pair: Pair<'_, Grammar>) -> Pair<'_, Grammar> {
     tokens(pair)
         .next()
         .expect("the grammar guarantees an inner pair")
 }
 
 /// The inner pairs without the keyword tokens (`if`, `then`, `and`, `is`).
-fn tokens(pair: Pair<'_, G>) -> impl Iterator<Item = Pair<'_, G>> {
-    pair.into_inner()
-        .filter(|p| !matches!(p.as_rule(), G::kw_if | G::kw_then | G::kw_and | G::kw_is))
+fn tokens(pair: Pair<'_, Grammar>) -> impl Iterator<Item = Pair<'_, Grammar>> {
+    pair.into_inner().filter(|p| {
+        !matches!(
+            p.as_rule(),
+            Grammar::kw_if | Grammar::kw_then | Grammar::kw_and | Grammar::kw_is
+        )
+    })
 }
 
 struct Lowerer<'s> {
@@ -78,13 +121,13 @@ struct Lowerer<'s> {
 /// A dimension under construction, with the spans later checks point at.
 struct DimensionDraft<'i> {
     dim: Dimension,
-    name_pair: Pair<'i, G>,
-    term_pairs: Vec<Pair<'i, G>>,
-    start_pair: Option<Pair<'i, G>>,
+    name_pair: Pair<'i, Grammar>,
+    term_pairs: Vec<Pair<'i, Grammar>>,
+    start_pair: Option<Pair<'i, Grammar>>,
 }
 
 impl<'s> Lowerer<'s> {
-    fn loc(&self, pair: &Pair<'_, G>) -> Location {
+    fn loc(&self, pair: &Pair<'_, Grammar>) -> Location {
         let span = pair.as_span();
         Location {
             source: self.source.clone(),
@@ -95,7 +138,7 @@ impl<'s> Lowerer<'s> {
     fn error(
         &mut self,
         kind: ErrorKind,
-        pair: &Pair<'_, G>,
+        pair: &Pair<'_, Grammar>,
         message: impl Into<String>,
     ) -> &mut Error {
         let e = Error::new(kind, message).at(self.loc(pair));
@@ -103,23 +146,34 @@ impl<'s> Lowerer<'s> {
         self.errors.last_mut().expect("just pushed")
     }
 
-    fn comments_above(&self, pair: &Pair<'_, G>) -> Vec<String> {
+    fn comments_above(&self, pair: &Pair<'_, Grammar>) -> Vec<String> {
         self.comments
             .above(&self.source.text, pair.as_span().start())
     }
 
     /// Comments above the closing `}` of a block pair.
-    fn comments_before_end(&self, pair: &Pair<'_, G>) -> Vec<String> {
+    fn comments_before_end(&self, pair: &Pair<'_, Grammar>) -> Vec<String> {
         self.comments
             .above(&self.source.text, pair.as_span().end() - 1)
     }
 
     // --- file, header ------------------------------------------------------------------------
 
-    fn file(&mut self, pair: Pair<'_, G>) -> Option<RuleBase> {
+    fn file(
+        &mut self,
+        pair: Pair<'_, Grammar>,
+    ) -> (Option<RuleBase>, Option<EnvironmentDecl>, Spans) {
         let mut inner = pair.into_inner();
         let header = inner.next().expect("`file` starts with a header");
         let (name, description, environment, comments) = self.header(header.clone());
+        let mut spans = Spans {
+            header: self.loc(&header),
+            environment: environment.as_ref().map(|(_, target)| self.loc(target)),
+            settings: Vec::new(),
+            states: Vec::new(),
+            action: None,
+        };
+        let declared = environment.as_ref().map(|(decl, _)| decl.clone());
         let mut settings: Option<Settings> = None;
         let mut states: Vec<DimensionDraft<'_>> = Vec::new();
         let mut action: Option<DimensionDraft<'_>> = None;
@@ -127,15 +181,15 @@ impl<'s> Lowerer<'s> {
         let mut rule_pairs = Vec::new();
         for item in inner {
             match item.as_rule() {
-                G::settings => {
+                Grammar::settings => {
                     if settings.is_some() {
                         self.error(ErrorKind::Duplicate, &item, "`settings` is given twice")
                             .hint_mut("merge the two blocks into one");
                     }
                     settings = Some(self.settings(item));
                 }
-                G::state => states.push(self.dimension(item)),
-                G::action => {
+                Grammar::state => states.push(self.dimension(item)),
+                Grammar::action => {
                     if let Some(first) = &action {
                         let note = Some(self.loc(&first.name_pair));
                         self.error(
@@ -156,13 +210,13 @@ impl<'s> Lowerer<'s> {
                     }
                     action = Some(draft);
                 }
-                G::quality => {
+                Grammar::quality => {
                     if quality.is_some() {
                         self.error(ErrorKind::Duplicate, &item, "`quality` is given twice");
                     }
                     quality = Some(self.quality(item));
                 }
-                G::rule => rule_pairs.push(item),
+                Grammar::rule => rule_pairs.push(item),
                 _ => {}
             }
         }
@@ -178,7 +232,9 @@ impl<'s> Lowerer<'s> {
                 "the rule-base has no action dimension",
             )
             .hint_mut("declare one: `action NAME { universe ..; term ... }`");
-            return None;
+            spans.states = states.iter().map(|d| self.dimension_spans(d)).collect();
+            spans.settings = std::mem::take(&mut self.setting_locations);
+            return (None, declared, spans);
         };
         if states.is_empty() {
             self.error(
@@ -188,13 +244,11 @@ impl<'s> Lowerer<'s> {
             )
             .hint_mut("declare one: `state NAME { universe ..; term ... }`");
         }
-        if let Some(env) = &environment {
-            self.check_fit(env, &states, &action);
-            self.check_grids(&env.0, &settings, &states);
-        }
+        spans.states = states.iter().map(|d| self.dimension_spans(d)).collect();
+        spans.action = Some(self.dimension_spans(&action));
         let (quality, quality_comments) = quality.unwrap_or_default();
         let state_dims: Vec<Dimension> = states.into_iter().map(|d| d.dim).collect();
-        let mut rules: Vec<(Rule, Pair<'_, G>)> = Vec::new();
+        let mut rules: Vec<(Rule, Pair<'_, Grammar>)> = Vec::new();
         // The first rule at each position: duplicates in O(n) expected, never pairwise.
         let mut first_at: HashMap<Vec<u64>, usize> = HashMap::new();
         for pair in rule_pairs {
@@ -238,58 +292,25 @@ impl<'s> Lowerer<'s> {
             rules: rules.into_iter().map(|(r, _)| r).collect(),
             trailing_comments: self.comments.trailing(),
         };
-        self.check_shepard_power(&rb, &header);
-        Some(rb)
+        spans.settings = std::mem::take(&mut self.setting_locations);
+        (Some(rb), declared, spans)
     }
 
-    /// The Shepard power must keep every weight `1/d^P` in the f64 range on this rule-base's
-    /// vague environments (docs/friq-spec.md 2.9; [`crate::five::power_limit`]), or every
-    /// answer would be NaN.
-    fn check_shepard_power(&mut self, rb: &RuleBase, header: &Pair<'_, G>) {
-        if !self.errors.is_empty() {
-            return; // the dimensions may not be sound enough to build
+    fn dimension_spans(&self, d: &DimensionDraft<'_>) -> DimensionSpans {
+        DimensionSpans {
+            name: self.loc(&d.name_pair),
+            terms: d.term_pairs.iter().map(|t| self.loc(t)).collect(),
         }
-        let Ok(envs) = rb
-            .dimensions()
-            .map(crate::inference::vague_env)
-            .collect::<Result<Vec<_>, _>>()
-        else {
-            return;
-        };
-        let power = rb.shepard_power();
-        let limit = crate::five::power_limit(&envs);
-        if power <= limit {
-            return;
-        }
-        let at = self
-            .setting_locations
-            .iter()
-            .find(|(n, _)| *n == SettingName::ShepardPower)
-            .map_or_else(|| self.loc(header), |(_, l)| l.clone());
-        let e = Error::new(
-            ErrorKind::InvalidValue,
-            format!(
-                "`shepard_power` {} is too large for these universes: the rule weights 1/d^P would leave the range of numbers",
-                number::format(power)
-            ),
-        )
-        .at(at)
-        .hint(format!(
-            "use a power of at most {} (the default is the number of antecedent dimensions, {})",
-            number::format((limit * 1e3).floor() / 1e3),
-            rb.antecedent_dims()
-        ));
-        self.errors.push(e);
     }
 
     #[allow(clippy::type_complexity)]
     fn header<'i>(
         &mut self,
-        pair: Pair<'i, G>,
+        pair: Pair<'i, Grammar>,
     ) -> (
         String,
         Option<String>,
-        Option<(EnvironmentDecl, Pair<'i, G>)>,
+        Option<(EnvironmentDecl, Pair<'i, Grammar>)>,
         Vec<String>,
     ) {
         let comments = self.comments_above(&pair);
@@ -298,9 +319,9 @@ impl<'s> Lowerer<'s> {
         let mut environment = None;
         for item in pair.into_inner() {
             match item.as_rule() {
-                G::name_decl => name = self.name(first(item)),
-                G::description => description = Some(self.string(first(item))),
-                G::environment => {
+                Grammar::name_decl => name = self.name(first(item)),
+                Grammar::description => description = Some(self.string(first(item))),
+                Grammar::environment => {
                     let target = first(item);
                     let env = self.environment(target.clone());
                     environment = Some((env, target));
@@ -311,22 +332,14 @@ impl<'s> Lowerer<'s> {
         (name, description, environment, comments)
     }
 
-    /// The `environment` line's target: a built-in's name (checked here), a process's command
+    /// The `environment` line's target: a built-in's name, a process's command
     /// line or a Gymnasium id.
-    fn environment(&mut self, target: Pair<'_, G>) -> EnvironmentDecl {
+    fn environment(&mut self, target: Pair<'_, Grammar>) -> EnvironmentDecl {
         match target.as_rule() {
-            G::env_process => {
+            Grammar::env_process => {
                 let mut parts = target.clone().into_inner();
                 let command = self.string(parts.next().expect("a command string"));
                 let folder = parts.next().map(|f| self.string(first(f)));
-                if crate::env::command::split(&command).is_none_or(|argv| argv.is_empty()) {
-                    self.error(
-                        ErrorKind::InvalidValue,
-                        &target,
-                        "the process environment's command line is empty or has an unclosed quote",
-                    )
-                    .hint_mut("give the program and its arguments, e.g. `environment process \"python3 my_env.py\"`");
-                }
                 // `load` resolves the folder against the file's folder.
                 EnvironmentDecl::Process {
                     dir: folder.as_ref().map(std::path::PathBuf::from),
@@ -334,144 +347,12 @@ impl<'s> Lowerer<'s> {
                     folder,
                 }
             }
-            G::env_gymnasium => EnvironmentDecl::Gymnasium(self.string(first(target))),
-            _ => {
-                let name = target.as_str().to_string();
-                self.check_environment(&name, &target);
-                EnvironmentDecl::Builtin(name)
-            }
+            Grammar::env_gymnasium => EnvironmentDecl::Gymnasium(self.string(first(target))),
+            _ => EnvironmentDecl::Builtin(target.as_str().to_string()),
         }
     }
 
-    fn check_environment(&mut self, name: &str, pair: &Pair<'_, G>) {
-        let known = crate::env::NAMES;
-        if known.contains(&name) {
-            return;
-        }
-        let e = self.error(
-            ErrorKind::UnknownName,
-            pair,
-            format!("unknown environment `{name}`"),
-        );
-        match did_you_mean(name, known.iter().copied()) {
-            Some(s) => e.hint_mut(format!(
-                "did you mean `{s}`? known environments: {}",
-                list_words(known)
-            )),
-            None => e.hint_mut(format!("known environments: {}", list_words(known))),
-        };
-    }
-
-    /// A file naming a known environment must fit it (docs/friq-spec.md 4): the check `train`
-    /// makes through [`crate::env::check_fit`], here with the location of what does not fit.
-    fn check_fit(
-        &mut self,
-        (decl, env_pair): &(EnvironmentDecl, Pair<'_, G>),
-        states: &[DimensionDraft<'_>],
-        action: &DimensionDraft<'_>,
-    ) {
-        // Process and Gymnasium environments are checked when they start and say what they take.
-        let Some(name) = decl.builtin() else {
-            return;
-        };
-        if crate::env::shape(name).is_none() {
-            return; // already reported as an unknown environment
-        }
-        let values: Vec<f64> = action.dim.terms.iter().map(|t| t.value).collect();
-        let Err(e) = crate::env::check_fit(name, states.len(), &values) else {
-            return;
-        };
-        let env_loc = Some(self.loc(env_pair));
-        let (at, note) = match &e {
-            crate::env::EnvError::DimensionMismatch { expected, .. }
-                if states.len() > *expected =>
-            {
-                (&states[*expected].name_pair, env_loc)
-            }
-            crate::env::EnvError::ActionOutOfRange { index, .. } => {
-                (&action.term_pairs[*index], env_loc)
-            }
-            _ => (env_pair, None),
-        };
-        let hint = e.hint();
-        let err = self.error(ErrorKind::InvalidValue, at, e.to_string());
-        if let Some(loc) = note {
-            err.note_mut(Some(loc), format!("the environment `{name}` is named here"));
-        }
-        if let Some(h) = hint {
-            err.hint_mut(h);
-        }
-    }
-
-    /// Warns where an edit of the grid would not do what the user expects (docs/friq-spec.md 9):
-    /// in `compat = reference` the paper's benchmarks quantise their own way, elsewhere a term
-    /// off the `resolution` lattice is a grid point of its own.
-    fn check_grids<'i>(
-        &mut self,
-        decl: &EnvironmentDecl,
-        settings: &Settings,
-        states: &[DimensionDraft<'i>],
-    ) {
-        let grids: Vec<crate::env::StateGrid> = states
-            .iter()
-            .map(|d| crate::env::StateGrid {
-                values: d.dim.grid(),
-                step: d.dim.grid_step().unwrap_or(f64::NAN),
-            })
-            .collect();
-        let reference = decl.builtin().filter(|n| {
-            settings.compat() == Compat::Reference && crate::learn::has_reference_quantiser(n)
-        });
-        let at = |d: &DimensionDraft<'i>, term: Option<usize>| -> Pair<'i, G> {
-            term.and_then(|t| d.term_pairs.get(t))
-                .unwrap_or(&d.name_pair)
-                .clone()
-        };
-        if let Some(name) = reference {
-            for ignored in crate::env::grid::ignored_in_reference(name, &grids) {
-                let d = &states[ignored.dim];
-                let w = Error::new(
-                    ErrorKind::InvalidValue,
-                    format!(
-                        "in `compat = reference` `{name}` does not quantise onto the grid of `{}`",
-                        d.dim.name
-                    ),
-                )
-                .at(self.loc(&at(d, ignored.term)))
-                .note(None, ignored.reason)
-                .hint("set `compat = clean` to learn on the file's own grid (docs/friq-spec.md 9)")
-                .warning();
-                self.warnings.push(w);
-            }
-            return;
-        }
-        let Ok(grid) = crate::env::FileGrid::new("file", &grids) else {
-            return; // the terms are reported elsewhere
-        };
-        for (k, off) in grid.off_lattice().into_iter().enumerate() {
-            let Some(t) = off else { continue };
-            let d = &states[k];
-            let term = &d.dim.terms[t];
-            let step = number::format(grids[k].step);
-            let w = Error::new(
-                ErrorKind::InvalidValue,
-                format!(
-                    "term `{}` = {} is not on the lattice of {} steps from the first term {}",
-                    term.name,
-                    number::format(term.value),
-                    if d.dim.resolution.is_some() { format!("`resolution` {step}") } else { format!("the smallest term gap {step}") },
-                    number::format(grids[k].values[0])
-                ),
-            )
-            .at(self.loc(&at(d, Some(t))))
-            .note(None, "observations snap to the nearest of the terms and the lattice points, so this term is a grid point of its own between lattice points (docs/friq-spec.md 9)")
-            .hint("move the term onto the lattice, or give a `resolution` that divides the gaps between the terms")
-            .warning();
-            self.warnings.push(w);
-        }
-    }
-
-    fn check_required_settings(&mut self, settings: &Settings, env_pair: &Pair<'_, G>) {
+    fn check_required_settings(&mut self, settings: &Settings, env_pair: &Pair<'_, Grammar>) {
         // A misspelt setting already has its error with the right name as hint (`alpah`,
         // did you mean `alpha`): it is not reported missing a second time.
         let misspelt = &self.misspelt_settings;
@@ -523,9 +404,9 @@ impl<'s> Lowerer<'s> {
 
     // --- settings ----------------------------------------------------------------------------
 
-    fn settings(&mut self, pair: Pair<'_, G>) -> Settings {
+    fn settings(&mut self, pair: Pair<'_, Grammar>) -> Settings {
         let comments = self.comments_above(&pair);
-        let mut entries: Vec<(Setting, Pair<'_, G>)> = Vec::new();
+        let mut entries: Vec<(Setting, Pair<'_, Grammar>)> = Vec::new();
         for item in pair.into_inner() {
             if let Some(setting) = self.setting(item.clone()) {
                 if let Some((_, first)) = entries.iter().find(|(s, _)| s.name == setting.name) {
@@ -545,7 +426,7 @@ impl<'s> Lowerer<'s> {
         Settings { entries, comments }
     }
 
-    fn setting(&mut self, pair: Pair<'_, G>) -> Option<Setting> {
+    fn setting(&mut self, pair: Pair<'_, Grammar>) -> Option<Setting> {
         let comments = self.comments_above(&pair);
         let mut inner = pair.into_inner();
         let id = inner.next().expect("setting name");
@@ -597,7 +478,7 @@ impl<'s> Lowerer<'s> {
 
     // --- dimensions --------------------------------------------------------------------------
 
-    fn dimension<'i>(&mut self, pair: Pair<'i, G>) -> DimensionDraft<'i> {
+    fn dimension<'i>(&mut self, pair: Pair<'i, Grammar>) -> DimensionDraft<'i> {
         let comments = self.comments_above(&pair);
         let block = pair.clone();
         let mut inner = pair.into_inner();
@@ -624,49 +505,49 @@ impl<'s> Lowerer<'s> {
         for item in inner {
             let item_comments = self.comments_above(&item);
             match item.as_rule() {
-                G::string => {
+                Grammar::string => {
                     let phrase = self.string(item.clone());
                     self.check_phrase(&phrase, &item);
                     dim.phrase = Some(phrase);
                 }
-                G::label => {
+                Grammar::label => {
                     dim.item_comments.label = item_comments;
                     dim.label = Some(self.string(first(item)));
                 }
-                G::unit => {
+                Grammar::unit => {
                     dim.item_comments.unit = item_comments;
                     if self.once(&unit_pair, &item, "unit") {
                         dim.unit = self.unit(first(item.clone()));
                     }
                     unit_pair = Some(item);
                 }
-                G::universe => {
+                Grammar::universe => {
                     dim.item_comments.universe = item_comments;
                     if self.once(&universe_pair, &item, "universe") {
                         dim.universe = self.universe(item.clone());
                     }
                     universe_pair = Some(item);
                 }
-                G::scaling => {
+                Grammar::scaling => {
                     dim.item_comments.scaling = item_comments;
                     if self.once(&scaling_pair, &item, "scaling") {
                         dim.scaling = self.scaling(item.clone());
                     }
                     scaling_pair = Some(item);
                 }
-                G::resolution => {
+                Grammar::resolution => {
                     dim.item_comments.resolution = item_comments;
                     let n = first(item);
                     dim.resolution = Some(self.positive(&n, "the resolution"));
                 }
-                G::start => {
+                Grammar::start => {
                     dim.item_comments.start = item_comments;
                     if self.once(&start_pair, &item, "start") {
                         dim.start = Some(self.start(item.clone()));
                     }
                     start_pair = Some(item);
                 }
-                G::term => {
+                Grammar::term => {
                     let term = self.term(item.clone());
                     term_pairs.push(item);
                     dim.terms.push(term);
@@ -713,7 +594,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A unit is shown beside numbers (`shift (m)`): one short piece of text.
-    fn unit(&mut self, pair: Pair<'_, G>) -> Option<String> {
+    fn unit(&mut self, pair: Pair<'_, Grammar>) -> Option<String> {
         let unit = self.string(pair.clone());
         let problem = if unit.trim().is_empty() {
             Some("a unit cannot be empty")
@@ -735,7 +616,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A phrase may hold `{term}` and no other placeholder.
-    fn check_phrase(&mut self, phrase: &str, pair: &Pair<'_, G>) {
+    fn check_phrase(&mut self, phrase: &str, pair: &Pair<'_, Grammar>) {
         let rest = phrase.replace("{term}", "");
         if rest.contains('{') || rest.contains('}') {
             self.error(
@@ -748,7 +629,12 @@ impl<'s> Lowerer<'s> {
     }
 
     /// Report a second `what` in one block; true if this is the first.
-    fn once(&mut self, earlier: &Option<Pair<'_, G>>, item: &Pair<'_, G>, what: &str) -> bool {
+    fn once(
+        &mut self,
+        earlier: &Option<Pair<'_, Grammar>>,
+        item: &Pair<'_, Grammar>,
+        what: &str,
+    ) -> bool {
         if let Some(first) = earlier {
             let note = Some(self.loc(first));
             self.error(
@@ -762,15 +648,15 @@ impl<'s> Lowerer<'s> {
         true
     }
 
-    fn universe(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+    fn universe(&mut self, pair: Pair<'_, Grammar>) -> UniverseSpec {
         let spec = first(pair);
         match spec.as_rule() {
-            G::universe_range => self.universe_range(spec),
+            Grammar::universe_range => self.universe_range(spec),
             _ => self.universe_points(spec),
         }
     }
 
-    fn universe_range(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+    fn universe_range(&mut self, pair: Pair<'_, Grammar>) -> UniverseSpec {
         let whole = pair.clone();
         let mut inner = pair.into_inner();
         let (lo, hi, st) = (
@@ -817,7 +703,7 @@ impl<'s> Lowerer<'s> {
         UniverseSpec::Range { min, max, step }
     }
 
-    fn universe_points(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+    fn universe_points(&mut self, pair: Pair<'_, Grammar>) -> UniverseSpec {
         let whole = pair.clone();
         let mut points = Vec::new();
         let mut prev: Option<f64> = None;
@@ -850,15 +736,15 @@ impl<'s> Lowerer<'s> {
         UniverseSpec::Points(points)
     }
 
-    fn scaling(&mut self, pair: Pair<'_, G>) -> Scaling {
+    fn scaling(&mut self, pair: Pair<'_, Grammar>) -> Scaling {
         let inner = first(pair);
         match inner.as_rule() {
-            G::scaling_terms => Scaling::Terms,
+            Grammar::scaling_terms => Scaling::Terms,
             _ => Scaling::Constant(self.positive(&inner, "the steepness")),
         }
     }
 
-    fn term(&mut self, pair: Pair<'_, G>) -> Term {
+    fn term(&mut self, pair: Pair<'_, Grammar>) -> Term {
         let comments = self.comments_above(&pair);
         let mut inner = pair.into_inner();
         let name = self.name(inner.next().expect("term name"));
@@ -874,9 +760,11 @@ impl<'s> Lowerer<'s> {
         };
         for item in inner {
             match item.as_rule() {
-                G::triangle | G::trapezoid => term.set = Some(self.fuzzy_set(item, value)),
-                G::label => term.label = Some(self.string(first(item))),
-                G::phrase => term.phrase = Some(self.string(first(item))),
+                Grammar::triangle | Grammar::trapezoid => {
+                    term.set = Some(self.fuzzy_set(item, value))
+                }
+                Grammar::label => term.label = Some(self.string(first(item))),
+                Grammar::phrase => term.phrase = Some(self.string(first(item))),
                 _ => {}
             }
         }
@@ -884,7 +772,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// `triangle(a, b, c)` / `trapezoid(a, b, c, d)`, checked against the term's core value.
-    fn fuzzy_set(&mut self, pair: Pair<'_, G>, core: f64) -> FuzzySet {
+    fn fuzzy_set(&mut self, pair: Pair<'_, Grammar>, core: f64) -> FuzzySet {
         let whole = pair.clone();
         let kind = pair.as_rule();
         let mut values = Vec::new();
@@ -899,7 +787,7 @@ impl<'s> Lowerer<'s> {
                     "the points of a fuzzy set must not descend",
                 );
             } else {
-                let (lo, hi) = if kind == G::triangle {
+                let (lo, hi) = if kind == Grammar::triangle {
                     (values[1], values[1])
                 } else {
                     (values[1], values[2])
@@ -918,13 +806,18 @@ impl<'s> Lowerer<'s> {
             }
         }
         match kind {
-            G::triangle => FuzzySet::Triangle([values[0], values[1], values[2]]),
+            Grammar::triangle => FuzzySet::Triangle([values[0], values[1], values[2]]),
             _ => FuzzySet::Trapezoid([values[0], values[1], values[2], values[3]]),
         }
     }
 
     /// Terms: unique names, ascending values, inside the universe.
-    fn check_terms(&mut self, dim: &Dimension, pairs: &[Pair<'_, G>], universe: &Pair<'_, G>) {
+    fn check_terms(
+        &mut self,
+        dim: &Dimension,
+        pairs: &[Pair<'_, Grammar>],
+        universe: &Pair<'_, Grammar>,
+    ) {
         let (lo, hi) = dim.bounds();
         for (i, (term, pair)) in dim.terms.iter().zip(pairs).enumerate() {
             if let Some(earlier) = dim.terms[..i].iter().position(|t| t.name == term.name) {
@@ -1000,7 +893,7 @@ impl<'s> Lowerer<'s> {
 
     // --- quality -----------------------------------------------------------------------------
 
-    fn quality(&mut self, pair: Pair<'_, G>) -> (Vec<QualityWord>, Vec<String>) {
+    fn quality(&mut self, pair: Pair<'_, Grammar>) -> (Vec<QualityWord>, Vec<String>) {
         let comments = self.comments_above(&pair);
         let mut words: Vec<QualityWord> = Vec::new();
         let mut pairs = Vec::new();
@@ -1038,7 +931,7 @@ impl<'s> Lowerer<'s> {
         (words, comments)
     }
 
-    fn quality_word(&mut self, pair: Pair<'_, G>) -> QualityWord {
+    fn quality_word(&mut self, pair: Pair<'_, Grammar>) -> QualityWord {
         let comments = self.comments_above(&pair);
         let whole = pair.clone();
         let mut inner = pair.into_inner();
@@ -1097,7 +990,7 @@ impl<'s> Lowerer<'s> {
 
     fn rule(
         &mut self,
-        pair: Pair<'_, G>,
+        pair: Pair<'_, Grammar>,
         states: &[Dimension],
         action: &Dimension,
         quality: &[QualityWord],
@@ -1121,7 +1014,7 @@ impl<'s> Lowerer<'s> {
         let mut q_pair = None;
         for item in inner {
             match item.as_rule() {
-                G::verdict => verdict = Some(first(item)),
+                Grammar::verdict => verdict = Some(first(item)),
                 _ => q_pair = Some(first(item)),
             }
         }
@@ -1137,14 +1030,17 @@ impl<'s> Lowerer<'s> {
 
     fn conditions(
         &mut self,
-        pair: Pair<'_, G>,
+        pair: Pair<'_, Grammar>,
         states: &[Dimension],
         action: &Dimension,
     ) -> Option<Vec<f64>> {
         let mut values = vec![f64::NAN; states.len()];
-        let mut given: Vec<Option<Pair<'_, G>>> = vec![None; states.len()];
+        let mut given: Vec<Option<Pair<'_, Grammar>>> = vec![None; states.len()];
         let mut ok = true;
-        for cond in pair.into_inner().filter(|p| p.as_rule() == G::condition) {
+        for cond in pair
+            .into_inner()
+            .filter(|p| p.as_rule() == Grammar::condition)
+        {
             let mut inner = tokens(cond.clone());
             let name_pair = inner.next().expect("dimension name");
             let dim_name = self.name(name_pair.clone());
@@ -1173,7 +1069,7 @@ impl<'s> Lowerer<'s> {
 
     fn unknown_dimension(
         &mut self,
-        pair: &Pair<'_, G>,
+        pair: &Pair<'_, Grammar>,
         name: &str,
         states: &[Dimension],
         action: &Dimension,
@@ -1203,11 +1099,11 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A value of dimension `dim`: a term, a number inside the universe, or NaN for `any`.
-    fn value(&mut self, pair: Pair<'_, G>, dim: &Dimension) -> Option<f64> {
+    fn value(&mut self, pair: Pair<'_, Grammar>, dim: &Dimension) -> Option<f64> {
         let inner = first(pair);
         match inner.as_rule() {
-            G::any_keyword => Some(f64::NAN),
-            G::number => {
+            Grammar::any_keyword => Some(f64::NAN),
+            Grammar::number => {
                 let v = self.finite(&inner, "a rule's value");
                 if !v.is_finite() {
                     return None;
@@ -1259,9 +1155,9 @@ impl<'s> Lowerer<'s> {
     /// The rule's q from `(q = ..)` and/or `is WORD`, which must agree.
     fn rule_q(
         &mut self,
-        rule: &Pair<'_, G>,
-        verdict: Option<Pair<'_, G>>,
-        q: Option<Pair<'_, G>>,
+        rule: &Pair<'_, Grammar>,
+        verdict: Option<Pair<'_, Grammar>>,
+        q: Option<Pair<'_, Grammar>>,
         quality: &[QualityWord],
     ) -> Option<f64> {
         let q_value = match &q {
@@ -1316,15 +1212,15 @@ impl<'s> Lowerer<'s> {
 
     // --- tokens ------------------------------------------------------------------------------
 
-    fn name(&mut self, pair: Pair<'_, G>) -> String {
+    fn name(&mut self, pair: Pair<'_, Grammar>) -> String {
         let inner = first(pair);
         match inner.as_rule() {
-            G::string => self.string(inner),
+            Grammar::string => self.string(inner),
             _ => inner.as_str().to_string(),
         }
     }
 
-    fn string(&mut self, pair: Pair<'_, G>) -> String {
+    fn string(&mut self, pair: Pair<'_, Grammar>) -> String {
         let raw = first(pair).as_str();
         let mut out = String::with_capacity(raw.len());
         let mut chars = raw.chars();
@@ -1344,8 +1240,8 @@ impl<'s> Lowerer<'s> {
     }
 
     /// `start V` or `start LOW .. HIGH`: finite, and `LOW <= HIGH`.
-    fn start(&mut self, pair: Pair<'_, G>) -> Start {
-        let numbers: Vec<Pair<'_, G>> = pair.clone().into_inner().collect();
+    fn start(&mut self, pair: Pair<'_, Grammar>) -> Start {
+        let numbers: Vec<Pair<'_, Grammar>> = pair.clone().into_inner().collect();
         let low = self.finite(&numbers[0], "a start");
         let Some(high_pair) = numbers.get(1) else {
             return Start::Fixed(low);
@@ -1366,12 +1262,12 @@ impl<'s> Lowerer<'s> {
         Start::Uniform { low, high }
     }
 
-    fn number(&mut self, pair: &Pair<'_, G>) -> f64 {
+    fn number(&mut self, pair: &Pair<'_, Grammar>) -> f64 {
         number::parse(pair.as_str()).unwrap_or(f64::NAN)
     }
 
     /// A number that must be finite; reports and returns it as it is otherwise.
-    fn finite(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+    fn finite(&mut self, pair: &Pair<'_, Grammar>, what: &str) -> f64 {
         let v = self.number(pair);
         if !v.is_finite() {
             self.error(
@@ -1384,7 +1280,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A number that may be infinite but not NaN.
-    fn not_nan(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+    fn not_nan(&mut self, pair: &Pair<'_, Grammar>, what: &str) -> f64 {
         let v = self.number(pair);
         if v.is_nan() {
             self.error(
@@ -1397,7 +1293,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A finite number above 0.
-    fn positive(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+    fn positive(&mut self, pair: &Pair<'_, Grammar>, what: &str) -> f64 {
         let v = self.finite(pair, what);
         if v.is_finite() && v <= 0.0 {
             self.error(

@@ -113,14 +113,7 @@ impl Failure {
             0 => "the reset".to_owned(),
             s => format!("step {s}"),
         };
-        let err = Error::new(
-            ErrorKind::Environment,
-            format!("episode {episode}, {at}: {error}"),
-        );
-        match error.hint() {
-            Some(h) => err.hint(h),
-            None => err,
-        }
+        Error::from(error).within(format_args!("episode {episode}, {at}"))
     }
 }
 

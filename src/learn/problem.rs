@@ -71,7 +71,7 @@ impl Quantiser {
         }
         check_dimensions(rb)?;
         Ok(Quantiser::Grid(
-            FileGrid::new("file", &state_grids(rb)).map_err(env_error)?,
+            FileGrid::new("file", &state_grids(rb)).map_err(Error::from)?,
         ))
     }
 }
@@ -240,7 +240,7 @@ impl Problem {
             {
                 Quantiser::Reference(Arc::clone(env))
             }
-            _ => Quantiser::Grid(FileGrid::new("file", &grids).map_err(env_error)?),
+            _ => Quantiser::Grid(FileGrid::new("file", &grids).map_err(Error::from)?),
         };
         Ok(Problem {
             source,
@@ -261,9 +261,10 @@ impl Problem {
     /// A process that cannot start or whose `spec` does not fit the rule-base.
     pub fn open(&self) -> Result<Box<dyn Session>, Error> {
         match &self.source {
-            Source::Model(env) => Ok(Box::new(
-                ModelSession::new(Arc::clone(env), self.starts.clone()).map_err(env_error)?,
-            )),
+            Source::Model(env) => Ok(Box::new(ModelSession::new(
+                Arc::clone(env),
+                self.starts.clone(),
+            )?)),
             Source::Preset(id) => Ok(env::gymnasium::session(id).expect("a preset id")),
             Source::Process { argv, dir } => self.spawn(argv, dir),
             Source::External(open) => open(),
@@ -272,11 +273,8 @@ impl Problem {
 
     /// Starts a process environment.
     fn spawn(&self, argv: &[String], dir: &std::path::Path) -> Result<Box<dyn Session>, Error> {
-        let process = env::process::Process::spawn(argv, dir, self.config.reply_timeout())
-            .map_err(env_error)?;
-        process
-            .check_fit(self.state_dims(), self.actions())
-            .map_err(env_error)?;
+        let process = env::process::Process::spawn(argv, dir, self.config.reply_timeout())?;
+        process.check_fit(self.state_dims(), self.actions())?;
         Ok(Box::new(process))
     }
 
@@ -381,21 +379,12 @@ fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
     let grids = state_grids(rb);
     let actions = rb.action.grid();
     // The same check `friq check` makes with a location (language::lower).
-    env::check_fit(name, grids.len(), &actions).map_err(env_error)?;
+    env::check_fit(name, grids.len(), &actions)?;
     if let Some(&id) = env::gymnasium::IDS.iter().find(|&&id| id == name) {
         return Ok(Source::Preset(id));
     }
-    let env = env::by_name_in(name, &grids, rb.settings.compat()).map_err(env_error)?;
+    let env = env::by_name_in(name, &grids, rb.settings.compat())?;
     Ok(Source::Model(Arc::from(env)))
-}
-
-/// An environment's refusal as a friq error, with the environment's hint.
-fn env_error(e: env::EnvError) -> Error {
-    let err = Error::new(ErrorKind::InvalidValue, e.to_string());
-    match e.hint() {
-        Some(h) => err.hint(h),
-        None => err,
-    }
 }
 
 /// The environment a rule-base names.

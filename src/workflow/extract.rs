@@ -142,7 +142,7 @@ pub fn extract(
 /// replaces): the reduced pair and the report files of its reduced rule-base (the partition
 /// plots are named after its dimensions).
 fn previous_files(dir: &Path) -> Vec<String> {
-    let previous = crate::language::load(&dir.join(RUN_FILES[2])).ok();
+    let previous = crate::check::load(&dir.join(RUN_FILES[2])).ok();
     let mut names: Vec<String> = RUN_FILES[2..].iter().map(|s| s.to_string()).collect();
     names.extend(report_files(previous.as_ref()));
     names

@@ -174,7 +174,7 @@ fn write(
     // Same input, same bytes: the file holds no time. It must read back, too (checked while
     // the pair is staged and synced; renamed only once it passed).
     let check = || {
-        language::parse_str(&out.display().to_string(), &text)
+        crate::check::parse_str(&out.display().to_string(), &text)
             .map(drop)
             .map_err(|d| unwritable(&d, report.strategy))
     };

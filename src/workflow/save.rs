@@ -27,7 +27,7 @@ use crate::model::RuleBase;
 pub fn save(rb: &RuleBase, path: &Path) -> Result<(), Diagnostics> {
     output::prepare_file(path)?;
     let text = language::print(rb);
-    language::parse_str(&path.display().to_string(), &text)?;
+    crate::check::parse_str(&path.display().to_string(), &text)?;
     crate::output::write_atomic(path, text.as_bytes())?;
     Ok(())
 }

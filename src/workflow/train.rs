@@ -138,7 +138,7 @@ pub(super) fn train_in(
     let log_path = logs::training_log_path(out);
     // What we write must read back: `check` accepts it and `train` can continue from it. The
     // pair is staged and synced while that is checked, and renamed only once it passed.
-    let check = || language::parse_str(&out.display().to_string(), &text).map(drop);
+    let check = || crate::check::parse_str(&out.display().to_string(), &text).map(drop);
     output::write_pair_checked(out, &text, &log_path, &log.to_csv(), check)?;
     let written = |what: &str| {
         format!(

@@ -21,7 +21,7 @@ pub(crate) mod c;
 pub(crate) mod rust;
 
 use crate::env::Quantiser;
-use crate::error::{Error, ErrorKind};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::{ExactHit, VeMode};
 use crate::inference::{EnginePath, Interpolator};
 use crate::model::RuleBase;
@@ -192,7 +192,7 @@ impl Single {
     ///
     /// # Errors
     /// What [`crate::codegen::generate`] refuses; distances or consequents outside `f32`'s range.
-    pub fn new(rb: &RuleBase) -> Result<Single, Error> {
+    pub fn new(rb: &RuleBase) -> Result<Single, Diagnostics> {
         let c = Controller::new(rb)?;
         let fi = Interpolator::new(rb, EnginePath::Auto)?;
         let engine = fi.engine();
@@ -205,8 +205,7 @@ impl Single {
                 Steps::of(|x| env.snap(x, path), None, limit)
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let quantiser =
-            Quantiser::of(rb).map_err(|d| Error::new(ErrorKind::InvalidValue, d.to_string()))?;
+        let quantiser = Quantiser::of(rb)?;
         let n = c.state_dims();
         let observe = (0..n)
             .map(|k| {
