@@ -22,7 +22,7 @@ enum Command {
 }
 
 /// List every built-in environment with its state dimensions, actions, default start and
-/// reward.
+/// reward, and the mean reward that counts as solved where the environment declares one.
 #[derive(clap::Args)]
 struct ListArgs {
     /// Text, or JSON for scripts.
@@ -89,6 +89,12 @@ fn list_text() -> String {
             s.start,
             s.reward
         ));
+        if let Some(t) = s.threshold {
+            out.push_str(&format!(
+                "  solved   a mean reward of at least {} per episode\n",
+                friq::unstable::number::format(t)
+            ));
+        }
     }
     out
 }
@@ -123,6 +129,7 @@ fn shape_json(s: &Shape) -> serde_json::Value {
         },
         "start": s.start,
         "reward": s.reward,
+        "reward_threshold": s.threshold,
     })
 }
 
@@ -147,6 +154,7 @@ fn builtin(name: &str) -> Result<(Box<dyn env::Session>, ProcessSpec), friq::Err
             dims: shape.states.len(),
             names,
             actions: Actions::Values((0..n).map(|i| i as f64).collect()),
+            reward_threshold: shape.threshold,
         };
         return Ok((session, spec));
     }
@@ -167,6 +175,7 @@ fn builtin(name: &str) -> Result<(Box<dyn env::Session>, ProcessSpec), friq::Err
             low: shape.actions.0,
             high: shape.actions.1,
         },
+        reward_threshold: shape.threshold,
     };
     Ok((session, spec))
 }

@@ -134,7 +134,8 @@ fn one(
         write_atomic(&path, friq::print(&pruned.rulebase).as_bytes())?;
         written.push(path);
     }
-    super::print(&summary(&reduced.report, start.elapsed(), &written))?;
+    let names: Vec<&str> = rb.states.iter().map(|d| d.name.as_str()).collect();
+    super::print(&summary(&reduced.report, start.elapsed(), &written, &names))?;
     if !args.quiet {
         let dims: Vec<String> = rb.states.iter().map(|d| d.name.clone()).collect();
         super::print(&format!(
@@ -175,7 +176,7 @@ fn warn_if_failing(rb: &RuleBase, file: &Path) {
     }
 }
 
-fn summary(report: &Report, elapsed: Duration, written: &[PathBuf]) -> String {
+fn summary(report: &Report, elapsed: Duration, written: &[PathBuf], names: &[&str]) -> String {
     let accepted = report
         .trials
         .iter()
@@ -195,13 +196,13 @@ fn summary(report: &Report, elapsed: Duration, written: &[PathBuf]) -> String {
         report.after,
     );
     for e in &report.events {
-        s.push_str(&format!("note: {}\n", event_text(e)));
+        s.push_str(&format!("note: {}\n", event_text(e, names)));
     }
     s.push_str(&format!("wrote {}\n", files.join(", ")));
     s
 }
 
-fn event_text(e: &Event) -> String {
+fn event_text(e: &Event, names: &[&str]) -> String {
     match e {
         Event::CapReached(n) => format!("stopped by the iteration cap of {n}"),
         Event::Reordered { after_trial, why } => {
@@ -211,6 +212,11 @@ fn event_text(e: &Event) -> String {
             "the reordered result failed its check; the last tested rule-base is kept".into()
         }
         Event::Stopped => "interrupted (Ctrl-C): the result is what was accepted".into(),
+        Event::Generalised {
+            dropped,
+            visited,
+            unused,
+        } => workflow::generalised_text(*dropped, *visited, unused, names),
     }
 }
 

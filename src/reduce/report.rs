@@ -58,6 +58,8 @@ pub enum Verdict {
     RewardChanged,
     /// With many starts: the success rate is below the input's (or `reduction_success_rate`).
     SuccessRateFell,
+    /// The mean reward is below `reduction_mean_above`.
+    MeanBelow,
 }
 
 impl Verdict {
@@ -72,6 +74,7 @@ impl Verdict {
             Verdict::StepsChanged => "a different number of steps than the input",
             Verdict::RewardChanged => "the reward moved by more than the tolerance",
             Verdict::SuccessRateFell => "a lower success rate than required",
+            Verdict::MeanBelow => "a lower mean reward than `reduction_mean_above`",
         }
     }
 }
@@ -137,6 +140,17 @@ pub enum Event {
     KeptLastTested,
     /// The observer asked to stop; the result is what was accepted so far.
     Stopped,
+    /// The result's conditions that do not change the greedy action on the visited states
+    /// were left out (minimal antecedents, [`super::minimise_report`]); the judged episodes
+    /// are the same, step for step.
+    Generalised {
+        /// How many conditions became `any`.
+        dropped: usize,
+        /// How many distinct quantised states the episodes decided in.
+        visited: usize,
+        /// The state dimensions (0-based) no rule names: not used by the controller.
+        unused: Vec<usize>,
+    },
 }
 
 /// The result of a reduction run.

@@ -29,7 +29,7 @@ pub use evaluate::{EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, w
 pub use extract::{ExtractPlan, Extracted, extract};
 pub use observer::{Observer, Phase, Silent};
 pub(crate) use provenance::check_log;
-pub use reduce::{Reduced, reduce_all, reduce_to_file};
+pub use reduce::{Reduced, generalised_text, reduce_all, reduce_to_file};
 pub use report::{ReportInputs, write_report};
 pub use save::save;
 pub use starts::{apply_starts, parse_starts};
