@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 
 use friq::model::{EnvironmentDecl, SettingName, SettingValue};
-use friq::unstable::language;
 use friq::unstable::number;
 use friq::workflow;
 use friq::{ReduceConfig, Strategy};
@@ -75,7 +74,7 @@ fn settings(map: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(SettingName, Setti
             Ok(s) => s.to_str()?.to_owned(),
             Err(_) => number::format(value.extract::<f64>()?),
         };
-        out.push(language::parse_assignment(&format!("{name}={text}")).map_err(friq_error)?);
+        out.push(workflow::parse_assignment(&format!("{name}={text}")).map_err(friq_error)?);
     }
     Ok(out)
 }
