@@ -59,7 +59,7 @@ enum Section {
     Gymnasium,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let wants = |s| args.sections.is_empty() || args.sections.contains(&s);
     let construction = || {
         if wants(Section::Construction) {
@@ -104,16 +104,13 @@ pub fn run(args: Args) -> i32 {
             Ok(())
         }
     };
-    match construction()
+    construction()
         .and_then(|()| reduction())
         .and_then(|()| judging())
         .and_then(|()| scaling())
         .and_then(|()| process())
-        .and_then(|()| gymnasium())
-    {
-        Ok(()) => super::SUCCESS,
-        Err(d) => super::fail(&d),
-    }
+        .and_then(|()| gymnasium())?;
+    Ok(super::SUCCESS)
 }
 
 fn bench(repeat: u32) -> Result<(), Diagnostics> {

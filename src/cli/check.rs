@@ -13,7 +13,7 @@ pub struct Args {
     files: Vec<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let mut code = super::SUCCESS;
     for path in &args.files {
         match friq::load_with_warnings(path) {
@@ -33,15 +33,13 @@ pub fn run(args: Args) -> i32 {
                 let grid = rb
                     .grid_size()
                     .map_or("more than 2^64".to_string(), |n| n.to_string());
-                if let Err(e) = outln!(
+                outln!(
                     "{}: ok{noted}: {} [{}], {}, grid of {grid} points",
                     path.display(),
                     plural(rb.states.len(), "state dimension") + " and 1 action",
                     dims.join(", "),
                     plural(rb.rules.len(), "rule"),
-                ) {
-                    return super::fail(&e);
-                }
+                )?;
             }
             Err(d) => {
                 eprintln!("{d:#}\n");
@@ -60,7 +58,7 @@ pub fn run(args: Args) -> i32 {
             }
         }
     }
-    code
+    Ok(code)
 }
 
 /// "1 rule", "2 rules".

@@ -41,11 +41,9 @@ enum LangArg {
     Rust,
 }
 
-pub fn run(args: Args) -> i32 {
-    match generate(&args) {
-        Ok(()) => super::SUCCESS,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    generate(&args)?;
+    Ok(super::SUCCESS)
 }
 
 /// An error of code generation as one line naming the rule file, with its hint.

@@ -10,12 +10,10 @@ pub struct Args {
     shell: Shell,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     // Generated into memory: clap_complete panics on a write error, `print` returns it.
     let mut script = Vec::new();
     clap_complete::generate(args.shell, &mut super::Cli::command(), "friq", &mut script);
-    match super::print(&String::from_utf8_lossy(&script)) {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
-    }
+    super::print(&String::from_utf8_lossy(&script))?;
+    Ok(super::SUCCESS)
 }

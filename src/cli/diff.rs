@@ -7,7 +7,7 @@ use friq::Diagnostics;
 use friq::RuleBase;
 use friq::diff::{self, View};
 use friq::unstable::output;
-use friq::workflow::{self, EvaluateOptions};
+use friq::workflow::EvaluateOptions;
 
 /// Compare two rule-bases; exit code 1 when they differ.
 ///
@@ -72,11 +72,8 @@ fn tolerance(text: &str) -> Result<f64, String> {
     }
 }
 
-pub fn run(args: Args) -> i32 {
-    match diff(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    diff(&args)
 }
 
 fn diff(args: &Args) -> Result<i32, Diagnostics> {
@@ -129,7 +126,7 @@ fn for_evaluation(args: &Args, rb: &RuleBase, path: &Path) -> Result<RuleBase, D
     let mut rb = rb.clone();
     rb.name = path.display().to_string();
     if let Some(text) = &args.start {
-        workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)
+        super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)
             .map_err(|e| e.note(None, format!("`--start` for `{}`", path.display())))?;
     }
     Ok(rb)

@@ -47,15 +47,12 @@ struct ServeArgs {
     name: String,
 }
 
-pub fn run(args: Args) -> i32 {
-    let result = match args.command {
-        Command::List(a) => list(a.format),
-        Command::Serve(a) => serve_builtin(&a.name),
-    };
-    match result {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
+pub fn run(args: Args) -> super::Outcome {
+    match args.command {
+        Command::List(a) => list(a.format)?,
+        Command::Serve(a) => serve_builtin(&a.name)?,
     }
+    Ok(super::SUCCESS)
 }
 
 /// The shapes of the built-ins, in the order of [`env::NAMES`].

@@ -55,11 +55,8 @@ enum Format {
     Json,
 }
 
-pub fn run(args: Args) -> i32 {
-    match evaluate(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    evaluate(&args)
 }
 
 fn evaluate(args: &Args) -> Result<i32, Diagnostics> {
@@ -73,7 +70,7 @@ fn evaluate(args: &Args) -> Result<i32, Diagnostics> {
     }
     let mut rb = friq::load(&args.file)?;
     if let Some(text) = &args.start {
-        workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+        super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)?;
     }
     let mut options = EvaluateOptions::new(args.episodes as usize)?.worst(args.worst);
     if let Some(s) = args.seed {

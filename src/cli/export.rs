@@ -37,22 +37,13 @@ impl From<ExchangeFormatArg> for Format {
     }
 }
 
-pub fn run(args: Args) -> i32 {
-    if let Err(e) = super::guard(args.output.as_deref(), &[&args.file]) {
-        return super::fail(&e);
+pub fn run(args: Args) -> super::Outcome {
+    super::guard(args.output.as_deref(), &[&args.file])?;
+    if let Some(out) = super::file_output(args.output.as_deref()) {
+        output::prepare_file(out)?;
     }
-    if let Some(Err(e)) = super::file_output(args.output.as_deref()).map(output::prepare_file) {
-        return super::fail(&e);
-    }
-    let rb = match friq::load(&args.file) {
-        Ok(rb) => rb,
-        Err(d) => return super::fail(&d),
-    };
-    match output::write_or_stdout(
-        args.output.as_deref(),
-        &exchange::export(&rb, args.format.into()),
-    ) {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
-    }
+    let rb = friq::load(&args.file)?;
+    let text = exchange::export(&rb, args.format.into());
+    output::write_or_stdout(args.output.as_deref(), &text)?;
+    Ok(super::SUCCESS)
 }

@@ -48,11 +48,8 @@ pub struct Args {
     quiet: bool,
 }
 
-pub fn run(args: Args) -> i32 {
-    match extract(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    extract(&args)
 }
 
 fn extract(args: &Args) -> Result<i32, Diagnostics> {

@@ -21,36 +21,24 @@ pub struct Args {
     write: bool,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let mut code = super::SUCCESS;
     for path in &args.files {
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
-            Err(e) => return super::fail(&friq::Error::io(path, "read", e)),
-        };
-        let rb = match friq::parse(&friq::Source::new(path.display().to_string(), text.clone())) {
-            Ok(rb) => rb,
-            Err(d) => return super::fail(&d),
-        };
+        let text = std::fs::read_to_string(path).map_err(|e| friq::Error::io(path, "read", e))?;
+        let rb = friq::parse(&friq::Source::new(path.display().to_string(), text.clone()))?;
         let canonical = friq::print(&rb);
         if args.check {
             if canonical != text {
-                if let Err(e) = outln!("{}: not in canonical form", path.display()) {
-                    return super::fail(&e);
-                }
+                outln!("{}: not in canonical form", path.display())?;
                 code = super::VERDICT_NO;
             }
         } else if args.write {
             if canonical != text {
-                if let Err(e) = output::write_atomic(path, canonical.as_bytes()) {
-                    return super::fail(&e);
-                }
+                output::write_atomic(path, canonical.as_bytes())?;
             }
         } else {
-            if let Err(e) = out!("{canonical}") {
-                return super::fail(&e);
-            }
+            out!("{canonical}")?;
         }
     }
-    code
+    Ok(code)
 }

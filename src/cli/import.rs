@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use super::export::ExchangeFormatArg;
 use friq::exchange::{self, Format};
 use friq::unstable::output;
+use friq::{Error, ErrorKind};
 
 /// Read a YAML/JSON twin, or a reference numeric table into the dimensions of a seed rule-base,
 /// and write it as a `.frb` file.
@@ -23,14 +24,12 @@ pub struct Args {
     output: Option<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let like: Vec<&std::path::Path> = args.like.iter().map(|p| p.as_path()).collect();
-    if let Err(e) = super::guard(
+    super::guard(
         args.output.as_deref(),
         &[&[args.table.as_path()], &like[..]].concat(),
-    ) {
-        return super::fail(&e);
-    }
+    )?;
     let format = args.format.map(Format::from).unwrap_or_else(|| {
         match args.table.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Format::Yaml,
@@ -38,25 +37,19 @@ pub fn run(args: Args) -> i32 {
             _ => Format::Csv,
         }
     });
-    let like = match args.like.as_deref().map(friq::load).transpose() {
-        Ok(l) => l,
-        Err(d) => return super::fail(&d),
-    };
-    let text = match std::fs::read_to_string(&args.table) {
-        Ok(t) => t,
-        Err(e) => return super::fail(&friq::Error::io(&args.table, "read", e)),
-    };
-    let rb = match exchange::import(
-        &args.table.display().to_string(),
-        &text,
-        format,
-        like.as_ref(),
-    ) {
-        Ok(rb) => rb,
-        Err(d) => return super::fail(&d),
-    };
-    match output::write_or_stdout(args.output.as_deref(), &friq::print(&rb)) {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
+    let like = args.like.as_deref().map(friq::load).transpose()?;
+    let text = std::fs::read_to_string(&args.table)
+        .map_err(|e| friq::Error::io(&args.table, "read", e))?;
+    if format == Format::Csv && like.is_none() {
+        return Err(Error::new(
+            ErrorKind::Import,
+            "a csv table has no dimensions: give the rule-base it fits",
+        )
+        .hint("use `--like SEED.frb`")
+        .into());
     }
+    let name = args.table.display().to_string();
+    let rb = exchange::import(&name, &text, format, like.as_ref())?;
+    output::write_or_stdout(args.output.as_deref(), &friq::print(&rb))?;
+    Ok(super::SUCCESS)
 }

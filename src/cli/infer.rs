@@ -119,21 +119,15 @@ impl Query {
     }
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let csv: Vec<&std::path::Path> = args.csv.iter().map(|p| p.as_path()).collect();
-    if let Err(e) = super::guard(
+    super::guard(
         args.output.as_deref(),
         &[&[args.file.as_path()], &csv[..]].concat(),
-    ) {
-        return super::fail(&e);
-    }
-    match answer(&args) {
-        Ok(text) => match output::write_or_stdout(args.output.as_deref(), &text) {
-            Ok(()) => super::SUCCESS,
-            Err(e) => super::fail(&e),
-        },
-        Err(e) => super::fail(&e),
-    }
+    )?;
+    let text = answer(&args)?;
+    output::write_or_stdout(args.output.as_deref(), &text)?;
+    Ok(super::SUCCESS)
 }
 
 fn answer(args: &Args) -> Result<String, friq::Diagnostics> {

@@ -16,14 +16,12 @@ enum What {
     Strategies,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let text = match args.what {
         What::Strategies => strategies(),
     };
-    match super::print(&text) {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
-    }
+    super::print(&text)?;
+    Ok(super::SUCCESS)
 }
 
 /// The strategy table.

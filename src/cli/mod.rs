@@ -1,13 +1,14 @@
 //! The command-line interface: one file per subcommand.
 //!
 //! Each subcommand parses its raw arguments (clap), validates them into what the library needs,
-//! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
-//! --check` would change a file, `diff` found differences, `run` saw an episode fail), 2 the
-//! command could not do its job, 130 a run that Ctrl-C stopped.
+//! runs, and returns its [`Outcome`]: an exit code (0 success, 1 a verdict of "no": `check`
+//! found errors, `fmt --check` would change a file, `diff` found differences, `run` saw an
+//! episode fail; 130 a run that Ctrl-C stopped), or the error that stopped it. [`main`] is the
+//! one place where an error becomes a message and exit code 2.
 //!
 //! Output goes through [`print`], which returns write errors instead of panicking (ripgrep's
 //! way): a closed pipe ends the command quietly, any other write error is exit code 2 with a
-//! message. The binary calls [`main`]; this module is no part of the documented library API.
+//! message.
 
 /// `println!` that returns the write error (see [`print`]).
 macro_rules! outln {
@@ -46,6 +47,7 @@ mod reduce;
 mod report;
 mod run;
 mod sentences;
+mod starts;
 mod table;
 mod train;
 
@@ -93,8 +95,10 @@ enum Command {
     Codegen(codegen::Args),
 }
 
-/// Run the command line; returns the exit code. For the `friq` binary only.
-#[doc(hidden)]
+/// What a command ends with: its exit code, or the error that stopped it.
+pub(crate) type Outcome = Result<i32, friq::Diagnostics>;
+
+/// Run the command line; returns the exit code.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -104,7 +108,7 @@ pub fn main() -> i32 {
             return code;
         }
     };
-    match cli.command {
+    let outcome = match cli.command {
         Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
@@ -125,7 +129,8 @@ pub fn main() -> i32 {
         Command::Bench(a) => bench::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Codegen(a) => codegen::run(a),
-    }
+    };
+    outcome.unwrap_or_else(|errors| fail(&errors))
 }
 
 /// Refuse an output that is one of the inputs (`None` is standard output).
@@ -193,7 +198,7 @@ impl Failure for friq::Diagnostics {
 
 /// Print an error (with its source excerpt) to stderr and return [`FAILURE`]; a closed pipe
 /// ends quietly with [`SUCCESS`], as ripgrep does: the reader asked for no more.
-pub(crate) fn fail(e: &impl Failure) -> i32 {
+fn fail(e: &impl Failure) -> i32 {
     if e.broken_pipe() {
         return SUCCESS;
     }

@@ -99,12 +99,9 @@ enum ValueArg {
     Q,
 }
 
-pub fn run(args: Args) -> i32 {
-    let done = match args.what {
-        What::Partitions { file, output } => match friq::load(&file) {
-            Ok(rb) => partitions(&rb, &output),
-            Err(d) => return super::fail(&d),
-        },
+pub fn run(args: Args) -> super::Outcome {
+    match args.what {
+        What::Partitions { file, output } => partitions(&friq::load(&file)?, &output)?,
         What::Surface {
             file,
             x,
@@ -114,19 +111,17 @@ pub fn run(args: Args) -> i32 {
             resolution,
             policy,
             output,
-        } => match friq::load(&file) {
-            Ok(rb) => surface_spec(&rb, &x, &y, &fix, value, resolution.into())
-                .map(|spec| SurfaceSpec {
-                    quantise: policy,
-                    ..spec
-                })
-                .and_then(|spec| plot::surface(&rb, &spec))
-                .and_then(|svg| output::write_atomic(&output, svg.as_bytes())),
-            Err(d) => return super::fail(&d),
-        },
+        } => {
+            let rb = friq::load(&file)?;
+            let spec = SurfaceSpec {
+                quantise: policy,
+                ..surface_spec(&rb, &x, &y, &fix, value, resolution.into())?
+            };
+            output::write_atomic(&output, plot::surface(&rb, &spec)?.as_bytes())?;
+        }
         What::Curve { log, output } => TrainingLog::read(&log)
             .and_then(|l| plot::learning_curve(&l, &plot::CurveMarks::default()))
-            .and_then(|svg| output::write_atomic(&output, svg.as_bytes())),
+            .and_then(|svg| output::write_atomic(&output, svg.as_bytes()))?,
         What::Reduction {
             log,
             initial_rules,
@@ -134,12 +129,9 @@ pub fn run(args: Args) -> i32 {
         } => ReductionLog::read(&log)
             .and_then(|l| started_from(&log, l, initial_rules))
             .and_then(|l| plot::reduction_history(&l))
-            .and_then(|svg| output::write_atomic(&output, svg.as_bytes())),
-    };
-    match done {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
+            .and_then(|svg| output::write_atomic(&output, svg.as_bytes()))?,
     }
+    Ok(super::SUCCESS)
 }
 
 /// The log, if it started from `initial` rules (when given).

@@ -64,11 +64,8 @@ enum Choice {
     All,
 }
 
-pub fn run(args: Args) -> i32 {
-    match reduce_file(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    reduce_file(&args)
 }
 
 fn reduce_file(args: &Args) -> Result<i32, Diagnostics> {

@@ -43,11 +43,9 @@ pub struct Args {
     templates: TemplatesArg,
 }
 
-pub fn run(args: Args) -> i32 {
-    match report(args) {
-        Ok(()) => super::SUCCESS,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    report(args)?;
+    Ok(super::SUCCESS)
 }
 
 fn report(args: Args) -> Result<(), Diagnostics> {

@@ -36,12 +36,12 @@ pub struct Args {
     trace: Option<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
-    match evaluate(&args) {
-        Ok(true) => super::SUCCESS,
-        Ok(false) => super::VERDICT_NO,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    Ok(if evaluate(&args)? {
+        super::SUCCESS
+    } else {
+        super::VERDICT_NO
+    })
 }
 
 /// Runs the episodes; whether all succeeded.
@@ -51,7 +51,7 @@ fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
     }
     let mut rb = friq::load(&args.file)?;
     if let Some(text) = &args.start {
-        workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+        super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)?;
     }
     let overrides = workflow::overrides_with(Vec::new(), &[(SettingName::Seed, args.seed)])?;
     for (name, value) in overrides {

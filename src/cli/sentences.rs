@@ -30,24 +30,12 @@ pub struct Args {
     output: Option<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
-    if let Err(e) = super::guard(args.output.as_deref(), &[&args.file]) {
-        return super::fail(&e);
-    }
-    let rb = match friq::load(&args.file) {
-        Ok(rb) => rb,
-        Err(d) => return super::fail(&d),
-    };
-    let done = args
-        .templates
-        .load()
-        .and_then(|t| {
-            let context = RuleBaseContext::with_words(&rb, args.words.words());
-            t.render(Template::Sentences, &context)
-        })
-        .and_then(|text| output::write_or_stdout(args.output.as_deref(), &text));
-    match done {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    super::guard(args.output.as_deref(), &[&args.file])?;
+    let rb = friq::load(&args.file)?;
+    let templates = args.templates.load()?;
+    let context = RuleBaseContext::with_words(&rb, args.words.words());
+    let text = templates.render(Template::Sentences, &context)?;
+    output::write_or_stdout(args.output.as_deref(), &text)?;
+    Ok(super::SUCCESS)
 }

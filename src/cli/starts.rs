@@ -2,22 +2,16 @@
 //! `start` of the named state dimensions, as a `start` line in the file would (README "The
 //! file format").
 
-use crate::error::{Error, ErrorKind, did_you_mean, list_words};
-use crate::model::{RuleBase, Start};
-use crate::number;
+use friq::model::Start;
+use friq::unstable::number;
+use friq::unstable::text::{did_you_mean, list_words};
+use friq::{Error, ErrorKind, RuleBase};
 
 /// Parses `NAME=V` or `NAME=LOW..HIGH`, comma-separated.
 ///
-/// ```
-/// let starts = friq::workflow::parse_starts("shift=-1.5..1.5, pole=0")?;
-/// assert_eq!(starts.len(), 2);
-/// assert!(friq::workflow::parse_starts("shift").is_err());
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-///
 /// # Errors
 /// A part without `=`, a value that is not a finite number, or an empty range.
-pub fn parse_starts(text: &str) -> Result<Vec<(String, Start)>, Error> {
+pub(crate) fn parse_starts(text: &str) -> Result<Vec<(String, Start)>, Error> {
     let bad = |part: &str, why: &str| {
         Error::new(
             ErrorKind::InvalidValue,
@@ -58,19 +52,9 @@ pub fn parse_starts(text: &str) -> Result<Vec<(String, Start)>, Error> {
 
 /// Sets the `start` of each named state dimension of `rb`.
 ///
-/// ```
-/// use friq::model::Start;
-///
-/// let mut rb = friq::load("rulebases/cartpole.frb".as_ref())?;
-/// friq::workflow::apply_starts(&mut rb, &friq::workflow::parse_starts("pole=0.1")?)?;
-/// assert_eq!(rb.states[2].start, Some(Start::Fixed(0.1)));
-/// assert!(friq::workflow::apply_starts(&mut rb, &[("pol".into(), Start::Fixed(0.0))]).is_err());
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-///
 /// # Errors
 /// A name that is not a state dimension of `rb` (with "did you mean").
-pub fn apply_starts(rb: &mut RuleBase, starts: &[(String, Start)]) -> Result<(), Error> {
+pub(crate) fn apply_starts(rb: &mut RuleBase, starts: &[(String, Start)]) -> Result<(), Error> {
     for (name, start) in starts {
         let Some(d) = rb.states.iter_mut().find(|d| &d.name == name) else {
             let names: Vec<&str> = rb.states.iter().map(|d| d.name.as_str()).collect();

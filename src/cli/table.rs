@@ -78,27 +78,17 @@ impl From<TextFormatArg> for TextFormat {
     }
 }
 
-pub fn run(args: Args) -> i32 {
-    if let Err(e) = super::guard(args.output.as_deref(), &[&args.file]) {
-        return super::fail(&e);
-    }
+pub fn run(args: Args) -> super::Outcome {
+    super::guard(args.output.as_deref(), &[&args.file])?;
     let style = if args.labels {
         TableStyle::Labels
     } else {
         TableStyle::Names
     };
-    let rb = match friq::load(&args.file) {
-        Ok(rb) => rb,
-        Err(d) => return super::fail(&d),
-    };
+    let rb = friq::load(&args.file)?;
     let context = RuleBaseContext::with_words(&rb, args.words.words());
-    let text = args
-        .templates
-        .load()
-        .and_then(|t| t.render(Template::table(style, args.format.into()), &context))
-        .and_then(|text| output::write_or_stdout(args.output.as_deref(), &text));
-    match text {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
-    }
+    let templates = args.templates.load()?;
+    let text = templates.render(Template::table(style, args.format.into()), &context)?;
+    output::write_or_stdout(args.output.as_deref(), &text)?;
+    Ok(super::SUCCESS)
 }

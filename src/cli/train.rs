@@ -65,7 +65,7 @@ impl RunArgs {
             }
         }
         if let Some(text) = &self.start {
-            workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+            super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)?;
         }
         Ok(rb)
     }
@@ -83,11 +83,8 @@ impl RunArgs {
     }
 }
 
-pub fn run(args: Args) -> i32 {
-    match train(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    train(&args)
 }
 
 fn train(args: &Args) -> Result<i32, Diagnostics> {

@@ -62,7 +62,7 @@ pub fn import(
                     ErrorKind::Import,
                     "a csv table has no dimensions: give the rule-base it fits",
                 )
-                .hint("use `--like SEED.frb`")
+                .hint("pass the seed rule-base whose dimensions the table fits as `like`")
             })?;
             let rb = table::read(name, text, seed)?;
             // Through the language again, so a table gets every check a rule file gets.

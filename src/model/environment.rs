@@ -111,10 +111,11 @@ impl fmt::Display for EnvironmentDecl {
 /// ```
 /// use friq::model::Start;
 ///
-/// let starts = friq::workflow::parse_starts("shift=-1.5..1.5,pole=0")?;
-/// assert_eq!(starts[0], ("shift".to_string(), Start::Uniform { low: -1.5, high: 1.5 }));
-/// assert_eq!(starts[1].1, Start::Fixed(0.0));
-/// assert_eq!(starts[0].1.to_string(), "-1.5 .. 1.5");
+/// let mut rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// rb.states[0].start = Some(Start::Uniform { low: -1.5, high: 1.5 });
+/// rb.states[2].start = Some(Start::Fixed(0.0));
+/// assert!(friq::print(&rb).contains("start -1.5 .. 1.5"));
+/// assert_eq!(Start::Fixed(0.25).to_string(), "0.25");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]

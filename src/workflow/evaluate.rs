@@ -41,7 +41,7 @@ impl EvaluateOptions {
         if episodes == 0 {
             return Err(Error::new(
                 ErrorKind::InvalidValue,
-                "`--episodes` must be at least 1",
+                "`episodes` must be at least 1",
             ));
         }
         Ok(EvaluateOptions {
@@ -66,7 +66,7 @@ impl EvaluateOptions {
         if steps == 0 {
             return Err(Error::new(
                 ErrorKind::InvalidValue,
-                "`--max-steps` must be at least 1",
+                "`max_steps` must be at least 1",
             ));
         }
         self.max_steps = Some(steps);

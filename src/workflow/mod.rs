@@ -21,7 +21,6 @@ mod reduce;
 mod report;
 mod runner;
 mod save;
-mod starts;
 mod strategy;
 mod train;
 
@@ -32,7 +31,6 @@ pub(crate) use provenance::check_log;
 pub use reduce::{Reduced, generalised_text, reduce_all, reduce_to_file};
 pub use report::{ReportInputs, write_report};
 pub use save::save;
-pub use starts::{apply_starts, parse_starts};
 pub use strategy::file_strategy;
 
 pub use runner::Runner;

@@ -427,6 +427,20 @@ fn the_summary_comes_first_and_alone_with_summary() {
 /// reduction behave differently.
 const NEAR: &str = "shift=0.5..1.5,speed=-0.1..0.1,pole=-0.05..0.05,fall=-0.1..0.1";
 
+/// The starts of [`NEAR`], set as `start` lines in the file would set them.
+fn near_starts(rb: &mut friq::RuleBase) {
+    let near = [
+        ("shift", 0.5, 1.5),
+        ("speed", -0.1, 0.1),
+        ("pole", -0.05, 0.05),
+        ("fall", -0.1, 0.1),
+    ];
+    for (name, low, high) in near {
+        let d = rb.states.iter_mut().find(|d| d.name == name).expect(name);
+        d.start = Some(friq::model::Start::Uniform { low, high });
+    }
+}
+
 /// The reference's learned cart-pole rule-base and its MIN_Q reduction, in `dir`.
 fn learned_and_min_q(dir: &Path) -> (String, String) {
     let learned = reference_cartpole(dir);
@@ -555,7 +569,7 @@ fn friq_ok_or_1(args: &[&str]) -> std::process::Output {
 #[test]
 fn behaviour_of_a_rulebase_against_itself_is_a_tie_from_every_start() {
     let mut rb = load(&valid_fixture("table2.frb"));
-    friq::workflow::apply_starts(&mut rb, &friq::workflow::parse_starts(NEAR).unwrap()).unwrap();
+    near_starts(&mut rb);
     let options = EvaluateOptions::new(6).unwrap().seed(3);
     let b = diff::compare_behaviour(&rb, &rb, &options).unwrap();
     assert!(b.identical && b.same_starts && b.same_environment);
@@ -579,8 +593,7 @@ fn behaviour_of_a_rulebase_against_itself_is_a_tie_from_every_start() {
 fn starts_that_differ_are_said_to() {
     let plain = load(&valid_fixture("table2.frb"));
     let mut ranged = plain.clone();
-    friq::workflow::apply_starts(&mut ranged, &friq::workflow::parse_starts(NEAR).unwrap())
-        .unwrap();
+    near_starts(&mut ranged);
     let mut d = diff::compare(&plain, &ranged, diff::DEFAULT_TOLERANCE);
     let b = diff::compare_behaviour(&plain, &ranged, &EvaluateOptions::new(3).unwrap()).unwrap();
     assert!(!b.same_starts && b.same_environment);
