@@ -91,7 +91,7 @@ const RUN_FILES: [&str; 4] = [
 /// ```
 ///
 /// # Errors
-/// Those of [`train_to_file`], [`reduce_to_file`] and [`write_report`].
+/// Those of [`super::train_to_file`], [`super::reduce_to_file`] and [`super::write_report`].
 pub fn extract(
     seed: &RuleBase,
     plan: &ExtractPlan<'_>,

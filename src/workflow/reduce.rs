@@ -103,7 +103,7 @@ pub(super) fn reduce_in(
     observer.finished();
     let mut report = report?;
     if rb.settings.minimal_antecedents() && !report.stopped() {
-        reduce::minimise_report(rb, &mut report, &judged_starts(rb))?;
+        reduce::minimise_report(&problem, &mut report, &judged_starts(rb))?;
     }
     write(rb, report, config, out)
 }
