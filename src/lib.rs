@@ -34,6 +34,7 @@ pub mod codegen;
 pub mod diff;
 pub mod env;
 mod error;
+mod evaluation;
 pub mod exchange;
 mod five;
 pub mod inference;

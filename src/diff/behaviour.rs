@@ -1,5 +1,5 @@
 //! What two rule-bases *do*, side by side: both run N greedy episodes from the same seeded
-//! starts through [`workflow::evaluate`] (no second evaluator), each in its own environment.
+//! starts through [`crate::workflow::evaluate`] (no second evaluator), each in its own environment.
 //!
 //! Episode i of both starts from `reset(episode_seed(S, i))` (docs/friq-spec.md 9) with one
 //! seed S and one horizon H, so the comparison is paired: start by start, which one succeeded.
@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::error::Diagnostics;
 use crate::model::RuleBase;
-use crate::workflow::{self, EpisodeStart, EvaluateOptions, Evaluation};
+use crate::evaluation::{self, EpisodeStart, EvaluateOptions, Evaluation};
 
 /// How many of each side's worst starts the comparison keeps (as `friq evaluate` lists).
 const WORST: usize = 5;
@@ -127,7 +127,7 @@ pub fn compare_behaviour(
 }
 
 fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
-    workflow::evaluate(rb, options).map_err(|d| {
+    evaluation::evaluate(rb, options).map_err(|d| {
         let note = format!("while evaluating `{}` for the comparison", rb.name);
         Diagnostics(
             d.0.into_iter()
@@ -209,12 +209,12 @@ mod tests {
             successes,
             success_rate: successes as f64 / 4.0,
             success_interval: [0.0, 1.0],
-            steps: crate::workflow::Stats {
+            steps: crate::evaluation::Stats {
                 mean: 1.0,
                 min: 1.0,
                 max: 1.0,
             },
-            reward: crate::workflow::Stats {
+            reward: crate::evaluation::Stats {
                 mean: reward,
                 min: reward,
                 max: reward,

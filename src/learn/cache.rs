@@ -7,7 +7,9 @@
 //! at every action, plus the first exactly hitting rule per action. A query is then a dot
 //! product over the rules in rule-base order:
 //!
-//! - exact hit: q of the first hitting rule, as [\[C\]](crate::five::ExactHit::First);
+//! - exact hit: q of the first hitting rule, as [\[C\]](crate::five::ExactHit::First), in
+//!   `compat = reference`; the mean of the hitting rules in `compat = clean`
+//!   ([`QCache::with_exact_hit`]);
 //! - otherwise `Σ w_r·q_r / Σ w_r`, both sums accumulated in rule-base order from 0.0,
 //!   NaN when `Σ w_r == 0`.
 //!

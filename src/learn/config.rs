@@ -141,6 +141,13 @@ impl LearnConfig {
         self.compat
     }
 
+    /// How FIVE answers a point several rules hit exactly in this run: the first hitting rule
+    /// in `compat = reference`, their mean in `compat = clean` (docs/friq-spec.md 2.9, Q9).
+    /// The learner, its evaluator, its cache and reduction's judges all ask this.
+    pub fn exact_hit(&self) -> crate::five::ExactHit {
+        crate::inference::exact_hit_policy(self.compat)
+    }
+
     /// W: the episodes in a row the stop test for random starts needs.
     pub fn stop_window(&self) -> usize {
         self.stop_window

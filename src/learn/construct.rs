@@ -224,7 +224,7 @@ impl Learner {
                 backend,
                 &engine,
                 &actions,
-                crate::inference::exact_hit_policy(config.compat()),
+                config.exact_hit(),
             )
             .with_cache_limit(config.cache_limit()),
             updater: Updater::new(grids, &engine),

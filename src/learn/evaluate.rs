@@ -101,7 +101,7 @@ impl Evaluator {
         actions: ActionSet,
         backend: Backend,
     ) -> Evaluator {
-        let policy = crate::inference::exact_hit_policy(problem.config().compat());
+        let policy = problem.config().exact_hit();
         Evaluator {
             q: QValues::new(backend, &engine, &actions, policy)
                 .with_cache_limit(problem.config().cache_limit()),
@@ -129,7 +129,7 @@ impl Evaluator {
         q: QValues,
     ) -> Evaluator {
         Evaluator {
-            policy: crate::inference::exact_hit_policy(problem.config().compat()),
+            policy: problem.config().exact_hit(),
             cache_limit: problem.config().cache_limit(),
             active: Vec::with_capacity(engine.len()),
             buffers: Buffers::new(problem.state_dims()),

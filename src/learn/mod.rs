@@ -39,8 +39,9 @@
 //! - Q1 is not reproduced: at most `max_episodes` episodes run, exactly that many when the
 //!   stop test never holds (\[C\] stops one short; no reference run gets there).
 //! - Q3: midpoint insertion follows \[M\] (see [`position`]).
-//! - Q9: an exact hit is answered by the first hitting rule (\[C\]); construction never puts
-//!   two rules in one cell, so \[M\]'s mean agrees.
+//! - Q9: an exact hit is answered by the run's policy ([`LearnConfig::exact_hit`]: the first
+//!   hitting rule, as \[C\], in `compat = reference`, the mean in `compat = clean`);
+//!   construction never puts two rules in one cell, so the two agree while learning.
 //! - A dimension without `resolution` takes the smallest gap between its term values as its
 //!   step ε ([`problem::resolution`]).
 

@@ -33,7 +33,7 @@ pub(crate) enum QValues {
 
 impl QValues {
     /// The source for `engine` with `actions`, answering exact hits by `policy`
-    /// ([`crate::inference::exact_hit_policy`] of the run's `compat`).
+    /// ([`LearnConfig::exact_hit`](super::LearnConfig::exact_hit) of the run).
     pub(crate) fn new(
         backend: Backend,
         engine: &Engine,

@@ -183,7 +183,7 @@ mod tests {
                 Backend::Cached,
                 &engine,
                 &actions,
-                crate::inference::exact_hit_policy(problem.config().compat()),
+                problem.config().exact_hit(),
             ),
             config: problem.config().clone(),
             updater: Updater::new(grids, &engine),
@@ -283,7 +283,7 @@ mod tests {
                 let mut s = setup(compat);
                 s.engine.push_rule(&p, 2.0).unwrap();
                 s.engine.push_rule(&p, 6.0).unwrap();
-                let policy = crate::inference::exact_hit_policy(s.config.compat());
+                let policy = s.config.exact_hit();
                 s.q = QValues::new(backend, &s.engine, &s.actions, policy);
                 assert!(!s.update(&CELL, 0, 5.0, true));
                 assert_eq!(s.engine.qs()[8..], expected, "{compat} {backend:?}");

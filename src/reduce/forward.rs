@@ -279,8 +279,8 @@ impl TableJudge {
         bare.rules.clear();
         let (engine, actions) = Interpolator::new(&bare, EnginePath::Auto)?.into_parts();
         Ok(TableJudge {
+            policy: problem.config().exact_hit(),
             problem,
-            policy: crate::inference::exact_hit_policy(rb.settings.compat()),
             template: run,
             engine,
             actions,

@@ -21,8 +21,8 @@
 //! the same position, so one query can hit several rules exactly (Q9). docs/friq-spec.md 7 asks the
 //! episode runner for the mean q of the hitting rules in clean mode (`ExactHit::Mean`) and for
 //! the first hitting rule in reference mode (`ExactHit::First`, as \[C\]). The learner's
-//! evaluator, which [`EpisodeOracle`] runs, answers with the first hitting rule in both modes
-//! so far; clean-mode reductions of such rule-bases follow \[C\] until it offers the mean.
+//! evaluator, which [`EpisodeOracle`] runs, and its cache answer by the run's policy
+//! (`LearnConfig::exact_hit`), so clean-mode reductions of such rule-bases take the mean.
 
 mod antecedent_redundancy;
 mod antecedents;
@@ -37,6 +37,7 @@ mod frame;
 mod half_group;
 mod hierarchical;
 pub(crate) mod kmeans;
+mod log;
 mod report;
 mod rules;
 mod strategy;

@@ -11,11 +11,7 @@ use serde::Serialize;
 use crate::language::{print_fuzzy_set, print_scaling, print_universe};
 use crate::model::{Dimension, Rule, RuleBase, Term};
 
-use super::words::{self, Standing, Words};
-
-/// How close (absolutely) a value must be to a term's value to be read as that term: the
-/// reference's humanize tolerance (docs/friq-spec.md 6).
-pub const TERM_TOLERANCE: f64 = 1e-4;
+use super::words::{self, Standing, TERM_TOLERANCE, Words};
 
 /// A rule-base as the templates see it.
 #[derive(Debug, Clone, Serialize)]
@@ -221,7 +217,10 @@ impl RuleBaseContext {
             .map(|d| DimensionContext::new(d, Role::State))
             .collect();
         let action = DimensionContext::new(&rb.action, Role::Action);
-        let standings = words::standings(rb, &action);
+        let standings = words::standings(rb, &|v| {
+            let cell = action.cell(v);
+            (cell.label, cell.clause)
+        });
         let rules: Vec<RuleContext> = rb
             .rules
             .iter()

@@ -9,10 +9,17 @@
 
 use serde::Serialize;
 
-use super::context::{CellContext, DimensionContext, TERM_TOLERANCE};
 use crate::five;
 use crate::inference::{EnginePath, Interpolator};
 use crate::model::{Rule, RuleBase};
+
+/// How close (absolutely) a value must be to a term's value to be read as that term: the
+/// reference's humanize tolerance (docs/friq-spec.md 6).
+pub const TERM_TOLERANCE: f64 = 1e-4;
+
+/// How an action value reads: its label and its clause (the action's phrase), as the
+/// rule's own cells read (the report's contexts describe them; words knows no context).
+pub type Describe<'a> = &'a dyn Fn(f64) -> (String, Option<String>);
 
 /// Which words describe a rule in sentences and in the label table's quality column.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -68,8 +75,9 @@ pub struct Standing {
 
 /// The standing of every rule, in rule order; `None` for every rule when the rule-base cannot
 /// be loaded into FIVE, and for a rule where the rule-base has no answer (no weights).
-/// O(R·A·R) for R rules and A action terms: one FIVE query per rule and action.
-pub fn standings(rb: &RuleBase, action: &DimensionContext) -> Vec<Option<Standing>> {
+/// O(R·A·R) for R rules and A action terms: one FIVE query per rule and action. `action`
+/// describes the rivals' action values.
+pub fn standings(rb: &RuleBase, action: Describe<'_>) -> Vec<Option<Standing>> {
     let Ok(interpolator) = Interpolator::new(rb, EnginePath::Auto) else {
         return vec![None; rb.rules.len()];
     };
@@ -83,7 +91,7 @@ pub fn standings(rb: &RuleBase, action: &DimensionContext) -> Vec<Option<Standin
 fn standing(
     interpolator: &Interpolator,
     rb: &RuleBase,
-    action: &DimensionContext,
+    action: Describe<'_>,
     rule: &Rule,
     ws: &mut five::Workspace,
 ) -> Option<Standing> {
@@ -120,9 +128,9 @@ fn standing(
     } else {
         (Rank::Worse, vec![five::first_max(&q).0])
     };
-    let cells: Vec<CellContext> = rivals.iter().map(|&i| action.cell(values[i])).collect();
-    let labels = unique(cells.iter().map(|c| c.label.clone()));
-    let clauses = unique(cells.iter().filter_map(|c| c.clause.clone()));
+    let cells: Vec<(String, Option<String>)> = rivals.iter().map(|&i| action(values[i])).collect();
+    let labels = unique(cells.iter().map(|c| c.0.clone()));
+    let clauses = unique(cells.iter().filter_map(|c| c.1.clone()));
     let (label, phrase) = match rank {
         Rank::Best => ("best here".to_string(), "the best action here".to_string()),
         // Every other action ties (e.g. a seed's q = 0 everywhere): naming them all says less.

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::evaluate::Evaluation;
+use crate::evaluation::Evaluation;
 use super::observer::{Observer, Phase};
 use super::reduce::{Reduced, reduce_to_file};
 use super::report::{ReportInputs, report_files, write_judged_report};

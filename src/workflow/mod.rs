@@ -12,7 +12,6 @@
 //! fingerprint ([`crate::logs`]), and [`write_report`] refuses a log that does not belong to
 //! the rule file it reports on (a stale log left from another run).
 
-mod evaluate;
 mod extract;
 mod observer;
 pub(crate) mod output;
@@ -24,7 +23,9 @@ mod save;
 mod strategy;
 mod train;
 
-pub use evaluate::{EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval};
+pub use crate::evaluation::{
+    EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval,
+};
 pub use extract::{ExtractPlan, Extracted, extract};
 pub use observer::{Observer, Phase, Silent};
 pub(crate) use provenance::check_log;

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::evaluate::{EvaluateOptions, Evaluation, evaluate};
+use crate::evaluation::{EvaluateOptions, Evaluation, evaluate};
 use super::{output, provenance};
 use crate::error::Diagnostics;
 use crate::learn::Problem;

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::evaluate::{EvaluateOptions, Evaluation, evaluate_in};
+use crate::evaluation::{EvaluateOptions, Evaluation, evaluate_in};
 use super::observer::{Observer, Silent};
 use super::reduce::{Reduced, reduce_in};
 use super::train::{Trained, train_in};

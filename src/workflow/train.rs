@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::Runner;
-use super::evaluate::{EvaluateOptions, Evaluation};
+use crate::evaluation::{EvaluateOptions, Evaluation};
 use super::observer::Observer;
 use super::{output, provenance};
 use crate::env::SessionFactory;
@@ -155,7 +155,7 @@ pub(super) fn train_in(
         None
     } else {
         let one = EvaluateOptions::new(1)?;
-        let run = super::evaluate::evaluate_learned(&learned, learner, sessions, &one);
+        let run = crate::evaluation::evaluate_learned(&learned, learner, sessions, &one);
         let note = |d: Diagnostics| {
             Diagnostics(
                 d.0.into_iter()

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::diff::{Behaviour, BehaviourVerdict, Diff, Side};
-use crate::workflow::Evaluation;
+use crate::evaluation::Evaluation;
 
 /// How many episode numbers a line lists before "...".
 const LISTED: usize = 10;

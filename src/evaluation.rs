@@ -2,10 +2,13 @@
 //! (`friq evaluate`). Episode i starts from `reset(episode_seed(S, i))` (docs/friq-spec.md 9), so
 //! the same seed gives the same starts, the same episodes and the same figures, and a seed
 //! that training did not use gives starts it never saw.
+//!
+//! The one evaluation layer: it stands below [`crate::workflow`] (which re-exports it and
+//! whose [`Runner`](crate::workflow::Runner) runs it in other sessions), so `diff` and the
+//! pipeline steps judge rule-bases through the same episodes.
 
 use serde::Serialize;
 
-use super::Runner;
 use crate::env;
 use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
@@ -261,7 +264,7 @@ pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
 /// A rule-base that cannot run (settings, environment, rules FIVE cannot load), or an
 /// environment that failed (naming the episode and step).
 pub fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
-    Runner::new().evaluate(rb, options)
+    evaluate_in(rb, None, options, None)
 }
 
 /// [`evaluate`] (in `sessions` when given) of the rule-base `learner` learned, `rb` being
@@ -283,7 +286,7 @@ pub(crate) fn evaluate_learned(
 
 /// [`evaluate`] (in `sessions` when given), on `learner`'s engine when it holds the rules of
 /// `rb`.
-pub(super) fn evaluate_in(
+pub(crate) fn evaluate_in(
     rb: &RuleBase,
     sessions: Option<SessionFactory>,
     options: &EvaluateOptions,
