@@ -241,7 +241,7 @@ impl Checked {
                 .clone()
         };
         let reference = decl.builtin().filter(|n| {
-            rb.settings.compat() == Compat::Reference && crate::learn::has_reference_quantiser(n)
+            rb.settings.compat() == Compat::Reference && crate::env::has_reference_quantiser(n)
         });
         if let Some(name) = reference {
             for ignored in env::grid::ignored_in_reference(name, &grids) {

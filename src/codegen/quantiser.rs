@@ -5,37 +5,10 @@
 //! rule of 4.2 (mountain car, acrobot) in `compat = reference`, else the file's grid
 //! (docs/friq-spec.md 9), also for a rule-base without an environment.
 
-use std::f64::consts::PI;
-
-use crate::env::{self, StateGrid};
+pub(crate) use crate::env::AxisRule as Rule;
+use crate::env;
 use crate::error::{Diagnostics, Error, ErrorKind};
-use crate::learn::Problem;
 use crate::model::RuleBase;
-
-/// One state dimension's quantiser.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Rule {
-    /// -1 below 0, +1 above, 0 (and NaN) unchanged (cart-pole's x and θd, 4.1).
-    Sign,
-    /// Round half away from zero, then clamp to `[-limit, limit]` (cart-pole's xd).
-    RoundClamp {
-        /// The clamp bound.
-        limit: f64,
-    },
-    /// `floor(v/step)·step`, clamped to `[-limit, limit]` (cart-pole's θ).
-    FloorClamp {
-        /// The quantisation step.
-        step: f64,
-        /// The clamp bound.
-        limit: f64,
-    },
-    /// Spec 4.2: `i = round((v + |G[0]|)/ε)`, half away from zero, clamped to `[0, len-1]`
-    /// in f64 (NaN goes to 0); the value is `G[i]`.
-    Grid(StateGrid),
-    /// The file's grid (docs/friq-spec.md 9, [`env::FileGrid`]): the nearest of the terms and
-    /// the `resolution` lattice from the first term.
-    Snap(env::grid::SnapAxis),
-}
 
 /// The quantiser of every state dimension, in state order.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,34 +27,15 @@ impl Quantisation {
             env::Quantiser::Grid(grid) => {
                 (0..grid.dims()).map(|k| Rule::Snap(grid.axis(k))).collect()
             }
-            env::Quantiser::Reference(env) => reference(env.name(), rb)?,
+            env::Quantiser::Reference(env) => env.reference_quantisation().ok_or_else(|| {
+                Error::new(
+                    ErrorKind::InvalidValue,
+                    format!(
+                        "no quantiser for environment `{}` in code generation",
+                        env.name()
+                    ),
+                )
+            })?,
         }))
     }
-}
-
-/// The reference quantiser of one of the paper's benchmarks (spec 4.1, 4.2).
-fn reference(name: &str, rb: &RuleBase) -> Result<Vec<Rule>, Diagnostics> {
-    Ok(match name {
-        env::cartpole::NAME => vec![
-            Rule::Sign,
-            Rule::RoundClamp { limit: 1.0 },
-            // π/60 and π/15 with π = M_PI (spec 4.1, Q12).
-            Rule::FloorClamp {
-                step: PI / 60.0,
-                limit: PI / 15.0,
-            },
-            Rule::Sign,
-        ],
-        env::mountaincar::NAME | env::acrobot::NAME => {
-            let problem = Problem::new(rb)?;
-            problem.grids().iter().cloned().map(Rule::Grid).collect()
-        }
-        other => {
-            return Err(Error::new(
-                ErrorKind::InvalidValue,
-                format!("no quantiser for environment `{other}` in code generation"),
-            )
-            .into());
-        }
-    })
 }

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use super::{EnvError, Environment, GridQuantiser, StateGrid, Step};
+use super::{AxisRule, EnvError, Environment, GridQuantiser, StateGrid, Step};
 
 /// Registry name (spec 4.3).
 pub const NAME: &str = "acrobot";
@@ -163,6 +163,10 @@ impl Environment for Acrobot {
 
     fn quantise(&self, state: &[f64], out: &mut [f64]) {
         self.quantiser.quantise(state, out);
+    }
+
+    fn reference_quantisation(&self) -> Option<Vec<AxisRule>> {
+        Some(self.quantiser.rules())
     }
 }
 

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use super::{EnvError, Environment, StateGrid, Step, check_dims};
+use super::{AxisRule, EnvError, Environment, StateGrid, Step, check_dims};
 
 /// Registry name (spec 4.1).
 pub const NAME: &str = "cartpole";
@@ -153,6 +153,18 @@ impl Environment for CartPole {
         // floor, not trunc: -0.01 goes to -π/60.
         let th_q = ((th / THETA_STEP).floor() * THETA_STEP).clamp(-THETA_LIMIT, THETA_LIMIT);
         *out = [sign_keep_zero(x), xd_q, th_q, sign_keep_zero(thd)];
+    }
+
+    fn reference_quantisation(&self) -> Option<Vec<AxisRule>> {
+        Some(vec![
+            AxisRule::Sign,
+            AxisRule::RoundClamp { limit: 1.0 },
+            AxisRule::FloorClamp {
+                step: THETA_STEP,
+                limit: THETA_LIMIT,
+            },
+            AxisRule::Sign,
+        ])
     }
 }
 

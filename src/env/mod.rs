@@ -31,7 +31,7 @@ pub use model::{ModelSession, episode_seed};
 pub use mountaincar::MountainCar;
 pub use pong::Pong;
 pub use process::{Actions, ProcessError, ReplyProblem, StartFailure};
-pub use quantiser::Quantiser;
+pub use quantiser::{AxisRule, Quantiser};
 pub use session::{Session, SessionFactory, StepOutcome};
 
 /// The names of the known environments: the benchmarks in the order of spec 4.1–4.3, Pong
@@ -97,6 +97,17 @@ pub trait Environment: Send + Sync + fmt::Debug {
     /// If `state` or `out` does not have exactly
     /// [`state_dims`](Environment::state_dims) entries.
     fn quantise(&self, state: &[f64], out: &mut [f64]);
+
+    /// [`quantise`](Environment::quantise) as data, one rule per state dimension, when it is
+    /// one of the paper's reference quantisers (spec 4.1, 4.2); `None` otherwise.
+    fn reference_quantisation(&self) -> Option<Vec<AxisRule>> {
+        None
+    }
+}
+
+/// The built-ins whose reference quantisers `compat = reference` keeps (spec 4.1, 4.2).
+pub fn has_reference_quantiser(name: &str) -> bool {
+    [cartpole::NAME, mountaincar::NAME, acrobot::NAME].contains(&name)
 }
 
 /// The outcome of one [`Environment::step`] (spec 3.4).
@@ -531,6 +542,11 @@ impl GridQuantiser {
         Ok(Self {
             grids: grids.to_vec(),
         })
+    }
+
+    /// The grid rule of every state dimension (spec 4.2), as data.
+    fn rules(&self) -> Vec<AxisRule> {
+        self.grids.iter().cloned().map(AxisRule::Grid).collect()
     }
 
     /// Quantises every state dimension (spec 4.2).

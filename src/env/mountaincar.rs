@@ -2,7 +2,7 @@
 //!
 //! State (x, v); action scaling 1, so the action value is the push.
 
-use super::{EnvError, Environment, GridQuantiser, StateGrid, Step};
+use super::{AxisRule, EnvError, Environment, GridQuantiser, StateGrid, Step};
 
 /// Registry name (spec 4.2).
 pub const NAME: &str = "mountaincar";
@@ -106,6 +106,10 @@ impl Environment for MountainCar {
 
     fn quantise(&self, state: &[f64], out: &mut [f64]) {
         self.quantiser.quantise(state, out);
+    }
+
+    fn reference_quantisation(&self) -> Option<Vec<AxisRule>> {
+        Some(self.quantiser.rules())
     }
 }
 

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use super::{Environment, FileGrid};
+use super::{Environment, FileGrid, StateGrid};
 
 /// How observations become the states rules are looked up at: the one rule for "how does
 /// learning quantise this file", shared by the learner, `friq infer --policy`, `friq codegen`
@@ -35,4 +35,30 @@ impl Quantiser {
             Quantiser::Grid(_) => None,
         }
     }
+}
+
+/// One state dimension's quantiser as data: what an environment's reference quantiser does
+/// ([`Environment::reference_quantisation`]), for code generation to print.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AxisRule {
+    /// -1 below 0, +1 above, 0 (and NaN) unchanged (cart-pole's x and θd, 4.1).
+    Sign,
+    /// Round half away from zero, then clamp to `[-limit, limit]` (cart-pole's xd).
+    RoundClamp {
+        /// The clamp bound.
+        limit: f64,
+    },
+    /// `floor(v/step)·step`, clamped to `[-limit, limit]` (cart-pole's θ).
+    FloorClamp {
+        /// The quantisation step.
+        step: f64,
+        /// The clamp bound.
+        limit: f64,
+    },
+    /// Spec 4.2: `i = round((v + |G[0]|)/ε)`, half away from zero, clamped to `[0, len-1]`
+    /// in f64 (NaN goes to 0); the value is `G[i]`.
+    Grid(StateGrid),
+    /// The file's grid (docs/friq-spec.md 9, [`super::FileGrid`]): the nearest of the terms and
+    /// the `resolution` lattice from the first term.
+    Snap(super::grid::SnapAxis),
 }

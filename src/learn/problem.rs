@@ -142,15 +142,7 @@ pub fn resolution(d: &Dimension) -> f64 {
     d.grid_step().unwrap_or(f64::NAN)
 }
 
-/// The built-ins whose reference quantisers `compat = reference` keeps (spec 4.1, 4.2).
-pub fn has_reference_quantiser(name: &str) -> bool {
-    [
-        env::cartpole::NAME,
-        env::mountaincar::NAME,
-        env::acrobot::NAME,
-    ]
-    .contains(&name)
-}
+pub use crate::env::has_reference_quantiser;
 
 impl Problem {
     /// The problem of a rule-base with its own settings.
