@@ -287,15 +287,21 @@ fn batch(
     let (_, header) = lines
         .next()
         .ok_or_else(|| Error::new(ErrorKind::Missing, format!("{}: no header", path.display())))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let record = |i: usize, line: &str| {
+        super::csv::record(line).map_err(|m| {
+            Error::new(ErrorKind::Import, format!("{}:{}: {m}", path.display(), i + 1))
+        })
+    };
+    let header = record(0, header)?;
+    let names: Vec<&str> = header.iter().map(|n| n.trim()).collect();
     let fast = Interpolator::new(rb, args.path.into())?;
     let general = Interpolator::new(rb, EnginePath::General)?;
     let mut ws = fast.workspace();
     let mut rows: Vec<Vec<f64>> = Vec::new();
-    let mut queries: Vec<Vec<&str>> = Vec::new();
+    let mut queries: Vec<Vec<String>> = Vec::new();
     let mut full_points = None;
     for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').collect();
+        let fields = record(i, line)?;
         if fields.len() != names.len() {
             return Err(Error::new(
                 ErrorKind::Import,
@@ -308,7 +314,7 @@ fn batch(
                 ),
             ));
         }
-        let query = PartialPoint::from_pairs(rb, names.iter().copied().zip(fields.iter().copied()))
+        let query = PartialPoint::from_pairs(rb, names.iter().copied().zip(fields.iter().map(String::as_str)))
             .and_then(|p| Query::new(rb, &p, policy))
             .map_err(|e| {
                 Error::new(
@@ -326,7 +332,7 @@ fn batch(
                 ),
             ));
         }
-        queries.push(fields.clone());
+        queries.push(fields);
         rows.push(match query.action {
             Some(a) => {
                 let mut point = query.states;
@@ -350,7 +356,8 @@ fn batch(
         .iter()
         .zip(&queries)
         .map(|(r, query)| {
-            let mut cells: Vec<serde_json::Value> = query.iter().map(|f| f.trim().into()).collect();
+            let mut cells: Vec<serde_json::Value> =
+                query.iter().map(|f| f.trim().into()).collect();
             cells.extend(r.iter().map(|q| serde_json::Value::from(*q)));
             if state_rows {
                 let best = friq::unstable::five::first_max(r).0;
@@ -368,7 +375,8 @@ fn batch(
             serde_json::to_string_pretty(&objects).expect("serializable") + "\n"
         }
         OutFormat::Text => {
-            let mut out = columns.join(",") + "\n";
+            let header: Vec<String> = columns.iter().map(|c| super::csv::field(c)).collect();
+            let mut out = header.join(",") + "\n";
             for r in table {
                 let cells: Vec<String> = r
                     .iter()
@@ -376,7 +384,7 @@ fn batch(
                         serde_json::Value::Number(_) => {
                             number::format(v.as_f64().unwrap_or(f64::NAN))
                         }
-                        serde_json::Value::String(s) => s.clone(),
+                        serde_json::Value::String(s) => super::csv::field(s),
                         other => other.to_string(),
                     })
                     .collect();

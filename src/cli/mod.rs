@@ -32,6 +32,7 @@ mod bench_scaling;
 mod check;
 mod codegen;
 mod completions;
+mod csv;
 mod diff;
 mod env;
 mod evaluate;

@@ -92,13 +92,13 @@ fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
 /// `episode,step,<states>,<states>_quantized,<action>,reward`.
 fn trace_header(rb: &RuleBase) -> String {
     let mut cols = vec!["episode".to_string(), "step".to_string()];
-    cols.extend(rb.states.iter().map(|d| csv_field(&d.name)));
+    cols.extend(rb.states.iter().map(|d| super::csv::field(&d.name)));
     cols.extend(
         rb.states
             .iter()
-            .map(|d| csv_field(&format!("{}_quantized", d.name))),
+            .map(|d| super::csv::field(&format!("{}_quantized", d.name))),
     );
-    cols.push(csv_field(&rb.action.name));
+    cols.push(super::csv::field(&rb.action.name));
     cols.push("reward".into());
     cols.join(",") + "\n"
 }
@@ -111,11 +111,3 @@ fn trace_row(text: &mut String, episode: u64, s: &StepRecord<'_>) {
     let _ = writeln!(text, ",{},{}", num(s.action_value), num(s.reward));
 }
 
-/// A CSV field, quoted when it holds a comma, a quote or a line break.
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
-}

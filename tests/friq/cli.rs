@@ -400,3 +400,30 @@ fn a_full_disk_is_an_error_not_a_panic() {
         assert!(!stderr(&o).contains("panicked"));
     }
 }
+
+/// One CSV dialect: a name with a comma or a quote is quoted in `run --trace` and read back
+/// by `infer --csv`, which quotes it in its answer too.
+#[test]
+fn names_with_commas_survive_trace_and_batch_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rb = crate::common::load(&root().join("rulebases/mountaincar.frb"));
+    rb.states[0].name = "position, m".into();
+    rb.action.terms[0].name = "push \"left\"".into();
+    let file = dir.path().join("named.frb");
+    std::fs::write(&file, friq::print(&rb)).unwrap();
+    let file = file.to_str().unwrap();
+    let trace = dir.path().join("trace.csv");
+    friq(&["run", file, "--trace", trace.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    assert!(
+        text.starts_with("episode,step,\"position, m\",velocity,\"position, m_quantized\","),
+        "{text}"
+    );
+    let queries = dir.path().join("q.csv");
+    std::fs::write(&queries, "\"position, m\",velocity\n-0.5,0\n").unwrap();
+    let batch = friq_ok(&["infer", file, "--csv", queries.to_str().unwrap()]);
+    let out = stdout(&batch);
+    let header = format!("\"position, m\",velocity,\"push \"\"left\"\"\",");
+    assert!(out.starts_with(&header), "{out}");
+    assert_eq!(out.lines().count(), 2, "{out}");
+}
