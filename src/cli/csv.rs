@@ -88,6 +88,10 @@ mod tests {
     #[test]
     fn bad_quotes_are_errors() {
         assert!(record("a,\"b").unwrap_err().contains("field 2"));
-        assert!(record("\"a\"b,c").unwrap_err().contains("after the closing quote"));
+        assert!(
+            record("\"a\"b,c")
+                .unwrap_err()
+                .contains("after the closing quote")
+        );
     }
 }

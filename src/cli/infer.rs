@@ -289,7 +289,10 @@ fn batch(
         .ok_or_else(|| Error::new(ErrorKind::Missing, format!("{}: no header", path.display())))?;
     let record = |i: usize, line: &str| {
         super::csv::record(line).map_err(|m| {
-            Error::new(ErrorKind::Import, format!("{}:{}: {m}", path.display(), i + 1))
+            Error::new(
+                ErrorKind::Import,
+                format!("{}:{}: {m}", path.display(), i + 1),
+            )
         })
     };
     let header = record(0, header)?;
@@ -314,14 +317,17 @@ fn batch(
                 ),
             ));
         }
-        let query = PartialPoint::from_pairs(rb, names.iter().copied().zip(fields.iter().map(String::as_str)))
-            .and_then(|p| Query::new(rb, &p, policy))
-            .map_err(|e| {
-                Error::new(
-                    e.kind(),
-                    format!("{}:{}: {}", path.display(), i + 1, e.message()),
-                )
-            })?;
+        let query = PartialPoint::from_pairs(
+            rb,
+            names.iter().copied().zip(fields.iter().map(String::as_str)),
+        )
+        .and_then(|p| Query::new(rb, &p, policy))
+        .map_err(|e| {
+            Error::new(
+                e.kind(),
+                format!("{}:{}: {}", path.display(), i + 1, e.message()),
+            )
+        })?;
         if *full_points.get_or_insert(query.action.is_some()) != query.action.is_some() {
             return Err(Error::new(
                 ErrorKind::Import,
@@ -356,8 +362,7 @@ fn batch(
         .iter()
         .zip(&queries)
         .map(|(r, query)| {
-            let mut cells: Vec<serde_json::Value> =
-                query.iter().map(|f| f.trim().into()).collect();
+            let mut cells: Vec<serde_json::Value> = query.iter().map(|f| f.trim().into()).collect();
             cells.extend(r.iter().map(|q| serde_json::Value::from(*q)));
             if state_rows {
                 let best = friq::unstable::five::first_max(r).0;

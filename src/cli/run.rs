@@ -110,4 +110,3 @@ fn trace_row(text: &mut String, episode: u64, s: &StepRecord<'_>) {
     }
     let _ = writeln!(text, ",{},{}", num(s.action_value), num(s.reward));
 }
-

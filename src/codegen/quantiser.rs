@@ -5,8 +5,8 @@
 //! rule of 4.2 (mountain car, acrobot) in `compat = reference`, else the file's grid
 //! (docs/friq-spec.md 9), also for a rule-base without an environment.
 
-pub(crate) use crate::env::AxisRule as Rule;
 use crate::env;
+pub(crate) use crate::env::AxisRule as Rule;
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::RuleBase;
 

@@ -10,8 +10,8 @@
 use serde::Serialize;
 
 use crate::error::Diagnostics;
-use crate::model::RuleBase;
 use crate::evaluation::{self, EpisodeStart, EvaluateOptions, Evaluation};
+use crate::model::RuleBase;
 
 /// How many of each side's worst starts the comparison keeps (as `friq evaluate` lists).
 const WORST: usize = 5;

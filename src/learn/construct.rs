@@ -220,13 +220,8 @@ impl Learner {
             });
         let grids = InsertionGrids::new(problem.grids(), problem.actions(), problem.action_step());
         let agent = Agent {
-            q: QValues::new(
-                backend,
-                &engine,
-                &actions,
-                config.exact_hit(),
-            )
-            .with_cache_limit(config.cache_limit()),
+            q: QValues::new(backend, &engine, &actions, config.exact_hit())
+                .with_cache_limit(config.cache_limit()),
             updater: Updater::new(grids, &engine),
             config,
             engine,

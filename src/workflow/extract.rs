@@ -2,13 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::evaluation::Evaluation;
 use super::observer::{Observer, Phase};
 use super::reduce::{Reduced, reduce_to_file};
 use super::report::{ReportInputs, report_files, write_judged_report};
 use super::train::{Trained, train_to_file};
 use super::{file_strategy, output};
 use crate::error::{Diagnostics, Error};
+use crate::evaluation::Evaluation;
 use crate::model::{RuleBase, SettingName, SettingValue};
 use crate::reduce::{ReduceConfig, Strategy};
 use crate::report::{Stage, Templates, TextFormat};

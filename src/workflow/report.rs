@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::evaluation::{EvaluateOptions, Evaluation, evaluate};
 use super::{output, provenance};
 use crate::error::Diagnostics;
+use crate::evaluation::{EvaluateOptions, Evaluation, evaluate};
 use crate::learn::Problem;
 use crate::logs::{ReductionLog, TrainingLog};
 use crate::model::{RuleBase, SettingName};

@@ -2,12 +2,12 @@
 
 use std::path::Path;
 
-use crate::evaluation::{EvaluateOptions, Evaluation, evaluate_in};
 use super::observer::{Observer, Silent};
 use super::reduce::{Reduced, reduce_in};
 use super::train::{Trained, train_in};
 use crate::env::SessionFactory;
 use crate::error::Diagnostics;
+use crate::evaluation::{EvaluateOptions, Evaluation, evaluate_in};
 use crate::model::{RuleBase, SettingName, SettingValue};
 use crate::reduce::{ReduceConfig, Strategy};
 

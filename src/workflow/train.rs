@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::Runner;
-use crate::evaluation::{EvaluateOptions, Evaluation};
 use super::observer::Observer;
 use super::{output, provenance};
 use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::evaluation::{EvaluateOptions, Evaluation};
 use crate::language;
 use crate::learn::{self, Backend, Learner, Problem, TrainSummary};
 use crate::logs::{self, EpisodeRecord, TrainingLog};

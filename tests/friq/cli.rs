@@ -423,7 +423,7 @@ fn names_with_commas_survive_trace_and_batch_csv() {
     std::fs::write(&queries, "\"position, m\",velocity\n-0.5,0\n").unwrap();
     let batch = friq_ok(&["infer", file, "--csv", queries.to_str().unwrap()]);
     let out = stdout(&batch);
-    let header = format!("\"position, m\",velocity,\"push \"\"left\"\"\",");
-    assert!(out.starts_with(&header), "{out}");
+    let header = "\"position, m\",velocity,\"push \"\"left\"\"\",";
+    assert!(out.starts_with(header), "{out}");
     assert_eq!(out.lines().count(), 2, "{out}");
 }

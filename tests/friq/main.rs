@@ -1,6 +1,7 @@
 //! The integration tests of friq: one binary, a module per area.
 
 mod antecedents;
+mod architecture;
 mod cli;
 mod codegen;
 mod common;

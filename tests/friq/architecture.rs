@@ -1,0 +1,123 @@
+//! The layers of docs/architecture.md hold: every `crate::…` path in the library's code
+//! (comments and unit tests aside) names a module of a lower layer.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use crate::common::root;
+
+/// The layer of every top-level module, from the `layer N name name …` lines of
+/// docs/architecture.md.
+fn layers() -> HashMap<String, usize> {
+    let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
+    let mut layers = HashMap::new();
+    for line in doc.lines() {
+        let mut words = line.split_whitespace();
+        if words.next() != Some("layer") {
+            continue;
+        }
+        let n: usize = words.next().unwrap().parse().unwrap();
+        for module in words {
+            assert!(
+                layers.insert(module.to_string(), n).is_none(),
+                "{module} twice"
+            );
+        }
+    }
+    assert!(layers.len() > 20, "the table was read: {layers:?}");
+    layers
+}
+
+/// The modules a line of code names through `crate::` (`crate::a::…`, `crate::{a, b::c}`).
+fn named(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, _) in line.match_indices("crate::") {
+        let rest = &line[i + "crate::".len()..];
+        // A group lists several paths; otherwise the path's first segment is the module.
+        let items: Vec<&str> = match rest.strip_prefix('{') {
+            Some(group) => group.split('}').next().unwrap_or("").split(',').collect(),
+            None => vec![rest],
+        };
+        for item in items {
+            let word: String = item
+                .trim()
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if word.starts_with(|c: char| c.is_ascii_lowercase()) {
+                out.push(word);
+            }
+        }
+    }
+    out
+}
+
+/// The `crate::` modules a file's code names, with their line numbers; unit tests
+/// (from the first `#[cfg(test)]`) and comments are left out.
+fn imports(path: &Path) -> Vec<(usize, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.starts_with("#[cfg(test)]") {
+            break;
+        }
+        if !line.starts_with("//") {
+            out.extend(named(line).into_iter().map(|m| (i + 1, m)));
+        }
+    }
+    out
+}
+
+/// Every `.rs` file under `dir`, with the top-level module it belongs to.
+fn files(dir: &Path, module: Option<&str>, out: &mut Vec<(String, std::path::PathBuf)>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let owner = module.map_or(name.clone(), str::to_string);
+        if path.is_dir() {
+            files(&path, Some(&owner), out);
+        } else if path.extension().is_some_and(|e| e == "rs") && name != "tests" {
+            out.push((owner, path));
+        }
+    }
+}
+
+#[test]
+fn every_module_imports_only_lower_layers() {
+    let layers = layers();
+    let above = ["lib", "main", "cli", "unstable"];
+    let mut all = Vec::new();
+    files(&root().join("src"), None, &mut all);
+    let mut broken = Vec::new();
+    for (module, path) in all.iter().filter(|(m, _)| !above.contains(&m.as_str())) {
+        let Some(&own) = layers.get(module) else {
+            broken.push(format!(
+                "module `{module}` is in no layer of docs/architecture.md"
+            ));
+            continue;
+        };
+        for (line, target) in imports(path) {
+            let ok = target == *module || layers.get(&target).is_some_and(|&l| l < own);
+            if !ok {
+                broken.push(format!(
+                    "{}:{line}: `{module}` (layer {own}) imports `{target}` (layer {:?})",
+                    path.display(),
+                    layers.get(&target)
+                ));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "{}", broken.join("\n"));
+}
+
+#[test]
+fn the_import_scanner_reads_grouped_and_nested_paths() {
+    assert_eq!(named("use crate::{plot, usage};"), ["plot", "usage"]);
+    assert_eq!(named("use crate::model::{Rule, RuleBase};"), ["model"]);
+    assert_eq!(
+        named("let e = crate::Error::new(crate::five::x);"),
+        ["five"]
+    );
+    assert_eq!(named("f(crate::env::NAMES, learn)"), ["env"]);
+}
