@@ -23,13 +23,14 @@ pub mod five {
     };
 }
 
-/// FRIQ-learning (docs/friq-spec.md 3): the problem a rule-base describes, the learner, the
-/// weight cache, greedy evaluation and replay.
+/// FRIQ-learning (docs/friq-spec.md 3): the problem a rule-base describes, the learner and
+/// parallel agents, the weight cache, greedy evaluation and replay.
 pub mod learn {
     pub use crate::learn::{
-        AppliedOverride, Backend, Evaluator, Failure, InsertionGrids, Learner, Problem,
-        ProblemBuilder, QCache, Rules, StepRecord, Stopped, Trajectory, apply_overrides,
-        check_dimensions, evaluate, has_reference_quantiser, resolution, train,
+        AppliedOverride, Backend, Construction, Evaluator, Failure, InsertionGrids, Learner,
+        OutOfRange, Problem, ProblemBuilder, QCache, Rules, StepRecord, Stopped, Team, Trajectory,
+        agent_seed, apply_overrides, check_dimensions, evaluate, has_reference_quantiser,
+        resolution, train,
     };
 }
 
@@ -52,14 +53,19 @@ pub mod reduce {
 /// canonical form, and `--set` assignments.
 pub mod language {
     pub use crate::language::{
-        parse_assignment_in, print_fuzzy_set, print_position, print_rule, print_scaling,
-        print_universe, print_value, quote_name, quote_string,
+        Named, Span, Spans, ValueSpan, parse_assignment_in, print_fuzzy_set, print_position,
+        print_rule, print_scaling, print_universe, print_value, quote_name, quote_string,
     };
+}
+
+/// A rule file read and checked, with the spans of its items for editors (`friq lsp`).
+pub mod check {
+    pub use crate::check::parse_located;
 }
 
 /// Numbers as friq writes and reads them.
 pub mod number {
-    pub use crate::number::{display_column, display_number, format, parse};
+    pub use crate::number::{display_column, display_number, format, parse, thousands};
 }
 
 /// Rule usage in one greedy episode (docs/friq-spec.md 6).
@@ -67,15 +73,31 @@ pub mod usage {
     pub use crate::usage::{Usage, measure};
 }
 
-/// The output layer: files written whole or not at all, outputs that are never inputs.
+/// The input layer: files read within a size limit, and noted as inputs of the running
+/// command so that no output replaces them.
+pub mod input {
+    pub use crate::input::{Kind, MAX_DOCUMENT_BYTES, MAX_TABLE_BYTES, note_inputs, read_text};
+}
+
+/// The output layer: files written whole or not at all, sets of files replaced as a set,
+/// outputs that are never inputs.
 pub mod output {
-    pub use crate::output::{ensure_not_input, refuse_folder, write_atomic, write_or_stdout};
+    pub use crate::output::{
+        Outputs, StagedSet, is_leftover, refuse_folder, refuse_inputs, rewrite, write_atomic,
+        write_or_stdout,
+    };
     pub use crate::workflow::output::prepare_file;
+}
+
+/// The pipeline's steps short of their writes: a command that writes more files with them
+/// adds them to the same set.
+pub mod workflow {
+    pub use crate::workflow::reduce::reduce_unwritten;
 }
 
 /// Messages in friq's style: lists of names and "did you mean".
 pub mod text {
-    pub use crate::error::{did_you_mean, list_joined, list_words};
+    pub use crate::error::{did_you_mean, list_joined, list_words, render_capped};
 }
 
 /// The environments' own machinery: the benchmarks' constants and reference grids, the
@@ -108,9 +130,9 @@ pub mod env {
         };
     }
 
-    /// The file's grid as data, and what the reference quantisers ignore of it.
+    /// The file's grid as data.
     pub mod grid {
-        pub use crate::env::grid::{Ignored, SnapAxis, ignored_in_reference};
+        pub use crate::env::grid::SnapAxis;
     }
 
     /// Command lines as `environment process "..."` gives them.
@@ -125,9 +147,10 @@ pub mod env {
     pub mod gymnasium {
         pub use crate::env::gymnasium::seeding;
         pub use crate::env::gymnasium::{
-            Acrobot, AcrobotV1, BRIDGE_SOURCE, CartPole, CartPoleV1, CoreMath, DEFAULT_SEED,
-            Dynamics, Gym, IDS, Libm, MountainCar, MountainCarV0, PYTHON_VAR, PlatformLibm,
-            Transition, action_count, action_index, bridge_argv, python, session,
+            Acrobot, AcrobotV1, Action, BRIDGE_SOURCE, CartPole, CartPoleV1, CoreMath,
+            DEFAULT_SEED, Dynamics, Gym, IDS, Libm, MountainCar, MountainCarContinuous,
+            MountainCarContinuousV0, MountainCarV0, PYTHON_VAR, PlatformLibm, Space, Transition,
+            action_count, action_index, bridge_argv, python, session, space,
         };
     }
 

@@ -6,6 +6,7 @@
 //! friq counts how often each rule carries the largest weight at the action actually chosen:
 //! the rule that "decided" that step.
 
+use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error};
 use crate::five::{Hit, first_max};
 use crate::inference::{EnginePath, Interpolator};
@@ -25,10 +26,11 @@ pub struct Usage {
     pub outcome: EpisodeOutcome,
 }
 
-/// Run one greedy episode of the rule-base's environment and measure each rule's usage.
-/// O(selections × actions × rules).
-pub fn measure(rb: &RuleBase) -> Result<Usage, Diagnostics> {
-    let problem = Problem::new(rb)?;
+/// Run one greedy episode of the rule-base's environment (or in `sessions` when given, an
+/// environment outside friq's registry such as a Python object) and measure each rule's
+/// usage. O(selections × actions × rules).
+pub fn measure(rb: &RuleBase, sessions: Option<SessionFactory>) -> Result<Usage, Diagnostics> {
+    let problem = Problem::builder(rb).sessions(sessions).build()?;
     let mut evaluator = Evaluator::new(&problem, rb, Backend::Cached)?;
     // The states each selection saw, and the action it chose.
     let mut selections: Vec<(Vec<f64>, usize)> = Vec::new();

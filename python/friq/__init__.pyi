@@ -1,12 +1,18 @@
 """friq: fuzzy rule-bases learned by FRIQ-learning on top of FIVE interpolation."""
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
 from typing import Any, Protocol, TypedDict
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 __all__ = [
     "FriqError",
+    "FriqFileNotFoundError",
+    "FriqValueError",
     "Interrupted",
+    "NotSolvedWarning",
     "Rule",
     "RuleBase",
     "evaluate",
@@ -14,20 +20,34 @@ __all__ = [
     "parse",
     "reduce",
     "report",
+    "sweep",
     "train",
 ]
 
 _Path = str | PathLike[str]
 _Setting = float | int | str
+_Floats = NDArray[np.float64]
 
 class FriqError(Exception):
     """An error friq reports; `str(e)` is the located message (`file:line:col`, caret, hint)."""
+
+    result: RuleBase | None
+    """What `train` learned before the error, when learning had begun."""
+
+class FriqValueError(FriqError, ValueError):
+    """A bad value: a file that does not parse, a setting out of range, a state's shape or NaN."""
+
+class FriqFileNotFoundError(FriqError, FileNotFoundError):
+    """A file or folder friq needs is missing."""
 
 class Interrupted(KeyboardInterrupt):
     """Ctrl-C stopped `train` or `reduce` after the current episode or trial."""
 
     result: RuleBase
     """What was learned or accepted so far."""
+
+class NotSolvedWarning(UserWarning):
+    """`train` finished without solving the task (the command line's exit code 1)."""
 
 class Environment(Protocol):
     """Any object with Gymnasium's `Env` interface.
@@ -38,7 +58,9 @@ class Environment(Protocol):
     """
 
     def reset(self, *, seed: int | None = None) -> tuple[Any, Any]: ...
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, Any]: ...
+    def step(self, action: Any) -> tuple[Any, Any, Any, Any, Any]: ...
+
+_Env = str | Environment | Callable[[], Environment] | type
 
 class Rule:
     """One rule of a rule-base."""
@@ -75,14 +97,21 @@ class RuleBase:
         """The file it was read from or written to."""
     @property
     def rules(self) -> list[Rule]: ...
-    def q(self, state: Sequence[float], action: float) -> float:
-        """The interpolated q at one state-action point (`friq infer`, general path)."""
-    def q_values(self, state: Sequence[float]) -> list[float]:
-        """q of every action term at a state, in order."""
-    def best_action(self, state: Sequence[float]) -> tuple[float, float]:
-        """`(action value, q)` of the first maximum."""
-    def policy(self, observation: Sequence[float]) -> float:
-        """The action value for an observation, quantised as learning did."""
+    @property
+    def solved(self) -> bool | None:
+        """For a result of `train`: the stop test held and the greedy run succeeded."""
+    @property
+    def stop_test_held(self) -> bool | None:
+        """For a result of `train`: the stop test held after the last episode."""
+    def q(self, state: ArrayLike, action: ArrayLike) -> Any:
+        """q at state-action points: a float, or an array of shape (n,)."""
+    def q_values(self, state: ArrayLike) -> _Floats:
+        """q of every action term at a state (shape (a,)) or at n states (shape (n, a))."""
+    def best_action(self, state: ArrayLike) -> tuple[Any, Any]:
+        """`(action value, q)` of the first maximum: floats, or two arrays of shape (n,)."""
+    def policy(self, observation: ArrayLike) -> Any:
+        """The action value for an observation (a float) or n of them (an array of shape
+        (n,)), quantised as learning did."""
     def to_frb(self) -> str:
         """The rule file's text in canonical form."""
     def save(self, path: _Path) -> None:
@@ -104,7 +133,7 @@ class Evaluation(TypedDict):
     rewards: Stats
 
 def load(path: _Path) -> RuleBase:
-    """Read a rule file; a bad file raises `FriqError` with `file:line:col`."""
+    """Read a rule file; a bad file raises `FriqValueError` with `file:line:col`."""
 
 def parse(text: str, name: str = "<string>") -> RuleBase:
     """Parse a rule file's text; `name` is shown in error messages."""
@@ -112,6 +141,7 @@ def parse(text: str, name: str = "<string>") -> RuleBase:
 def report(
     rb: RuleBase,
     dir: _Path,
+    env: _Env | None = None,
     *,
     format: str = "md",
     usage: bool = True,
@@ -121,7 +151,7 @@ def report(
 
 def train(
     rb: RuleBase,
-    env: str | Environment | None = None,
+    env: _Env | None = None,
     *,
     seed: int = 0,
     max_episodes: int | None = None,
@@ -132,7 +162,7 @@ def train(
 
 def reduce(
     rb: RuleBase,
-    env: str | Environment | None = None,
+    env: _Env | None = None,
     *,
     strategy: str | None = None,
     settings: Mapping[str, _Setting] | None = None,
@@ -142,9 +172,37 @@ def reduce(
 
 def evaluate(
     rb: RuleBase,
-    env: str | Environment | None = None,
+    env: _Env | None = None,
     *,
     episodes: int = 100,
     seed: int = 1,
+    executor: Any = None,
 ) -> Evaluation:
-    """Greedy episodes without learning (`friq evaluate`)."""
+    """Greedy episodes without learning (`friq evaluate`); `executor` splits the starts over
+    its workers."""
+
+class SweepRun(TypedDict):
+    seed: int
+    settings: dict[str, _Setting]
+    rules: int
+    reduced_rules: int | None
+    success_rate: float
+    interval: tuple[float, float]
+    mean_reward: float
+    episodes: int
+    cpu_seconds: float
+
+def sweep(
+    seed: RuleBase,
+    env: str | type | Callable[[], Environment] | None = None,
+    seeds: Iterable[int] = (),
+    settings: Mapping[str, _Setting | Sequence[_Setting]] | None = None,
+    extract: bool = True,
+    executor: Any = None,
+    *,
+    episodes: int = 100,
+    judge_seed: int = 1_000_000,
+    strategy: str | None = None,
+) -> list[SweepRun]:
+    """Train (and reduce) `seed` once per training seed and setting values, in process or on
+    an executor's workers (`friq.ray.Executor` for Ray)."""

@@ -77,7 +77,6 @@ pub fn run(args: Args) -> super::Outcome {
 }
 
 fn diff(args: &Args) -> Result<i32, Diagnostics> {
-    super::guard(args.output.as_deref(), &[&args.a, &args.b])?;
     let (a, b) = (friq::load(&args.a)?, friq::load(&args.b)?);
     let mut d = diff::compare(&a, &b, args.tolerance);
     d.a = args.a.display().to_string();

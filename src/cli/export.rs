@@ -38,7 +38,6 @@ impl From<ExchangeFormatArg> for Format {
 }
 
 pub fn run(args: Args) -> super::Outcome {
-    super::guard(args.output.as_deref(), &[&args.file])?;
     if let Some(out) = super::file_output(args.output.as_deref()) {
         output::prepare_file(out)?;
     }

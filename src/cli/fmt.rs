@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use friq::unstable::output;
+use friq::unstable::{input, output};
 
 /// Print rule files in canonical form, check that they are, or rewrite them in place.
 ///
@@ -10,7 +10,7 @@ use friq::unstable::output;
 /// written so that they read back to the same value.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The `.frb` files.
+    /// The `.frb` files; a folder stands for the `.frb` files in it.
     #[arg(required = true)]
     files: Vec<PathBuf>,
     /// Exit with 1 if a file is not in canonical form (prints the names of such files).
@@ -23,8 +23,9 @@ pub struct Args {
 
 pub fn run(args: Args) -> super::Outcome {
     let mut code = super::SUCCESS;
-    for path in &args.files {
-        let text = std::fs::read_to_string(path).map_err(|e| friq::Error::io(path, "read", e))?;
+    let files = super::rule_files(&args.files)?;
+    for path in &files {
+        let text = input::read_text(path, input::Kind::Document)?;
         let rb = friq::parse(&friq::Source::new(path.display().to_string(), text.clone()))?;
         let canonical = friq::print(&rb);
         if args.check {
@@ -34,7 +35,7 @@ pub fn run(args: Args) -> super::Outcome {
             }
         } else if args.write {
             if canonical != text {
-                output::write_atomic(path, canonical.as_bytes())?;
+                output::rewrite(path, canonical.as_bytes())?;
             }
         } else {
             out!("{canonical}")?;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::export::ExchangeFormatArg;
 use friq::exchange::{self, Format};
-use friq::unstable::output;
+use friq::unstable::{input, output};
 use friq::{Error, ErrorKind};
 
 /// Read a YAML/JSON twin, or a reference numeric table into the dimensions of a seed rule-base,
@@ -25,11 +25,6 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> super::Outcome {
-    let like: Vec<&std::path::Path> = args.like.iter().map(|p| p.as_path()).collect();
-    super::guard(
-        args.output.as_deref(),
-        &[&[args.table.as_path()], &like[..]].concat(),
-    )?;
     let format = args.format.map(Format::from).unwrap_or_else(|| {
         match args.table.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Format::Yaml,
@@ -38,8 +33,11 @@ pub fn run(args: Args) -> super::Outcome {
         }
     });
     let like = args.like.as_deref().map(friq::load).transpose()?;
-    let text = std::fs::read_to_string(&args.table)
-        .map_err(|e| friq::Error::io(&args.table, "read", e))?;
+    let kind = match format {
+        Format::Csv => input::Kind::Table,
+        Format::Yaml | Format::Json => input::Kind::Document,
+    };
+    let text = input::read_text(&args.table, kind)?;
     if format == Format::Csv && like.is_none() {
         return Err(Error::new(
             ErrorKind::Import,

@@ -120,14 +120,25 @@ impl Query {
 }
 
 pub fn run(args: Args) -> super::Outcome {
-    let csv: Vec<&std::path::Path> = args.csv.iter().map(|p| p.as_path()).collect();
-    super::guard(
-        args.output.as_deref(),
-        &[&[args.file.as_path()], &csv[..]].concat(),
-    )?;
     let text = answer(&args)?;
     output::write_or_stdout(args.output.as_deref(), &text)?;
     Ok(super::SUCCESS)
+}
+
+/// Every answer is a finite number, or an error: FIVE's q of finite rules is one unless they
+/// lie near the end of the range of numbers.
+fn finite(answers: &[f64]) -> Result<(), Error> {
+    match answers.iter().find(|q| !q.is_finite()) {
+        None => Ok(()),
+        Some(q) => Err(Error::new(
+            ErrorKind::NonFinite,
+            format!(
+                "the rules give no finite answer here: FIVE combines their q to {}",
+                number::format(*q)
+            ),
+        )
+        .hint("keep every q well inside ±1.8e308 (a q that large comes from rewards too large for learning)")),
+    }
 }
 
 fn answer(args: &Args) -> Result<String, friq::Diagnostics> {
@@ -192,6 +203,7 @@ fn single(rb: &RuleBase, query: &Query, args: &Args) -> Result<String, Error> {
             let mut point = query.states.clone();
             point.push(a);
             let q = fi.q_at(&point, &mut ws)?;
+            finite(&[q])?;
             let rules = shares(rb, &fi.contributions(&point, args.top, &mut ws)?, args);
             SingleAnswer {
                 q: Some(q),
@@ -204,6 +216,7 @@ fn single(rb: &RuleBase, query: &Query, args: &Args) -> Result<String, Error> {
             let fi = Interpolator::new(rb, args.path.into())?;
             let mut ws = fi.workspace();
             let ans = fi.at_state(&query.states, args.top, &mut ws)?;
+            finite(&ans.q)?;
             let actions = rb
                 .action
                 .terms
@@ -251,15 +264,25 @@ fn single_text(rb: &RuleBase, a: &SingleAnswer<'_>) -> String {
         let _ = writeln!(out, "q = {}", number::format(q));
     }
     if !a.actions.is_empty() {
-        let width = a.actions.iter().map(|x| x.action.len()).max().unwrap_or(0);
-        let _ = writeln!(out, "{:width$}  q", rb.action.name);
+        let width = a
+            .actions
+            .iter()
+            .map(|x| x.action.chars().count())
+            .max()
+            .unwrap_or(0);
+        let _ = writeln!(out, "{}  q", padded(&rb.action.name, width));
         for x in &a.actions {
             let mark = if Some(x.action) == a.best {
                 "  <- best"
             } else {
                 ""
             };
-            let _ = writeln!(out, "{:width$}  {}{mark}", x.action, number::format(x.q));
+            let _ = writeln!(
+                out,
+                "{}  {}{mark}",
+                padded(x.action, width),
+                number::format(x.q)
+            );
         }
     }
     if let Some(best) = a.best {
@@ -273,13 +296,19 @@ fn single_text(rb: &RuleBase, a: &SingleAnswer<'_>) -> String {
 }
 
 /// Answer every row of a csv of queries.
+/// `text` and spaces to `width` characters (`format!`'s width stops at 65,535).
+fn padded(text: &str, width: usize) -> String {
+    let fill = width.saturating_sub(text.chars().count());
+    format!("{text}{}", " ".repeat(fill))
+}
+
 fn batch(
     rb: &RuleBase,
     path: &std::path::Path,
     args: &Args,
     policy: Option<&Quantiser>,
 ) -> Result<String, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+    let text = friq::unstable::input::read_text(path, friq::unstable::input::Kind::Table)?;
     let mut lines = text
         .lines()
         .enumerate()
@@ -339,14 +368,22 @@ fn batch(
             ));
         }
         queries.push(fields);
-        rows.push(match query.action {
+        let answers = match query.action {
             Some(a) => {
                 let mut point = query.states;
                 point.push(a);
                 vec![general.q_at(&point, &mut ws)?]
             }
             None => fast.at_state(&query.states, 0, &mut ws)?.q,
-        });
+        };
+        finite(&answers).map_err(|e| {
+            Error::new(
+                e.kind(),
+                format!("{}:{}: {}", path.display(), i + 1, e.message()),
+            )
+            .hint(e.hint_text().unwrap_or_default())
+        })?;
+        rows.push(answers);
     }
     let state_rows = full_points != Some(true);
     // Each row repeats its query, then the answers: q per action and the best action for a

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use super::progress::{INTERRUPTED, Progress};
 use friq::RuleBase;
 use friq::unstable::number::format as num;
-use friq::unstable::output::write_atomic;
+use friq::unstable::output;
 use friq::unstable::reduce;
 use friq::workflow::reduction::{Event, Report};
 use friq::workflow::{self, Reduced};
@@ -69,7 +69,6 @@ pub fn run(args: Args) -> super::Outcome {
 }
 
 fn reduce_file(args: &Args) -> Result<i32, Diagnostics> {
-    super::guard(args.output.as_deref(), &[&args.file])?;
     let mut rb = friq::load(&args.file)?;
     for (name, value) in super::parse_sets(&args.set)? {
         rb.settings.set(name, value);
@@ -119,18 +118,25 @@ fn one(
     args: &Args,
 ) -> Result<i32, Diagnostics> {
     let start = Instant::now();
+    let pruned_path = out.with_extension("mf-removed.frb");
+    // Every output of the set, refused before the first greedy run if it is an input.
+    let log_path = friq::logs::reduction_log_path(out);
+    let extra = args.remove_unused.then_some(pruned_path.as_path());
+    output::refuse_inputs([out, log_path.as_path()].into_iter().chain(extra))?;
     if !args.quiet {
         warn_if_failing(rb, &args.file);
     }
     let progress = Progress::new(args.quiet);
-    let reduced = workflow::reduce_to_file(rb, strategy, config, out, &progress)?;
+    // The rule file, its log and the reading copy are one set.
+    let (reduced, mut files) =
+        friq::unstable::workflow::reduce_unwritten(rb, strategy, config, out, &progress)?;
     let mut written = vec![out.to_path_buf(), reduced.log_path.clone()];
     if args.remove_unused {
         let pruned = reduce::remove_unused(&reduced.rulebase);
-        let path = out.with_extension("mf-removed.frb");
-        write_atomic(&path, friq::print(&pruned.rulebase).as_bytes())?;
-        written.push(path);
+        files.add(&pruned_path, friq::print(&pruned.rulebase));
+        written.push(pruned_path);
     }
+    files.write()?;
     let names: Vec<&str> = rb.states.iter().map(|d| d.name.as_str()).collect();
     super::print(&summary(&reduced.report, start.elapsed(), &written, &names))?;
     if !args.quiet {
@@ -147,6 +153,13 @@ fn one(
             reduced.report.trials.len()
         );
         return Ok(INTERRUPTED);
+    }
+    if reduced.report.validation.is_some_and(|v| !v.held) {
+        eprintln!(
+            "not validated: {} holds the best rule-base forward selection found, but it does not hold on the held-out starts",
+            out.display()
+        );
+        return Ok(super::VERDICT_NO);
     }
     Ok(super::SUCCESS)
 }
@@ -192,6 +205,9 @@ fn summary(report: &Report, elapsed: Duration, written: &[PathBuf], names: &[&st
         report.before,
         report.after,
     );
+    if let Some(v) = &report.validation {
+        s.push_str(&workflow::validation_table(v));
+    }
     for e in &report.events {
         s.push_str(&format!("note: {}\n", event_text(e, names)));
     }
@@ -214,6 +230,10 @@ fn event_text(e: &Event, names: &[&str]) -> String {
             visited,
             unused,
         } => workflow::generalised_text(*dropped, *visited, unused, names),
+        Event::KeptInput => {
+            "no rule-base it built did as well as the input: the result is the input, unchanged"
+                .into()
+        }
     }
 }
 
@@ -301,8 +321,8 @@ fn table(header: &[&str], rows: &[Vec<String>], format: TableFormat) -> String {
     let widths: Vec<usize> = (0..header.len())
         .map(|c| {
             rows.iter()
-                .map(|r| r[c].len())
-                .chain([header[c].len()])
+                .map(|r| r[c].chars().count())
+                .chain([header[c].chars().count()])
                 .max()
                 .unwrap_or(0)
         })
@@ -311,7 +331,8 @@ fn table(header: &[&str], rows: &[Vec<String>], format: TableFormat) -> String {
         let padded: Vec<String> = cells
             .iter()
             .zip(&widths)
-            .map(|(c, w)| format!("{c:w$}"))
+            // Not `{c:w$}`: `format!`'s width stops at 65,535 (an error message may be long).
+            .map(|(c, w)| format!("{c}{}", " ".repeat(w.saturating_sub(c.chars().count()))))
             .collect();
         match format {
             TableFormat::Md => format!("| {} |\n", padded.join(" | ")),

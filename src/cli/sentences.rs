@@ -31,7 +31,6 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> super::Outcome {
-    super::guard(args.output.as_deref(), &[&args.file])?;
     let rb = friq::load(&args.file)?;
     let templates = args.templates.load()?;
     let context = RuleBaseContext::with_words(&rb, args.words.words());

@@ -79,7 +79,6 @@ impl From<TextFormatArg> for TextFormat {
 }
 
 pub fn run(args: Args) -> super::Outcome {
-    super::guard(args.output.as_deref(), &[&args.file])?;
     let style = if args.labels {
         TableStyle::Labels
     } else {

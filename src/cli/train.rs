@@ -45,6 +45,10 @@ pub struct RunArgs {
     /// Only `compat = clean` explores; the reference mode is deterministic.
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
+    /// Learners side by side on threads, each with its own starts and exploration, merging
+    /// their rule-bases every `merge_every` episodes (sets `agents`; wins over `--set`).
+    #[arg(long, value_name = "N")]
+    agents: Option<u64>,
     /// Override a setting, e.g. `--set alpha=0.5`; may be repeated.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     sets: Vec<String>,
@@ -59,10 +63,8 @@ impl RunArgs {
     /// `compat = reference` ignores) go to stderr unless `quiet`.
     pub fn seed_file(&self, path: &Path, quiet: bool) -> Result<RuleBase, Diagnostics> {
         let (mut rb, warnings) = friq::load_with_warnings(path)?;
-        if !quiet {
-            for w in &warnings {
-                eprintln!("{w:#}\n");
-            }
+        if !quiet && !warnings.is_empty() {
+            eprintln!("{}\n", super::shown(&warnings));
         }
         if let Some(text) = &self.start {
             super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)?;
@@ -70,11 +72,12 @@ impl RunArgs {
         Ok(rb)
     }
 
-    /// `--set` assignments in order, then `--max-episodes` and `--seed`.
+    /// `--set` assignments in order, then `--max-episodes`, `--seed` and `--agents`.
     pub fn overrides(&self) -> Result<Vec<(SettingName, SettingValue)>, Diagnostics> {
         let flags = [
             (SettingName::MaxEpisodes, self.max_episodes),
             (SettingName::Seed, self.seed),
+            (SettingName::Agents, self.agents),
         ];
         Ok(workflow::overrides_with(
             super::parse_sets(&self.sets)?,
@@ -88,7 +91,6 @@ pub fn run(args: Args) -> super::Outcome {
 }
 
 fn train(args: &Args) -> Result<i32, Diagnostics> {
-    super::guard(Some(&args.output), &[&args.input])?;
     let started = Instant::now();
     let seed = args.run.seed_file(&args.input, args.quiet)?;
     let overrides = args.run.overrides()?;
@@ -114,27 +116,9 @@ fn train(args: &Args) -> Result<i32, Diagnostics> {
 
 /// Why a finished run is no success, and what to try.
 pub(super) fn unsolved(trained: &Trained, out: &Path) -> String {
-    let (summary, config) = (&trained.summary, &trained.learned.settings);
-    let mut why = Vec::new();
-    if !summary.stop_met {
-        let max = config.number(SettingName::MaxEpisodes).unwrap_or(0.0);
-        let s = if summary.episodes == 1 { "" } else { "s" };
-        why.push(format!(
-            "the stop test never held in {} episode{s} (`max_episodes` = {max})",
-            summary.episodes
-        ));
-    }
-    if let Some(g) = trained.greedy.as_ref().filter(|g| g.successes == 0) {
-        let above = config.number(SettingName::SuccessAbove).unwrap_or(0.0);
-        why.push(format!(
-            "the greedy run fails ({} steps, reward {}; success needs a reward above `success_above` = {above})",
-            g.steps.mean,
-            friq::unstable::number::display_number(g.reward.mean)
-        ));
-    }
     format!(
         "not solved: {}; {} holds what was learned (train it again, or raise `max_episodes`)",
-        why.join(" and "),
+        trained.shortfall().unwrap_or_default(),
         out.display()
     )
 }

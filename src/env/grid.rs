@@ -17,7 +17,7 @@ use super::{EnvError, StateGrid};
 /// the last bits (0.205 steps from -1.5 give -1.2949999999999999 for the term -1.295) or in
 /// the last written digit (cart-pole's pole terms -0.2094, -0.1571, ... are kπ/60 to four
 /// places, 0.0001 off the lattice of 0.0524 steps).
-const ON_TERM: f64 = 0.01;
+pub(crate) const ON_TERM: f64 = 0.01;
 
 /// One dimension's grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,76 +155,6 @@ impl FileGrid {
     }
 }
 
-/// Where the reference quantiser of a built-in ignores or reinterprets the file's grid, so
-/// that an edit of the terms or the `resolution` has no effect (or another one) in
-/// `compat = reference`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ignored {
-    /// The 0-based state dimension.
-    pub dim: usize,
-    /// The first term that differs, if a term is to blame (else the dimension itself).
-    pub term: Option<usize>,
-    /// What the reference quantiser does instead.
-    pub reason: String,
-}
-
-/// The dimensions of `grids` whose edits the reference quantiser of the built-in `env`
-/// ignores (docs/friq-spec.md 4.1, 4.2). Empty for environments without one.
-pub fn ignored_in_reference(env: &str, grids: &[StateGrid]) -> Vec<Ignored> {
-    match env {
-        super::cartpole::NAME => cartpole_ignored(grids),
-        super::mountaincar::NAME | super::acrobot::NAME => grids
-            .iter()
-            .enumerate()
-            .filter_map(|(dim, g)| spec_42_ignored(dim, g))
-            .collect(),
-        _ => Vec::new(),
-    }
-}
-
-/// Cart-pole's quantiser (4.1) has fixed outputs: signs, rounded speeds and π/60 steps.
-fn cartpole_ignored(grids: &[StateGrid]) -> Vec<Ignored> {
-    let reference = super::cartpole::reference_grids();
-    grids
-        .iter()
-        .zip(&reference)
-        .enumerate()
-        .filter(|(_, (g, r))| g != r)
-        .map(|(dim, (g, r))| Ignored {
-            dim,
-            // The first differing term, else the first extra one (or the last when one is missing).
-            term: g.values.iter().zip(&r.values).position(|(a, b)| a != b).or_else(|| {
-                let (n, m) = (g.values.len(), r.values.len());
-                (n != m).then(|| if n > m { m } else { n.saturating_sub(1) })
-            }),
-            reason: "cart-pole's reference quantiser has fixed outputs (docs/friq-spec.md 4.1): this dimension's terms and `resolution` do not change what it learns".to_owned(),
-        })
-        .collect()
-}
-
-/// Spec 4.2 indexes the terms by `resolution` steps from `|G0|`: it agrees with the file's
-/// grid only when the terms are one step apart and the first is not positive.
-fn spec_42_ignored(dim: usize, g: &StateGrid) -> Option<Ignored> {
-    let first = *g.values.first()?;
-    if first > 0.0 {
-        return Some(Ignored {
-            dim,
-            term: Some(0),
-            reason: "the reference quantiser offsets observations by |first term| (docs/friq-spec.md 4.2), so with a positive first term they land one or more terms too high".to_owned(),
-        });
-    }
-    let term = g
-        .values
-        .iter()
-        .enumerate()
-        .position(|(i, &t)| (t - (first + i as f64 * g.step)).abs() > g.step * ON_TERM)?;
-    Some(Ignored {
-        dim,
-        term: Some(term),
-        reason: "the reference quantiser takes the i-th term for i `resolution` steps from the first (docs/friq-spec.md 4.2), so with terms that are not one step apart observations land on other terms than the nearest".to_owned(),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -303,30 +233,5 @@ mod tests {
                 "{v}"
             );
         }
-        assert!(ignored_in_reference("mountaincar", &[sg]).is_empty());
-    }
-
-    #[test]
-    fn reference_quantisers_report_ignored_edits() {
-        let mut grids = super::super::cartpole::reference_grids();
-        assert!(ignored_in_reference("cartpole", &grids).is_empty());
-        grids[1].values.push(2.0);
-        let ignored = ignored_in_reference("cartpole", &grids);
-        assert_eq!(ignored.len(), 1);
-        assert_eq!((ignored[0].dim, ignored[0].term), (1, Some(3)));
-        let uneven = StateGrid {
-            values: vec![-1.0, 0.0, 2.0],
-            step: 1.0,
-        };
-        assert_eq!(ignored_in_reference("acrobot", &[uneven])[0].term, Some(2));
-        let positive = StateGrid {
-            values: vec![1.0, 2.0],
-            step: 1.0,
-        };
-        assert_eq!(
-            ignored_in_reference("mountaincar", &[positive])[0].term,
-            Some(0)
-        );
-        assert!(ignored_in_reference("pong", &grids).is_empty());
     }
 }

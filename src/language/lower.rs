@@ -4,7 +4,7 @@
 //! Lowering goes on after an error, collecting every error of the file. What the text alone
 //! decides is checked here (names, order, ranges, quality words); what needs the environments
 //! or learning (does the file fit its environment, is its Shepard power usable) is checked in
-//! `crate::check`, which locates its errors with the [`Spans`] lowering records.
+//! `crate::check`, which locates its errors with the [`Anchors`] lowering records.
 
 use pest::iterators::Pair;
 use std::collections::HashMap;
@@ -21,9 +21,10 @@ use crate::model::{
 use crate::number;
 use crate::source::{Location, Source};
 
-/// Where the items the checks of `crate::check` point at stand in the source.
+/// Where the items the checks of `crate::check` point at stand in the source (their located
+/// errors' anchors; an editor's table of every item is [`super::Spans`]).
 #[derive(Debug, Clone)]
-pub struct Spans {
+pub struct Anchors {
     /// The header (`rulebase NAME ...`), where an error about the whole file points.
     pub header: Location,
     /// The target of the `environment` line (`cartpole`, `process "..."`).
@@ -31,14 +32,14 @@ pub struct Spans {
     /// Where each setting's value is written.
     pub settings: Vec<(SettingName, Location)>,
     /// The state dimensions, in order.
-    pub states: Vec<DimensionSpans>,
+    pub states: Vec<DimensionAnchors>,
     /// The action dimension, when the file declares one.
-    pub action: Option<DimensionSpans>,
+    pub action: Option<DimensionAnchors>,
 }
 
 /// A dimension's name and terms in the source.
 #[derive(Debug, Clone)]
-pub struct DimensionSpans {
+pub struct DimensionAnchors {
     /// The dimension's name.
     pub name: Location,
     /// Its terms, in order.
@@ -46,7 +47,7 @@ pub struct DimensionSpans {
 }
 
 /// What lowering makes of a file: the rule-base (when the file declares an action dimension)
-/// with the spans of its items, and the errors and warnings found so far, in the order found
+/// with the anchors of its items, and the errors and warnings found so far, in the order found
 /// (`crate::check` adds its own and sorts them).
 #[derive(Debug)]
 pub struct Lowered {
@@ -54,29 +55,29 @@ pub struct Lowered {
     pub rulebase: Option<RuleBase>,
     /// The `environment` line, also when there is no rule-base.
     pub environment: Option<EnvironmentDecl>,
-    /// Where its items stand.
-    pub spans: Spans,
+    /// Where the items the checks point at stand.
+    pub anchors: Anchors,
     /// The errors, unsorted.
     pub errors: Vec<Error>,
     /// The warnings (duplicate rules).
     pub warnings: Vec<Error>,
 }
 
-/// Lower a parsed `file` pair into a rule-base with its spans and every error found.
+/// Lower a parsed `file` pair into a rule-base with its anchors and every error found.
 pub fn file(source: &Arc<Source>, pair: Pair<'_, Grammar>) -> Lowered {
     let mut l = Lowerer {
         source,
-        comments: CommentIndex::new(&source.text),
+        comments: CommentIndex::new(&source.text, &pair),
         errors: Vec::new(),
         warnings: Vec::new(),
         setting_locations: Vec::new(),
         misspelt_settings: Vec::new(),
     };
-    let (rulebase, environment, spans) = l.file(pair);
+    let (rulebase, environment, anchors) = l.file(pair);
     Lowered {
         rulebase,
         environment,
-        spans,
+        anchors,
         errors: l.errors,
         warnings: l.warnings,
     }
@@ -118,6 +119,25 @@ struct Lowerer<'s> {
     misspelt_settings: Vec<String>,
 }
 
+/// The header's items and their comments.
+#[derive(Default)]
+struct Header<'i> {
+    name: String,
+    description: Option<String>,
+    environment: Option<(EnvironmentDecl, Pair<'i, Grammar>)>,
+    comments: Vec<String>,
+    description_comments: Vec<String>,
+    environment_comments: Vec<String>,
+}
+
+/// The `quality` block: its words, the comments above it and those above its `}`.
+#[derive(Default)]
+struct QualityBlock {
+    words: Vec<QualityWord>,
+    comments: Vec<String>,
+    end_comments: Vec<String>,
+}
+
 /// A dimension under construction, with the spans later checks point at.
 struct DimensionDraft<'i> {
     dim: Dimension,
@@ -146,15 +166,14 @@ impl<'s> Lowerer<'s> {
         self.errors.last_mut().expect("just pushed")
     }
 
-    fn comments_above(&self, pair: &Pair<'_, Grammar>) -> Vec<String> {
-        self.comments
-            .above(&self.source.text, pair.as_span().start())
+    /// The comments of the item `pair` starts ([`CommentIndex::take`]).
+    fn comments_above(&mut self, pair: &Pair<'_, Grammar>) -> Vec<String> {
+        self.comments.take(pair.as_span().start())
     }
 
-    /// Comments above the closing `}` of a block pair.
-    fn comments_before_end(&self, pair: &Pair<'_, Grammar>) -> Vec<String> {
-        self.comments
-            .above(&self.source.text, pair.as_span().end() - 1)
+    /// The comments of the closing `}` of a block pair.
+    fn comments_before_end(&mut self, pair: &Pair<'_, Grammar>) -> Vec<String> {
+        self.comments.take(pair.as_span().end() - 1)
     }
 
     // --- file, header ------------------------------------------------------------------------
@@ -162,11 +181,16 @@ impl<'s> Lowerer<'s> {
     fn file(
         &mut self,
         pair: Pair<'_, Grammar>,
-    ) -> (Option<RuleBase>, Option<EnvironmentDecl>, Spans) {
+    ) -> (Option<RuleBase>, Option<EnvironmentDecl>, Anchors) {
         let mut inner = pair.into_inner();
         let header = inner.next().expect("`file` starts with a header");
-        let (name, description, environment, comments) = self.header(header.clone());
-        let mut spans = Spans {
+        let header_items = self.header(header.clone());
+        let (name, description, environment) = (
+            header_items.name,
+            header_items.description,
+            header_items.environment,
+        );
+        let mut anchors = Anchors {
             header: self.loc(&header),
             environment: environment.as_ref().map(|(_, target)| self.loc(target)),
             settings: Vec::new(),
@@ -177,7 +201,7 @@ impl<'s> Lowerer<'s> {
         let mut settings: Option<Settings> = None;
         let mut states: Vec<DimensionDraft<'_>> = Vec::new();
         let mut action: Option<DimensionDraft<'_>> = None;
-        let mut quality: Option<(Vec<QualityWord>, Vec<String>)> = None;
+        let mut quality: Option<QualityBlock> = None;
         let mut rule_pairs = Vec::new();
         for item in inner {
             match item.as_rule() {
@@ -232,9 +256,9 @@ impl<'s> Lowerer<'s> {
                 "the rule-base has no action dimension",
             )
             .hint_mut("declare one: `action NAME { universe ..; term ... }`");
-            spans.states = states.iter().map(|d| self.dimension_spans(d)).collect();
-            spans.settings = std::mem::take(&mut self.setting_locations);
-            return (None, declared, spans);
+            anchors.states = states.iter().map(|d| self.dimension_anchors(d)).collect();
+            anchors.settings = std::mem::take(&mut self.setting_locations);
+            return (None, declared, anchors);
         };
         if states.is_empty() {
             self.error(
@@ -244,9 +268,13 @@ impl<'s> Lowerer<'s> {
             )
             .hint_mut("declare one: `state NAME { universe ..; term ... }`");
         }
-        spans.states = states.iter().map(|d| self.dimension_spans(d)).collect();
-        spans.action = Some(self.dimension_spans(&action));
-        let (quality, quality_comments) = quality.unwrap_or_default();
+        anchors.states = states.iter().map(|d| self.dimension_anchors(d)).collect();
+        anchors.action = Some(self.dimension_anchors(&action));
+        let QualityBlock {
+            words: quality,
+            comments: quality_comments,
+            end_comments: quality_end_comments,
+        } = quality.unwrap_or_default();
         let state_dims: Vec<Dimension> = states.into_iter().map(|d| d.dim).collect();
         let mut rules: Vec<(Rule, Pair<'_, Grammar>)> = Vec::new();
         // The first rule at each position: duplicates in O(n) expected, never pairwise.
@@ -283,53 +311,51 @@ impl<'s> Lowerer<'s> {
             name,
             description,
             environment: environment.map(|(n, _)| n),
-            comments,
+            comments: header_items.comments,
+            description_comments: header_items.description_comments,
+            environment_comments: header_items.environment_comments,
             settings,
             states: state_dims,
             action: action.dim,
             quality,
             quality_comments,
+            quality_end_comments,
             rules: rules.into_iter().map(|(r, _)| r).collect(),
             trailing_comments: self.comments.trailing(),
         };
-        spans.settings = std::mem::take(&mut self.setting_locations);
-        (Some(rb), declared, spans)
+        anchors.settings = std::mem::take(&mut self.setting_locations);
+        (Some(rb), declared, anchors)
     }
 
-    fn dimension_spans(&self, d: &DimensionDraft<'_>) -> DimensionSpans {
-        DimensionSpans {
+    fn dimension_anchors(&self, d: &DimensionDraft<'_>) -> DimensionAnchors {
+        DimensionAnchors {
             name: self.loc(&d.name_pair),
             terms: d.term_pairs.iter().map(|t| self.loc(t)).collect(),
         }
     }
 
-    #[allow(clippy::type_complexity)]
-    fn header<'i>(
-        &mut self,
-        pair: Pair<'i, Grammar>,
-    ) -> (
-        String,
-        Option<String>,
-        Option<(EnvironmentDecl, Pair<'i, Grammar>)>,
-        Vec<String>,
-    ) {
-        let comments = self.comments_above(&pair);
-        let mut name = String::new();
-        let mut description = None;
-        let mut environment = None;
+    fn header<'i>(&mut self, pair: Pair<'i, Grammar>) -> Header<'i> {
+        let mut h = Header {
+            comments: self.comments_above(&pair),
+            ..Header::default()
+        };
         for item in pair.into_inner() {
             match item.as_rule() {
-                Grammar::name_decl => name = self.name(first(item)),
-                Grammar::description => description = Some(self.string(first(item))),
+                Grammar::name_decl => h.name = self.name(first(item)),
+                Grammar::description => {
+                    h.description_comments = self.comments_above(&item);
+                    h.description = Some(self.string(first(item)));
+                }
                 Grammar::environment => {
+                    h.environment_comments = self.comments_above(&item);
                     let target = first(item);
                     let env = self.environment(target.clone());
-                    environment = Some((env, target));
+                    h.environment = Some((env, target));
                 }
                 _ => {}
             }
         }
-        (name, description, environment, comments)
+        h
     }
 
     /// The `environment` line's target: a built-in's name, a process's command
@@ -406,6 +432,7 @@ impl<'s> Lowerer<'s> {
 
     fn settings(&mut self, pair: Pair<'_, Grammar>) -> Settings {
         let comments = self.comments_above(&pair);
+        let block = pair.clone();
         let mut entries: Vec<(Setting, Pair<'_, Grammar>)> = Vec::new();
         for item in pair.into_inner() {
             if let Some(setting) = self.setting(item.clone()) {
@@ -423,7 +450,11 @@ impl<'s> Lowerer<'s> {
         }
         let mut entries: Vec<Setting> = entries.into_iter().map(|(s, _)| s).collect();
         entries.sort_by_key(|s| s.name);
-        Settings { entries, comments }
+        Settings {
+            entries,
+            comments,
+            end_comments: self.comments_before_end(&block),
+        }
     }
 
     fn setting(&mut self, pair: Pair<'_, Grammar>) -> Option<Setting> {
@@ -503,7 +534,11 @@ impl<'s> Lowerer<'s> {
         let mut unit_pair = None;
         let mut term_pairs = Vec::new();
         for item in inner {
-            let item_comments = self.comments_above(&item);
+            // A term takes its comments itself; a phrase is no anchor.
+            let item_comments = match item.as_rule() {
+                Grammar::term | Grammar::string => Vec::new(),
+                _ => self.comments_above(&item),
+            };
             match item.as_rule() {
                 Grammar::string => {
                     let phrase = self.string(item.clone());
@@ -677,9 +712,22 @@ impl<'s> Lowerer<'s> {
                     number::format(max)
                 ),
             );
+        } else if min.is_finite() && max.is_finite() && !(max - min).is_finite() {
+            self.error(
+                ErrorKind::InvalidValue,
+                &whole,
+                format!(
+                    "the universe {} .. {} is wider than the range of numbers (its width is beyond 1.8e308)",
+                    number::format(min),
+                    number::format(max)
+                ),
+            )
+            .hint_mut("narrow the universe: distances across it must be numbers");
         } else if min.is_finite() && max.is_finite() && step.is_finite() && step > 0.0 {
             let cells = (max - min) / step;
-            if (cells - cells.round()).abs() > 1e-9 * cells.max(1.0) {
+            if cells.round() + 1.0 > crate::five::MAX_UNIVERSE_LEN as f64 {
+                self.too_many_points(&st, cells.round() + 1.0, max - min);
+            } else if (cells - cells.round()).abs() > 1e-9 * cells.max(1.0) {
                 let n = cells.round().max(1.0);
                 let suggestion = number::format((max - min) / n);
                 self.error(
@@ -725,7 +773,9 @@ impl<'s> Lowerer<'s> {
             }
             points.push(v);
         }
-        if points.len() < 2 {
+        if points.len() > crate::five::MAX_UNIVERSE_LEN {
+            self.too_many_points(&whole, points.len() as f64, f64::NAN);
+        } else if points.len() < 2 {
             // One point has no spacing: FIVE needs a distance between neighbours.
             self.error(
                 ErrorKind::InvalidValue,
@@ -734,6 +784,35 @@ impl<'s> Lowerer<'s> {
             );
         }
         UniverseSpec::Points(points)
+    }
+
+    /// A universe of more points than FIVE builds ([`crate::five::MAX_UNIVERSE_LEN`]); `range`
+    /// is its width for a range universe (NaN for a list of points).
+    fn too_many_points(&mut self, at: &Pair<'_, Grammar>, points: f64, range: f64) {
+        let limit = crate::five::MAX_UNIVERSE_LEN;
+        let hint = if range.is_finite() {
+            format!(
+                "use a step of at least {} ({} cells)",
+                number::display_number(range / (limit - 1) as f64),
+                number::thousands((limit - 1) as f64)
+            )
+        } else {
+            "list fewer points".to_owned()
+        };
+        self.error(
+            ErrorKind::InvalidValue,
+            at,
+            format!(
+                "the universe would have {} points, more than the {} friq takes",
+                number::thousands(points),
+                number::thousands(limit as f64)
+            ),
+        )
+        .note_mut(
+            None,
+            "every point costs memory and time in every query and about 45 bytes in a generated controller (README \"Limits\")",
+        )
+        .hint_mut(hint);
     }
 
     fn scaling(&mut self, pair: Pair<'_, Grammar>) -> Scaling {
@@ -893,8 +972,9 @@ impl<'s> Lowerer<'s> {
 
     // --- quality -----------------------------------------------------------------------------
 
-    fn quality(&mut self, pair: Pair<'_, Grammar>) -> (Vec<QualityWord>, Vec<String>) {
+    fn quality(&mut self, pair: Pair<'_, Grammar>) -> QualityBlock {
         let comments = self.comments_above(&pair);
+        let block = pair.clone();
         let mut words: Vec<QualityWord> = Vec::new();
         let mut pairs = Vec::new();
         for item in pair.into_inner() {
@@ -928,7 +1008,11 @@ impl<'s> Lowerer<'s> {
             words.push(word);
             pairs.push(item);
         }
-        (words, comments)
+        QualityBlock {
+            words,
+            comments,
+            end_comments: self.comments_before_end(&block),
+        }
     }
 
     fn quality_word(&mut self, pair: Pair<'_, Grammar>) -> QualityWord {
@@ -1221,22 +1305,7 @@ impl<'s> Lowerer<'s> {
     }
 
     fn string(&mut self, pair: Pair<'_, Grammar>) -> String {
-        let raw = first(pair).as_str();
-        let mut out = String::with_capacity(raw.len());
-        let mut chars = raw.chars();
-        while let Some(c) = chars.next() {
-            if c == '\\' {
-                match chars.next() {
-                    Some('n') => out.push('\n'),
-                    Some('t') => out.push('\t'),
-                    Some(other) => out.push(other),
-                    None => {}
-                }
-            } else {
-                out.push(c);
-            }
-        }
-        out
+        super::syntax::unescape(first(pair).as_str())
     }
 
     /// `start V` or `start LOW .. HIGH`: finite, and `LOW <= HIGH`.
@@ -1327,7 +1396,7 @@ impl ErrorMut for Error {
 /// The length of `text` without its trailing whitespace and comments: a pest pair whose last
 /// part is optional and absent ends after the trivia skipped before it, so a caret would
 /// underline a trailing `# comment`. `#` inside a string is text. O(len).
-fn content_len(text: &str) -> usize {
+pub(super) fn content_len(text: &str) -> usize {
     let (mut end, mut in_string, mut escaped, mut in_comment) = (0, false, false, false);
     for (i, c) in text.char_indices() {
         if in_comment {

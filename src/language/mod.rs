@@ -2,15 +2,19 @@
 //!
 //! The grammar is `grammar/friq.pest` (documented there for humans). [`lower()`] runs pest,
 //! lowers the pairs into the model (one function per grammar rule, `lower.rs`) and reports every
-//! syntax or semantic error the text shows, with its location, and the spans of the items the
+//! syntax or semantic error the text shows, with its location, and the anchors of the items the
 //! checks of [`crate::check`] point at. [`print()`] writes the canonical form. This module
 //! knows the model and nothing above it: whether a file fits its environment is
-//! [`crate::check`]'s question.
+//! [`crate::check`]'s question. [`lower_located`] also gives the [`Spans`] of the file's
+//! items, for editors.
 
 mod comments;
 mod lower;
 mod print;
+mod spans;
 mod syntax;
+#[cfg(test)]
+mod tests;
 
 use std::sync::Arc;
 
@@ -18,23 +22,32 @@ use std::sync::Arc;
 /// (test code only: the language itself stands below the checks).
 #[cfg(test)]
 pub(crate) use crate::check::{load, parse_str};
-pub use lower::{Lowered, Spans};
+pub use lower::{Anchors, Lowered};
 pub use print::{
     fuzzy_set as print_fuzzy_set, position as print_position, print, rule as print_rule,
     scaling as print_scaling, universe as print_universe, value as print_value,
 };
 pub use print::{quote_name, quote_string};
+pub use spans::{Named, Span, Spans, ValueSpan};
 
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::{SettingName, SettingValue};
 use crate::source::{Location, Source};
 
-/// Lower a source into a rule-base with the spans of its items and every error the text
+/// Lower a source into a rule-base with the anchors of its items and every error the text
 /// alone shows, or its syntax error. The checks against environments and learning come
 /// after ([`crate::check`], through which every rule file is read).
 pub fn lower(source: &Arc<Source>) -> Result<Lowered, Diagnostics> {
     let pair = syntax::parse_file(source)?;
     Ok(lower::file(source, pair))
+}
+
+/// [`lower()`], and say where each item is written ([`Spans`], for editors): the spans are
+/// there whenever the text follows the grammar, whatever its other errors.
+pub fn lower_located(source: &Arc<Source>) -> Result<(Lowered, Spans), Diagnostics> {
+    let pair = syntax::parse_file(source)?;
+    let spans = spans::file(pair.clone());
+    Ok((lower::file(source, pair), spans))
 }
 
 /// Parse `NAME=VALUE`, a setting and its value, and check the value.

@@ -17,6 +17,10 @@
 //! update until the next insertion attempt. Clean mode adds `dQ·w_i` to the consequents
 //! (the paper's eq. 9), drops `γ·Qp` on terminal steps, never skips a rule, and on an exact
 //! hit adds `dQ` to every hitting rule (their mean is the answer there, Q9).
+//!
+//! An update that would make a q infinite (a reward near the largest number, or q growing to
+//! about r / (1 - γ)) changes nothing and says so ([`QOutOfRange`]): every q written is
+//! finite. The check bounds every written value by `max(|Qn|, |q_i|) + |dQ|` before writing.
 
 use std::collections::HashSet;
 
@@ -24,7 +28,7 @@ use crate::five::{ActionSet, Engine, ExactHit, Workspace};
 use crate::model::Compat;
 
 use super::config::LearnConfig;
-use super::episode::Transition;
+use super::episode::{QOutOfRange, Transition};
 use super::hasher::BuildKeyHasher;
 use super::position::InsertionGrids;
 use super::qvalues::QValues;
@@ -32,9 +36,39 @@ use super::qvalues::QValues;
 /// Normalised weights at or below this are not updated (docs/friq-spec.md 3.6).
 const MIN_WEIGHT: f64 = 0.05;
 
+/// What an update records about the rules it writes. The single learner records nothing
+/// (`()`, compiled away); parallel agents count writes per rule for the merge
+/// ([`Visits`], docs/friq-spec.md 9).
+pub(crate) trait Writes: Clone + std::fmt::Debug + Send {
+    /// The write counters of rules `0..len`, if writes are counted.
+    fn counts(&mut self, len: usize) -> Option<&mut [u64]>;
+}
+
+impl Writes for () {
+    #[inline(always)]
+    fn counts(&mut self, _len: usize) -> Option<&mut [u64]> {
+        None
+    }
+}
+
+/// Writes per rule since the last merge: how often each rule's q was set by an update, an
+/// appended rule counting its insertion (docs/friq-spec.md 9).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Visits(pub Vec<u64>);
+
+impl Writes for Visits {
+    #[inline]
+    fn counts(&mut self, len: usize) -> Option<&mut [u64]> {
+        if self.0.len() < len {
+            self.0.resize(len, 0);
+        }
+        Some(&mut self.0[..len])
+    }
+}
+
 /// The update's state across steps and episodes.
 #[derive(Debug, Clone)]
-pub(crate) struct Updater {
+pub(crate) struct Updater<W: Writes = ()> {
     grids: InsertionGrids,
     /// The reference's `new` flag: the last insertion attempt appended a rule.
     new: bool,
@@ -46,29 +80,53 @@ pub(crate) struct Updater {
     key: Vec<u64>,
     weights: Vec<f64>,
     ws: Workspace,
+    writes: W,
 }
 
-impl Updater {
-    pub(crate) fn new(grids: InsertionGrids, engine: &Engine) -> Updater {
+impl<W: Writes + Default> Updater<W> {
+    pub(crate) fn new(grids: InsertionGrids, engine: &Engine) -> Updater<W> {
         Updater {
             grids,
             new: false,
-            positions: (0..engine.len())
-                .map(|r| bits(&engine.antecedents(r).expect("a rule index")))
-                .collect(),
+            positions: positions(engine),
             position: Vec::with_capacity(engine.dims()),
             key: Vec::with_capacity(engine.dims()),
             weights: Vec::with_capacity(engine.len()),
             ws: engine.workspace(),
+            writes: W::default(),
         }
     }
+}
 
+impl<W: Writes> Updater<W> {
     /// The insertion grids as refined so far.
     pub(crate) fn grids(&self) -> &InsertionGrids {
         &self.grids
     }
 
+    /// What the updates recorded.
+    pub(crate) fn writes(&self) -> &W {
+        &self.writes
+    }
+
+    /// What the updates recorded, to reset.
+    pub(crate) fn writes_mut(&mut self) -> &mut W {
+        &mut self.writes
+    }
+
+    /// Continue from a merged rule-base (docs/friq-spec.md 9): `engine` now holds it,
+    /// `grids` are the merged insertion grids. The `new` flag of Q5 is cleared: the merged
+    /// base has no rule this learner appended last.
+    pub(crate) fn rebase(&mut self, engine: &Engine, grids: InsertionGrids) {
+        self.grids = grids;
+        self.new = false;
+        self.positions = positions(engine);
+    }
+
     /// One update; returns whether a rule was appended. O(len·m) plus the Q queries.
+    ///
+    /// # Errors
+    /// A q it would write is not a finite number: then nothing changed.
     pub(crate) fn update(
         &mut self,
         config: &LearnConfig,
@@ -76,7 +134,7 @@ impl Updater {
         q: &mut QValues,
         actions: &ActionSet,
         t: &Transition<'_>,
-    ) -> bool {
+    ) -> Result<bool, QOutOfRange> {
         let clean = config.compat() == Compat::Clean;
         let qn = q.value(engine, actions, t.state, t.action);
         let target = if clean && t.terminated {
@@ -85,41 +143,83 @@ impl Updater {
             t.reward + config.gamma() * t.next_q
         };
         let dq = config.alpha() * (target - qn);
+        if !(qn.abs() + dq.abs()).is_finite() {
+            return Err(QOutOfRange(qn + dq));
+        }
         if dq > config.insert_above() || dq < config.insert_below() {
-            if self.insert(engine, actions.values()[t.action], t.state, dq) {
+            if self.insert(engine, actions.values()[t.action], t.state, dq)? {
                 self.new = true;
-                return true;
+                if let Some(c) = self.writes.counts(engine.len()) {
+                    c[engine.len() - 1] += 1;
+                }
+                return Ok(true);
             }
             self.new = false;
         }
         let limit = engine.len() - usize::from(self.new && !clean);
         let write = |old: f64, w: f64| if clean { old + dq * w } else { qn + dq * w };
         let hit = q.normalized_weights(engine, actions, t.state, t.action, &mut self.weights);
+        if clean {
+            // Each written q is `q_i + dQ·w_i` with w_i <= 1: bounded by |q_i| + |dQ|.
+            let largest = engine.qs()[..limit]
+                .iter()
+                .zip(&self.weights)
+                .filter(|&(_, &w)| w > MIN_WEIGHT)
+                .fold(0.0f64, |m, (q, _)| m.max(q.abs()));
+            if !(largest + dq.abs()).is_finite() {
+                return Err(QOutOfRange(largest.copysign(dq) + dq));
+            }
+        }
         let qs = engine.qs_mut();
         match hit {
             // Reference: only the first hit moves (Q9), `Qn + dQ` (dQ·1 is dQ bit for bit).
             Some(h) if !clean => {
                 if h < limit {
                     qs[h] = write(qs[h], 1.0);
+                    if let Some(c) = self.writes.counts(h + 1) {
+                        c[h] += 1;
+                    }
                 }
             }
             // Clean: the weights are 1 at every hitting rule and 0 elsewhere, so the loop
             // below moves each hitting rule by dQ and the mean they answer moves by dQ
             // (docs/friq-spec.md 3.6, Q9).
             _ => {
-                for (qi, &w) in qs[..limit].iter_mut().zip(&self.weights) {
-                    if w > MIN_WEIGHT {
-                        *qi = write(*qi, w);
+                let weighted = qs[..limit].iter_mut().zip(&self.weights);
+                match self.writes.counts(limit) {
+                    None => {
+                        for (qi, &w) in weighted {
+                            if w > MIN_WEIGHT {
+                                *qi = write(*qi, w);
+                            }
+                        }
+                    }
+                    Some(counts) => {
+                        for ((qi, &w), c) in weighted.zip(counts) {
+                            if w > MIN_WEIGHT {
+                                *qi = write(*qi, w);
+                                *c += 1;
+                            }
+                        }
                     }
                 }
             }
         }
-        false
+        Ok(false)
     }
 
     /// Appends a rule at the closest possible position of `(state, action)` unless a rule
     /// hits it exactly; its q is `FIVE(p*) + dQ` on the rule-base before appending.
-    fn insert(&mut self, engine: &mut Engine, action: f64, state: &[f64], dq: f64) -> bool {
+    ///
+    /// # Errors
+    /// That q is not a finite number: nothing is appended.
+    fn insert(
+        &mut self,
+        engine: &mut Engine,
+        action: f64,
+        state: &[f64],
+        dq: f64,
+    ) -> Result<bool, QOutOfRange> {
         self.grids.position(state, action, &mut self.position);
         let p = &self.position;
         self.key.clear();
@@ -131,17 +231,27 @@ impl Updater {
                 .expect("the position has the engine's dimensions")
                 .is_some();
         if exists {
-            return false;
+            return Ok(false);
         }
         let q0 = engine
             .infer(p, ExactHit::First, &mut self.ws)
             .expect("the position has the engine's dimensions");
+        if !(q0 + dq).is_finite() {
+            return Err(QOutOfRange(q0 + dq));
+        }
         engine
             .push_rule(p, q0 + dq)
             .expect("grid positions are finite");
         self.positions.insert(self.key.as_slice().into());
-        true
+        Ok(true)
     }
+}
+
+/// The antecedent bits of every rule of `engine`.
+fn positions(engine: &Engine) -> HashSet<Box<[u64]>, BuildKeyHasher> {
+    (0..engine.len())
+        .map(|r| bits(&engine.antecedents(r).expect("a rule index")))
+        .collect()
 }
 
 /// The bits of a point, as a set key.
@@ -194,6 +304,16 @@ mod tests {
 
     impl Setup {
         fn update(&mut self, state: &[f64], action: usize, reward: f64, terminal: bool) -> bool {
+            self.try_update(state, action, reward, terminal).unwrap()
+        }
+
+        fn try_update(
+            &mut self,
+            state: &[f64],
+            action: usize,
+            reward: f64,
+            terminal: bool,
+        ) -> Result<bool, QOutOfRange> {
             let t = Transition {
                 state,
                 action,
@@ -213,6 +333,44 @@ mod tests {
 
     const S0: [f64; 2] = [-0.5, 0.0];
     const CELL: [f64; 2] = [-0.475, 0.014];
+
+    #[test]
+    fn an_update_beyond_the_range_of_numbers_changes_nothing() {
+        for compat in ["reference", "clean"] {
+            let mut s = setup(compat);
+            // A reward near the largest number: dQ = 0.5·1.7e308 appends a finite rule.
+            assert!(s.update(&S0, 0, 1.7e308, false), "{compat}");
+            let (rules, qs) = (s.engine.len(), s.engine.qs().to_vec());
+            // Once more at the same position: Qn + dQ = 0.85e308 + 0.5·(1.7e308 + 1.7e308
+            // - 0.85e308) is beyond f64::MAX.
+            let next = Transition {
+                state: &CELL,
+                action: 0,
+                reward: 1.7e308,
+                next_q: 1.7e308,
+                terminated: false,
+            };
+            let refused = s
+                .updater
+                .update(&s.config, &mut s.engine, &mut s.q, &s.actions, &next);
+            assert!(
+                matches!(refused, Err(QOutOfRange(q)) if q.is_infinite()),
+                "{compat}: {refused:?}"
+            );
+            assert_eq!(
+                (s.engine.len(), s.engine.qs()),
+                (rules, &qs[..]),
+                "{compat}"
+            );
+            // An infinite reward is refused before it reaches a q.
+            assert!(
+                s.try_update(&S0, 1, f64::INFINITY, true).is_err(),
+                "{compat}"
+            );
+            assert_eq!(s.engine.qs(), &qs[..], "{compat}");
+            assert!(s.engine.qs().iter().all(|q| q.is_finite()));
+        }
+    }
 
     #[test]
     fn a_large_dq_appends_at_the_closest_position() {
@@ -304,7 +462,8 @@ mod tests {
             terminated: true,
         };
         s.updater
-            .update(&s.config, &mut s.engine, &mut s.q, &s.actions, &t);
+            .update(&s.config, &mut s.engine, &mut s.q, &s.actions, &t)
+            .unwrap();
         // dQ = 0.5·(-4 - -5) without γ·Qp.
         assert_eq!(s.engine.qs()[8], -4.5);
     }

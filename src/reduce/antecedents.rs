@@ -35,7 +35,7 @@ use crate::error::{Error, ErrorKind};
 use crate::five::{ExactHit, Workspace, first_max};
 use crate::inference::{EnginePath, Interpolator, exact_hit_policy};
 use crate::learn::ProblemBuilder;
-use crate::learn::episode::{self, Buffers, Policy, Transition};
+use crate::learn::episode::{self, Buffers, Policy, QOutOfRange, Transition};
 use crate::model::{Rule, RuleBase, SettingName, SettingValue};
 
 use super::report::{Event, Report};
@@ -234,7 +234,9 @@ impl Policy for Recorder<'_> {
         (best, q)
     }
 
-    fn observe(&mut self, _: &Transition<'_>) {}
+    fn observe(&mut self, _: &Transition<'_>) -> Result<(), QOutOfRange> {
+        Ok(())
+    }
 }
 
 /// The first of a rule-base's problems.

@@ -5,6 +5,7 @@ use std::collections::HashMap;
 use std::fmt::Write;
 
 use super::Outcome;
+use super::antecedents::Starts;
 use super::rules::{RuleId, RuleList};
 use super::strategy::Strategy;
 use crate::model::Rule;
@@ -140,6 +141,9 @@ pub enum Event {
     KeptLastTested,
     /// The observer asked to stop; the result is what was accepted so far.
     Stopped,
+    /// Nothing built did as well as the input on the judging starts: the result is the
+    /// input, unchanged (forward selection).
+    KeptInput,
     /// The result's conditions that do not change the greedy action on the visited states
     /// were left out (minimal antecedents, the `minimal_antecedents` setting); the judged episodes
     /// are the same, step for step.
@@ -151,6 +155,42 @@ pub enum Event {
         /// The state dimensions (0-based) no rule names: not used by the controller.
         unused: Vec<usize>,
     },
+}
+
+/// How a rule-base did on some [`Starts`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judged {
+    /// The starts.
+    pub starts: Starts,
+    /// Episodes that succeeded.
+    pub successes: usize,
+    /// The mean reward.
+    pub reward: f64,
+}
+
+impl Judged {
+    /// `successes / episodes`.
+    pub fn success_rate(&self) -> f64 {
+        self.successes as f64 / self.starts.episodes.max(1) as f64
+    }
+}
+
+/// How a forward selection's result did on the starts it was selected on and on held-out
+/// starts it never saw (docs/friq-spec.md 9): it is final only when it holds on both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Validation {
+    /// On the selection's starts.
+    pub selection: Judged,
+    /// On the held-out starts over the selection's horizon (the first steps of the long
+    /// episodes).
+    pub short: Judged,
+    /// On the held-out starts over the validation horizon.
+    pub long: Judged,
+    /// `validation_success_rate`: the success rate the result must reach on both.
+    pub target: f64,
+    /// Whether it reached it on both (and the selection's target): when `false`, no rule-base
+    /// the search built held.
+    pub held: bool,
 }
 
 /// The result of a reduction run.
@@ -172,6 +212,8 @@ pub struct Report {
     pub trials: Vec<Trial>,
     /// What the frame did besides trials.
     pub events: Vec<Event>,
+    /// Forward selection: how the result did on held-out starts, when its judge has them.
+    pub validation: Option<Validation>,
 }
 
 /// Why a rule of the result is there.
@@ -191,6 +233,11 @@ impl Report {
     /// The reduced rules (a copy). O(n).
     pub fn rules(&self) -> Vec<Rule> {
         self.result.to_rules()
+    }
+
+    /// Whether the result is the input unchanged because nothing built did as well.
+    pub fn kept_input(&self) -> bool {
+        self.events.contains(&Event::KeptInput)
     }
 
     /// Whether the observer stopped the run before the strategy finished.

@@ -18,6 +18,7 @@
 
 mod context;
 mod document;
+mod escape;
 mod outcome;
 mod surface;
 mod templates;
@@ -32,6 +33,7 @@ pub use document::{
     LearningContext, ReductionContext, ReportContext, SettingContext, Stage, Summary, UsageContext,
     UsageRow,
 };
+pub use escape::{code_span, link_destination, markdown as escape_markdown, plain as escape_plain};
 pub use outcome::{GreedyRun, OutcomeContext, StopTest, SuccessRate, TaskVerdict};
 pub(crate) use surface::choose_surface;
 pub use surface::{Held, SurfaceChoice, SurfaceContext};

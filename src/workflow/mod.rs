@@ -1,5 +1,6 @@
 //! The pipeline as library calls: train to a file, reduce to a file, report into a folder, or
-//! all three at once ([`extract`]).
+//! all three at once ([`extract`]); many trainings or extracts over seeds and settings at
+//! once ([`sweep`]).
 //!
 //! Every step writes what the CLI writes (the `friq train`, `reduce`, `report` and `extract`
 //! commands are thin wrappers around these functions): a rule file with its provenance and the
@@ -16,12 +17,14 @@ mod extract;
 mod observer;
 pub(crate) mod output;
 mod provenance;
-mod reduce;
+pub(crate) mod reduce;
 mod report;
 mod runner;
 mod save;
 mod strategy;
+mod sweep;
 mod train;
+mod validation;
 
 pub use crate::evaluation::{
     EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval,
@@ -33,9 +36,15 @@ pub use reduce::{Reduced, generalised_text, reduce_all, reduce_to_file};
 pub use report::{ReportInputs, write_report};
 pub use save::save;
 pub use strategy::file_strategy;
+pub use sweep::{
+    Across, JUDGE_SEED, Judging, LEARNED, MAX_RUNS, RECORDS, RunEnd, RunRecord, RunStyle, Spread,
+    Summary, SweepOptions, SweepPlan, SweepRun, Swept, Unfinished, judge, meets_threshold, run_one,
+    summarize, sweep, write_summary,
+};
 
 pub use runner::Runner;
-pub use train::{Trained, overrides_with, train_to_file};
+pub use train::{TrainError, Trained, overrides_with, train_to_file};
+pub use validation::{validation_table, verdict};
 
 pub use crate::language::parse_assignment;
 pub use crate::learn::{EpisodeOutcome, EpisodeReport, TrainSummary};
@@ -44,7 +53,7 @@ pub use crate::learn::{EpisodeOutcome, EpisodeReport, TrainSummary};
 /// ([`Reduced::report`]).
 pub mod reduction {
     pub use crate::reduce::{
-        AcceptTest, Change, Criteria, Event, Outcome, Report, RuleId, RuleList, Survivor, Trial,
-        Verdict,
+        AcceptTest, Change, Criteria, Event, Judged, Outcome, Progress, Report, RuleId, RuleList,
+        Stage, Starts, Survivor, Trial, Validation, Verdict,
     };
 }

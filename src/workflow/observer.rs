@@ -1,7 +1,7 @@
 //! How a caller watches the pipeline and stops it.
 
 use crate::learn::EpisodeReport;
-use crate::reduce::{Trial, TrialObserver};
+use crate::reduce::{Progress, Trial, TrialObserver};
 
 /// A step of [`super::extract`], as [`Observer::phase`] hears it.
 ///
@@ -71,6 +71,10 @@ pub trait Observer: Sync {
     fn reduction_started(&self) {}
     /// A reduction trial ended; `rules_left` are the rules of the current rule-base.
     fn trial(&self, _trial: &Trial, _rules_left: usize) {}
+    /// A long reduction judged another candidate (forward selection); called often.
+    fn reduction_progress(&self, _progress: &Progress) {}
+    /// A run of a sweep finished (`resumed`: kept from an earlier sweep into the same folder).
+    fn run_finished(&self, _run: &super::RunRecord, _resumed: bool) {}
     /// A training or reduction ended (clear a progress bar here).
     fn finished(&self) {}
     /// Whether to stop after the current episode or trial; what was learned or accepted so far
@@ -98,6 +102,10 @@ pub(super) struct Trials<'a>(pub &'a dyn Observer);
 impl TrialObserver for Trials<'_> {
     fn trial(&self, trial: &Trial, rules_left: usize) {
         self.0.trial(trial, rules_left);
+    }
+
+    fn progress(&self, progress: &Progress) {
+        self.0.reduction_progress(progress);
     }
 
     fn stop_requested(&self) -> bool {

@@ -3,12 +3,15 @@
 
 use std::path::{Path, PathBuf};
 
+use super::Runner;
 use super::{output, provenance};
+use crate::env::SessionFactory;
 use crate::error::Diagnostics;
-use crate::evaluation::{EvaluateOptions, Evaluation, evaluate};
+use crate::evaluation::{EvaluateOptions, Evaluation};
 use crate::learn::Problem;
 use crate::logs::{ReductionLog, TrainingLog};
 use crate::model::{RuleBase, SettingName};
+use crate::output::Outputs;
 use crate::plot::CurveMarks;
 use crate::report::{
     GreedyRun, LearningContext, OutcomeContext, ReductionContext, ReportContext, Stage, StopTest,
@@ -16,8 +19,7 @@ use crate::report::{
 };
 use crate::{plot, usage};
 
-/// The policy surface's file in a report folder.
-const SURFACE: &str = "surface.svg";
+use crate::plot::{LEARNING_FILE, REDUCTION_FILE, SURFACE_FILE as SURFACE};
 
 /// What goes into a report besides the rule-base.
 ///
@@ -33,7 +35,7 @@ const SURFACE: &str = "surface.svg";
 /// };
 /// # let _ = inputs;
 /// ```
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct ReportInputs {
     /// The rule file reported on: the logs are checked against its provenance (a log of
     /// another run is refused) and errors name it.
@@ -48,6 +50,22 @@ pub struct ReportInputs {
     /// surface over the dimensions that usage picks, and the success rate over
     /// `report_episodes` seeded starts.
     pub usage: bool,
+    /// Sessions of an environment outside friq's registry (a Python object) to run the
+    /// rule-base in instead of the file's environment ([`Runner::sessions`]).
+    pub sessions: Option<SessionFactory>,
+}
+
+impl std::fmt::Debug for ReportInputs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReportInputs")
+            .field("rule_file", &self.rule_file)
+            .field("training_log", &self.training_log)
+            .field("reduction_log", &self.reduction_log)
+            .field("stages", &self.stages)
+            .field("usage", &self.usage)
+            .field("sessions", &self.sessions.is_some())
+            .finish()
+    }
 }
 
 /// The report file's name in its folder.
@@ -59,7 +77,7 @@ pub(super) fn report_name(format: TextFormat) -> &'static str {
 }
 
 /// Write the report of `rb` into `dir` (created if needed); returns the report's path.
-/// Every SVG the report refers to is written next to it first.
+/// Every SVG the report refers to is written with it, as one set.
 ///
 /// ```
 /// use friq::report::{Templates, TextFormat};
@@ -77,7 +95,8 @@ pub(super) fn report_name(format: TextFormat) -> &'static str {
 /// # Errors
 /// A log that cannot be read or does not belong to the rule file, a template or plot error,
 /// or a folder that cannot be written. Nothing is written then: everything is made in memory
-/// first, so a failure leaves no half folder.
+/// first and the files replace the old ones together or not at all
+/// ([`crate::output::Outputs`]).
 pub fn write_report(
     rb: &RuleBase,
     dir: &Path,
@@ -85,39 +104,66 @@ pub fn write_report(
     templates: &Templates,
     inputs: &ReportInputs,
 ) -> Result<PathBuf, Diagnostics> {
-    write_judged_report(rb, dir, format, templates, inputs).map(|(path, _)| path)
+    let logs = Logs {
+        training: inputs
+            .training_log
+            .as_deref()
+            .map(|p| TrainingLog::read(p).map(|l| (p.to_path_buf(), l)))
+            .transpose()?,
+        reduction: inputs
+            .reduction_log
+            .as_deref()
+            .map(|p| ReductionLog::read(p).map(|l| (p.to_path_buf(), l)))
+            .transpose()?,
+    };
+    let report = report_outputs(rb, dir, format, templates, inputs, &logs)?;
+    report.files.write()?;
+    Ok(report.path)
 }
 
-/// [`write_report`], also returning the evaluation behind the summary's success rate (when
-/// `inputs.usage` ran the rule-base), so that a caller can state the same verdict.
+/// The logs a report draws, with their paths; `extract` hands over those it holds.
+#[derive(Debug, Default)]
+pub(super) struct Logs {
+    /// The construction log.
+    pub training: Option<(PathBuf, TrainingLog)>,
+    /// The reduction log.
+    pub reduction: Option<(PathBuf, ReductionLog)>,
+}
+
+/// A report made in memory ([`report_outputs`]).
+#[derive(Debug)]
+pub(super) struct ReportFiles {
+    /// The partition plots, the learning curve, the reduction history, the surface, then
+    /// the report.
+    pub files: Outputs,
+    /// The report's path.
+    pub path: PathBuf,
+    /// The evaluation behind the summary's success rate (when `inputs.usage` ran the
+    /// rule-base), so that a caller can state the same verdict.
+    pub judged: Option<Evaluation>,
+}
+
+/// The files of the report of `rb` in `dir`, made in memory. `inputs`' log paths are not
+/// read: `logs` holds them.
 ///
 /// # Errors
-/// As [`write_report`].
-pub(super) fn write_judged_report(
+/// As [`write_report`], but nothing is written.
+pub(super) fn report_outputs(
     rb: &RuleBase,
     dir: &Path,
     format: TextFormat,
     templates: &Templates,
     inputs: &ReportInputs,
-) -> Result<(PathBuf, Option<Evaluation>), Diagnostics> {
+    logs: &Logs,
+) -> Result<ReportFiles, Diagnostics> {
     let mut judged = None;
     let mut ctx = ReportContext::new(rb);
     let names = plot::file_names(rb);
-    let mut files: Vec<(String, String)> = Vec::new();
+    let mut files = Outputs::new();
     for (i, name) in names.iter().enumerate() {
-        files.push((name.clone(), plot::partition(rb, i)?));
+        files.add(dir.join(name), plot::partition(rb, i)?);
     }
     ctx.set_partition_plots(&names);
-    let training = inputs
-        .training_log
-        .as_deref()
-        .map(|p| TrainingLog::read(p).map(|l| (p, l)))
-        .transpose()?;
-    let reduction = inputs
-        .reduction_log
-        .as_deref()
-        .map(|p| ReductionLog::read(p).map(|l| (p, l)))
-        .transpose()?;
     let rule_file = inputs
         .rule_file
         .clone()
@@ -125,8 +171,8 @@ pub(super) fn write_judged_report(
     super::check_log(
         rb,
         &rule_file,
-        training.as_ref().map(|(p, l)| (*p, l)),
-        reduction.as_ref().map(|(p, l)| (*p, l)),
+        logs.training.as_ref().map(|(p, l)| (p.as_path(), l)),
+        logs.reduction.as_ref().map(|(p, l)| (p.as_path(), l)),
     )?;
     let training_end = provenance::recorded_training(rb);
     ctx.summary.stop_test = training_end.map(|t| StopTest {
@@ -135,7 +181,7 @@ pub(super) fn write_judged_report(
         max_episodes: t.max_episodes,
     });
     ctx.summary.strategy = provenance::recorded_strategy(rb);
-    if let Some((_, log)) = &training {
+    if let Some((_, log)) = &logs.training {
         let marks = CurveMarks {
             success_above: rb.settings.number(SettingName::SuccessAbove),
             // The stop test is checked after each episode: when it held, it held at the last.
@@ -143,41 +189,54 @@ pub(super) fn write_judged_report(
                 .filter(|t| t.stop_met)
                 .and_then(|_| log.episodes.last().map(|e| e.episode)),
         };
-        files.push(("learning.svg".into(), plot::learning_curve(log, &marks)?));
-        ctx.learning = Some(LearningContext::new(log, Some("learning.svg".into())));
+        files.add(dir.join(LEARNING_FILE), plot::learning_curve(log, &marks)?);
+        ctx.learning = Some(LearningContext::new(log, Some(LEARNING_FILE.into())));
     }
-    if let Some((_, log)) = &reduction {
-        files.push(("reduction.svg".into(), plot::reduction_history(log)?));
-        ctx.reduction = Some(ReductionContext::new(log, Some("reduction.svg".into()))?);
+    if let Some((_, log)) = &logs.reduction {
+        files.add(dir.join(REDUCTION_FILE), plot::reduction_history(log)?);
+        ctx.reduction = Some(ReductionContext::new(log, Some(REDUCTION_FILE.into()))?);
     }
-    if inputs.usage && rb.environment.is_some() {
-        let usage = usage::measure(rb)?;
+    if inputs.usage && (rb.environment.is_some() || inputs.sessions.is_some()) {
+        let usage = usage::measure(rb, inputs.sessions.clone())?;
         if let Some(choice) = choose_surface(rb, &usage) {
-            files.push((SURFACE.into(), plot::surface(rb, &choice.spec)?));
+            files.add(dir.join(SURFACE), plot::surface(rb, &choice.spec)?);
             ctx.surface = Some(SurfaceContext::new(&ctx.rulebase, &choice, SURFACE.into()));
         }
         ctx.usage = Some(UsageContext::new(&usage));
-        let (outcome, starts) = outcome(rb)?;
+        let (outcome, starts) = outcome(rb, inputs.sessions.as_ref())?;
         ctx.outcome = Some(outcome);
         judged = Some(starts);
     }
     ctx.summary.stages = inputs.stages.clone();
     let name = report_name(format);
-    files.push((name.into(), crate::report::report(&ctx, format, templates)?));
+    files.add(
+        dir.join(name),
+        crate::report::report(&ctx, format, templates)?,
+    );
     output::prepare_folder(dir)?;
-    for (file, text) in &files {
-        crate::output::write_atomic(&dir.join(file), text.as_bytes())?;
-    }
-    Ok((dir.join(name), judged))
+    Ok(ReportFiles {
+        files,
+        path: dir.join(name),
+        judged,
+    })
 }
 
 /// The greedy run (`friq run`'s first episode) and the success rate over `report_episodes`
 /// seeded starts, both by `friq evaluate`'s evaluator with the file's seed and horizon. When
 /// every start is the same, the greedy run is every episode: one is run, and the rate says so.
 /// O(report_episodes × max_steps) greedy decisions.
-fn outcome(rb: &RuleBase) -> Result<(OutcomeContext, Evaluation), Diagnostics> {
-    let fixed_start = Problem::new(rb)?.fixed_start();
-    let first = evaluate(rb, &EvaluateOptions::new(1)?)?;
+fn outcome(
+    rb: &RuleBase,
+    sessions: Option<&SessionFactory>,
+) -> Result<(OutcomeContext, Evaluation), Diagnostics> {
+    let runner = Runner::new().sessions(sessions.cloned());
+    let evaluate = |options: &EvaluateOptions| runner.evaluate(rb, options);
+    // Sessions of an outside environment start where their object says: never a fixed start.
+    let fixed_start = match sessions {
+        None => Problem::new(rb)?.fixed_start(),
+        Some(_) => false,
+    };
+    let first = evaluate(&EvaluateOptions::new(1)?)?;
     let episodes = match rb.settings.number(SettingName::ReportEpisodes) {
         Some(n) if !fixed_start => n as usize,
         _ => 1,
@@ -185,7 +244,7 @@ fn outcome(rb: &RuleBase) -> Result<(OutcomeContext, Evaluation), Diagnostics> {
     let starts = if episodes == 1 {
         first.clone()
     } else {
-        evaluate(rb, &EvaluateOptions::new(episodes)?.worst(0))?
+        evaluate(&EvaluateOptions::new(episodes)?.worst(0))?
     };
     let greedy = GreedyRun {
         steps: first.steps.mean as usize,
@@ -216,8 +275,8 @@ pub(super) fn report_files(rb: Option<&RuleBase>) -> Vec<String> {
     let mut names = rb.map(plot::file_names).unwrap_or_default();
     names.extend(
         [
-            "learning.svg",
-            "reduction.svg",
+            LEARNING_FILE,
+            REDUCTION_FILE,
             SURFACE,
             "report.md",
             "report.txt",

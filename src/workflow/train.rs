@@ -12,7 +12,7 @@ use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::evaluation::{EvaluateOptions, Evaluation};
 use crate::language;
-use crate::learn::{self, Backend, Learner, Problem, TrainSummary};
+use crate::learn::{self, Backend, Construction, Problem, TrainSummary};
 use crate::logs::{self, EpisodeRecord, TrainingLog};
 use crate::model::{RuleBase, SettingName, SettingValue};
 
@@ -51,7 +51,76 @@ impl Trained {
     pub fn solved(&self) -> bool {
         self.summary.stop_met && self.greedy.as_ref().is_some_and(|g| g.successes == 1)
     }
+
+    /// Why a finished run is no success, naming the settings involved ("the stop test never
+    /// held in 300 episodes (`max_episodes` = 300)"); `None` when it is [`solved`](Self::solved)
+    /// or was interrupted.
+    pub fn shortfall(&self) -> Option<String> {
+        if self.solved() || self.summary.interrupted {
+            return None;
+        }
+        let (summary, config) = (&self.summary, &self.learned.settings);
+        let mut why = Vec::new();
+        if !summary.stop_met {
+            let max = config.number(SettingName::MaxEpisodes).unwrap_or(0.0);
+            let s = if summary.episodes == 1 { "" } else { "s" };
+            why.push(format!(
+                "the stop test never held in {} episode{s} (`max_episodes` = {max})",
+                summary.episodes
+            ));
+        }
+        if let Some(g) = self.greedy.as_ref().filter(|g| g.successes == 0) {
+            let above = config.number(SettingName::SuccessAbove).unwrap_or(0.0);
+            why.push(format!(
+                "the greedy run fails ({} steps, reward {}; success needs a reward above `success_above` = {above})",
+                g.steps.mean,
+                crate::number::display_number(g.reward.mean)
+            ));
+        }
+        Some(why.join(" and "))
+    }
 }
+
+/// A training that failed, with what was learned before the failure when learning had begun
+/// (an environment that failed in episode 40 leaves 39 episodes' rules).
+#[derive(Debug, Clone)]
+pub struct TrainError {
+    /// What went wrong, located where it can be.
+    pub diagnostics: Diagnostics,
+    /// What was learned until the failure (its greedy run never ran): written to the output
+    /// by [`train_to_file`] (the error's note names it), kept in memory by [`Runner::train`]. `None`
+    /// when the run failed before learning (a seed, setting or output refused).
+    pub learned: Option<Box<Trained>>,
+}
+
+impl From<Diagnostics> for TrainError {
+    fn from(diagnostics: Diagnostics) -> TrainError {
+        TrainError {
+            diagnostics,
+            learned: None,
+        }
+    }
+}
+
+impl From<Error> for TrainError {
+    fn from(e: Error) -> TrainError {
+        Diagnostics::from(e).into()
+    }
+}
+
+impl From<TrainError> for Diagnostics {
+    fn from(e: TrainError) -> Diagnostics {
+        e.diagnostics
+    }
+}
+
+impl std::fmt::Display for TrainError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.diagnostics.fmt(f)
+    }
+}
+
+impl std::error::Error for TrainError {}
 
 /// Learn from `seed` with the settings `overrides` applied in order, then write the learned
 /// rule-base to `out` and its episode log to `OUT.log.csv` ([`logs::training_log_path`]).
@@ -80,32 +149,38 @@ impl Trained {
 /// # Errors
 /// An output that cannot be written, a seed the learner refuses (settings, dimensions, a
 /// missing environment), a result that does not read back, or an environment that failed
-/// during training or the greedy run: then what was learned until then is written first, and
-/// the error says so.
+/// during training or the greedy run: then what was learned until then is written first, the
+/// error says so, and [`TrainError::learned`] holds it. When the environment fails before the
+/// first episode finishes, nothing was learned and nothing is written: the files of an earlier
+/// run stay as they were.
 pub fn train_to_file(
     seed: &RuleBase,
     overrides: &[(SettingName, SettingValue)],
     out: &Path,
     observer: &dyn Observer,
-) -> Result<Trained, Diagnostics> {
+) -> Result<Trained, TrainError> {
     Runner::new()
         .observer(observer)
         .train_to_file(seed, overrides, out)
 }
 
-/// [`train_to_file`] for a [`Runner`] (which may name sessions of its own).
+/// [`train_to_file`] for a [`Runner`] (which may name sessions of its own); without `out`,
+/// in memory: the same learned rule-base (its provenance records the log it would have
+/// written) and log, and [`Trained::log_path`] is empty.
 pub(super) fn train_in(
     seed: &RuleBase,
     overrides: &[(SettingName, SettingValue)],
     sessions: Option<SessionFactory>,
-    out: &Path,
+    out: Option<&Path>,
     observer: &dyn Observer,
-) -> Result<Trained, Diagnostics> {
-    output::prepare_file(out)?;
+) -> Result<Trained, TrainError> {
+    if let Some(out) = out {
+        output::prepare_pair(out, &logs::training_log_path(out))?;
+    }
     let mut rb = seed.clone();
     let changes = learn::apply_overrides(&mut rb.settings, overrides);
     let problem = Problem::builder(&rb).sessions(sessions.clone());
-    let mut learner = Learner::build(&problem, Backend::Cached)?;
+    let mut learner = Construction::build(&problem, Backend::Cached)?;
     observer.training_started(learner.problem().config().max_episodes());
     let mut log = TrainingLog::default();
     let started = Instant::now();
@@ -130,48 +205,102 @@ pub(super) fn train_in(
         Ok(summary) => (summary, None),
         Err(stopped) => (stopped.summary, Some(stopped.error)),
     };
+    if let Some(error) = failure.as_ref().filter(|_| summary.episodes == 0) {
+        // No episode finished: nothing learned replaces an earlier run's files.
+        let note = match out {
+            Some(out) => kept(out, &logs::training_log_path(out)),
+            None => "no episode finished, so nothing was learned".to_owned(),
+        };
+        return Err(error.clone().note(None, note).into());
+    }
     let mut learned = learner.rulebase(&rb);
     let config = learner.problem().config();
     provenance::annotate_training(&mut learned, seed, &changes, &summary, config, &log);
-    output::relocate(&mut learned, out);
-    let text = language::print(&learned);
+    let log_path = match out {
+        Some(out) => write(&mut learned, &log, out)?,
+        None => PathBuf::new(),
+    };
+    let mut trained = Trained {
+        learned,
+        summary,
+        log,
+        log_path,
+        greedy: None,
+    };
+    let (episodes, log_path) = (trained.summary.episodes, trained.log_path.clone());
+    let written = |what: &str| {
+        out.map(|out| {
+            format!(
+                "what was learned in the {episodes} episodes {what} was written to {} (log {})",
+                out.display(),
+                log_path.display()
+            )
+        })
+    };
+    if let Some(error) = failure {
+        let error = match written("before") {
+            Some(note) => error.note(None, note),
+            None => error,
+        };
+        return Err(TrainError {
+            diagnostics: error.into(),
+            learned: Some(Box::new(trained)),
+        });
+    }
+    if !trained.summary.interrupted {
+        let one = EvaluateOptions::new(1)?;
+        let run = crate::evaluation::evaluate_learned(&trained.learned, learner, sessions, &one);
+        match run {
+            Ok(greedy) => trained.greedy = Some(greedy),
+            Err(d) => {
+                let note = written("of training");
+                let diagnostics = Diagnostics(
+                    d.0.into_iter()
+                        .map(|e| match &note {
+                            Some(n) => e.note(None, n.clone()),
+                            None => e,
+                        })
+                        .collect(),
+                );
+                return Err(TrainError {
+                    diagnostics,
+                    learned: Some(Box::new(trained)),
+                });
+            }
+        }
+    }
+    Ok(trained)
+}
+
+/// Write `learned` (relocated for `out`) and its episode log as a pair; returns the log's
+/// path.
+fn write(learned: &mut RuleBase, log: &TrainingLog, out: &Path) -> Result<PathBuf, Diagnostics> {
+    output::relocate(learned, out);
+    let text = language::print(learned);
     let log_path = logs::training_log_path(out);
     // What we write must read back: `check` accepts it and `train` can continue from it. The
     // pair is staged and synced while that is checked, and renamed only once it passed.
     let check = || crate::check::parse_str(&out.display().to_string(), &text).map(drop);
     output::write_pair_checked(out, &text, &log_path, &log.to_csv(), check)?;
-    let written = |what: &str| {
-        format!(
-            "what was learned in the {} episodes {what} was written to {} (log {})",
-            summary.episodes,
-            out.display(),
-            log_path.display()
-        )
-    };
-    if let Some(error) = failure {
-        return Err(error.note(None, written("before")).into());
+    Ok(log_path)
+}
+
+/// What a run that learned nothing says about its outputs: left as they were, or not written.
+fn kept(out: &Path, log: &Path) -> String {
+    let existing: Vec<String> = [out, log]
+        .iter()
+        .filter(|p| p.exists())
+        .map(|p| format!("`{}`", p.display()))
+        .collect();
+    match existing.len() {
+        0 => "no episode finished, so nothing was learned and nothing was written".to_owned(),
+        n => format!(
+            "no episode finished, so nothing was learned: {} {} left as {} were",
+            existing.join(" and "),
+            if n == 1 { "is" } else { "are" },
+            if n == 1 { "it" } else { "they" }
+        ),
     }
-    let greedy = if summary.interrupted {
-        None
-    } else {
-        let one = EvaluateOptions::new(1)?;
-        let run = crate::evaluation::evaluate_learned(&learned, learner, sessions, &one);
-        let note = |d: Diagnostics| {
-            Diagnostics(
-                d.0.into_iter()
-                    .map(|e| e.note(None, written("of training")))
-                    .collect(),
-            )
-        };
-        Some(run.map_err(note)?)
-    };
-    Ok(Trained {
-        learned,
-        summary,
-        log,
-        log_path,
-        greedy,
-    })
 }
 
 /// `overrides` followed by the whole-number settings of command-line flags such as

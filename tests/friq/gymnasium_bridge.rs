@@ -136,8 +136,15 @@ fn gymnasium_bridge_protocol_replies() {
         assert_eq!(spec["observation"]["dims"], shape.states.len(), "{id}");
         // Gymnasium's registered threshold is the one the preset declares.
         assert_eq!(spec["reward_threshold"].as_f64(), shape.threshold, "{id}");
-        let values: Vec<usize> = (0..gymnasium::action_count(id).unwrap()).collect();
-        assert_eq!(spec["action"]["values"], json!(values), "{id}");
+        match gymnasium::space(id).unwrap() {
+            gymnasium::Space::Discrete(n) => {
+                let values: Vec<usize> = (0..n).collect();
+                assert_eq!(spec["action"]["values"], json!(values), "{id}");
+            }
+            gymnasium::Space::Box { low, high } => {
+                assert_eq!(spec["action"], json!({"low": low, "high": high}), "{id}");
+            }
+        }
         b.close();
     }
     let early = b.ask(&json!({"op": "step", "action": 0}));
@@ -275,6 +282,43 @@ fn gymnasium_bridge_and_builtin_cartpole_agree() {
     b.close();
 }
 
+/// MountainCarContinuous-v0: the built-in session takes the force itself, the bridge sends it
+/// as a float32 array, and both give the same trajectories bit for bit, through the goal.
+#[test]
+fn gymnasium_bridge_and_builtin_mountaincar_continuous_agree() {
+    let id = "MountainCarContinuous-v0";
+    let mut b = Bridge::start(id);
+    let mut env = gymnasium::session(id).expect("a preset");
+    let mut obs = [0.0; 2];
+    let mut goals = 0;
+    for seed in [0, 5, 42] {
+        let reply = b.ask(&json!({"op": "reset", "seed": seed}));
+        env.reset(Some(seed), &mut obs).unwrap();
+        assert_eq!(bits(&floats(&reply["state"])), bits(env.state().unwrap()));
+        for t in 0..999 {
+            // With the velocity, at fractions of full force that float32 does not hold.
+            let force = [1.0, 0.3, 0.7, -0.45][t % 4] * if obs[1] >= 0.0 { 1.0 } else { -1.0 };
+            let reply = b.ask(&json!({"op": "step", "action": force}));
+            let out = env.step(force, &mut obs).unwrap();
+            let what = format!("seed {seed} step {}", t + 1);
+            assert_eq!(bits(&floats(&reply["obs"])), bits(&obs), "{what}");
+            assert_eq!(
+                bits(&floats(&reply["state"])),
+                bits(env.state().unwrap()),
+                "{what}"
+            );
+            assert_eq!(reply["reward"].as_f64(), Some(out.reward), "{what}");
+            assert_eq!(reply["terminated"], out.terminated, "{what}");
+            if out.terminated || out.truncated {
+                goals += usize::from(out.terminated);
+                break;
+            }
+        }
+    }
+    assert_eq!(goals, 3);
+    b.close();
+}
+
 /// Issue 9's goal through the bridge: `rulebases/gym-cartpole-v1.frb` learns Gymnasium's own
 /// CartPole-v1 and its greedy policy averages at least 475 over 100 episodes from seeds
 /// training never saw (training uses `seed = 0`, the evaluation seed 12345).
@@ -305,4 +349,33 @@ fn gymnasium_bridge_seed_solves_cartpole_v1() {
     let mean = json["reward"]["mean"].as_f64().unwrap();
     assert!(mean >= 475.0, "mean reward {mean}: {json}");
     assert_eq!(json["environment"], "gymnasium \"CartPole-v1\"");
+}
+
+/// Without gymnasium (here hidden behind a `gymnasium` module that cannot be imported, so
+/// this runs on any Python), `friq evaluate` on a Gymnasium file fails with exit 2 and its
+/// hint names `FRIQ_PYTHON`, the setting that picks another interpreter.
+#[test]
+fn the_missing_gymnasium_hint_names_friq_python() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("gymnasium.py"),
+        "raise ImportError(\"No module named 'gymnasium'\")\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_friq"))
+        .args([
+            "evaluate",
+            "rulebases/gym-cartpole-v1.frb",
+            "--episodes",
+            "1",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env(PYTHON_VAR, "python3")
+        .env("PYTHONPATH", dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot import gymnasium"), "{err}");
+    assert!(err.contains("set `FRIQ_PYTHON` to a Python"), "{err}");
 }

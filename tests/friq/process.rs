@@ -226,6 +226,56 @@ impl Served {
     }
 }
 
+/// Issue 21 item 6: `friq env serve MountainCarContinuous-v0` takes the force itself,
+/// `{"op":"step","action":<number>}` within its Box [-1, 1], and steps as the built-in
+/// session does (reward -0.1·force² per step).
+#[test]
+fn env_serve_mountaincar_continuous_takes_the_force() {
+    let id = "MountainCarContinuous-v0";
+    let mut s = Served::start(id);
+    let spec = s.ask(r#"{"op":"spec"}"#);
+    assert_eq!(spec["observation"]["dims"], 2);
+    assert_eq!(
+        spec["action"],
+        serde_json::json!({"low": -1.0, "high": 1.0})
+    );
+    assert_eq!(spec["reward_threshold"].as_f64(), Some(90.0));
+    let numbers = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let start = s.ask(r#"{"op":"reset","seed":7}"#);
+    let mut session = friq::unstable::env::gymnasium::session(id).unwrap();
+    let mut obs = vec![0.0; 2];
+    session.reset(Some(7), &mut obs).unwrap();
+    assert_eq!(numbers(&start["obs"]), obs);
+    for force in [0.5, -0.25, 1.0] {
+        let step = s.ask(&format!(r#"{{"op":"step","action":{force}}}"#));
+        let out = session.step(force, &mut obs).unwrap();
+        assert_eq!(numbers(&step["obs"]), obs, "force {force}");
+        assert_eq!(
+            step["reward"].as_f64().unwrap(),
+            out.reward,
+            "force {force}"
+        );
+        assert!(
+            (out.reward + 0.1 * force * force).abs() < 1e-9,
+            "{}",
+            out.reward
+        );
+    }
+    for bad in [
+        r#"{"op":"step","action":2}"#,
+        r#"{"op":"step","action":"left"}"#,
+    ] {
+        assert!(s.ask(bad)["error"].is_string(), "{bad}");
+    }
+    assert_eq!(s.end(true), Some(0));
+}
+
 #[test]
 fn env_serve_speaks_the_protocol() {
     let mut s = Served::start("mountaincar");
@@ -411,6 +461,84 @@ fn env_list_names_every_builtin() {
     assert!(text(&unknown.stderr).contains("(did you mean `cartpole`?)"));
 }
 
+#[test]
+fn a_training_that_learned_nothing_keeps_the_earlier_files() {
+    // The environment hangs in episode 1: no episode finished, so `out.frb` and its log of an
+    // earlier run stay as they were (and without them, nothing is written).
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, log) = (tmp.path().join("out.frb"), tmp.path().join("out.log.csv"));
+    std::fs::write(&out, "the earlier rules\n").unwrap();
+    std::fs::write(&log, "the earlier log\n").unwrap();
+    let train = |out: &std::path::Path| {
+        friq_in(
+            &fixtures(),
+            &[
+                "train",
+                "hangs_first.frb",
+                "-o",
+                out.to_str().unwrap(),
+                "-q",
+            ],
+        )
+    };
+    let kept = train(&out);
+    assert_eq!(kept.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        "the earlier rules\n"
+    );
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), "the earlier log\n");
+    let fresh = tmp.path().join("fresh.frb");
+    let nothing = train(&fresh);
+    assert_eq!(nothing.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_dir(tmp.path()).unwrap().count(),
+        2,
+        "nothing new"
+    );
+    let shown = format!("{}\n{}", text(&kept.stderr), text(&nothing.stderr))
+        .replace(&tmp.path().display().to_string(), "TMP");
+    insta::assert_snapshot!(shown);
+}
+
+#[test]
+fn rewards_beyond_the_range_of_numbers_name_the_step_and_keep_what_was_learned() {
+    // Every step pays 1e308 and ends the episode; `compat = reference` bootstraps on it, so q
+    // grows towards 1e308 / (1 - gamma) and the update that would pass f64::MAX is refused.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out.frb");
+    let train = friq_in(
+        &fixtures(),
+        &[
+            "train",
+            "huge_rewards.frb",
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert_eq!(train.status.code(), Some(2));
+    let learned = friq::load(&out).expect("what was learned reads back");
+    assert!(learned.rules.iter().all(|r| r.q.is_finite()));
+    assert!(learned.rules.iter().any(|r| r.q > 9e307), "q grew first");
+    // Episodes of three steps: the total passes f64::MAX at the second; `run` and `evaluate`
+    // say so instead of "reward inf, success".
+    let seed = std::fs::read_to_string(fixtures().join("huge_rewards.frb")).unwrap();
+    let long = seed.replace("rewards.sh 1e308\"", "rewards.sh 1e308 3\"");
+    std::fs::write(tmp.path().join("long.frb"), long).unwrap();
+    std::fs::copy(fixtures().join("rewards.sh"), tmp.path().join("rewards.sh")).unwrap();
+    let run = friq_in(tmp.path(), &["run", "long.frb"]);
+    let evaluate = friq_in(tmp.path(), &["evaluate", "long.frb", "-n", "3"]);
+    for o in [&run, &evaluate] {
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
+        assert!(o.stdout.is_empty(), "{}", text(&o.stdout));
+    }
+    let shown = [&train, &run, &evaluate]
+        .map(|o| text(&o.stderr).replace(&tmp.path().display().to_string(), "TMP"))
+        .join("\n");
+    insta::assert_snapshot!(shown);
+}
+
 /// A process environment's `spec` may declare a threshold on the mean reward; `evaluate`
 /// judges by it. `friq env serve MountainCar-v0` sends Gymnasium's -110, so the seed run
 /// through it is judged as the built-in preset is, figure for figure.
@@ -454,4 +582,42 @@ fn a_process_environment_s_threshold_decides_solved() {
         ),
         "{shown}"
     );
+}
+
+/// Issue 24 item 12: the guide's tank (examples/tank) checks as docs/your-own-problem.md
+/// shows, and learns over the process protocol (a few episodes here; the guide pastes a
+/// whole `extract`).
+#[test]
+fn the_guides_tank_example_checks_and_learns() {
+    let guide = std::fs::read_to_string(root().join("docs/your-own-problem.md")).unwrap();
+    let o = friq_in(&root(), &["check", "examples/tank/tank.frb"]);
+    assert_eq!(o.status.code(), Some(0));
+    let line = String::from_utf8_lossy(&o.stdout).trim_end().to_owned();
+    assert!(
+        guide.contains(&format!("$ friq check examples/tank/tank.frb\n{line}\n")),
+        "{line}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tank.frb");
+    let args = [
+        "train",
+        "examples/tank/tank.frb",
+        "--max-episodes",
+        "3",
+        "-o",
+    ];
+    let o = friq_in(&root(), &[&args[..], &[out.to_str().unwrap()]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{err}");
+    let learned = crate::common::load(&out);
+    assert!(learned.rules.len() > 8, "{} rules", learned.rules.len());
+}
+
+/// Ctrl-C in a terminal signals the whole foreground process group: friq and, unless it
+/// runs in a group of its own, the environment process too. friq must finish the episode,
+/// close the environment, write what it learned and exit 130.
+#[test]
+fn ctrl_c_to_the_process_group_stops_train_on_a_process_environment_with_130() {
+    let run = crate::common::train_until_ctrl_c(&root().join("examples/envs/corridor.frb"), true);
+    run.assert_stopped_and_written();
 }

@@ -18,12 +18,14 @@
 //! Every way of reading a rule file ([`load`], [`parse_str`], ...) goes through here; the
 //! errors of both stages come together, in source order.
 
+mod reference;
+
 use std::path::Path;
 use std::sync::Arc;
 
 use crate::env::{self, EnvError, StateGrid};
 use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_words};
-use crate::language::{self, Lowered, Spans};
+use crate::language::{self, Anchors, Lowered, Spans};
 use crate::model::{Compat, EnvironmentDecl, RuleBase, SettingName};
 use crate::number;
 use crate::source::{Location, Source};
@@ -56,7 +58,11 @@ pub fn parse(source: &Arc<Source>) -> Result<RuleBase, Diagnostics> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn parse_with_warnings(source: &Arc<Source>) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
-    let lowered = language::lower(source)?;
+    check(language::lower(source)?)
+}
+
+/// The checks of a lowered file, with lowering's own errors, in source order.
+fn check(lowered: Lowered) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
     let mut checked = Checked::default();
     checked.environment_line(&lowered);
     // The environment line's errors come first among those at one place: lowering met it
@@ -64,10 +70,10 @@ pub fn parse_with_warnings(source: &Arc<Source>) -> Result<(RuleBase, Vec<Error>
     let mut errors = std::mem::take(&mut checked.errors);
     errors.extend(lowered.errors);
     if let Some(rb) = &lowered.rulebase {
-        checked.fit(rb, &lowered.spans);
-        checked.grids(rb, &lowered.spans);
+        checked.fit(rb, &lowered.anchors);
+        checked.grids(rb, &lowered.anchors);
         if errors.is_empty() && checked.errors.is_empty() {
-            checked.shepard_power(rb, &lowered.spans);
+            checked.shepard_power(rb, &lowered.anchors);
         }
     }
     errors.append(&mut checked.errors);
@@ -81,6 +87,25 @@ pub fn parse_with_warnings(source: &Arc<Source>) -> Result<(RuleBase, Vec<Error>
     }
     errors.sort_by_key(|e| e.location().map_or(usize::MAX, |loc| loc.span.start));
     Err(Diagnostics(errors))
+}
+
+/// Parse a source as [`parse_with_warnings`] does, and say where each item is written: the
+/// spans are there whenever the text follows the grammar, whatever its other errors.
+///
+/// ```
+/// let source = friq::Source::new("t.frb", "rulebase t\nstate x { universe 0 .. 1 step 1 term a = 0 }\nif x is b then a (q = 1)\n");
+/// let (checked, spans) = friq::unstable::check::parse_located(&source);
+/// assert!(checked.is_err()); // no action dimension, and `b` is no term of `x`
+/// assert_eq!(spans.unwrap().rules[0].conditions[0].dimension.name, "x");
+/// ```
+#[allow(clippy::type_complexity)]
+pub fn parse_located(
+    source: &Arc<Source>,
+) -> (Result<(RuleBase, Vec<Error>), Diagnostics>, Option<Spans>) {
+    match language::lower_located(source) {
+        Ok((lowered, spans)) => (check(lowered), Some(spans)),
+        Err(e) => (Err(e), None),
+    }
 }
 
 /// Parse a text under a display name (the name the errors point at).
@@ -117,7 +142,7 @@ pub fn load(path: &Path) -> Result<RuleBase, Diagnostics> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn load_with_warnings(path: &Path) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+    let text = crate::input::read_text(path, crate::input::Kind::Document)?;
     let (mut rb, warnings) = parse_with_warnings(&Source::new(path.display().to_string(), text))?;
     // A process environment starts in the rule file's folder, or in the folder its `in`
     // gives relative to it (README "Environment protocol").
@@ -148,7 +173,7 @@ impl Checked {
     /// The `environment` line's target: a built-in's name must be known, a process's command
     /// line must split into a program and its arguments.
     fn environment_line(&mut self, lowered: &Lowered) {
-        let (Some(decl), Some(at)) = (&lowered.environment, &lowered.spans.environment) else {
+        let (Some(decl), Some(at)) = (&lowered.environment, &lowered.anchors.environment) else {
             return;
         };
         match decl {
@@ -185,7 +210,7 @@ impl Checked {
 
     /// A file naming a known built-in must fit it (docs/friq-spec.md 4): the check `train`
     /// makes through [`env::check_fit`], here with the location of what does not fit.
-    fn fit(&mut self, rb: &RuleBase, spans: &Spans) {
+    fn fit(&mut self, rb: &RuleBase, anchors: &Anchors) {
         // Process and Gymnasium environments are checked when they start and say what they take.
         let Some(name) = rb.environment.as_ref().and_then(EnvironmentDecl::builtin) else {
             return;
@@ -193,7 +218,7 @@ impl Checked {
         if env::shape(name).is_none() {
             return; // already reported as an unknown environment
         }
-        let (Some(env_at), Some(action)) = (&spans.environment, &spans.action) else {
+        let (Some(env_at), Some(action)) = (&anchors.environment, &anchors.action) else {
             return;
         };
         let values: Vec<f64> = rb.action.terms.iter().map(|t| t.value).collect();
@@ -202,9 +227,11 @@ impl Checked {
         };
         let (at, note) = match &e {
             EnvError::DimensionMismatch { expected, .. } if rb.states.len() > *expected => {
-                (&spans.states[*expected].name, true)
+                (&anchors.states[*expected].name, true)
             }
-            EnvError::ActionOutOfRange { index, .. } => (&action.terms[*index], true),
+            EnvError::ActionOutOfRange {
+                index: Some(index), ..
+            } => (&action.terms[*index], true),
             _ => (env_at, false),
         };
         let mut err = Error::new(ErrorKind::InvalidValue, e.to_string()).at(at.clone());
@@ -223,7 +250,7 @@ impl Checked {
     /// Warns where an edit of the grid would not do what the user expects (docs/friq-spec.md
     /// 9): in `compat = reference` the paper's benchmarks quantise their own way, elsewhere a
     /// term off the `resolution` lattice is a grid point of its own.
-    fn grids(&mut self, rb: &RuleBase, spans: &Spans) {
+    fn grids(&mut self, rb: &RuleBase, anchors: &Anchors) {
         let Some(decl) = &rb.environment else {
             return;
         };
@@ -236,15 +263,15 @@ impl Checked {
             })
             .collect();
         let at = |k: usize, term: Option<usize>| -> Location {
-            term.and_then(|t| spans.states[k].terms.get(t))
-                .unwrap_or(&spans.states[k].name)
+            term.and_then(|t| anchors.states[k].terms.get(t))
+                .unwrap_or(&anchors.states[k].name)
                 .clone()
         };
         let reference = decl.builtin().filter(|n| {
             rb.settings.compat() == Compat::Reference && crate::env::has_reference_quantiser(n)
         });
         if let Some(name) = reference {
-            for ignored in env::grid::ignored_in_reference(name, &grids) {
+            for ignored in reference::ignored_in_reference(name, &grids) {
                 let w = Error::new(
                     ErrorKind::InvalidValue,
                     format!(
@@ -288,33 +315,46 @@ impl Checked {
 
     /// The Shepard power must keep every weight `1/d^P` in the f64 range on this rule-base's
     /// vague environments (docs/friq-spec.md 2.9), or every answer would be NaN.
-    fn shepard_power(&mut self, rb: &RuleBase, spans: &Spans) {
-        let Ok(envs) = rb
-            .dimensions()
-            .map(crate::inference::vague_env)
-            .collect::<Result<Vec<_>, _>>()
-        else {
+    ///
+    /// A dimension FIVE cannot build at all is an error here too (at its name), so `check`
+    /// refuses what every other command refuses.
+    fn shepard_power(&mut self, rb: &RuleBase, anchors: &Anchors) {
+        let names = anchors.states.iter().chain(anchors.action.iter());
+        let mut envs = Vec::new();
+        for (d, at) in rb.dimensions().zip(names) {
+            match crate::inference::vague_env(d) {
+                Ok(env) => envs.push(env),
+                Err(e) => self.errors.push(e.at(at.name.clone())),
+            }
+        }
+        if envs.len() < rb.dimensions().count() {
             return;
-        };
+        }
         let power = rb.shepard_power();
         let limit = crate::five::power_limit(&envs);
         if power <= limit {
             return;
         }
-        let at = spans
+        let at = anchors
             .settings
             .iter()
             .find(|(n, _)| *n == SettingName::ShepardPower)
-            .map_or(&spans.header, |(_, l)| l);
+            .map_or(&anchors.header, |(_, l)| l);
         let message = format!(
             "`shepard_power` {} is too large for these universes: the rule weights 1/d^P would leave the range of numbers",
             number::format(power)
         );
-        let hint = format!(
-            "use a power of at most {} (the default is the number of antecedent dimensions, {})",
-            number::format((limit * 1e3).floor() / 1e3),
-            rb.antecedent_dims()
-        );
+        let most = (limit * 1e3).floor() / 1e3;
+        let hint = if most > 0.0 {
+            format!(
+                "use a power of at most {} (the default is the number of antecedent dimensions, {})",
+                number::format(most),
+                rb.antecedent_dims()
+            )
+        } else {
+            // No positive power keeps the weights in range: the universes are the problem.
+            "no power works for these dimensions: the ratio of their largest to their smallest scaled distance leaves the range of numbers; widen very narrow fuzzy sets, narrow the universes or coarsen their steps".to_owned()
+        };
         self.error(ErrorKind::InvalidValue, at, message, hint);
     }
 }
