@@ -13,7 +13,7 @@ use crate::env;
 use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::Engine;
-use crate::learn::{Backend, Construction, Evaluator, Problem, StepRecord};
+use crate::learn::{Backend, Construction, EpisodeOutcome, Evaluator, Problem, StepRecord};
 use crate::model::{RuleBase, SettingName, SettingValue};
 
 /// How to evaluate, checked: built with [`EvaluateOptions::new`] and its setters.
@@ -275,6 +275,38 @@ pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
 /// environment that failed (naming the episode and step).
 pub fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
     evaluate_in(rb, None, options, None)
+}
+
+/// What [`traced_episodes`] calls after every step: the 0-based episode and the step.
+pub type OnStep<'a> = &'a mut dyn FnMut(usize, &StepRecord<'_>);
+
+/// Greedy episodes of `rb` in `problem`, step by step, as `friq run` and rule usage drive
+/// them: episode k (0-based, each of `episodes`) starts where learning's episode k started
+/// ([`Problem::episode_seed`]), and every step goes to `on_step` with k. The outcomes in
+/// order.
+///
+/// # Errors
+/// A rule-base FIVE cannot load, or an environment that failed (the error names the
+/// episode as 1, as [`Evaluator::run_traced`] does).
+pub fn traced_episodes(
+    problem: &Problem,
+    rb: &RuleBase,
+    episodes: std::ops::Range<usize>,
+    mut on_step: Option<OnStep<'_>>,
+) -> Result<Vec<EpisodeOutcome>, Error> {
+    let mut evaluator = Evaluator::new(problem, rb, Backend::Cached)?;
+    episodes
+        .map(|k| {
+            let seed = problem.episode_seed(k);
+            match on_step.as_mut() {
+                Some(f) => {
+                    let mut step = |s: &StepRecord<'_>| f(k, s);
+                    evaluator.run_traced(problem, None, seed, Some(&mut step))
+                }
+                None => evaluator.run_traced(problem, None, seed, None),
+            }
+        })
+        .collect()
 }
 
 /// [`evaluate`] (in `sessions` when given) of the rule-base `learner` learned, `rb` being

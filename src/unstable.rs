@@ -63,6 +63,11 @@ pub mod check {
     pub use crate::check::parse_located;
 }
 
+/// Greedy episodes step by step (`friq run`, rule usage).
+pub mod evaluation {
+    pub use crate::evaluation::{OnStep, traced_episodes};
+}
+
 /// Numbers as friq writes and reads them.
 pub mod number {
     pub use crate::number::{display_column, display_number, format, parse, thousands};
@@ -150,7 +155,7 @@ pub mod env {
             Acrobot, AcrobotV1, Action, BRIDGE_SOURCE, CartPole, CartPoleV1, CoreMath,
             DEFAULT_SEED, Dynamics, Gym, IDS, Libm, MountainCar, MountainCarContinuous,
             MountainCarContinuousV0, MountainCarV0, PYTHON_VAR, PlatformLibm, Space, Transition,
-            action_count, action_index, bridge_argv, python, session, space,
+            action_index, bridge_argv, python, session, space,
         };
     }
 

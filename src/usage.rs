@@ -8,9 +8,10 @@
 
 use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error};
+use crate::evaluation::traced_episodes;
 use crate::five::{Hit, first_max};
 use crate::inference::{EnginePath, Interpolator};
-use crate::learn::{Backend, EpisodeOutcome, Evaluator, Problem};
+use crate::learn::{EpisodeOutcome, Problem};
 use crate::model::RuleBase;
 
 /// What one greedy episode says about each rule.
@@ -31,16 +32,16 @@ pub struct Usage {
 /// usage. O(selections × actions × rules).
 pub fn measure(rb: &RuleBase, sessions: Option<SessionFactory>) -> Result<Usage, Diagnostics> {
     let problem = Problem::builder(rb).sessions(sessions).build()?;
-    let mut evaluator = Evaluator::new(&problem, rb, Backend::Cached)?;
     // The states each selection saw, and the action it chose.
     let mut selections: Vec<(Vec<f64>, usize)> = Vec::new();
     let mut last_next = None;
-    let mut trace = |r: &crate::learn::StepRecord<'_>| {
+    let mut trace = |_: usize, r: &crate::learn::StepRecord<'_>| {
         selections.push((r.quantised.to_vec(), r.action));
         last_next = Some((r.next_quantised.to_vec(), r.next_action));
     };
-    let outcome =
-        evaluator.run_traced(&problem, None, problem.episode_seed(0), Some(&mut trace))?;
+    let outcome = traced_episodes(&problem, rb, 0..1, Some(&mut trace))?
+        .pop()
+        .expect("one episode");
     let fi = Interpolator::new(rb, EnginePath::Auto)?;
     // The selection after the last step (3.4 selects a2 even on a terminal step).
     selections.extend(last_next);

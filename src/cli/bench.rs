@@ -5,18 +5,25 @@ use std::time::{Duration, Instant};
 
 use friq::Diagnostics;
 use friq::RuleBase;
+use friq::unstable::env;
 use friq::unstable::learn::{self, Backend};
 use friq::workflow::TrainSummary;
 
 /// The shipped seeds, built into the binary so the benchmark runs anywhere.
 const SEEDS: [(&str, &str); 4] = [
-    ("cartpole", include_str!("../../rulebases/cartpole.frb")),
     (
-        "mountaincar",
+        env::cartpole::NAME,
+        include_str!("../../rulebases/cartpole.frb"),
+    ),
+    (
+        env::mountaincar::NAME,
         include_str!("../../rulebases/mountaincar.frb"),
     ),
-    ("acrobot", include_str!("../../rulebases/acrobot.frb")),
-    ("pong", include_str!("../../rulebases/pong.frb")),
+    (
+        env::acrobot::NAME,
+        include_str!("../../rulebases/acrobot.frb"),
+    ),
+    (env::pong::NAME, include_str!("../../rulebases/pong.frb")),
 ];
 
 /// Time rule-base construction on the shipped seeds, cached against uncached.

@@ -31,7 +31,9 @@ fn action(i: u64, actions: u64) -> f64 {
 /// one to warm up. O(STEPS) per batch.
 fn friq_rate(id: &str, repeat: u32) -> f64 {
     let mut env = gymnasium::session(id).expect("one of the preset ids");
-    let actions = gymnasium::action_count(id).expect("a preset") as u64;
+    let actions = friq::env::shape(id)
+        .and_then(friq::env::Shape::action_count)
+        .expect("a discrete preset") as u64;
     let mut obs = vec![0.0; env.observation_dims()];
     let mut batch = || {
         let started = Instant::now();
@@ -110,7 +112,11 @@ pub fn gymnasium(repeat: u32) -> Result<(), Diagnostics> {
     let ids: Vec<&str> = IDS
         .iter()
         .copied()
-        .filter(|id| gymnasium::action_count(id).is_some())
+        .filter(|id| {
+            friq::env::shape(id)
+                .and_then(friq::env::Shape::action_count)
+                .is_some()
+        })
         .collect();
     let friq: Vec<f64> = ids.iter().map(|id| friq_rate(id, repeat)).collect();
     let PythonRates {

@@ -64,12 +64,12 @@ for line in sys.stdin:
     out.flush()
 "#;
 
-/// A Python client of `friq env serve`: argv = [friq, steps]; prints wall seconds and the
+/// A Python client of `friq env serve`: argv = [friq, steps, environment]; prints wall seconds and the
 /// server's CPU seconds.
 const CLIENT: &str = r#"
 import json, resource, subprocess, sys, time
-friq, steps = sys.argv[1], int(sys.argv[2])
-env = subprocess.Popen([friq, "env", "serve", "cartpole"], stdin=subprocess.PIPE,
+friq, steps, name = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+env = subprocess.Popen([friq, "env", "serve", name], stdin=subprocess.PIPE,
                        stdout=subprocess.PIPE, text=True, bufsize=1)
 def ask(request):
     env.stdin.write(json.dumps(request) + "\n")
@@ -198,6 +198,7 @@ fn serve_from_python(python: &str) -> Result<Timing, Error> {
         .args(["-c", CLIENT])
         .arg(&friq)
         .arg(STEPS.to_string())
+        .arg(friq::unstable::env::cartpole::NAME)
         .output()
         .map_err(|e| Error::from_io(format!("cannot run `{python}`: {e}"), e))?;
     let text = String::from_utf8_lossy(&out.stdout);

@@ -67,7 +67,7 @@ const JUDGING_SEED: f64 = 1.0;
 /// simulated episode per candidate (N = 1 without replay, measured in the same run).
 pub fn judging(seed: &str, repeat: u32) -> Result<(), Diagnostics> {
     use friq::model::{SettingName, SettingValue, Start};
-    let (cartpole, _) = learn::train(&friq::parse_str("cartpole", seed)?, Backend::Cached)?;
+    let (cartpole, _) = learn::train(&friq::parse_str("cartpole.frb", seed)?, Backend::Cached)?;
     let judged = |episodes: usize| {
         let mut rb = cartpole.clone();
         let mut set = |name, v| rb.settings.set(name, SettingValue::Number(v));

@@ -98,7 +98,7 @@ fn list_text() -> String {
 
 /// "the indices 0, 1 and 2" for a discrete preset (what `env serve` accepts), else "from -1 to 1".
 fn actions_text(s: &Shape) -> String {
-    match gymnasium::action_count(s.name) {
+    match s.action_count() {
         Some(n) => {
             let indices: Vec<String> = (0..n).map(|i| i.to_string()).collect();
             let (last, rest) = indices.split_last().expect("a preset has actions");
@@ -120,7 +120,7 @@ fn shape_json(s: &Shape) -> serde_json::Value {
         "name": s.name,
         "section": s.section,
         "states": s.states,
-        "actions": match gymnasium::action_count(s.name) {
+        "actions": match s.action_count() {
             Some(n) => serde_json::json!({ "values": (0..n).collect::<Vec<usize>>() }),
             None => serde_json::json!({ "low": s.actions.0, "high": s.actions.1 }),
         },

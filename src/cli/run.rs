@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use friq::Diagnostics;
 use friq::RuleBase;
 use friq::model::SettingName;
-use friq::unstable::learn::{Backend, Evaluator, Problem, StepRecord};
+use friq::unstable::evaluation::traced_episodes;
+use friq::unstable::learn::{Problem, StepRecord};
 use friq::unstable::number::format as num;
 use friq::unstable::output;
 use friq::workflow;
@@ -59,20 +60,20 @@ fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
         rb.settings.set(name, value);
     }
     let problem = Problem::new(&rb)?;
-    let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
     let mut trace = args.trace.as_ref().map(|_| trace_header(&rb));
+    // Episode k starts where learning's episode k started (the run's seeded starts).
+    let episodes = 0..args.episodes as usize;
+    let outcomes = match trace.as_mut() {
+        Some(text) => {
+            let mut row = |k: usize, s: &StepRecord<'_>| trace_row(text, k as u64 + 1, s);
+            traced_episodes(&problem, &rb, episodes, Some(&mut row))
+        }
+        None => traced_episodes(&problem, &rb, episodes, None),
+    }?;
     let mut all = true;
     let mut printed = String::new();
-    for episode in 1..=args.episodes {
-        // Episode k starts where learning's episode k started (the run's seeded starts).
-        let seed = problem.episode_seed(episode as usize - 1);
-        let outcome = match trace.as_mut() {
-            Some(text) => {
-                let mut row = |s: &StepRecord<'_>| trace_row(text, episode, s);
-                evaluator.run_traced(&problem, None, seed, Some(&mut row))
-            }
-            None => evaluator.run_traced(&problem, None, seed, None),
-        }?;
+    for (k, outcome) in outcomes.iter().enumerate() {
+        let episode = k + 1;
         all &= outcome.success;
         let _ = writeln!(
             printed,

@@ -292,6 +292,18 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// The number of action indices of a discrete environment (the Gymnasium presets with a
+    /// `Discrete` action space take the indices `0..n`, docs/gymnasium.md 1), or `None` for
+    /// one whose action is a number in [`Shape::actions`].
+    ///
+    /// ```
+    /// assert_eq!(friq::env::shape("CartPole-v1").unwrap().action_count(), Some(2));
+    /// assert_eq!(friq::env::shape("cartpole").unwrap().action_count(), None);
+    /// ```
+    pub fn action_count(&self) -> Option<usize> {
+        gymnasium::action_count(self.name)
+    }
+
     /// The documentation reference: `docs/friq-spec.md 4.1`, or the environment's own page.
     pub fn doc(&self) -> String {
         if self.section.starts_with("docs/") {

@@ -17,7 +17,7 @@ use std::collections::HashMap;
 
 use pest::iterators::Pair;
 
-use super::syntax::Rule as G;
+use super::syntax::Rule as Grammar;
 
 /// The comments of a source, by the anchor they belong to.
 pub struct CommentIndex {
@@ -37,7 +37,7 @@ struct Anchor {
 
 impl CommentIndex {
     /// The comments of `text`, assigned to the anchors of its parsed `file` pair.
-    pub fn new(text: &str, file: &Pair<'_, G>) -> CommentIndex {
+    pub fn new(text: &str, file: &Pair<'_, Grammar>) -> CommentIndex {
         let starts = line_starts(text);
         let line_of = |offset: usize| starts.partition_point(|&s| s <= offset) - 1;
         let mut anchors = anchors(file);
@@ -118,29 +118,29 @@ pub(super) fn scan(text: &str) -> Vec<(usize, String)> {
 
 /// The anchors of a `file` pair: every item's start with its last content byte, every
 /// block's start with its `{` and its `}`.
-fn anchors(file: &Pair<'_, G>) -> Vec<Anchor> {
+fn anchors(file: &Pair<'_, Grammar>) -> Vec<Anchor> {
     let mut out = Vec::new();
     for pair in file.clone().into_inner().flatten() {
         let span = pair.as_span();
         let offset = span.start();
         match pair.as_rule() {
-            G::name_decl
-            | G::description
-            | G::environment
-            | G::setting
-            | G::label
-            | G::unit
-            | G::universe
-            | G::scaling
-            | G::resolution
-            | G::start
-            | G::term
-            | G::quality_word
-            | G::rule => out.push(Anchor {
+            Grammar::name_decl
+            | Grammar::description
+            | Grammar::environment
+            | Grammar::setting
+            | Grammar::label
+            | Grammar::unit
+            | Grammar::universe
+            | Grammar::scaling
+            | Grammar::resolution
+            | Grammar::start
+            | Grammar::term
+            | Grammar::quality_word
+            | Grammar::rule => out.push(Anchor {
                 offset,
                 last: offset + super::lower::content_len(span.as_str()).saturating_sub(1),
             }),
-            G::settings | G::state | G::action | G::quality => {
+            Grammar::settings | Grammar::state | Grammar::action | Grammar::quality => {
                 let close = span.end() - 1;
                 out.push(Anchor {
                     offset,

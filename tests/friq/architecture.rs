@@ -1,5 +1,6 @@
 //! The layers of docs/architecture.md hold: every `crate::…` path in the library's code
-//! (comments and unit tests aside) names a module of a lower layer.
+//! (comments and unit tests aside) names a module of a lower layer, and no built-in
+//! environment's name is written outside `src/env`.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -52,9 +53,9 @@ fn named(line: &str) -> Vec<String> {
     out
 }
 
-/// The `crate::` modules a file's code names, with their line numbers; unit tests
-/// (from the first `#[cfg(test)]`) and comments are left out.
-fn imports(path: &Path) -> Vec<(usize, String)> {
+/// The lines of a file's code with their numbers: unit tests (from the first
+/// `#[cfg(test)]`) and comments are left out.
+fn code(path: &Path) -> Vec<(usize, String)> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -63,10 +64,18 @@ fn imports(path: &Path) -> Vec<(usize, String)> {
             break;
         }
         if !line.starts_with("//") {
-            out.extend(named(line).into_iter().map(|m| (i + 1, m)));
+            out.push((i + 1, line.to_string()));
         }
     }
     out
+}
+
+/// The `crate::` modules a file's code names, with their line numbers.
+fn imports(path: &Path) -> Vec<(usize, String)> {
+    code(path)
+        .into_iter()
+        .flat_map(|(i, line)| named(&line).into_iter().map(move |m| (i, m)))
+        .collect()
 }
 
 /// Every `.rs` file under `dir`, with the top-level module it belongs to.
@@ -120,4 +129,50 @@ fn the_import_scanner_reads_grouped_and_nested_paths() {
         ["five"]
     );
     assert_eq!(named("f(crate::env::NAMES, learn)"), ["env"]);
+}
+
+/// The registry in `src/env` says what a built-in's name stands for (its shape, dynamics,
+/// quantiser and preset); every other module asks it, so no other code writes one of the
+/// names as a string (comments, docs and unit tests may).
+#[test]
+fn no_built_in_name_is_spelled_outside_the_environments() {
+    let quoted: Vec<String> = friq::env::NAMES
+        .iter()
+        .map(|n| format!("\"{n}\""))
+        .collect();
+    let mut all = Vec::new();
+    files(&root().join("src"), None, &mut all);
+    files(&root().join("python/src"), Some("python"), &mut all);
+    let mut spelled = Vec::new();
+    for (_, path) in all.iter().filter(|(m, _)| m != "env") {
+        for (line, text) in code(path) {
+            for q in quoted.iter().filter(|q| text.contains(q.as_str())) {
+                spelled.push(format!("{}:{line}: {q}", path.display()));
+            }
+        }
+    }
+    assert!(spelled.is_empty(), "{}", spelled.join("\n"));
+}
+
+/// An import is renamed to a word, never a letter (`Rule as Grammar`, not `Rule as G`).
+#[test]
+fn no_import_is_renamed_to_a_single_letter() {
+    let mut all = Vec::new();
+    files(&root().join("src"), None, &mut all);
+    files(&root().join("python/src"), Some("python"), &mut all);
+    let mut short = Vec::new();
+    for (_, path) in &all {
+        for (line, text) in code(path).into_iter().filter(|(_, t)| t.contains("use ")) {
+            for (i, _) in text.match_indices(" as ") {
+                let alias: String = text[i + 4..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                if alias.chars().count() == 1 {
+                    short.push(format!("{}:{line}: `{alias}`", path.display()));
+                }
+            }
+        }
+    }
+    assert!(short.is_empty(), "{}", short.join("\n"));
 }
