@@ -396,7 +396,7 @@ fn state_grids(rb: &RuleBase) -> Vec<StateGrid> {
 fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
     let grids = state_grids(rb);
     let actions = rb.action.grid();
-    // The same check `friq check` makes with a location (language::lower).
+    // The same check `friq check` makes with a location (`check`).
     env::check_fit(name, grids.len(), &actions)?;
     if let Some(&id) = env::gymnasium::IDS.iter().find(|&&id| id == name) {
         return Ok(Source::Preset(id));

@@ -168,7 +168,8 @@ fn no_import_is_renamed_to_a_single_letter() {
                     .chars()
                     .take_while(|c| c.is_alphanumeric() || *c == '_')
                     .collect();
-                if alias.chars().count() == 1 {
+                // `as _` imports a trait for its methods alone: no name at all.
+                if alias.chars().count() == 1 && alias != "_" {
                     short.push(format!("{}:{line}: `{alias}`", path.display()));
                 }
             }
