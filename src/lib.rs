@@ -34,10 +34,12 @@
 // `output` (clippy.toml).
 #![cfg_attr(test, allow(clippy::disallowed_methods))]
 
+mod check;
 pub mod codegen;
 pub mod diff;
 pub mod env;
 mod error;
+mod evaluation;
 pub mod exchange;
 mod five;
 pub mod inference;
@@ -57,8 +59,9 @@ mod usage;
 mod vectors;
 pub mod workflow;
 
+pub use check::{load, load_with_warnings, parse, parse_str, parse_with_warnings};
 pub use error::{Diagnostics, Error, ErrorKind};
-pub use language::{load, load_with_warnings, parse, parse_str, parse_with_warnings, print};
+pub use language::print;
 pub use learn::LearnConfig;
 pub use model::rulebase::RuleBase;
 pub use reduce::{ReduceConfig, Strategy};

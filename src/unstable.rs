@@ -53,10 +53,19 @@ pub mod reduce {
 /// canonical form, and `--set` assignments.
 pub mod language {
     pub use crate::language::{
-        Named, Span, Spans, ValueSpan, parse_assignment, parse_located, print_fuzzy_set,
-        print_position, print_rule, print_scaling, print_universe, print_value, quote_name,
-        quote_string,
+        Named, Span, Spans, ValueSpan, parse_assignment_in, print_fuzzy_set, print_position,
+        print_rule, print_scaling, print_universe, print_value, quote_name, quote_string,
     };
+}
+
+/// A rule file read and checked, with the spans of its items for editors (`friq lsp`).
+pub mod check {
+    pub use crate::check::parse_located;
+}
+
+/// Greedy episodes step by step (`friq run`, rule usage).
+pub mod evaluation {
+    pub use crate::evaluation::{OnStep, traced_episodes};
 }
 
 /// Numbers as friq writes and reads them.
@@ -126,9 +135,9 @@ pub mod env {
         };
     }
 
-    /// The file's grid as data, and what the reference quantisers ignore of it.
+    /// The file's grid as data.
     pub mod grid {
-        pub use crate::env::grid::{Ignored, SnapAxis, ignored_in_reference};
+        pub use crate::env::grid::SnapAxis;
     }
 
     /// Command lines as `environment process "..."` gives them.
@@ -146,7 +155,7 @@ pub mod env {
             Acrobot, AcrobotV1, Action, BRIDGE_SOURCE, CartPole, CartPoleV1, CoreMath,
             DEFAULT_SEED, Dynamics, Gym, IDS, Libm, MountainCar, MountainCarContinuous,
             MountainCarContinuousV0, MountainCarV0, PYTHON_VAR, PlatformLibm, Space, Transition,
-            action_count, action_index, bridge_argv, python, session, space,
+            action_index, bridge_argv, python, session, space,
         };
     }
 

@@ -5,18 +5,25 @@ use std::time::{Duration, Instant};
 
 use friq::Diagnostics;
 use friq::RuleBase;
+use friq::unstable::env;
 use friq::unstable::learn::{self, Backend};
 use friq::workflow::TrainSummary;
 
 /// The shipped seeds, built into the binary so the benchmark runs anywhere.
 const SEEDS: [(&str, &str); 4] = [
-    ("cartpole", include_str!("../../rulebases/cartpole.frb")),
     (
-        "mountaincar",
+        env::cartpole::NAME,
+        include_str!("../../rulebases/cartpole.frb"),
+    ),
+    (
+        env::mountaincar::NAME,
         include_str!("../../rulebases/mountaincar.frb"),
     ),
-    ("acrobot", include_str!("../../rulebases/acrobot.frb")),
-    ("pong", include_str!("../../rulebases/pong.frb")),
+    (
+        env::acrobot::NAME,
+        include_str!("../../rulebases/acrobot.frb"),
+    ),
+    (env::pong::NAME, include_str!("../../rulebases/pong.frb")),
 ];
 
 /// Time rule-base construction on the shipped seeds, cached against uncached.
@@ -62,7 +69,7 @@ enum Section {
     Gymnasium,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let wants = |s| args.sections.is_empty() || args.sections.contains(&s);
     let construction = || {
         if wants(Section::Construction) {
@@ -114,17 +121,14 @@ pub fn run(args: Args) -> i32 {
             Ok(())
         }
     };
-    match construction()
+    construction()
         .and_then(|()| reduction())
         .and_then(|()| judging())
         .and_then(|()| agents())
         .and_then(|()| scaling())
         .and_then(|()| process())
-        .and_then(|()| gymnasium())
-    {
-        Ok(()) => super::SUCCESS,
-        Err(d) => super::fail(&d),
-    }
+        .and_then(|()| gymnasium())?;
+    Ok(super::SUCCESS)
 }
 
 fn bench(repeat: u32) -> Result<(), Diagnostics> {

@@ -14,12 +14,9 @@ pub struct Args {
     files: Vec<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let mut code = super::SUCCESS;
-    let files = match super::rule_files(&args.files) {
-        Ok(f) => f,
-        Err(e) => return super::fail(&e),
-    };
+    let files = super::rule_files(&args.files)?;
     for path in &files {
         match friq::load_with_warnings(path) {
             Ok((rb, warnings)) => {
@@ -41,15 +38,13 @@ pub fn run(args: Args) -> i32 {
                 let grid = rb
                     .grid_size()
                     .map_or("more than 2^64".to_string(), |n| n.to_string());
-                if let Err(e) = outln!(
+                outln!(
                     "{}: ok{noted}: {} [{}], {}, grid of {grid} points",
                     path.display(),
                     plural(rb.states.len(), "state dimension") + " and 1 action",
                     dims.join(", "),
                     plural(rb.rules.len(), "rule"),
-                ) {
-                    return super::fail(&e);
-                }
+                )?;
             }
             Err(d) => {
                 eprintln!("{}\n", super::shown(d.errors()));
@@ -68,7 +63,7 @@ pub fn run(args: Args) -> i32 {
             }
         }
     }
-    code
+    Ok(code)
 }
 
 /// "1 rule", "2 rules".

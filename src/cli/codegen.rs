@@ -41,10 +41,17 @@ enum LangArg {
     Rust,
 }
 
-pub fn run(args: Args) -> i32 {
-    match generate(&args) {
-        Ok(()) => super::SUCCESS,
-        Err(d) => super::fail(&d),
+pub fn run(args: Args) -> super::Outcome {
+    generate(&args)?;
+    Ok(super::SUCCESS)
+}
+
+/// An error of code generation as one line naming the rule file, with its hint.
+fn in_file(e: &Error, file: &std::path::Path) -> Error {
+    let named = Error::new(e.kind(), format!("{}: {}", file.display(), e.message()));
+    match e.hint_text() {
+        Some(h) => named.hint(h),
+        None => named,
     }
 }
 
@@ -61,16 +68,8 @@ fn generate(args: &Args) -> Result<(), Diagnostics> {
     } else {
         Precision::Exact
     };
-    let files = codegen::generate(&rb, lang, precision, &names).map_err(|e| {
-        let located = Error::new(
-            e.kind(),
-            format!("{}: {}", args.file.display(), e.message()),
-        );
-        match e.hint_text() {
-            Some(h) => located.hint(h),
-            None => located,
-        }
-    })?;
+    let files = codegen::generate(&rb, lang, precision, &names)
+        .map_err(|d| Diagnostics(d.0.iter().map(|e| in_file(e, &args.file)).collect()))?;
     std::fs::create_dir_all(&args.output).map_err(|e| {
         Error::new(
             ErrorKind::Io,

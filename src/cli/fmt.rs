@@ -21,40 +21,25 @@ pub struct Args {
     write: bool,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let mut code = super::SUCCESS;
-    let files = match super::rule_files(&args.files) {
-        Ok(f) => f,
-        Err(e) => return super::fail(&e),
-    };
+    let files = super::rule_files(&args.files)?;
     for path in &files {
-        let text = match input::read_text(path, input::Kind::Document) {
-            Ok(t) => t,
-            Err(e) => return super::fail(&e),
-        };
-        let rb = match friq::parse(&friq::Source::new(path.display().to_string(), text.clone())) {
-            Ok(rb) => rb,
-            Err(d) => return super::fail(&d),
-        };
+        let text = input::read_text(path, input::Kind::Document)?;
+        let rb = friq::parse(&friq::Source::new(path.display().to_string(), text.clone()))?;
         let canonical = friq::print(&rb);
         if args.check {
             if canonical != text {
-                if let Err(e) = outln!("{}: not in canonical form", path.display()) {
-                    return super::fail(&e);
-                }
+                outln!("{}: not in canonical form", path.display())?;
                 code = super::VERDICT_NO;
             }
         } else if args.write {
             if canonical != text {
-                if let Err(e) = output::rewrite(path, canonical.as_bytes()) {
-                    return super::fail(&e);
-                }
+                output::rewrite(path, canonical.as_bytes())?;
             }
         } else {
-            if let Err(e) = out!("{canonical}") {
-                return super::fail(&e);
-            }
+            out!("{canonical}")?;
         }
     }
-    code
+    Ok(code)
 }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use super::export::ExchangeFormatArg;
 use friq::exchange::{self, Format};
 use friq::unstable::{input, output};
+use friq::{Error, ErrorKind};
 
 /// Read a YAML/JSON twin, or a reference numeric table into the dimensions of a seed rule-base,
 /// and write it as a `.frb` file.
@@ -23,7 +24,7 @@ pub struct Args {
     output: Option<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let format = args.format.map(Format::from).unwrap_or_else(|| {
         match args.table.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Format::Yaml,
@@ -31,29 +32,22 @@ pub fn run(args: Args) -> i32 {
             _ => Format::Csv,
         }
     });
-    let like = match args.like.as_deref().map(friq::load).transpose() {
-        Ok(l) => l,
-        Err(d) => return super::fail(&d),
-    };
+    let like = args.like.as_deref().map(friq::load).transpose()?;
     let kind = match format {
         Format::Csv => input::Kind::Table,
         Format::Yaml | Format::Json => input::Kind::Document,
     };
-    let text = match input::read_text(&args.table, kind) {
-        Ok(t) => t,
-        Err(e) => return super::fail(&e),
-    };
-    let rb = match exchange::import(
-        &args.table.display().to_string(),
-        &text,
-        format,
-        like.as_ref(),
-    ) {
-        Ok(rb) => rb,
-        Err(d) => return super::fail(&d),
-    };
-    match output::write_or_stdout(args.output.as_deref(), &friq::print(&rb)) {
-        Ok(()) => super::SUCCESS,
-        Err(e) => super::fail(&e),
+    let text = input::read_text(&args.table, kind)?;
+    if format == Format::Csv && like.is_none() {
+        return Err(Error::new(
+            ErrorKind::Import,
+            "a csv table has no dimensions: give the rule-base it fits",
+        )
+        .hint("use `--like SEED.frb`")
+        .into());
     }
+    let name = args.table.display().to_string();
+    let rb = exchange::import(&name, &text, format, like.as_ref())?;
+    output::write_or_stdout(args.output.as_deref(), &friq::print(&rb))?;
+    Ok(super::SUCCESS)
 }

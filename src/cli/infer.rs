@@ -119,14 +119,10 @@ impl Query {
     }
 }
 
-pub fn run(args: Args) -> i32 {
-    match answer(&args) {
-        Ok(text) => match output::write_or_stdout(args.output.as_deref(), &text) {
-            Ok(()) => super::SUCCESS,
-            Err(e) => super::fail(&e),
-        },
-        Err(e) => super::fail(&e),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    let text = answer(&args)?;
+    output::write_or_stdout(args.output.as_deref(), &text)?;
+    Ok(super::SUCCESS)
 }
 
 /// Every answer is a finite number, or an error: FIVE's q of finite rules is one unless they
@@ -320,15 +316,24 @@ fn batch(
     let (_, header) = lines
         .next()
         .ok_or_else(|| Error::new(ErrorKind::Missing, format!("{}: no header", path.display())))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let record = |i: usize, line: &str| {
+        super::csv::record(line).map_err(|m| {
+            Error::new(
+                ErrorKind::Import,
+                format!("{}:{}: {m}", path.display(), i + 1),
+            )
+        })
+    };
+    let header = record(0, header)?;
+    let names: Vec<&str> = header.iter().map(|n| n.trim()).collect();
     let fast = Interpolator::new(rb, args.path.into())?;
     let general = Interpolator::new(rb, EnginePath::General)?;
     let mut ws = fast.workspace();
     let mut rows: Vec<Vec<f64>> = Vec::new();
-    let mut queries: Vec<Vec<&str>> = Vec::new();
+    let mut queries: Vec<Vec<String>> = Vec::new();
     let mut full_points = None;
     for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').collect();
+        let fields = record(i, line)?;
         if fields.len() != names.len() {
             return Err(Error::new(
                 ErrorKind::Import,
@@ -341,14 +346,17 @@ fn batch(
                 ),
             ));
         }
-        let query = PartialPoint::from_pairs(rb, names.iter().copied().zip(fields.iter().copied()))
-            .and_then(|p| Query::new(rb, &p, policy))
-            .map_err(|e| {
-                Error::new(
-                    e.kind(),
-                    format!("{}:{}: {}", path.display(), i + 1, e.message()),
-                )
-            })?;
+        let query = PartialPoint::from_pairs(
+            rb,
+            names.iter().copied().zip(fields.iter().map(String::as_str)),
+        )
+        .and_then(|p| Query::new(rb, &p, policy))
+        .map_err(|e| {
+            Error::new(
+                e.kind(),
+                format!("{}:{}: {}", path.display(), i + 1, e.message()),
+            )
+        })?;
         if *full_points.get_or_insert(query.action.is_some()) != query.action.is_some() {
             return Err(Error::new(
                 ErrorKind::Import,
@@ -359,7 +367,7 @@ fn batch(
                 ),
             ));
         }
-        queries.push(fields.clone());
+        queries.push(fields);
         let answers = match query.action {
             Some(a) => {
                 let mut point = query.states;
@@ -409,7 +417,8 @@ fn batch(
             serde_json::to_string_pretty(&objects).expect("serializable") + "\n"
         }
         OutFormat::Text => {
-            let mut out = columns.join(",") + "\n";
+            let header: Vec<String> = columns.iter().map(|c| super::csv::field(c)).collect();
+            let mut out = header.join(",") + "\n";
             for r in table {
                 let cells: Vec<String> = r
                     .iter()
@@ -417,7 +426,7 @@ fn batch(
                         serde_json::Value::Number(_) => {
                             number::format(v.as_f64().unwrap_or(f64::NAN))
                         }
-                        serde_json::Value::String(s) => s.clone(),
+                        serde_json::Value::String(s) => super::csv::field(s),
                         other => other.to_string(),
                     })
                     .collect();

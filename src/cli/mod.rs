@@ -1,13 +1,14 @@
 //! The command-line interface: one file per subcommand.
 //!
 //! Each subcommand parses its raw arguments (clap), validates them into what the library needs,
-//! runs, and returns an exit code: 0 success, 1 a verdict of "no" (`check` found errors, `fmt
-//! --check` would change a file, `diff` found differences, `run` saw an episode fail), 2 the
-//! command could not do its job, 130 a run that Ctrl-C stopped.
+//! runs, and returns its [`Outcome`]: an exit code (0 success, 1 a verdict of "no": `check`
+//! found errors, `fmt --check` would change a file, `diff` found differences, `run` saw an
+//! episode fail; 130 a run that Ctrl-C stopped), or the error that stopped it. [`main`] is the
+//! one place where an error becomes a message and exit code 2.
 //!
 //! Output goes through [`print`], which returns write errors instead of panicking (ripgrep's
 //! way): a closed pipe stops the printing quietly (the command's files are written first and
-//! its exit code stays its verdict), any other write error is exit code 2 with a message. The binary calls [`main`]; this module is no part of the documented library API.
+//! its exit code stays its verdict), any other write error is exit code 2 with a message.
 
 /// `println!` that returns the write error (see [`print`]).
 macro_rules! outln {
@@ -32,6 +33,7 @@ mod bench_scaling;
 mod check;
 mod codegen;
 mod completions;
+mod csv;
 mod diff;
 mod env;
 mod evaluate;
@@ -48,6 +50,7 @@ mod reduce;
 mod report;
 mod run;
 mod sentences;
+mod starts;
 mod sweep;
 mod table;
 mod train;
@@ -98,8 +101,10 @@ enum Command {
     Lsp(lsp::Args),
 }
 
-/// Run the command line; returns the exit code. For the `friq` binary only.
-#[doc(hidden)]
+/// What a command ends with: its exit code, or the error that stopped it.
+pub(crate) type Outcome = Result<i32, friq::Diagnostics>;
+
+/// Run the command line; returns the exit code.
 pub fn main() -> i32 {
     // No output of a command replaces a file it read (README "Commands").
     friq::unstable::input::note_inputs();
@@ -111,7 +116,7 @@ pub fn main() -> i32 {
             return code;
         }
     };
-    match cli.command {
+    let outcome = match cli.command {
         Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),
         Command::Export(a) => export::run(a),
@@ -134,7 +139,8 @@ pub fn main() -> i32 {
         Command::Completions(a) => completions::run(a),
         Command::Codegen(a) => codegen::run(a),
         Command::Lsp(a) => lsp::run(a),
-    }
+    };
+    outcome.unwrap_or_else(|errors| fail(&errors))
 }
 
 /// The rule files that `check` and `fmt` take: a folder stands for the `*.frb` files in it
@@ -179,7 +185,7 @@ pub(crate) fn parse_sets(
 ) -> Result<Vec<(friq::model::SettingName, friq::model::SettingValue)>, friq::Diagnostics> {
     let (ok, errors): (Vec<_>, Vec<_>) = sets
         .iter()
-        .map(|t| friq::workflow::parse_assignment(t))
+        .map(|t| friq::unstable::language::parse_assignment_in("--set", t, "--set alpha=0.5"))
         .partition(Result::is_ok);
     if errors.is_empty() {
         Ok(ok.into_iter().map(Result::unwrap).collect())
@@ -254,7 +260,7 @@ impl Failure for friq::Diagnostics {
 
 /// Print an error (with its source excerpt) to stderr and return [`FAILURE`]; a closed pipe
 /// ends quietly with [`SUCCESS`], as ripgrep does: the reader asked for no more.
-pub(crate) fn fail(e: &impl Failure) -> i32 {
+fn fail(e: &impl Failure) -> i32 {
     if e.broken_pipe() {
         return SUCCESS;
     }

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use friq::Diagnostics;
 use friq::RuleBase;
 use friq::model::SettingName;
-use friq::unstable::learn::{Backend, Evaluator, Problem, StepRecord};
+use friq::unstable::evaluation::traced_episodes;
+use friq::unstable::learn::{Problem, StepRecord};
 use friq::unstable::number::format as num;
 use friq::unstable::output;
 use friq::workflow;
@@ -36,12 +37,12 @@ pub struct Args {
     trace: Option<PathBuf>,
 }
 
-pub fn run(args: Args) -> i32 {
-    match evaluate(&args) {
-        Ok(true) => super::SUCCESS,
-        Ok(false) => super::VERDICT_NO,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    Ok(if evaluate(&args)? {
+        super::SUCCESS
+    } else {
+        super::VERDICT_NO
+    })
 }
 
 /// Runs the episodes; whether all succeeded. The trace is written before anything is printed.
@@ -52,27 +53,27 @@ fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
         output::refuse_inputs([path])?;
     }
     if let Some(text) = &args.start {
-        workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+        super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)?;
     }
     let overrides = workflow::overrides_with(Vec::new(), &[(SettingName::Seed, args.seed)])?;
     for (name, value) in overrides {
         rb.settings.set(name, value);
     }
     let problem = Problem::new(&rb)?;
-    let mut evaluator = Evaluator::new(&problem, &rb, Backend::Cached)?;
     let mut trace = args.trace.as_ref().map(|_| trace_header(&rb));
+    // Episode k starts where learning's episode k started (the run's seeded starts).
+    let episodes = 0..args.episodes as usize;
+    let outcomes = match trace.as_mut() {
+        Some(text) => {
+            let mut row = |k: usize, s: &StepRecord<'_>| trace_row(text, k as u64 + 1, s);
+            traced_episodes(&problem, &rb, episodes, Some(&mut row))
+        }
+        None => traced_episodes(&problem, &rb, episodes, None),
+    }?;
     let mut all = true;
     let mut printed = String::new();
-    for episode in 1..=args.episodes {
-        // Episode k starts where learning's episode k started (the run's seeded starts).
-        let seed = problem.episode_seed(episode as usize - 1);
-        let outcome = match trace.as_mut() {
-            Some(text) => {
-                let mut row = |s: &StepRecord<'_>| trace_row(text, episode, s);
-                evaluator.run_traced(&problem, None, seed, Some(&mut row))
-            }
-            None => evaluator.run_traced(&problem, None, seed, None),
-        }?;
+    for (k, outcome) in outcomes.iter().enumerate() {
+        let episode = k + 1;
         all &= outcome.success;
         let _ = writeln!(
             printed,
@@ -96,13 +97,13 @@ fn evaluate(args: &Args) -> Result<bool, Diagnostics> {
 /// `episode,step,<states>,<states>_quantized,<action>,reward`.
 fn trace_header(rb: &RuleBase) -> String {
     let mut cols = vec!["episode".to_string(), "step".to_string()];
-    cols.extend(rb.states.iter().map(|d| csv_field(&d.name)));
+    cols.extend(rb.states.iter().map(|d| super::csv::field(&d.name)));
     cols.extend(
         rb.states
             .iter()
-            .map(|d| csv_field(&format!("{}_quantized", d.name))),
+            .map(|d| super::csv::field(&format!("{}_quantized", d.name))),
     );
-    cols.push(csv_field(&rb.action.name));
+    cols.push(super::csv::field(&rb.action.name));
     cols.push("reward".into());
     cols.join(",") + "\n"
 }
@@ -113,13 +114,4 @@ fn trace_row(text: &mut String, episode: u64, s: &StepRecord<'_>) {
         let _ = write!(text, ",{}", num(*v));
     }
     let _ = writeln!(text, ",{},{}", num(s.action_value), num(s.reward));
-}
-
-/// A CSV field, quoted when it holds a comma, a quote or a line break.
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
 }

@@ -60,14 +60,11 @@ pub struct Args {
     quiet: bool,
 }
 
-pub fn run(args: Args) -> i32 {
-    match sweep(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    sweep(&args)
 }
 
-fn sweep(args: &Args) -> Result<i32, Diagnostics> {
+fn sweep(args: &Args) -> super::Outcome {
     let started = Instant::now();
     let (seed, warnings) = friq::load_with_warnings(&args.input)?;
     if !args.quiet {

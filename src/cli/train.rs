@@ -67,7 +67,7 @@ impl RunArgs {
             eprintln!("{}\n", super::shown(&warnings));
         }
         if let Some(text) = &self.start {
-            workflow::apply_starts(&mut rb, &workflow::parse_starts(text)?)?;
+            super::starts::apply_starts(&mut rb, &super::starts::parse_starts(text)?)?;
         }
         Ok(rb)
     }
@@ -86,11 +86,8 @@ impl RunArgs {
     }
 }
 
-pub fn run(args: Args) -> i32 {
-    match train(&args) {
-        Ok(code) => code,
-        Err(d) => super::fail(&d),
-    }
+pub fn run(args: Args) -> super::Outcome {
+    train(&args)
 }
 
 fn train(args: &Args) -> Result<i32, Diagnostics> {

@@ -28,7 +28,7 @@ pub(crate) use model::Controller;
 pub use names::{DEFAULT_STEM, Names};
 pub(crate) use power::Power;
 
-use crate::error::Error;
+use crate::error::Diagnostics;
 use crate::model::RuleBase;
 
 /// The target language.
@@ -70,7 +70,7 @@ pub fn generate(
     lang: Lang,
     precision: Precision,
     names: &Names,
-) -> Result<Vec<File>, Error> {
+) -> Result<Vec<File>, Diagnostics> {
     let controller = Controller::new(rb)?;
     if precision == Precision::Single {
         let single = single::Single::new(rb)?;

@@ -31,7 +31,7 @@ pub use model::{ModelSession, episode_seed};
 pub use mountaincar::MountainCar;
 pub use pong::Pong;
 pub use process::{Actions, ProcessError, ReplyProblem, StartFailure};
-pub use quantiser::Quantiser;
+pub use quantiser::{AxisRule, Quantiser};
 pub use session::{Session, SessionFactory, StepOutcome};
 
 /// The names of the known environments: the benchmarks in the order of spec 4.1–4.3, Pong
@@ -98,6 +98,17 @@ pub trait Environment: Send + Sync + fmt::Debug {
     /// If `state` or `out` does not have exactly
     /// [`state_dims`](Environment::state_dims) entries.
     fn quantise(&self, state: &[f64], out: &mut [f64]);
+
+    /// [`quantise`](Environment::quantise) as data, one rule per state dimension, when it is
+    /// one of the paper's reference quantisers (spec 4.1, 4.2); `None` otherwise.
+    fn reference_quantisation(&self) -> Option<Vec<AxisRule>> {
+        None
+    }
+}
+
+/// The built-ins whose reference quantisers `compat = reference` keeps (spec 4.1, 4.2).
+pub fn has_reference_quantiser(name: &str) -> bool {
+    [cartpole::NAME, mountaincar::NAME, acrobot::NAME].contains(&name)
 }
 
 /// The outcome of one [`Environment::step`] (spec 3.4).
@@ -213,6 +224,44 @@ pub enum EnvError {
     External(String),
 }
 
+impl EnvError {
+    /// The kind of friq error this is: the one table from the environments' errors to
+    /// [`ErrorKind`](crate::ErrorKind)s.
+    pub fn kind(&self) -> crate::ErrorKind {
+        use crate::ErrorKind;
+        match self {
+            EnvError::UnknownName { .. } => ErrorKind::UnknownName,
+            EnvError::DimensionMismatch { .. }
+            | EnvError::ActionOutOfRange { .. }
+            | EnvError::NotAnActionIndex { .. }
+            | EnvError::InvalidGrid { .. } => ErrorKind::InvalidValue,
+            EnvError::ResetNeeded { .. } | EnvError::Process(_) | EnvError::External(_) => {
+                ErrorKind::Environment
+            }
+        }
+    }
+}
+
+/// An environment's error as a friq error of its [kind](EnvError::kind), with the
+/// environment's hint; the caller adds where it happened with
+/// [`Error::within`](crate::Error::within).
+impl From<EnvError> for crate::Error {
+    fn from(e: EnvError) -> crate::Error {
+        let err = crate::Error::new(e.kind(), e.to_string());
+        match e.hint() {
+            Some(h) => err.hint(h),
+            None => err,
+        }
+    }
+}
+
+/// A process environment's error as a friq error (through [`EnvError::Process`]).
+impl From<process::ProcessError> for crate::Error {
+    fn from(e: process::ProcessError) -> crate::Error {
+        EnvError::from(e).into()
+    }
+}
+
 impl From<process::ProcessError> for EnvError {
     fn from(e: process::ProcessError) -> EnvError {
         EnvError::Process(Box::new(e))
@@ -243,6 +292,18 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// The number of action indices of a discrete environment (the Gymnasium presets with a
+    /// `Discrete` action space take the indices `0..n`, docs/gymnasium.md 1), or `None` for
+    /// one whose action is a number in [`Shape::actions`].
+    ///
+    /// ```
+    /// assert_eq!(friq::env::shape("CartPole-v1").unwrap().action_count(), Some(2));
+    /// assert_eq!(friq::env::shape("cartpole").unwrap().action_count(), None);
+    /// ```
+    pub fn action_count(&self) -> Option<usize> {
+        gymnasium::action_count(self.name)
+    }
+
     /// The documentation reference: `docs/friq-spec.md 4.1`, or the environment's own page.
     pub fn doc(&self) -> String {
         if self.section.starts_with("docs/") {
@@ -496,6 +557,11 @@ impl GridQuantiser {
         Ok(Self {
             grids: grids.to_vec(),
         })
+    }
+
+    /// The grid rule of every state dimension (spec 4.2), as data.
+    fn rules(&self) -> Vec<AxisRule> {
+        self.grids.iter().cloned().map(AxisRule::Grid).collect()
     }
 
     /// Quantises every state dimension (spec 4.2).

@@ -1,7 +1,10 @@
 //! Lowering: pest pairs to the typed model, one function per grammar rule.
 //!
 //! Semantic errors are built from the pairs' spans, so they look exactly like syntax errors.
-//! Lowering goes on after an error, collecting every error of the file.
+//! Lowering goes on after an error, collecting every error of the file. What the text alone
+//! decides is checked here (names, order, ranges, quality words); what needs the environments
+//! or learning (does the file fit its environment, is its Shepard power usable) is checked in
+//! `crate::check`, which locates its errors with the [`Anchors`] lowering records.
 
 use pest::iterators::Pair;
 use std::collections::HashMap;
@@ -9,21 +12,59 @@ use std::sync::Arc;
 
 use super::comments::CommentIndex;
 use super::print::quote_name;
-use super::syntax::Rule as G;
-use crate::error::{Diagnostics, Error, ErrorKind, did_you_mean, list_joined, list_words};
+use super::syntax::Rule as Grammar;
+use crate::error::{Error, ErrorKind, did_you_mean, list_joined, list_words};
 use crate::model::{
-    Compat, Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
+    Dimension, EnvironmentDecl, FuzzySet, QualityWord, Rule, RuleBase, Scaling, Setting,
     SettingName, SettingValue, Settings, Start, Term, UniverseSpec,
 };
 use crate::number;
 use crate::source::{Location, Source};
 
-/// Lower a parsed `file` pair into a rule-base, or every error found.
-/// Warnings come with the rule-base: they do not stop it from being used.
-pub fn file(
-    source: &Arc<Source>,
-    pair: Pair<'_, G>,
-) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
+/// Where the items the checks of `crate::check` point at stand in the source (their located
+/// errors' anchors; an editor's table of every item is [`super::Spans`]).
+#[derive(Debug, Clone)]
+pub struct Anchors {
+    /// The header (`rulebase NAME ...`), where an error about the whole file points.
+    pub header: Location,
+    /// The target of the `environment` line (`cartpole`, `process "..."`).
+    pub environment: Option<Location>,
+    /// Where each setting's value is written.
+    pub settings: Vec<(SettingName, Location)>,
+    /// The state dimensions, in order.
+    pub states: Vec<DimensionAnchors>,
+    /// The action dimension, when the file declares one.
+    pub action: Option<DimensionAnchors>,
+}
+
+/// A dimension's name and terms in the source.
+#[derive(Debug, Clone)]
+pub struct DimensionAnchors {
+    /// The dimension's name.
+    pub name: Location,
+    /// Its terms, in order.
+    pub terms: Vec<Location>,
+}
+
+/// What lowering makes of a file: the rule-base (when the file declares an action dimension)
+/// with the anchors of its items, and the errors and warnings found so far, in the order found
+/// (`crate::check` adds its own and sorts them).
+#[derive(Debug)]
+pub struct Lowered {
+    /// The rule-base; `None` without an action dimension.
+    pub rulebase: Option<RuleBase>,
+    /// The `environment` line, also when there is no rule-base.
+    pub environment: Option<EnvironmentDecl>,
+    /// Where the items the checks point at stand.
+    pub anchors: Anchors,
+    /// The errors, unsorted.
+    pub errors: Vec<Error>,
+    /// The warnings (duplicate rules).
+    pub warnings: Vec<Error>,
+}
+
+/// Lower a parsed `file` pair into a rule-base with its anchors and every error found.
+pub fn file(source: &Arc<Source>, pair: Pair<'_, Grammar>) -> Lowered {
     let mut l = Lowerer {
         source,
         comments: CommentIndex::new(&source.text, &pair),
@@ -32,36 +73,39 @@ pub fn file(
         setting_locations: Vec::new(),
         misspelt_settings: Vec::new(),
     };
-    let rb = l.file(pair);
-    if l.errors.is_empty() {
-        let rb = rb.expect("a rule-base is built whenever no error was recorded");
-        Ok((rb, l.warnings))
-    } else {
-        l.errors
-            .sort_by_key(|e| e.location().map_or(usize::MAX, |loc| loc.span.start));
-        Err(Diagnostics(l.errors))
+    let (rulebase, environment, anchors) = l.file(pair);
+    Lowered {
+        rulebase,
+        environment,
+        anchors,
+        errors: l.errors,
+        warnings: l.warnings,
     }
 }
 
 /// Lower a `setting_value` pair (used by `--set`).
-pub fn setting_value(pair: Pair<'_, G>) -> SettingValue {
+pub fn setting_value(pair: Pair<'_, Grammar>) -> SettingValue {
     let inner = first(pair);
     match inner.as_rule() {
-        G::number => SettingValue::Number(number::parse(inner.as_str()).unwrap_or(f64::NAN)),
+        Grammar::number => SettingValue::Number(number::parse(inner.as_str()).unwrap_or(f64::NAN)),
         _ => SettingValue::Word(inner.as_str().to_string()),
     }
 }
 
-fn first(pair: Pair<'_, G>) -> Pair<'_, G> {
+fn first(pair: Pair<'_, Grammar>) -> Pair<'_, Grammar> {
     tokens(pair)
         .next()
         .expect("the grammar guarantees an inner pair")
 }
 
 /// The inner pairs without the keyword tokens (`if`, `then`, `and`, `is`).
-fn tokens(pair: Pair<'_, G>) -> impl Iterator<Item = Pair<'_, G>> {
-    pair.into_inner()
-        .filter(|p| !matches!(p.as_rule(), G::kw_if | G::kw_then | G::kw_and | G::kw_is))
+fn tokens(pair: Pair<'_, Grammar>) -> impl Iterator<Item = Pair<'_, Grammar>> {
+    pair.into_inner().filter(|p| {
+        !matches!(
+            p.as_rule(),
+            Grammar::kw_if | Grammar::kw_then | Grammar::kw_and | Grammar::kw_is
+        )
+    })
 }
 
 struct Lowerer<'s> {
@@ -80,7 +124,7 @@ struct Lowerer<'s> {
 struct Header<'i> {
     name: String,
     description: Option<String>,
-    environment: Option<(EnvironmentDecl, Pair<'i, G>)>,
+    environment: Option<(EnvironmentDecl, Pair<'i, Grammar>)>,
     comments: Vec<String>,
     description_comments: Vec<String>,
     environment_comments: Vec<String>,
@@ -97,13 +141,13 @@ struct QualityBlock {
 /// A dimension under construction, with the spans later checks point at.
 struct DimensionDraft<'i> {
     dim: Dimension,
-    name_pair: Pair<'i, G>,
-    term_pairs: Vec<Pair<'i, G>>,
-    start_pair: Option<Pair<'i, G>>,
+    name_pair: Pair<'i, Grammar>,
+    term_pairs: Vec<Pair<'i, Grammar>>,
+    start_pair: Option<Pair<'i, Grammar>>,
 }
 
 impl<'s> Lowerer<'s> {
-    fn loc(&self, pair: &Pair<'_, G>) -> Location {
+    fn loc(&self, pair: &Pair<'_, Grammar>) -> Location {
         let span = pair.as_span();
         Location {
             source: self.source.clone(),
@@ -114,7 +158,7 @@ impl<'s> Lowerer<'s> {
     fn error(
         &mut self,
         kind: ErrorKind,
-        pair: &Pair<'_, G>,
+        pair: &Pair<'_, Grammar>,
         message: impl Into<String>,
     ) -> &mut Error {
         let e = Error::new(kind, message).at(self.loc(pair));
@@ -123,18 +167,21 @@ impl<'s> Lowerer<'s> {
     }
 
     /// The comments of the item `pair` starts ([`CommentIndex::take`]).
-    fn comments_above(&mut self, pair: &Pair<'_, G>) -> Vec<String> {
+    fn comments_above(&mut self, pair: &Pair<'_, Grammar>) -> Vec<String> {
         self.comments.take(pair.as_span().start())
     }
 
     /// The comments of the closing `}` of a block pair.
-    fn comments_before_end(&mut self, pair: &Pair<'_, G>) -> Vec<String> {
+    fn comments_before_end(&mut self, pair: &Pair<'_, Grammar>) -> Vec<String> {
         self.comments.take(pair.as_span().end() - 1)
     }
 
     // --- file, header ------------------------------------------------------------------------
 
-    fn file(&mut self, pair: Pair<'_, G>) -> Option<RuleBase> {
+    fn file(
+        &mut self,
+        pair: Pair<'_, Grammar>,
+    ) -> (Option<RuleBase>, Option<EnvironmentDecl>, Anchors) {
         let mut inner = pair.into_inner();
         let header = inner.next().expect("`file` starts with a header");
         let header_items = self.header(header.clone());
@@ -143,6 +190,14 @@ impl<'s> Lowerer<'s> {
             header_items.description,
             header_items.environment,
         );
+        let mut anchors = Anchors {
+            header: self.loc(&header),
+            environment: environment.as_ref().map(|(_, target)| self.loc(target)),
+            settings: Vec::new(),
+            states: Vec::new(),
+            action: None,
+        };
+        let declared = environment.as_ref().map(|(decl, _)| decl.clone());
         let mut settings: Option<Settings> = None;
         let mut states: Vec<DimensionDraft<'_>> = Vec::new();
         let mut action: Option<DimensionDraft<'_>> = None;
@@ -150,15 +205,15 @@ impl<'s> Lowerer<'s> {
         let mut rule_pairs = Vec::new();
         for item in inner {
             match item.as_rule() {
-                G::settings => {
+                Grammar::settings => {
                     if settings.is_some() {
                         self.error(ErrorKind::Duplicate, &item, "`settings` is given twice")
                             .hint_mut("merge the two blocks into one");
                     }
                     settings = Some(self.settings(item));
                 }
-                G::state => states.push(self.dimension(item)),
-                G::action => {
+                Grammar::state => states.push(self.dimension(item)),
+                Grammar::action => {
                     if let Some(first) = &action {
                         let note = Some(self.loc(&first.name_pair));
                         self.error(
@@ -179,13 +234,13 @@ impl<'s> Lowerer<'s> {
                     }
                     action = Some(draft);
                 }
-                G::quality => {
+                Grammar::quality => {
                     if quality.is_some() {
                         self.error(ErrorKind::Duplicate, &item, "`quality` is given twice");
                     }
                     quality = Some(self.quality(item));
                 }
-                G::rule => rule_pairs.push(item),
+                Grammar::rule => rule_pairs.push(item),
                 _ => {}
             }
         }
@@ -201,7 +256,9 @@ impl<'s> Lowerer<'s> {
                 "the rule-base has no action dimension",
             )
             .hint_mut("declare one: `action NAME { universe ..; term ... }`");
-            return None;
+            anchors.states = states.iter().map(|d| self.dimension_anchors(d)).collect();
+            anchors.settings = std::mem::take(&mut self.setting_locations);
+            return (None, declared, anchors);
         };
         if states.is_empty() {
             self.error(
@@ -211,22 +268,15 @@ impl<'s> Lowerer<'s> {
             )
             .hint_mut("declare one: `state NAME { universe ..; term ... }`");
         }
-        if let Some(env) = &environment {
-            self.check_fit(env, &states, &action);
-            self.check_grids(&env.0, &settings, &states);
-        }
+        anchors.states = states.iter().map(|d| self.dimension_anchors(d)).collect();
+        anchors.action = Some(self.dimension_anchors(&action));
         let QualityBlock {
             words: quality,
             comments: quality_comments,
             end_comments: quality_end_comments,
         } = quality.unwrap_or_default();
-        let names: Vec<Location> = states
-            .iter()
-            .chain(std::iter::once(&action))
-            .map(|d| self.loc(&d.name_pair))
-            .collect();
         let state_dims: Vec<Dimension> = states.into_iter().map(|d| d.dim).collect();
-        let mut rules: Vec<(Rule, Pair<'_, G>)> = Vec::new();
+        let mut rules: Vec<(Rule, Pair<'_, Grammar>)> = Vec::new();
         // The first rule at each position: duplicates in O(n) expected, never pairwise.
         let mut first_at: HashMap<Vec<u64>, usize> = HashMap::new();
         for pair in rule_pairs {
@@ -273,75 +323,30 @@ impl<'s> Lowerer<'s> {
             rules: rules.into_iter().map(|(r, _)| r).collect(),
             trailing_comments: self.comments.trailing(),
         };
-        self.check_shepard_power(&rb, &header, &names);
-        Some(rb)
+        anchors.settings = std::mem::take(&mut self.setting_locations);
+        (Some(rb), declared, anchors)
     }
 
-    /// The Shepard power must keep every weight `1/d^P` in the f64 range on this rule-base's
-    /// vague environments (docs/friq-spec.md 2.9; [`crate::five::power_limit`]), or every
-    /// answer would be NaN.
-    ///
-    /// A dimension FIVE cannot build at all is an error here too (at `names`, the dimensions'
-    /// names in file order), so `check` refuses what every other command refuses.
-    fn check_shepard_power(&mut self, rb: &RuleBase, header: &Pair<'_, G>, names: &[Location]) {
-        if !self.errors.is_empty() {
-            return; // the dimensions may not be sound enough to build
+    fn dimension_anchors(&self, d: &DimensionDraft<'_>) -> DimensionAnchors {
+        DimensionAnchors {
+            name: self.loc(&d.name_pair),
+            terms: d.term_pairs.iter().map(|t| self.loc(t)).collect(),
         }
-        let mut envs = Vec::new();
-        for (d, at) in rb.dimensions().zip(names) {
-            match crate::inference::vague_env(d) {
-                Ok(env) => envs.push(env),
-                Err(e) => self.errors.push(e.at(at.clone())),
-            }
-        }
-        if envs.len() < names.len() {
-            return;
-        }
-        let power = rb.shepard_power();
-        let limit = crate::five::power_limit(&envs);
-        if power <= limit {
-            return;
-        }
-        let at = self
-            .setting_locations
-            .iter()
-            .find(|(n, _)| *n == SettingName::ShepardPower)
-            .map_or_else(|| self.loc(header), |(_, l)| l.clone());
-        let e = Error::new(
-            ErrorKind::InvalidValue,
-            format!(
-                "`shepard_power` {} is too large for these universes: the rule weights 1/d^P would leave the range of numbers",
-                number::format(power)
-            ),
-        )
-        .at(at);
-        let most = (limit * 1e3).floor() / 1e3;
-        let e = if most > 0.0 {
-            e.hint(format!(
-                "use a power of at most {} (the default is the number of antecedent dimensions, {})",
-                number::format(most),
-                rb.antecedent_dims()
-            ))
-        } else {
-            // No positive power keeps the weights in range: the universes are the problem.
-            e.hint("no power works for these dimensions: the ratio of their largest to their smallest scaled distance leaves the range of numbers; widen very narrow fuzzy sets, narrow the universes or coarsen their steps")
-        };
-        self.errors.push(e);
     }
 
-    fn header<'i>(&mut self, pair: Pair<'i, G>) -> Header<'i> {
+    fn header<'i>(&mut self, pair: Pair<'i, Grammar>) -> Header<'i> {
         let mut h = Header {
             comments: self.comments_above(&pair),
             ..Header::default()
         };
         for item in pair.into_inner() {
             match item.as_rule() {
-                G::name_decl => h.name = self.name(first(item)),
-                G::description => {
+                Grammar::name_decl => h.name = self.name(first(item)),
+                Grammar::description => {
                     h.description_comments = self.comments_above(&item);
                     h.description = Some(self.string(first(item)));
                 }
-                G::environment => {
+                Grammar::environment => {
                     h.environment_comments = self.comments_above(&item);
                     let target = first(item);
                     let env = self.environment(target.clone());
@@ -353,22 +358,14 @@ impl<'s> Lowerer<'s> {
         h
     }
 
-    /// The `environment` line's target: a built-in's name (checked here), a process's command
+    /// The `environment` line's target: a built-in's name, a process's command
     /// line or a Gymnasium id.
-    fn environment(&mut self, target: Pair<'_, G>) -> EnvironmentDecl {
+    fn environment(&mut self, target: Pair<'_, Grammar>) -> EnvironmentDecl {
         match target.as_rule() {
-            G::env_process => {
+            Grammar::env_process => {
                 let mut parts = target.clone().into_inner();
                 let command = self.string(parts.next().expect("a command string"));
                 let folder = parts.next().map(|f| self.string(first(f)));
-                if crate::env::command::split(&command).is_none_or(|argv| argv.is_empty()) {
-                    self.error(
-                        ErrorKind::InvalidValue,
-                        &target,
-                        "the process environment's command line is empty or has an unclosed quote",
-                    )
-                    .hint_mut("give the program and its arguments, e.g. `environment process \"python3 my_env.py\"`");
-                }
                 // `load` resolves the folder against the file's folder.
                 EnvironmentDecl::Process {
                     dir: folder.as_ref().map(std::path::PathBuf::from),
@@ -376,144 +373,12 @@ impl<'s> Lowerer<'s> {
                     folder,
                 }
             }
-            G::env_gymnasium => EnvironmentDecl::Gymnasium(self.string(first(target))),
-            _ => {
-                let name = target.as_str().to_string();
-                self.check_environment(&name, &target);
-                EnvironmentDecl::Builtin(name)
-            }
+            Grammar::env_gymnasium => EnvironmentDecl::Gymnasium(self.string(first(target))),
+            _ => EnvironmentDecl::Builtin(target.as_str().to_string()),
         }
     }
 
-    fn check_environment(&mut self, name: &str, pair: &Pair<'_, G>) {
-        let known = crate::env::NAMES;
-        if known.contains(&name) {
-            return;
-        }
-        let e = self.error(
-            ErrorKind::UnknownName,
-            pair,
-            format!("unknown environment `{name}`"),
-        );
-        match did_you_mean(name, known.iter().copied()) {
-            Some(s) => e.hint_mut(format!(
-                "did you mean `{s}`? known environments: {}",
-                list_words(known)
-            )),
-            None => e.hint_mut(format!("known environments: {}", list_words(known))),
-        };
-    }
-
-    /// A file naming a known environment must fit it (docs/friq-spec.md 4): the check `train`
-    /// makes through [`crate::env::check_fit`], here with the location of what does not fit.
-    fn check_fit(
-        &mut self,
-        (decl, env_pair): &(EnvironmentDecl, Pair<'_, G>),
-        states: &[DimensionDraft<'_>],
-        action: &DimensionDraft<'_>,
-    ) {
-        // Process and Gymnasium environments are checked when they start and say what they take.
-        let Some(name) = decl.builtin() else {
-            return;
-        };
-        if crate::env::shape(name).is_none() {
-            return; // already reported as an unknown environment
-        }
-        let values: Vec<f64> = action.dim.terms.iter().map(|t| t.value).collect();
-        let Err(e) = crate::env::check_fit(name, states.len(), &values) else {
-            return;
-        };
-        let env_loc = Some(self.loc(env_pair));
-        let (at, note) = match &e {
-            crate::env::EnvError::DimensionMismatch { expected, .. }
-                if states.len() > *expected =>
-            {
-                (&states[*expected].name_pair, env_loc)
-            }
-            crate::env::EnvError::ActionOutOfRange {
-                index: Some(index), ..
-            } => (&action.term_pairs[*index], env_loc),
-            _ => (env_pair, None),
-        };
-        let hint = e.hint();
-        let err = self.error(ErrorKind::InvalidValue, at, e.to_string());
-        if let Some(loc) = note {
-            err.note_mut(Some(loc), format!("the environment `{name}` is named here"));
-        }
-        if let Some(h) = hint {
-            err.hint_mut(h);
-        }
-    }
-
-    /// Warns where an edit of the grid would not do what the user expects (docs/friq-spec.md 9):
-    /// in `compat = reference` the paper's benchmarks quantise their own way, elsewhere a term
-    /// off the `resolution` lattice is a grid point of its own.
-    fn check_grids<'i>(
-        &mut self,
-        decl: &EnvironmentDecl,
-        settings: &Settings,
-        states: &[DimensionDraft<'i>],
-    ) {
-        let grids: Vec<crate::env::StateGrid> = states
-            .iter()
-            .map(|d| crate::env::StateGrid {
-                values: d.dim.grid(),
-                step: d.dim.grid_step().unwrap_or(f64::NAN),
-            })
-            .collect();
-        let reference = decl.builtin().filter(|n| {
-            settings.compat() == Compat::Reference && crate::learn::has_reference_quantiser(n)
-        });
-        let at = |d: &DimensionDraft<'i>, term: Option<usize>| -> Pair<'i, G> {
-            term.and_then(|t| d.term_pairs.get(t))
-                .unwrap_or(&d.name_pair)
-                .clone()
-        };
-        if let Some(name) = reference {
-            for ignored in crate::env::grid::ignored_in_reference(name, &grids) {
-                let d = &states[ignored.dim];
-                let w = Error::new(
-                    ErrorKind::InvalidValue,
-                    format!(
-                        "in `compat = reference` `{name}` does not quantise onto the grid of `{}`",
-                        d.dim.name
-                    ),
-                )
-                .at(self.loc(&at(d, ignored.term)))
-                .note(None, ignored.reason)
-                .hint("set `compat = clean` to learn on the file's own grid (docs/friq-spec.md 9)")
-                .warning();
-                self.warnings.push(w);
-            }
-            return;
-        }
-        let Ok(grid) = crate::env::FileGrid::new("file", &grids) else {
-            return; // the terms are reported elsewhere
-        };
-        for (k, off) in grid.off_lattice().into_iter().enumerate() {
-            let Some(t) = off else { continue };
-            let d = &states[k];
-            let term = &d.dim.terms[t];
-            let step = number::format(grids[k].step);
-            let w = Error::new(
-                ErrorKind::InvalidValue,
-                format!(
-                    "term `{}` = {} is not on the lattice of {} steps from the first term {}",
-                    term.name,
-                    number::format(term.value),
-                    if d.dim.resolution.is_some() { format!("`resolution` {step}") } else { format!("the smallest term gap {step}") },
-                    number::format(grids[k].values[0])
-                ),
-            )
-            .at(self.loc(&at(d, Some(t))))
-            .note(None, "observations snap to the nearest of the terms and the lattice points, so this term is a grid point of its own between lattice points (docs/friq-spec.md 9)")
-            .hint("move the term onto the lattice, or give a `resolution` that divides the gaps between the terms")
-            .warning();
-            self.warnings.push(w);
-        }
-    }
-
-    fn check_required_settings(&mut self, settings: &Settings, env_pair: &Pair<'_, G>) {
+    fn check_required_settings(&mut self, settings: &Settings, env_pair: &Pair<'_, Grammar>) {
         // A misspelt setting already has its error with the right name as hint (`alpah`,
         // did you mean `alpha`): it is not reported missing a second time.
         let misspelt = &self.misspelt_settings;
@@ -565,10 +430,10 @@ impl<'s> Lowerer<'s> {
 
     // --- settings ----------------------------------------------------------------------------
 
-    fn settings(&mut self, pair: Pair<'_, G>) -> Settings {
+    fn settings(&mut self, pair: Pair<'_, Grammar>) -> Settings {
         let comments = self.comments_above(&pair);
         let block = pair.clone();
-        let mut entries: Vec<(Setting, Pair<'_, G>)> = Vec::new();
+        let mut entries: Vec<(Setting, Pair<'_, Grammar>)> = Vec::new();
         for item in pair.into_inner() {
             if let Some(setting) = self.setting(item.clone()) {
                 if let Some((_, first)) = entries.iter().find(|(s, _)| s.name == setting.name) {
@@ -592,7 +457,7 @@ impl<'s> Lowerer<'s> {
         }
     }
 
-    fn setting(&mut self, pair: Pair<'_, G>) -> Option<Setting> {
+    fn setting(&mut self, pair: Pair<'_, Grammar>) -> Option<Setting> {
         let comments = self.comments_above(&pair);
         let mut inner = pair.into_inner();
         let id = inner.next().expect("setting name");
@@ -644,7 +509,7 @@ impl<'s> Lowerer<'s> {
 
     // --- dimensions --------------------------------------------------------------------------
 
-    fn dimension<'i>(&mut self, pair: Pair<'i, G>) -> DimensionDraft<'i> {
+    fn dimension<'i>(&mut self, pair: Pair<'i, Grammar>) -> DimensionDraft<'i> {
         let comments = self.comments_above(&pair);
         let block = pair.clone();
         let mut inner = pair.into_inner();
@@ -671,53 +536,53 @@ impl<'s> Lowerer<'s> {
         for item in inner {
             // A term takes its comments itself; a phrase is no anchor.
             let item_comments = match item.as_rule() {
-                G::term | G::string => Vec::new(),
+                Grammar::term | Grammar::string => Vec::new(),
                 _ => self.comments_above(&item),
             };
             match item.as_rule() {
-                G::string => {
+                Grammar::string => {
                     let phrase = self.string(item.clone());
                     self.check_phrase(&phrase, &item);
                     dim.phrase = Some(phrase);
                 }
-                G::label => {
+                Grammar::label => {
                     dim.item_comments.label = item_comments;
                     dim.label = Some(self.string(first(item)));
                 }
-                G::unit => {
+                Grammar::unit => {
                     dim.item_comments.unit = item_comments;
                     if self.once(&unit_pair, &item, "unit") {
                         dim.unit = self.unit(first(item.clone()));
                     }
                     unit_pair = Some(item);
                 }
-                G::universe => {
+                Grammar::universe => {
                     dim.item_comments.universe = item_comments;
                     if self.once(&universe_pair, &item, "universe") {
                         dim.universe = self.universe(item.clone());
                     }
                     universe_pair = Some(item);
                 }
-                G::scaling => {
+                Grammar::scaling => {
                     dim.item_comments.scaling = item_comments;
                     if self.once(&scaling_pair, &item, "scaling") {
                         dim.scaling = self.scaling(item.clone());
                     }
                     scaling_pair = Some(item);
                 }
-                G::resolution => {
+                Grammar::resolution => {
                     dim.item_comments.resolution = item_comments;
                     let n = first(item);
                     dim.resolution = Some(self.positive(&n, "the resolution"));
                 }
-                G::start => {
+                Grammar::start => {
                     dim.item_comments.start = item_comments;
                     if self.once(&start_pair, &item, "start") {
                         dim.start = Some(self.start(item.clone()));
                     }
                     start_pair = Some(item);
                 }
-                G::term => {
+                Grammar::term => {
                     let term = self.term(item.clone());
                     term_pairs.push(item);
                     dim.terms.push(term);
@@ -764,7 +629,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A unit is shown beside numbers (`shift (m)`): one short piece of text.
-    fn unit(&mut self, pair: Pair<'_, G>) -> Option<String> {
+    fn unit(&mut self, pair: Pair<'_, Grammar>) -> Option<String> {
         let unit = self.string(pair.clone());
         let problem = if unit.trim().is_empty() {
             Some("a unit cannot be empty")
@@ -786,7 +651,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A phrase may hold `{term}` and no other placeholder.
-    fn check_phrase(&mut self, phrase: &str, pair: &Pair<'_, G>) {
+    fn check_phrase(&mut self, phrase: &str, pair: &Pair<'_, Grammar>) {
         let rest = phrase.replace("{term}", "");
         if rest.contains('{') || rest.contains('}') {
             self.error(
@@ -799,7 +664,12 @@ impl<'s> Lowerer<'s> {
     }
 
     /// Report a second `what` in one block; true if this is the first.
-    fn once(&mut self, earlier: &Option<Pair<'_, G>>, item: &Pair<'_, G>, what: &str) -> bool {
+    fn once(
+        &mut self,
+        earlier: &Option<Pair<'_, Grammar>>,
+        item: &Pair<'_, Grammar>,
+        what: &str,
+    ) -> bool {
         if let Some(first) = earlier {
             let note = Some(self.loc(first));
             self.error(
@@ -813,15 +683,15 @@ impl<'s> Lowerer<'s> {
         true
     }
 
-    fn universe(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+    fn universe(&mut self, pair: Pair<'_, Grammar>) -> UniverseSpec {
         let spec = first(pair);
         match spec.as_rule() {
-            G::universe_range => self.universe_range(spec),
+            Grammar::universe_range => self.universe_range(spec),
             _ => self.universe_points(spec),
         }
     }
 
-    fn universe_range(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+    fn universe_range(&mut self, pair: Pair<'_, Grammar>) -> UniverseSpec {
         let whole = pair.clone();
         let mut inner = pair.into_inner();
         let (lo, hi, st) = (
@@ -881,7 +751,7 @@ impl<'s> Lowerer<'s> {
         UniverseSpec::Range { min, max, step }
     }
 
-    fn universe_points(&mut self, pair: Pair<'_, G>) -> UniverseSpec {
+    fn universe_points(&mut self, pair: Pair<'_, Grammar>) -> UniverseSpec {
         let whole = pair.clone();
         let mut points = Vec::new();
         let mut prev: Option<f64> = None;
@@ -918,7 +788,7 @@ impl<'s> Lowerer<'s> {
 
     /// A universe of more points than FIVE builds ([`crate::five::MAX_UNIVERSE_LEN`]); `range`
     /// is its width for a range universe (NaN for a list of points).
-    fn too_many_points(&mut self, at: &Pair<'_, G>, points: f64, range: f64) {
+    fn too_many_points(&mut self, at: &Pair<'_, Grammar>, points: f64, range: f64) {
         let limit = crate::five::MAX_UNIVERSE_LEN;
         let hint = if range.is_finite() {
             format!(
@@ -945,15 +815,15 @@ impl<'s> Lowerer<'s> {
         .hint_mut(hint);
     }
 
-    fn scaling(&mut self, pair: Pair<'_, G>) -> Scaling {
+    fn scaling(&mut self, pair: Pair<'_, Grammar>) -> Scaling {
         let inner = first(pair);
         match inner.as_rule() {
-            G::scaling_terms => Scaling::Terms,
+            Grammar::scaling_terms => Scaling::Terms,
             _ => Scaling::Constant(self.positive(&inner, "the steepness")),
         }
     }
 
-    fn term(&mut self, pair: Pair<'_, G>) -> Term {
+    fn term(&mut self, pair: Pair<'_, Grammar>) -> Term {
         let comments = self.comments_above(&pair);
         let mut inner = pair.into_inner();
         let name = self.name(inner.next().expect("term name"));
@@ -969,9 +839,11 @@ impl<'s> Lowerer<'s> {
         };
         for item in inner {
             match item.as_rule() {
-                G::triangle | G::trapezoid => term.set = Some(self.fuzzy_set(item, value)),
-                G::label => term.label = Some(self.string(first(item))),
-                G::phrase => term.phrase = Some(self.string(first(item))),
+                Grammar::triangle | Grammar::trapezoid => {
+                    term.set = Some(self.fuzzy_set(item, value))
+                }
+                Grammar::label => term.label = Some(self.string(first(item))),
+                Grammar::phrase => term.phrase = Some(self.string(first(item))),
                 _ => {}
             }
         }
@@ -979,7 +851,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// `triangle(a, b, c)` / `trapezoid(a, b, c, d)`, checked against the term's core value.
-    fn fuzzy_set(&mut self, pair: Pair<'_, G>, core: f64) -> FuzzySet {
+    fn fuzzy_set(&mut self, pair: Pair<'_, Grammar>, core: f64) -> FuzzySet {
         let whole = pair.clone();
         let kind = pair.as_rule();
         let mut values = Vec::new();
@@ -994,7 +866,7 @@ impl<'s> Lowerer<'s> {
                     "the points of a fuzzy set must not descend",
                 );
             } else {
-                let (lo, hi) = if kind == G::triangle {
+                let (lo, hi) = if kind == Grammar::triangle {
                     (values[1], values[1])
                 } else {
                     (values[1], values[2])
@@ -1013,13 +885,18 @@ impl<'s> Lowerer<'s> {
             }
         }
         match kind {
-            G::triangle => FuzzySet::Triangle([values[0], values[1], values[2]]),
+            Grammar::triangle => FuzzySet::Triangle([values[0], values[1], values[2]]),
             _ => FuzzySet::Trapezoid([values[0], values[1], values[2], values[3]]),
         }
     }
 
     /// Terms: unique names, ascending values, inside the universe.
-    fn check_terms(&mut self, dim: &Dimension, pairs: &[Pair<'_, G>], universe: &Pair<'_, G>) {
+    fn check_terms(
+        &mut self,
+        dim: &Dimension,
+        pairs: &[Pair<'_, Grammar>],
+        universe: &Pair<'_, Grammar>,
+    ) {
         let (lo, hi) = dim.bounds();
         for (i, (term, pair)) in dim.terms.iter().zip(pairs).enumerate() {
             if let Some(earlier) = dim.terms[..i].iter().position(|t| t.name == term.name) {
@@ -1095,7 +972,7 @@ impl<'s> Lowerer<'s> {
 
     // --- quality -----------------------------------------------------------------------------
 
-    fn quality(&mut self, pair: Pair<'_, G>) -> QualityBlock {
+    fn quality(&mut self, pair: Pair<'_, Grammar>) -> QualityBlock {
         let comments = self.comments_above(&pair);
         let block = pair.clone();
         let mut words: Vec<QualityWord> = Vec::new();
@@ -1138,7 +1015,7 @@ impl<'s> Lowerer<'s> {
         }
     }
 
-    fn quality_word(&mut self, pair: Pair<'_, G>) -> QualityWord {
+    fn quality_word(&mut self, pair: Pair<'_, Grammar>) -> QualityWord {
         let comments = self.comments_above(&pair);
         let whole = pair.clone();
         let mut inner = pair.into_inner();
@@ -1197,7 +1074,7 @@ impl<'s> Lowerer<'s> {
 
     fn rule(
         &mut self,
-        pair: Pair<'_, G>,
+        pair: Pair<'_, Grammar>,
         states: &[Dimension],
         action: &Dimension,
         quality: &[QualityWord],
@@ -1221,7 +1098,7 @@ impl<'s> Lowerer<'s> {
         let mut q_pair = None;
         for item in inner {
             match item.as_rule() {
-                G::verdict => verdict = Some(first(item)),
+                Grammar::verdict => verdict = Some(first(item)),
                 _ => q_pair = Some(first(item)),
             }
         }
@@ -1237,14 +1114,17 @@ impl<'s> Lowerer<'s> {
 
     fn conditions(
         &mut self,
-        pair: Pair<'_, G>,
+        pair: Pair<'_, Grammar>,
         states: &[Dimension],
         action: &Dimension,
     ) -> Option<Vec<f64>> {
         let mut values = vec![f64::NAN; states.len()];
-        let mut given: Vec<Option<Pair<'_, G>>> = vec![None; states.len()];
+        let mut given: Vec<Option<Pair<'_, Grammar>>> = vec![None; states.len()];
         let mut ok = true;
-        for cond in pair.into_inner().filter(|p| p.as_rule() == G::condition) {
+        for cond in pair
+            .into_inner()
+            .filter(|p| p.as_rule() == Grammar::condition)
+        {
             let mut inner = tokens(cond.clone());
             let name_pair = inner.next().expect("dimension name");
             let dim_name = self.name(name_pair.clone());
@@ -1273,7 +1153,7 @@ impl<'s> Lowerer<'s> {
 
     fn unknown_dimension(
         &mut self,
-        pair: &Pair<'_, G>,
+        pair: &Pair<'_, Grammar>,
         name: &str,
         states: &[Dimension],
         action: &Dimension,
@@ -1303,11 +1183,11 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A value of dimension `dim`: a term, a number inside the universe, or NaN for `any`.
-    fn value(&mut self, pair: Pair<'_, G>, dim: &Dimension) -> Option<f64> {
+    fn value(&mut self, pair: Pair<'_, Grammar>, dim: &Dimension) -> Option<f64> {
         let inner = first(pair);
         match inner.as_rule() {
-            G::any_keyword => Some(f64::NAN),
-            G::number => {
+            Grammar::any_keyword => Some(f64::NAN),
+            Grammar::number => {
                 let v = self.finite(&inner, "a rule's value");
                 if !v.is_finite() {
                     return None;
@@ -1359,9 +1239,9 @@ impl<'s> Lowerer<'s> {
     /// The rule's q from `(q = ..)` and/or `is WORD`, which must agree.
     fn rule_q(
         &mut self,
-        rule: &Pair<'_, G>,
-        verdict: Option<Pair<'_, G>>,
-        q: Option<Pair<'_, G>>,
+        rule: &Pair<'_, Grammar>,
+        verdict: Option<Pair<'_, Grammar>>,
+        q: Option<Pair<'_, Grammar>>,
         quality: &[QualityWord],
     ) -> Option<f64> {
         let q_value = match &q {
@@ -1416,21 +1296,21 @@ impl<'s> Lowerer<'s> {
 
     // --- tokens ------------------------------------------------------------------------------
 
-    fn name(&mut self, pair: Pair<'_, G>) -> String {
+    fn name(&mut self, pair: Pair<'_, Grammar>) -> String {
         let inner = first(pair);
         match inner.as_rule() {
-            G::string => self.string(inner),
+            Grammar::string => self.string(inner),
             _ => inner.as_str().to_string(),
         }
     }
 
-    fn string(&mut self, pair: Pair<'_, G>) -> String {
+    fn string(&mut self, pair: Pair<'_, Grammar>) -> String {
         super::syntax::unescape(first(pair).as_str())
     }
 
     /// `start V` or `start LOW .. HIGH`: finite, and `LOW <= HIGH`.
-    fn start(&mut self, pair: Pair<'_, G>) -> Start {
-        let numbers: Vec<Pair<'_, G>> = pair.clone().into_inner().collect();
+    fn start(&mut self, pair: Pair<'_, Grammar>) -> Start {
+        let numbers: Vec<Pair<'_, Grammar>> = pair.clone().into_inner().collect();
         let low = self.finite(&numbers[0], "a start");
         let Some(high_pair) = numbers.get(1) else {
             return Start::Fixed(low);
@@ -1451,12 +1331,12 @@ impl<'s> Lowerer<'s> {
         Start::Uniform { low, high }
     }
 
-    fn number(&mut self, pair: &Pair<'_, G>) -> f64 {
+    fn number(&mut self, pair: &Pair<'_, Grammar>) -> f64 {
         number::parse(pair.as_str()).unwrap_or(f64::NAN)
     }
 
     /// A number that must be finite; reports and returns it as it is otherwise.
-    fn finite(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+    fn finite(&mut self, pair: &Pair<'_, Grammar>, what: &str) -> f64 {
         let v = self.number(pair);
         if !v.is_finite() {
             self.error(
@@ -1469,7 +1349,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A number that may be infinite but not NaN.
-    fn not_nan(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+    fn not_nan(&mut self, pair: &Pair<'_, Grammar>, what: &str) -> f64 {
         let v = self.number(pair);
         if v.is_nan() {
             self.error(
@@ -1482,7 +1362,7 @@ impl<'s> Lowerer<'s> {
     }
 
     /// A finite number above 0.
-    fn positive(&mut self, pair: &Pair<'_, G>, what: &str) -> f64 {
+    fn positive(&mut self, pair: &Pair<'_, Grammar>, what: &str) -> f64 {
         let v = self.finite(pair, what);
         if v.is_finite() && v <= 0.0 {
             self.error(

@@ -1,9 +1,12 @@
-//! The rule-base language: parsing `.frb` text into a [`RuleBase`] and printing it back.
+//! The rule-base language: `.frb` text lowered into a [`RuleBase`], and printed back.
 //!
-//! The grammar is `grammar/friq.pest` (documented there for humans). [`parse`] runs pest,
+//! The grammar is `grammar/friq.pest` (documented there for humans). [`lower()`] runs pest,
 //! lowers the pairs into the model (one function per grammar rule, `lower.rs`) and reports every
-//! syntax or semantic error of the file with its location. [`print()`] writes the canonical form.
-//! [`parse_located`] also gives the [`Spans`] of the file's items, for editors.
+//! syntax or semantic error the text shows, with its location, and the anchors of the items the
+//! checks of [`crate::check`] point at. [`print()`] writes the canonical form. This module
+//! knows the model and nothing above it: whether a file fits its environment is
+//! [`crate::check`]'s question. [`lower_located`] also gives the [`Spans`] of the file's
+//! items, for editors.
 
 mod comments;
 mod lower;
@@ -13,9 +16,13 @@ mod syntax;
 #[cfg(test)]
 mod tests;
 
-use std::path::Path;
 use std::sync::Arc;
 
+/// The unit tests of every stage read their rule files through the checks, as a user does
+/// (test code only: the language itself stands below the checks).
+#[cfg(test)]
+pub(crate) use crate::check::{load, parse_str};
+pub use lower::{Anchors, Lowered};
 pub use print::{
     fuzzy_set as print_fuzzy_set, position as print_position, print, rule as print_rule,
     scaling as print_scaling, universe as print_universe, value as print_value,
@@ -24,113 +31,26 @@ pub use print::{quote_name, quote_string};
 pub use spans::{Named, Span, Spans, ValueSpan};
 
 use crate::error::{Diagnostics, Error, ErrorKind};
-use crate::model::{RuleBase, SettingName, SettingValue};
+use crate::model::{SettingName, SettingValue};
 use crate::source::{Location, Source};
 
-/// Parse a source into a rule-base, or every error of the file. Warnings are dropped; see
-/// [`parse_with_warnings`].
-///
-/// ```
-/// use friq::Source;
-///
-/// let text = std::fs::read_to_string("tests/fixtures/valid/tiny.frb")?;
-/// let rb = friq::parse(&Source::new("tiny.frb", text))?;
-/// assert_eq!((rb.name.as_str(), rb.rules.len()), ("tiny", 2));
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn parse(source: &Arc<Source>) -> Result<RuleBase, Diagnostics> {
-    parse_with_warnings(source).map(|(rb, _)| rb)
-}
-
-/// Parse a source into a rule-base and its warnings (such as duplicate rules), or every error.
-///
-/// ```
-/// use friq::Source;
-///
-/// let text = std::fs::read_to_string("tests/fixtures/valid/tiny.frb")?;
-/// let twice = format!("{text}if position is left and velocity is slow then left (q = -10)\n");
-/// let (rb, warnings) = friq::parse_with_warnings(&Source::new("twice.frb", twice))?;
-/// assert_eq!(rb.rules.len(), 3);
-/// assert!(warnings.iter().any(|w| w.message().starts_with("duplicate rule")));
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn parse_with_warnings(source: &Arc<Source>) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
+/// Lower a source into a rule-base with the anchors of its items and every error the text
+/// alone shows, or its syntax error. The checks against environments and learning come
+/// after ([`crate::check`], through which every rule file is read).
+pub fn lower(source: &Arc<Source>) -> Result<Lowered, Diagnostics> {
     let pair = syntax::parse_file(source)?;
-    lower::file(source, pair)
+    Ok(lower::file(source, pair))
 }
 
-/// Parse a source as [`parse_with_warnings`] does, and say where each item is written: the
-/// spans are there whenever the text follows the grammar, whatever its other errors.
-///
-/// ```
-/// let source = friq::Source::new("t.frb", "rulebase t\nstate x { universe 0 .. 1 step 1 term a = 0 }\nif x is b then a (q = 1)\n");
-/// let (checked, spans) = friq::unstable::language::parse_located(&source);
-/// assert!(checked.is_err()); // no action dimension, and `b` is no term of `x`
-/// assert_eq!(spans.unwrap().rules[0].conditions[0].dimension.name, "x");
-/// ```
-#[allow(clippy::type_complexity)]
-pub fn parse_located(
-    source: &Arc<Source>,
-) -> (Result<(RuleBase, Vec<Error>), Diagnostics>, Option<Spans>) {
-    match syntax::parse_file(source) {
-        Ok(pair) => {
-            let spans = spans::file(pair.clone());
-            (lower::file(source, pair), Some(spans))
-        }
-        Err(e) => (Err(e.into()), None),
-    }
+/// [`lower()`], and say where each item is written ([`Spans`], for editors): the spans are
+/// there whenever the text follows the grammar, whatever its other errors.
+pub fn lower_located(source: &Arc<Source>) -> Result<(Lowered, Spans), Diagnostics> {
+    let pair = syntax::parse_file(source)?;
+    let spans = spans::file(pair.clone());
+    Ok((lower::file(source, pair), spans))
 }
 
-/// Parse a text under a display name (the name the errors point at).
-///
-/// ```
-/// let errors = friq::parse_str("broken.frb", "rulebase \"broken\"\n").unwrap_err();
-/// let first = &errors.errors()[0];
-/// assert_eq!(first.message(), "the rule-base has no action dimension");
-/// assert_eq!(first.to_string(), "broken.frb:1:1: the rule-base has no action dimension");
-/// ```
-pub fn parse_str(name: &str, text: &str) -> Result<RuleBase, Diagnostics> {
-    parse(&Source::new(name, text))
-}
-
-/// Read and parse a file.
-///
-/// ```
-/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
-/// assert_eq!(rb.states.len(), 4);
-/// let missing = friq::load("no/such.frb".as_ref()).unwrap_err();
-/// assert_eq!(missing.errors()[0].kind(), friq::ErrorKind::Io);
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn load(path: &Path) -> Result<RuleBase, Diagnostics> {
-    load_with_warnings(path).map(|(rb, _)| rb)
-}
-
-/// Read and parse a file, keeping its warnings (what `friq check` prints).
-///
-/// ```
-/// let (rb, warnings) = friq::load_with_warnings("tests/fixtures/warnings/duplicate_rule.frb".as_ref())?;
-/// assert!(!rb.rules.is_empty());
-/// assert!(warnings.iter().all(friq::Error::is_warning));
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn load_with_warnings(path: &Path) -> Result<(RuleBase, Vec<Error>), Diagnostics> {
-    let text = crate::input::read_text(path, crate::input::Kind::Document)?;
-    let (mut rb, warnings) = parse_with_warnings(&Source::new(path.display().to_string(), text))?;
-    // A process environment starts in the rule file's folder, or in the folder its `in`
-    // gives relative to it (README "Environment protocol").
-    if let Some(crate::model::EnvironmentDecl::Process { dir, folder, .. }) = &mut rb.environment {
-        let base = path.parent().filter(|p| !p.as_os_str().is_empty());
-        let base = base.map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
-        *dir = Some(match folder {
-            Some(f) => base.join(f),
-            None => base,
-        });
-    }
-    Ok((rb, warnings))
-}
-
-/// Parse `NAME=VALUE` as `--set` gives it and check the value.
+/// Parse `NAME=VALUE`, a setting and its value, and check the value.
 ///
 /// ```
 /// use friq::model::{SettingName, SettingValue};
@@ -139,10 +59,21 @@ pub fn load_with_warnings(path: &Path) -> Result<(RuleBase, Vec<Error>), Diagnos
 /// assert_eq!((name, value), (SettingName::Alpha, SettingValue::Number(0.5)));
 /// let e = friq::workflow::parse_assignment("alpha=7").unwrap_err();
 /// assert_eq!(e.message(), "`alpha` must be in (0, 1], got 7");
+/// assert_eq!(e.location().map(|l| l.position()).as_deref(), Some("setting:1:7"));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn parse_assignment(text: &str) -> Result<(SettingName, SettingValue), Error> {
-    let source = Source::new("--set", text);
+    parse_assignment_in("setting", text, "alpha=0.5")
+}
+
+/// [`parse_assignment`] of a text that comes from `origin` (the name its errors point at, as
+/// `--set` for the command line), with `example` the hint for a text without `=`.
+pub fn parse_assignment_in(
+    origin: &str,
+    text: &str,
+    example: &str,
+) -> Result<(SettingName, SettingValue), Error> {
+    let source = Source::new(origin, text);
     let whole = |s: &Arc<Source>| Location {
         source: s.clone(),
         span: 0..s.text.len(),
@@ -153,7 +84,7 @@ pub fn parse_assignment(text: &str) -> Result<(SettingName, SettingValue), Error
             format!("expected `NAME=VALUE`, got `{text}`"),
         )
         .at(whole(&source))
-        .hint("e.g. `--set alpha=0.5`"));
+        .hint(format!("e.g. `{example}`")));
     };
     let name = name.trim();
     let Some(setting) = SettingName::parse(name) else {
@@ -167,7 +98,7 @@ pub fn parse_assignment(text: &str) -> Result<(SettingName, SettingValue), Error
     // The value's span in the whole `NAME=VALUE`, for the caret.
     let start = text.len() - value.trim_start().len();
     let span = start..start + value.trim().len();
-    let value_source = Source::new("--set", value.trim());
+    let value_source = Source::new(origin, value.trim());
     let pair = syntax::parse_setting_value(&value_source)?;
     let value = lower::setting_value(pair);
     setting.check(&value).map_err(|m| {

@@ -155,13 +155,8 @@ impl<W: Writes + Default> Agent<W> {
             });
         let grids = InsertionGrids::new(problem.grids(), problem.actions(), problem.action_step());
         Ok(Agent {
-            q: QValues::new(
-                backend,
-                &engine,
-                &actions,
-                crate::inference::exact_hit_policy(config.compat()),
-            )
-            .with_cache_limit(config.cache_limit()),
+            q: QValues::new(backend, &engine, &actions, config.exact_hit())
+                .with_cache_limit(config.cache_limit()),
             updater: Updater::new(grids, &engine),
             config,
             engine,

@@ -71,7 +71,7 @@ impl Quantiser {
         }
         check_dimensions(rb)?;
         Ok(Quantiser::Grid(
-            FileGrid::new("file", &state_grids(rb)).map_err(env_error)?,
+            FileGrid::new("file", &state_grids(rb)).map_err(Error::from)?,
         ))
     }
 }
@@ -142,15 +142,7 @@ pub fn resolution(d: &Dimension) -> f64 {
     d.grid_step().unwrap_or(f64::NAN)
 }
 
-/// The built-ins whose reference quantisers `compat = reference` keeps (spec 4.1, 4.2).
-pub fn has_reference_quantiser(name: &str) -> bool {
-    [
-        env::cartpole::NAME,
-        env::mountaincar::NAME,
-        env::acrobot::NAME,
-    ]
-    .contains(&name)
-}
+pub use crate::env::has_reference_quantiser;
 
 impl Problem {
     /// The problem of a rule-base with its own settings.
@@ -243,7 +235,7 @@ impl Problem {
             {
                 Quantiser::Reference(Arc::clone(env))
             }
-            _ => Quantiser::Grid(FileGrid::new("file", &grids).map_err(env_error)?),
+            _ => Quantiser::Grid(FileGrid::new("file", &grids).map_err(Error::from)?),
         };
         Ok(Problem {
             source,
@@ -265,9 +257,9 @@ impl Problem {
     /// A process that cannot start or whose `spec` does not fit the rule-base.
     pub fn open(&self) -> Result<Box<dyn Session>, Error> {
         let session: Box<dyn Session> = match &self.source {
-            Source::Model(env) => Box::new(
-                ModelSession::new(Arc::clone(env), self.starts.clone()).map_err(env_error)?,
-            ),
+            Source::Model(env) => {
+                Box::new(ModelSession::new(Arc::clone(env), self.starts.clone())?)
+            }
             Source::Preset(id) => env::gymnasium::session(id).expect("a preset id"),
             Source::Process { argv, dir } => self.spawn(argv, dir)?,
             Source::External(open) => open()?,
@@ -291,11 +283,8 @@ impl Problem {
 
     /// Starts a process environment.
     fn spawn(&self, argv: &[String], dir: &std::path::Path) -> Result<Box<dyn Session>, Error> {
-        let process = env::process::Process::spawn(argv, dir, self.config.reply_timeout())
-            .map_err(env_error)?;
-        process
-            .check_fit(self.state_dims(), self.actions())
-            .map_err(env_error)?;
+        let process = env::process::Process::spawn(argv, dir, self.config.reply_timeout())?;
+        process.check_fit(self.state_dims(), self.actions())?;
         Ok(Box::new(process))
     }
 
@@ -407,22 +396,13 @@ fn state_grids(rb: &RuleBase) -> Vec<StateGrid> {
 fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
     let grids = state_grids(rb);
     let actions = rb.action.grid();
-    // The same check `friq check` makes with a location (language::lower).
-    env::check_fit(name, grids.len(), &actions).map_err(env_error)?;
+    // The same check `friq check` makes with a location (`check`).
+    env::check_fit(name, grids.len(), &actions)?;
     if let Some(&id) = env::gymnasium::IDS.iter().find(|&&id| id == name) {
         return Ok(Source::Preset(id));
     }
-    let env = env::by_name_in(name, &grids, rb.settings.compat()).map_err(env_error)?;
+    let env = env::by_name_in(name, &grids, rb.settings.compat())?;
     Ok(Source::Model(Arc::from(env)))
-}
-
-/// An environment's refusal as a friq error, with the environment's hint.
-fn env_error(e: env::EnvError) -> Error {
-    let err = Error::new(ErrorKind::InvalidValue, e.to_string());
-    match e.hint() {
-        Some(h) => err.hint(h),
-        None => err,
-    }
 }
 
 /// The environment a rule-base names.

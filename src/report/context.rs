@@ -11,11 +11,7 @@ use serde::Serialize;
 use crate::language::{print_fuzzy_set, print_scaling, print_universe};
 use crate::model::{Dimension, Rule, RuleBase, Term};
 
-use super::words::{self, Standing, Words};
-
-/// How close (absolutely) a value must be to a term's value to be read as that term: the
-/// reference's humanize tolerance (docs/friq-spec.md 6).
-pub const TERM_TOLERANCE: f64 = 1e-4;
+use super::words::{self, Standing, TERM_TOLERANCE, Words};
 
 /// A rule-base as the templates see it.
 #[derive(Debug, Clone, Serialize)]
@@ -237,7 +233,11 @@ impl RuleBaseContext {
             .collect();
         let action = DimensionContext::new(&rb.action, Role::Action);
         let first = range.start;
-        let standings = words::standings(rb, &action, range.clone());
+        let describe = |v: f64| {
+            let cell = action.cell(v);
+            (cell.label, cell.clause)
+        };
+        let standings = words::standings(rb, &describe, range.clone());
         let rules: Vec<RuleContext> = rb.rules[range]
             .iter()
             .zip(standings)

@@ -2,13 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-use super::evaluate::Evaluation;
 use super::observer::{Observer, Phase};
 use super::reduce::{Reduced, reduce_unwritten};
 use super::report::{Logs, ReportFiles, ReportInputs, report_files, report_outputs};
 use super::train::{Trained, train_to_file};
 use super::{file_strategy, output};
 use crate::error::{Diagnostics, Error};
+use crate::evaluation::Evaluation;
 use crate::model::{RuleBase, SettingName, SettingValue};
 use crate::reduce::{ReduceConfig, Strategy};
 use crate::report::{Stage, Templates, TextFormat};
@@ -204,7 +204,7 @@ fn previous_files(dir: &Path) -> Vec<String> {
     let path = dir.join(RUN_FILES[2]);
     let previous = crate::input::read_unnoted(&path, crate::input::Kind::Document)
         .ok()
-        .and_then(|text| crate::language::parse_str(&path.display().to_string(), &text).ok());
+        .and_then(|text| crate::check::parse_str(&path.display().to_string(), &text).ok());
     let mut names: Vec<String> = RUN_FILES[2..].iter().map(|s| s.to_string()).collect();
     names.extend(report_files(previous.as_ref()));
     names

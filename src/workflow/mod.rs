@@ -13,7 +13,6 @@
 //! fingerprint ([`crate::logs`]), and [`write_report`] refuses a log that does not belong to
 //! the rule file it reports on (a stale log left from another run).
 
-mod evaluate;
 mod extract;
 mod observer;
 pub(crate) mod output;
@@ -22,20 +21,20 @@ pub(crate) mod reduce;
 mod report;
 mod runner;
 mod save;
-mod starts;
 mod strategy;
 mod sweep;
 mod train;
 mod validation;
 
-pub use evaluate::{EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval};
+pub use crate::evaluation::{
+    EpisodeStart, EvaluateOptions, Evaluation, Stats, evaluate, wilson_interval,
+};
 pub use extract::{ExtractPlan, Extracted, extract};
 pub use observer::{Observer, Phase, Silent};
 pub(crate) use provenance::check_log;
 pub use reduce::{Reduced, generalised_text, reduce_all, reduce_to_file};
 pub use report::{ReportInputs, write_report};
 pub use save::save;
-pub use starts::{apply_starts, parse_starts};
 pub use strategy::file_strategy;
 pub use sweep::{
     Across, JUDGE_SEED, Judging, LEARNED, MAX_RUNS, RECORDS, RunEnd, RunRecord, RunStyle, Spread,

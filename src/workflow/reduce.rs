@@ -322,7 +322,7 @@ fn written_form(
 
 /// That the text written to `out` reads back as a rule file.
 fn check_reads_back(out: &Path, text: &str, strategy: Strategy) -> Result<(), Error> {
-    language::parse_str(&out.display().to_string(), text)
+    crate::check::parse_str(&out.display().to_string(), text)
         .map(drop)
         .map_err(|d| unwritable(&d, strategy))
 }

@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use super::Runner;
-use super::evaluate::{EvaluateOptions, Evaluation};
 use super::{output, provenance};
 use crate::env::SessionFactory;
 use crate::error::Diagnostics;
+use crate::evaluation::{EvaluateOptions, Evaluation};
 use crate::learn::Problem;
 use crate::logs::{ReductionLog, TrainingLog};
 use crate::model::{RuleBase, SettingName};

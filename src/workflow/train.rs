@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::Runner;
-use super::evaluate::{EvaluateOptions, Evaluation};
 use super::observer::Observer;
 use super::{output, provenance};
 use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
+use crate::evaluation::{EvaluateOptions, Evaluation};
 use crate::language;
 use crate::learn::{self, Backend, Construction, Problem, TrainSummary};
 use crate::logs::{self, EpisodeRecord, TrainingLog};
@@ -249,7 +249,7 @@ pub(super) fn train_in(
     }
     if !trained.summary.interrupted {
         let one = EvaluateOptions::new(1)?;
-        let run = super::evaluate::evaluate_learned(&trained.learned, learner, sessions, &one);
+        let run = crate::evaluation::evaluate_learned(&trained.learned, learner, sessions, &one);
         match run {
             Ok(greedy) => trained.greedy = Some(greedy),
             Err(d) => {
@@ -280,7 +280,7 @@ fn write(learned: &mut RuleBase, log: &TrainingLog, out: &Path) -> Result<PathBu
     let log_path = logs::training_log_path(out);
     // What we write must read back: `check` accepts it and `train` can continue from it. The
     // pair is staged and synced while that is checked, and renamed only once it passed.
-    let check = || language::parse_str(&out.display().to_string(), &text).map(drop);
+    let check = || crate::check::parse_str(&out.display().to_string(), &text).map(drop);
     output::write_pair_checked(out, &text, &log_path, &log.to_csv(), check)?;
     Ok(log_path)
 }

@@ -2,7 +2,7 @@
 //! selected on and the held-out ones side by side, each with its 95% Wilson interval and the
 //! seed that draws them, and the verdict.
 
-use super::evaluate::wilson_interval;
+use crate::evaluation::wilson_interval;
 use crate::reduce::{Judged, Report, Validation};
 
 /// The table and verdict of a validation, e.g.

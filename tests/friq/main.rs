@@ -6,6 +6,7 @@
 
 mod agents;
 mod antecedents;
+mod architecture;
 mod cli;
 mod codegen;
 mod comments;

@@ -46,7 +46,7 @@ pub struct Finding {
 /// Check a text as `friq check` checks a file of that name.
 pub fn analyse(name: &str, text: &str) -> Analysis {
     let source = Source::new(name, text);
-    let (checked, spans) = language::parse_located(&source);
+    let (checked, spans) = friq::unstable::check::parse_located(&source);
     let (rulebase, findings) = match checked {
         Ok((rb, warnings)) => (Some(rb), warnings),
         Err(errors) => (None, errors.0),

@@ -37,16 +37,16 @@ pub struct Args {
     stdio: bool,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> super::Outcome {
     let _ = args.stdio;
     let (connection, io) = transport::stdio();
     let code = server::serve(&connection);
     drop(connection);
     if let Err(e) = io.join() {
         log(&format!("cannot write to the client: {e}"));
-        return super::FAILURE;
+        return Ok(super::FAILURE);
     }
-    code
+    Ok(code)
 }
 
 /// A line on stderr, which clients show as the server's log.

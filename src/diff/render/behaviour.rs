@@ -3,8 +3,8 @@
 use std::fmt::Write;
 
 use crate::diff::{Behaviour, BehaviourVerdict, Diff, Side};
+use crate::evaluation::Evaluation;
 use crate::report::code_span as code;
-use crate::workflow::Evaluation;
 
 /// How many episode numbers a line lists before "...".
 const LISTED: usize = 10;

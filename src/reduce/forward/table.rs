@@ -130,7 +130,7 @@ impl TableJudge {
         Ok(TableJudge {
             problem: problem.clone(),
             holdout: Some(Holdout::of(problem, rb)),
-            policy: crate::inference::exact_hit_policy(rb.settings.compat()),
+            policy: problem.config().exact_hit(),
             template: rb.clone(),
             engine,
             actions,

@@ -7,10 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::{SweepPlan, SweepRun};
 use crate::error::{Diagnostics, Error};
+use crate::evaluation::{EvaluateOptions, Evaluation, evaluate};
 use crate::learn::Problem;
 use crate::model::{RuleBase, SettingName, SettingValue};
 use crate::report::{Templates, TextFormat};
-use crate::workflow::evaluate::{EvaluateOptions, Evaluation, evaluate};
 use crate::workflow::extract::{ExtractPlan, extract};
 use crate::workflow::observer::Observer;
 use crate::workflow::train::train_to_file;
@@ -288,7 +288,7 @@ pub(super) fn write_record(path: &Path, record: &RunRecord) -> Result<(), Error>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::workflow::evaluate::Stats;
+    use crate::evaluation::Stats;
 
     fn judged(successes: usize, mean: f64, threshold: Option<f64>) -> Evaluation {
         let stats = |v| Stats {

@@ -2,15 +2,18 @@
 //! (`friq evaluate`). Episode i starts from `reset(episode_seed(S, i))` (docs/friq-spec.md 9), so
 //! the same seed gives the same starts, the same episodes and the same figures, and a seed
 //! that training did not use gives starts it never saw.
+//!
+//! The one evaluation layer: it stands below [`crate::workflow`] (which re-exports it and
+//! whose [`Runner`](crate::workflow::Runner) runs it in other sessions), so `diff` and the
+//! pipeline steps judge rule-bases through the same episodes.
 
 use serde::Serialize;
 
-use super::Runner;
 use crate::env;
 use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::Engine;
-use crate::learn::{Backend, Construction, Evaluator, Problem, StepRecord};
+use crate::learn::{Backend, Construction, EpisodeOutcome, Evaluator, Problem, StepRecord};
 use crate::model::{RuleBase, SettingName, SettingValue};
 
 /// How to evaluate, checked: built with [`EvaluateOptions::new`] and its setters.
@@ -42,7 +45,7 @@ impl EvaluateOptions {
         if episodes == 0 {
             return Err(Error::new(
                 ErrorKind::InvalidValue,
-                "`--episodes` must be at least 1",
+                "`episodes` must be at least 1",
             ));
         }
         Ok(EvaluateOptions {
@@ -68,7 +71,7 @@ impl EvaluateOptions {
         if steps == 0 {
             return Err(Error::new(
                 ErrorKind::InvalidValue,
-                "`--max-steps` must be at least 1",
+                "`max_steps` must be at least 1",
             ));
         }
         self.max_steps = Some(steps);
@@ -271,7 +274,39 @@ pub fn wilson_interval(successes: usize, n: usize) -> [f64; 2] {
 /// A rule-base that cannot run (settings, environment, rules FIVE cannot load), or an
 /// environment that failed (naming the episode and step).
 pub fn evaluate(rb: &RuleBase, options: &EvaluateOptions) -> Result<Evaluation, Diagnostics> {
-    Runner::new().evaluate(rb, options)
+    evaluate_in(rb, None, options, None)
+}
+
+/// What [`traced_episodes`] calls after every step: the 0-based episode and the step.
+pub type OnStep<'a> = &'a mut dyn FnMut(usize, &StepRecord<'_>);
+
+/// Greedy episodes of `rb` in `problem`, step by step, as `friq run` and rule usage drive
+/// them: episode k (0-based, each of `episodes`) starts where learning's episode k started
+/// ([`Problem::episode_seed`]), and every step goes to `on_step` with k. The outcomes in
+/// order.
+///
+/// # Errors
+/// A rule-base FIVE cannot load, or an environment that failed (the error names the
+/// episode as 1, as [`Evaluator::run_traced`] does).
+pub fn traced_episodes(
+    problem: &Problem,
+    rb: &RuleBase,
+    episodes: std::ops::Range<usize>,
+    mut on_step: Option<OnStep<'_>>,
+) -> Result<Vec<EpisodeOutcome>, Error> {
+    let mut evaluator = Evaluator::new(problem, rb, Backend::Cached)?;
+    episodes
+        .map(|k| {
+            let seed = problem.episode_seed(k);
+            match on_step.as_mut() {
+                Some(f) => {
+                    let mut step = |s: &StepRecord<'_>| f(k, s);
+                    evaluator.run_traced(problem, None, seed, Some(&mut step))
+                }
+                None => evaluator.run_traced(problem, None, seed, None),
+            }
+        })
+        .collect()
 }
 
 /// [`evaluate`] (in `sessions` when given) of the rule-base `learner` learned, `rb` being
@@ -293,7 +328,7 @@ pub(crate) fn evaluate_learned(
 
 /// [`evaluate`] (in `sessions` when given), on `learner`'s engine when it holds the rules of
 /// `rb`.
-pub(super) fn evaluate_in(
+pub(crate) fn evaluate_in(
     rb: &RuleBase,
     sessions: Option<SessionFactory>,
     options: &EvaluateOptions,
