@@ -42,6 +42,7 @@ pub mod exchange;
 mod five;
 pub mod inference;
 mod input;
+mod interval;
 mod language;
 mod learn;
 pub mod logs;

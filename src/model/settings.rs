@@ -149,9 +149,11 @@ settings! {
     ReductionEpisodes => "reduction_episodes", Range::Count, "greedy episodes N a reduction judges every candidate on, from the run's seeded starts (default 1: the reference's single episode; docs/friq-spec.md 9)";
     ReductionHorizon => "reduction_horizon", Range::Count, "steps per reduction episode at most (default `max_steps`; docs/friq-spec.md 9)";
     ReductionSuccessRate => "reduction_success_rate", Range::ClosedUnit, "the success rate a reduction candidate must reach over its N episodes (default: the input's; docs/friq-spec.md 9)";
+    ReductionEpisodesMax => "reduction_episodes_max", Range::Count, "forward selection doubles its starts, up to this many, when a rule-base solved on them does not hold on the held-out starts and no addition scores better on them (default `reduction_episodes`: never; docs/friq-spec.md 9)";
     ValidationEpisodes => "validation_episodes", Range::Count, "held-out starts forward selection validates its result on, from a seed stream of their own (default `reduction_episodes`; docs/friq-spec.md 9)";
     ValidationHorizon => "validation_horizon", Range::Count, "steps per validation episode at most (default 10 × `reduction_horizon`; docs/friq-spec.md 9)";
     ValidationSuccessRate => "validation_success_rate", Range::ClosedUnit, "the success rate forward selection's result must reach on the held-out starts to be final (default `reduction_success_rate`; docs/friq-spec.md 9)";
+    ValidationLowerBound => "validation_lower_bound", Range::Words(crate::model::settings::ON_OFF), "judge the held-out starts by the lower end of their 95% Wilson interval instead of their success rate: `on` holds a result only when that lower end reaches `validation_success_rate` at both horizons (default `off`; docs/friq-spec.md 9)";
     ReductionMeanAbove => "reduction_mean_above", Range::Finite, "the mean reward a reduction candidate must reach over its N episodes, e.g. the task's threshold, or keep when the input's is lower (default: none; docs/friq-spec.md 9)";
     MinimalAntecedents => "minimal_antecedents", Range::Words(crate::model::settings::ON_OFF), "leave out of the reduced rules every condition that does not change the greedy action on the visited states (default `on` in `compat = clean`, `off` in `reference`; docs/friq-spec.md 9)";
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
@@ -245,9 +247,11 @@ impl SettingName {
                     | SettingName::ReductionEpisodes
                     | SettingName::ReductionHorizon
                     | SettingName::ReductionSuccessRate
+                    | SettingName::ReductionEpisodesMax
                     | SettingName::ValidationEpisodes
                     | SettingName::ValidationHorizon
                     | SettingName::ValidationSuccessRate
+                    | SettingName::ValidationLowerBound
                     | SettingName::ReductionMeanAbove
                     | SettingName::MinimalAntecedents
             )
@@ -393,6 +397,12 @@ impl Settings {
             Some("clean") => Compat::Clean,
             _ => Compat::Reference,
         }
+    }
+
+    /// Whether forward selection judges the held-out starts by the lower end of their 95%
+    /// Wilson interval (`validation_lower_bound = on`) rather than their success rate.
+    pub fn validation_lower_bound(&self) -> bool {
+        self.word(SettingName::ValidationLowerBound).as_deref() == Some("on")
     }
 
     /// Whether reductions leave out the conditions that do not matter

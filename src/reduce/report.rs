@@ -188,6 +188,9 @@ pub struct Validation {
     pub long: Judged,
     /// `validation_success_rate`: the success rate the result must reach on both.
     pub target: f64,
+    /// `validation_lower_bound`: whether the lower end of each 95% Wilson interval must reach
+    /// `target`, rather than the success rate.
+    pub lower_bound: bool,
     /// Whether it reached it on both (and the selection's target): when `false`, no rule-base
     /// the search built held.
     pub held: bool,

@@ -71,8 +71,13 @@ fn percent(p: f64) -> String {
 
 /// "validation holds: …" or "not validated: …".
 pub fn verdict(v: &Validation) -> String {
+    let what = if v.lower_bound {
+        "the 95% interval's lower end at least"
+    } else {
+        "at least"
+    };
     let need = format!(
-        "at least {} on the held-out starts at both horizons",
+        "{what} {} on the held-out starts at both horizons",
         crate::number::format(100.0 * v.target) + "%"
     );
     if v.held {
@@ -90,8 +95,13 @@ pub(super) fn provenance_sentence(report: &Report) -> String {
         return String::new();
     };
     let held = if v.held { "holds" } else { "does not hold" };
+    let bound = if v.lower_bound {
+        ", judged by the lower end of the 95% Wilson interval"
+    } else {
+        ""
+    };
     format!(
-        " Validation on {} held-out starts (seed {}): success {}/{} over {} steps and {}/{} over {} steps, against {} on the selection's {} starts (seed {}); it {held} (`validation_success_rate` {}).",
+        " Validation on {} held-out starts (seed {}): success {}/{} over {} steps and {}/{} over {} steps, against {} on the selection's {} starts (seed {}); it {held} (`validation_success_rate` {}{bound}).",
         v.long.starts.episodes,
         v.long.starts.seed,
         v.short.successes,
@@ -131,6 +141,7 @@ mod tests {
             short: judged(62518, 1000, 100),
             long: judged(62518, 10000, 99),
             target: 0.99,
+            lower_bound: false,
             held: true,
         };
         insta::assert_snapshot!(validation_table(&v), @r"

@@ -53,6 +53,12 @@ impl Checked {
     pub fn rate(&self) -> f64 {
         self.short.rate().min(self.long.rate())
     }
+
+    /// The lower of the two 95% Wilson intervals' lower ends.
+    pub fn lower(&self) -> f64 {
+        let low = |s: &Score| crate::interval::wilson_interval(s.successes, s.episodes)[0];
+        low(&self.short).min(low(&self.long))
+    }
 }
 
 /// A judgement in progress: the episodes from starts `0..done` summed in start order.
@@ -103,6 +109,11 @@ pub(super) struct Base(pub(super) Option<Record>);
 pub(super) trait Judge: Sync {
     /// The starts of a full judgement (N).
     fn starts(&self) -> usize;
+
+    /// Double the starts of a full judgement (up to the judge's most): whether they grew.
+    fn widen(&self) -> bool {
+        false
+    }
 
     /// How `rules` (never empty) do on the first `starts` of the run's starts.
     ///

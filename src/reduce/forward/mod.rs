@@ -101,6 +101,9 @@ pub(crate) fn run(
         target: config.criteria().success_rate,
         mean_above: config.criteria().mean_above,
         validation_target,
+        lower_bound: oracle
+            .judging()
+            .is_some_and(|(_, rb)| rb.settings.validation_lower_bound()),
         paths: PATHS,
     };
     Selection::new(rules, judge, oracle, observer)?.run(plan)

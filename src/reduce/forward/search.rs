@@ -13,6 +13,8 @@ use crate::reduce::report::{Change, Judged, Report, Trial, Validation, Verdict};
 use crate::reduce::rules::{RuleId, RuleList};
 use crate::reduce::strategy::Strategy;
 use crate::reduce::{Event, Oracle, Outcome, Progress, Stage, TrialObserver};
+use std::collections::HashMap;
+use std::sync::Mutex;
 
 /// Candidate additions (rule indices) with their scores, best first.
 type Ranked = Vec<(Vec<usize>, Score)>;
@@ -26,6 +28,9 @@ pub(super) struct Plan {
     pub(super) validation_target: Option<f64>,
     /// `reduction_mean_above`: the mean reward a solved rule-base reaches (default: none).
     pub(super) mean_above: Option<f64>,
+    /// `validation_lower_bound`: judge the held-out starts by the lower end of their 95%
+    /// Wilson interval rather than their success rate.
+    pub(super) lower_bound: bool,
     /// How many of the best first additions start a path of their own.
     pub(super) paths: usize,
 }
@@ -49,6 +54,15 @@ pub(super) struct Selection<'a> {
     before: Outcome,
     after: Outcome,
     events: Vec<Event>,
+    /// The validations so far, by the rules' bits ([`rule_bits`]).
+    validated: Mutex<HashMap<Vec<u64>, Option<Checked>>>,
+    /// The path being grown.
+    path: usize,
+    /// Every rule-base a path has had (its rules' bits, in sorted order), with the first
+    /// path that had it.
+    seen: HashMap<Vec<u64>, usize>,
+    /// Whether the current rule-base is one an earlier path had.
+    met: bool,
 }
 
 /// A result of one path: solved on the selection's starts, validated, pruned.
@@ -67,6 +81,7 @@ struct Targets {
     selection: f64,
     validation: f64,
     mean_above: Option<f64>,
+    lower_bound: bool,
 }
 
 impl Targets {
@@ -76,8 +91,17 @@ impl Targets {
             && self.mean_above.is_none_or(|m| s.reward >= m)
     }
 
+    /// Whether a validation holds: the held-out success rate (with `validation_lower_bound`
+    /// the lower end of its 95% Wilson interval) reaches the target at both horizons.
     fn holds(&self, v: Option<&Checked>) -> bool {
-        v.is_none_or(|v| v.rate() >= self.validation && v.rate() > 0.0)
+        v.is_none_or(|v| {
+            let judged = if self.lower_bound {
+                v.lower()
+            } else {
+                v.rate()
+            };
+            judged >= self.validation && v.rate() > 0.0
+        })
     }
 }
 
@@ -105,6 +129,10 @@ impl<'a> Selection<'a> {
             before,
             after: before,
             events: Vec::new(),
+            validated: Mutex::new(HashMap::new()),
+            path: 0,
+            seen: HashMap::new(),
+            met: false,
         };
         let n = s.input.len();
         s.record(Change::Baseline, n, before);
@@ -121,6 +149,7 @@ impl<'a> Selection<'a> {
             selection: target,
             validation: plan.validation_target.unwrap_or(target),
             mean_above: plan.mean_above,
+            lower_bound: plan.lower_bound,
         };
         let firsts = self.ranked_additions(plan.paths)?.unwrap_or_default();
         let mut paths: Vec<Path> = firsts
@@ -133,7 +162,8 @@ impl<'a> Selection<'a> {
         let mut cap = smallest;
         let mut found: Vec<Found> = Vec::new();
         loop {
-            for path in paths.iter_mut() {
+            for (k, path) in paths.iter_mut().enumerate() {
+                self.path = k;
                 // A path only matters while it can end smaller than a validated result.
                 let held = found.iter().filter(|f| f.held).map(|f| f.rules.len()).min();
                 let cap = held.map_or(cap, |h| cap.min(h - 1)).min(self.input.len());
@@ -196,7 +226,13 @@ impl<'a> Selection<'a> {
                 reward: s.reward,
             };
             Some(Validation {
-                selection: judged(sel, score),
+                selection: judged(
+                    Starts {
+                        episodes: score.episodes,
+                        ..sel
+                    },
+                    score,
+                ),
                 short: judged(
                     Starts {
                         horizon: sel.horizon,
@@ -206,6 +242,7 @@ impl<'a> Selection<'a> {
                 ),
                 long: judged(h, v.long),
                 target: targets.validation,
+                lower_bound: targets.lower_bound,
                 held,
             })
         };
@@ -265,7 +302,14 @@ impl<'a> Selection<'a> {
     /// has not started.
     fn enter(&mut self, path: &Path) -> Result<(), Error> {
         match &path.rules {
-            Some((rules, score)) => self.make_current(rules.clone(), *score),
+            Some((rules, score)) if score.episodes == self.judge.starts() => {
+                self.make_current(rules.clone(), *score)
+            }
+            Some((rules, _)) => {
+                // Scored before the starts were widened: judge it on all of them.
+                let score = self.judge.judge(rules, self.judge.starts())?;
+                self.make_current(rules.clone(), score)
+            }
             None => {
                 self.current = self.input.only(&[]);
                 self.score = None;
@@ -292,6 +336,12 @@ impl<'a> Selection<'a> {
             path.best_of[self.current.len()] = self.score;
         }
         loop {
+            if self.met {
+                // An earlier path had this rule-base and went on from it.
+                path.done = true;
+                path.rules = Some((self.current.clone(), self.score.expect("a path has rules")));
+                return Ok(None);
+            }
             if self.score.is_some_and(|s| targets.solved(&s)) && !path.validated {
                 let f = self.validated(targets)?;
                 path.validated = true;
@@ -305,14 +355,21 @@ impl<'a> Selection<'a> {
             if self.current.len() >= cap || self.stop_requested() {
                 break;
             }
-            let Some((add, score)) = self.best_addition()? else {
-                path.done = true;
-                break;
+            let best = self.best_addition()?;
+            let stuck = match best {
+                None => true,
+                Some((_, score)) => self.score.is_some_and(|s| !score.beats(&s)),
             };
-            if self.score.is_some_and(|s| !score.beats(&s)) {
+            if stuck {
+                // Solved here but not holding, and no addition scores better: the starts
+                // cannot tell the candidates apart; with more of them, go on.
+                if self.failed_here(path, targets) && self.widen()? {
+                    continue;
+                }
                 path.done = true;
                 break;
             }
+            let (add, score) = best.expect("not stuck");
             self.accept(&add, score)?;
             path.validated = false;
             let k = self.current.len();
@@ -342,6 +399,28 @@ impl<'a> Selection<'a> {
         Ok(None)
     }
 
+    /// Whether the current rule-base of `path` is solved on the selection's starts and was
+    /// validated without holding.
+    fn failed_here(&self, path: &Path, targets: &Targets) -> bool {
+        path.validated
+            && self.score.is_some_and(|s| targets.solved(&s))
+            && path
+                .last
+                .as_ref()
+                .is_some_and(|f| !f.held && same_rules(&f.rules, &self.current))
+    }
+
+    /// Double the selection's starts (`reduction_episodes_max`): the current rule-base is
+    /// judged and recorded on all of them. Whether they grew.
+    fn widen(&mut self) -> Result<bool, Error> {
+        if self.stop_requested() || !self.judge.widen() {
+            return Ok(false);
+        }
+        let score = self.judge.judge(&self.current, self.judge.starts())?;
+        self.make_current(self.current.clone(), score)?;
+        Ok(true)
+    }
+
     /// Swap one rule of the current rule-base for one of `pool` while the best swap scores
     /// better (at most four swaps per rule).
     fn swap_while_better(&mut self, pool: &[usize]) -> Result<(), Error> {
@@ -361,6 +440,9 @@ impl<'a> Selection<'a> {
             if self.score.is_some_and(|s| score.beats(&s)) {
                 // The replaced rule's successors move up one: `i` is the next rule now.
                 self.swap(m, score)?;
+                if self.met {
+                    return Ok(());
+                }
                 (failed, swapped) = (0, swapped + 1);
             } else {
                 failed += 1;
@@ -668,12 +750,24 @@ impl<'a> Selection<'a> {
         }
     }
 
-    /// Validate `rules`, telling the observer first.
+    /// Validate `rules`, telling the observer first; a rule-base validated before (the same
+    /// rules in the same order, bit for bit) is not run again.
     fn validate(&self, rules: &RuleList) -> Result<Option<Checked>, Error> {
+        let key = rule_bits(rules);
+        let known = self.validated.lock().expect("no panics while locked");
+        if let Some(v) = known.get(&key) {
+            return Ok(*v);
+        }
+        drop(known);
         if let Some(o) = self.observer {
             o.progress(&self.progress(Stage::Validating, 1));
         }
-        self.judge.validate(rules)
+        let v = self.judge.validate(rules)?;
+        self.validated
+            .lock()
+            .expect("no panics while locked")
+            .insert(key, v);
+        Ok(v)
     }
 
     fn stop_requested(&self) -> bool {
@@ -755,6 +849,14 @@ impl<'a> Selection<'a> {
         };
         self.current = next;
         self.score = Some(score);
+        let mut key: Vec<Vec<u64>> = self
+            .current
+            .rules()
+            .map(|r| r.antecedents().chain([r.q]).map(f64::to_bits).collect())
+            .collect();
+        key.sort_unstable();
+        let first = *self.seen.entry(key.concat()).or_insert(self.path);
+        self.met = first != self.path;
         Ok(())
     }
 
@@ -853,6 +955,17 @@ fn same_rules(a: &RuleList, b: &RuleList) -> bool {
             .all(|(x, y)| crate::reduce::rules::same_bits(x, y))
 }
 
+/// The bits of `rules` in order (antecedents, action and q of each), a key for a rule-base.
+fn rule_bits(rules: &RuleList) -> Vec<u64> {
+    let mut out = Vec::new();
+    for r in rules.rules() {
+        out.push(r.states.len() as u64);
+        out.extend(r.antecedents().map(f64::to_bits));
+        out.push(r.q.to_bits());
+    }
+    out
+}
+
 /// The first of the best `(index, score)` pairs.
 fn first_best(scores: impl Iterator<Item = (usize, Score)>) -> Option<(usize, Score)> {
     let mut best: Option<(usize, Score)> = None;
@@ -893,4 +1006,45 @@ fn coarse(actions: Vec<f64>) -> Vec<u64> {
     (0..c)
         .map(|k| actions[(k * (n - 1) + (c - 1) / 2) / (c - 1)].to_bits())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn checked(short: usize, long: usize, n: usize) -> Checked {
+        let s = |successes| Score {
+            successes,
+            episodes: n,
+            reward: 0.0,
+        };
+        Checked {
+            short: s(short),
+            long: s(long),
+        }
+    }
+
+    /// `validation_lower_bound`: 297 of 300 show 97% at 95% confidence (the Wilson lower end
+    /// is 0.971), 296 do not (0.966), though both success rates are above 97%.
+    #[test]
+    fn the_lower_bound_asks_more_than_the_rate() {
+        let targets = |lower_bound| Targets {
+            selection: 0.97,
+            validation: 0.97,
+            mean_above: None,
+            lower_bound,
+        };
+        for (short, long, rate, bound) in [
+            (297, 300, true, true),
+            (300, 296, true, false),
+            (296, 296, true, false),
+            (290, 300, false, false),
+        ] {
+            let v = checked(short, long, 300);
+            assert_eq!(targets(false).holds(Some(&v)), rate, "{short} {long}");
+            assert_eq!(targets(true).holds(Some(&v)), bound, "{short} {long}");
+        }
+        // 100 of 100 do not show 97% (the lower end is 96.3%).
+        assert!(!targets(true).holds(Some(&checked(100, 100, 100))));
+    }
 }

@@ -16,7 +16,7 @@
 
 use std::collections::HashMap;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use super::judge::{Base, Checked, Judge, Score, Tally};
 use crate::env::Session;
@@ -86,7 +86,11 @@ pub struct TableJudge {
     engine: Engine,
     actions: ActionSet,
     policy: ExactHit,
-    starts: usize,
+    /// The starts a full judgement runs now: `reduction_episodes`, doubled by
+    /// [`Judge::widen`] up to `most`.
+    starts: AtomicUsize,
+    /// `reduction_episodes_max` (default `reduction_episodes`).
+    most: usize,
     /// `reduction_episodes`: the oracle's N, which a fixed start repeats.
     episodes: usize,
     restorable: bool,
@@ -134,7 +138,14 @@ impl TableJudge {
             template: rb.clone(),
             engine,
             actions,
-            starts: if fixed { 1 } else { episodes },
+            starts: AtomicUsize::new(if fixed { 1 } else { episodes }),
+            most: if fixed {
+                1
+            } else {
+                count(rb, SettingName::ReductionEpisodesMax)
+                    .unwrap_or(episodes)
+                    .max(episodes)
+            },
             episodes,
             restorable: problem.restorable(),
             pool: Mutex::new(Vec::new()),
@@ -590,7 +601,14 @@ struct Parts<'a> {
 
 impl Judge for TableJudge {
     fn starts(&self) -> usize {
-        self.starts
+        self.starts.load(Ordering::Relaxed)
+    }
+
+    fn widen(&self) -> bool {
+        let now = self.starts();
+        let next = now.saturating_mul(2).min(self.most);
+        self.starts.store(next, Ordering::Relaxed);
+        next > now
     }
 
     fn judge(&self, rules: &RuleList, starts: usize) -> Result<Score, Error> {
@@ -634,7 +652,7 @@ impl Judge for TableJudge {
     fn selection(&self) -> Option<Starts> {
         Some(Starts {
             seed: self.problem.config().seed(),
-            episodes: self.starts,
+            episodes: self.starts(),
             horizon: self.problem.config().max_steps(),
         })
     }
@@ -646,7 +664,7 @@ impl Judge for TableJudge {
     fn outcome(&self, base: &Base) -> Option<Outcome> {
         let record = base.0.as_ref()?;
         let mut runs: Vec<EpisodeOutcome> = record.episodes.iter().map(|e| e.outcome).collect();
-        if runs.len() < self.episodes && self.starts == 1 {
+        if runs.len() < self.episodes && self.starts() == 1 {
             // A fixed start: every episode is the first, as the oracle repeats it.
             runs = vec![runs[0]; self.episodes];
         }
