@@ -46,6 +46,9 @@ pub struct Checked {
     pub short: Score,
     /// The whole episodes, at most `validation_horizon` steps.
     pub long: Score,
+    /// Whether it stopped early, once more episodes had failed than holding allows: then
+    /// the scores are of the episodes run, and it does not hold.
+    pub cut: bool,
 }
 
 impl Checked {
@@ -155,12 +158,13 @@ pub(super) trait Judge: Sync {
         Ok(())
     }
 
-    /// How `rules` do on the held-out validation starts at the validation horizon; `None`
-    /// when the judge has none.
+    /// How `rules` do on the held-out validation starts at the validation horizon, stopping
+    /// (cut) once more than `most` episodes failed at either horizon; `None` when the judge
+    /// has none.
     ///
     /// # Errors
     /// As [`Judge::judge`].
-    fn validate(&self, _rules: &RuleList) -> Result<Option<Checked>, Error> {
+    fn validate(&self, _rules: &RuleList, _most: Option<usize>) -> Result<Option<Checked>, Error> {
         Ok(None)
     }
 

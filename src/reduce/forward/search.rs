@@ -91,6 +91,23 @@ impl Targets {
             && self.mean_above.is_none_or(|m| s.reward >= m)
     }
 
+    /// The most failed held-out episodes of `n` at a horizon that can still hold.
+    fn most_failures(&self, n: usize) -> usize {
+        let s = |successes| Score {
+            successes,
+            episodes: n,
+            reward: 0.0,
+        };
+        let holds = |f: usize| {
+            self.holds(Some(&Checked {
+                short: s(n - f),
+                long: s(n - f),
+                cut: false,
+            }))
+        };
+        (0..=n).take_while(|&f| holds(f)).last().unwrap_or(0)
+    }
+
     /// Whether a validation holds: the held-out success rate (with `validation_lower_bound`
     /// the lower end of its 95% Wilson interval) reaches the target at both horizons.
     fn holds(&self, v: Option<&Checked>) -> bool {
@@ -100,7 +117,7 @@ impl Targets {
             } else {
                 v.rate()
             };
-            judged >= self.validation && v.rate() > 0.0
+            !v.cut && judged >= self.validation && v.rate() > 0.0
         })
     }
 }
@@ -248,7 +265,12 @@ impl<'a> Selection<'a> {
         };
         let (result, after, validated) = match best {
             Some(f) => {
-                let v = validation(f.score, f.validation, f.held);
+                // A validation cut short is run on every held-out start for the report.
+                let checked = match f.validation {
+                    Some(c) if c.cut => self.validate(&f.rules)?,
+                    c => c,
+                };
+                let v = validation(f.score, checked, f.held);
                 if !same_rules(&f.rules, &self.current) {
                     self.current = f.rules.clone();
                     let before = self.trials.last().map_or(0, |t| t.rules);
@@ -511,7 +533,7 @@ impl<'a> Selection<'a> {
 
     /// The current (solved) rule-base validated, and pruned while it stays solved and holds.
     fn validated(&mut self, targets: &Targets) -> Result<Found, Error> {
-        let v = self.validate(&self.current)?;
+        let v = self.check(&self.current, targets)?;
         let held = targets.holds(v.as_ref());
         let mut found = Found {
             rules: self.current.clone(),
@@ -534,7 +556,7 @@ impl<'a> Selection<'a> {
                 return Ok(());
             };
             let without = self.current.without(&[i]);
-            let v = self.validate(&without)?;
+            let v = self.check(&without, targets)?;
             if !targets.holds(v.as_ref()) || !targets.solved(&s) {
                 return Ok(());
             }
@@ -750,19 +772,37 @@ impl<'a> Selection<'a> {
         }
     }
 
-    /// Validate `rules`, telling the observer first; a rule-base validated before (the same
-    /// rules in the same order, bit for bit) is not run again.
+    /// Validate `rules` on every held-out start, telling the observer first; a rule-base
+    /// validated before (the same rules in the same order, bit for bit) is not run again.
     fn validate(&self, rules: &RuleList) -> Result<Option<Checked>, Error> {
+        self.validate_within(rules, None)
+    }
+
+    /// Validate `rules` for `targets`: stopped once it cannot hold any more.
+    fn check(&self, rules: &RuleList, targets: &Targets) -> Result<Option<Checked>, Error> {
+        let n = self.judge.holdout().map_or(0, |h| h.episodes);
+        self.validate_within(rules, Some(targets.most_failures(n)))
+    }
+
+    /// [`Selection::validate`], cut once more than `most` episodes failed.
+    fn validate_within(
+        &self,
+        rules: &RuleList,
+        most: Option<usize>,
+    ) -> Result<Option<Checked>, Error> {
         let key = rule_bits(rules);
         let known = self.validated.lock().expect("no panics while locked");
-        if let Some(v) = known.get(&key) {
+        if let Some(v) = known
+            .get(&key)
+            .filter(|v| most.is_some() || v.is_none_or(|v| !v.cut))
+        {
             return Ok(*v);
         }
         drop(known);
         if let Some(o) = self.observer {
             o.progress(&self.progress(Stage::Validating, 1));
         }
-        let v = self.judge.validate(rules)?;
+        let v = self.judge.validate(rules, most)?;
         self.validated
             .lock()
             .expect("no panics while locked")
@@ -1021,6 +1061,7 @@ mod tests {
         Checked {
             short: s(short),
             long: s(long),
+            cut: false,
         }
     }
 

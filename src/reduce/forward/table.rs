@@ -432,11 +432,24 @@ impl Scratch {
     /// The held-out episodes of `holdout` on the loaded rules, each also judged over its
     /// first `reduction_horizon` steps (as an episode of that horizon ends: the rewards
     /// summed until then, success above `success_above`).
-    fn validate(&mut self, judge: &TableJudge, holdout: &Holdout) -> Result<Checked, Error> {
+    fn validate(
+        &mut self,
+        judge: &TableJudge,
+        holdout: &Holdout,
+        most: Option<usize>,
+    ) -> Result<Checked, Error> {
         let short_horizon = judge.problem.config().max_steps();
         let above = judge.problem.config().success_above();
         let (mut short, mut long) = (Tally::default(), Tally::default());
+        let failed = |t: &Tally| t.done - t.successes;
         for i in 0..holdout.starts.episodes {
+            if most.is_some_and(|m| failed(&short).max(failed(&long)) > m) {
+                return Ok(Checked {
+                    short: short.score(),
+                    long: long.score(),
+                    cut: true,
+                });
+            }
             let (policy, parts) = self.policy(judge);
             let mut watch = Horizon {
                 policy,
@@ -466,6 +479,7 @@ impl Scratch {
         Ok(Checked {
             short: short.score(),
             long: long.score(),
+            cut: false,
         })
     }
 
@@ -638,13 +652,13 @@ impl Judge for TableJudge {
         })
     }
 
-    fn validate(&self, rules: &RuleList) -> Result<Option<Checked>, Error> {
+    fn validate(&self, rules: &RuleList, most: Option<usize>) -> Result<Option<Checked>, Error> {
         let Some(h) = &self.holdout else {
             return Ok(None);
         };
         self.with_scratch(|s| {
             s.load(self, rules)?;
-            s.validate(self, h)
+            s.validate(self, h, most)
         })
         .map(Some)
     }
