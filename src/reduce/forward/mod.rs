@@ -105,6 +105,9 @@ pub(crate) fn run(
             .judging()
             .is_some_and(|(_, rb)| rb.settings.validation_lower_bound()),
         paths: PATHS,
+        stop_met: oracle
+            .judging()
+            .is_some_and(|(_, rb)| rb.settings.get(SettingName::ReductionEpisodesMax).is_some()),
     };
     Selection::new(rules, judge, oracle, observer)?.run(plan)
 }

@@ -33,6 +33,8 @@ pub(super) struct Plan {
     pub(super) lower_bound: bool,
     /// How many of the best first additions start a path of their own.
     pub(super) paths: usize,
+    /// Whether a path that meets a rule-base an earlier path had stops there.
+    pub(super) stop_met: bool,
 }
 
 /// The state of one forward selection.
@@ -63,6 +65,9 @@ pub(super) struct Selection<'a> {
     seen: HashMap<Vec<u64>, usize>,
     /// Whether the current rule-base is one an earlier path had.
     met: bool,
+    /// Whether a path that meets an earlier path's rule-base stops (with
+    /// `reduction_episodes_max`).
+    stop_met: bool,
 }
 
 /// A result of one path: solved on the selection's starts, validated, pruned.
@@ -150,6 +155,7 @@ impl<'a> Selection<'a> {
             path: 0,
             seen: HashMap::new(),
             met: false,
+            stop_met: false,
         };
         let n = s.input.len();
         s.record(Change::Baseline, n, before);
@@ -159,6 +165,7 @@ impl<'a> Selection<'a> {
     /// Search, then report: the smallest validated result of the paths (the first on ties),
     /// else the best unvalidated one, else the input.
     pub(super) fn run(mut self, plan: Plan) -> Result<Report, Error> {
+        self.stop_met = plan.stop_met;
         let n = self.judge.starts();
         let input_score = self.judge.judge(&self.input, n)?;
         let target = plan.target.unwrap_or(input_score.rate());
@@ -896,7 +903,7 @@ impl<'a> Selection<'a> {
             .collect();
         key.sort_unstable();
         let first = *self.seen.entry(key.concat()).or_insert(self.path);
-        self.met = first != self.path;
+        self.met = self.stop_met && first != self.path;
         Ok(())
     }
 
