@@ -244,7 +244,11 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
         err.contains("not validated: reduced.frb holds the best rule-base"),
         "{err}"
     );
-    for row in ["selection       8  11      30      8/8", "held out       30", "  300  "] {
+    for row in [
+        "selection       8  11      30      8/8",
+        "held out       30",
+        "  300  ",
+    ] {
         assert!(text.contains(row), "no `{row}` in\n{text}");
     }
     let reduced = std::fs::read_to_string(format!("{out}/reduced.frb")).unwrap();
