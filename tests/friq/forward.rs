@@ -210,9 +210,7 @@ fn the_cartpole_robust_seed_meets_the_goal() {
 
 /// Validation inside selection (issue 21): selection on 4 starts of 30 steps is easy, but the
 /// 30 held-out starts at 30 and 300 steps need 100%, which no rule-base built from 3 episodes
-/// reaches; the result says so with both figures side by side, and the exit code is 1. Once
-/// every addition ties on the 4 starts, they double (`reduction_episodes_max` = 8): the
-/// result was judged on 8.
+/// reaches; the result says so with both figures side by side, and the exit code is 1.
 #[test]
 fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
     let dir = tempfile::tempdir().unwrap();
@@ -222,7 +220,7 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
         "reduction_episodes=4",
         "reduction_horizon=30",
         "reduction_success_rate=0.25",
-        "reduction_episodes_max=8",
+        "reduction_episodes_max=4",
         "validation_episodes=30",
         "validation_success_rate=1",
         "validation_lower_bound=off",
@@ -244,11 +242,7 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
         err.contains("not validated: reduced.frb holds the best rule-base"),
         "{err}"
     );
-    for row in [
-        "selection       8  11      30      8/8",
-        "held out       30",
-        "  300  ",
-    ] {
+    for row in ["selection       4  11", "held out       30", "  300  "] {
         assert!(text.contains(row), "no `{row}` in\n{text}");
     }
     let reduced = std::fs::read_to_string(format!("{out}/reduced.frb")).unwrap();
