@@ -328,8 +328,10 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
         "reduction_episodes=4",
         "reduction_horizon=30",
         "reduction_success_rate=0.25",
+        "reduction_episodes_max=4",
         "validation_episodes=30",
         "validation_success_rate=1",
+        "validation_lower_bound=off",
     ];
     let mut args = vec![
         "extract",

@@ -46,12 +46,21 @@ pub struct Checked {
     pub short: Score,
     /// The whole episodes, at most `validation_horizon` steps.
     pub long: Score,
+    /// Whether it stopped early, once more episodes had failed than holding allows: then
+    /// the scores are of the episodes run, and it does not hold.
+    pub cut: bool,
 }
 
 impl Checked {
     /// The lower of the two success rates.
     pub fn rate(&self) -> f64 {
         self.short.rate().min(self.long.rate())
+    }
+
+    /// The lower of the two 95% Wilson intervals' lower ends.
+    pub fn lower(&self) -> f64 {
+        let low = |s: &Score| crate::interval::wilson_interval(s.successes, s.episodes)[0];
+        low(&self.short).min(low(&self.long))
     }
 }
 
@@ -104,6 +113,11 @@ pub(super) trait Judge: Sync {
     /// The starts of a full judgement (N).
     fn starts(&self) -> usize;
 
+    /// Double the starts of a full judgement (up to the judge's most): whether they grew.
+    fn widen(&self) -> bool {
+        false
+    }
+
     /// How `rules` (never empty) do on the first `starts` of the run's starts.
     ///
     /// # Errors
@@ -144,12 +158,13 @@ pub(super) trait Judge: Sync {
         Ok(())
     }
 
-    /// How `rules` do on the held-out validation starts at the validation horizon; `None`
-    /// when the judge has none.
+    /// How `rules` do on the held-out validation starts at the validation horizon, stopping
+    /// (cut) once more than `most` episodes failed at either horizon; `None` when the judge
+    /// has none.
     ///
     /// # Errors
     /// As [`Judge::judge`].
-    fn validate(&self, _rules: &RuleList) -> Result<Option<Checked>, Error> {
+    fn validate(&self, _rules: &RuleList, _most: Option<usize>) -> Result<Option<Checked>, Error> {
         Ok(None)
     }
 

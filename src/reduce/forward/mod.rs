@@ -101,7 +101,13 @@ pub(crate) fn run(
         target: config.criteria().success_rate,
         mean_above: config.criteria().mean_above,
         validation_target,
+        lower_bound: oracle
+            .judging()
+            .is_some_and(|(_, rb)| rb.settings.validation_lower_bound()),
         paths: PATHS,
+        stop_met: oracle
+            .judging()
+            .is_some_and(|(_, rb)| rb.settings.get(SettingName::ReductionEpisodesMax).is_some()),
     };
     Selection::new(rules, judge, oracle, observer)?.run(plan)
 }
