@@ -132,15 +132,7 @@ fn without_a_target_the_inputs_success_rate_counts_as_solved() {
     // The input lacks the third good rule: it succeeds in 2 of 3 episodes.
     let rules = input(Some((2.0, 0.0)));
     assert_eq!(fake(&rules).successes(), 2);
-    let oracle = fake;
-    let report = reduce::run(
-        &rules,
-        Strategy::ForwardSelection,
-        &config(None),
-        &oracle,
-        None,
-    )
-    .unwrap();
+    let report = forward(&rules, &config(None), fake, None);
     let found: Vec<(f64, f64, f64)> = report
         .result
         .rules()
@@ -148,6 +140,16 @@ fn without_a_target_the_inputs_success_rate_counts_as_solved() {
         .collect();
     assert_eq!(found, GOOD[..2].to_vec());
     assert_eq!(report.after.successes(), 2);
+}
+
+/// Forward selection of `rules` with `config`, judged by `oracle`, told to `observer`.
+fn forward(
+    rules: &[Rule],
+    config: &ReduceConfig,
+    oracle: fn(&[Rule]) -> Outcome,
+    observer: Option<&dyn reduce::TrialObserver>,
+) -> friq::workflow::reduction::Report {
+    reduce::run(rules, Strategy::ForwardSelection, config, &oracle, observer).unwrap()
 }
 
 /// The fake task of [`input`] where only a rule of q 3 succeeds: forward selection builds its
@@ -170,15 +172,7 @@ fn needs_q_three(rules: &[Rule]) -> Outcome {
 fn when_nothing_built_does_as_well_the_input_is_kept_and_the_log_ends_on_it() {
     let mut rules = input(None);
     rules[0].q = 3.0;
-    let oracle = needs_q_three;
-    let report = reduce::run(
-        &rules,
-        Strategy::ForwardSelection,
-        &config(None),
-        &oracle,
-        None,
-    )
-    .unwrap();
+    let report = forward(&rules, &config(None), needs_q_three, None);
     assert!(report.kept_input());
     assert_eq!(report.result.to_rules(), rules);
     assert_eq!(report.after, report.before);
@@ -210,17 +204,7 @@ fn observed(after: usize) -> (friq::workflow::reduction::Report, Vec<Progress>) 
         after,
         seen: Default::default(),
     };
-    let oracle = fake;
-    let rules = input(None);
-    let config = config(Some(1.0));
-    let report = reduce::run(
-        &rules,
-        Strategy::ForwardSelection,
-        &config,
-        &oracle,
-        Some(&observer),
-    )
-    .unwrap();
+    let report = forward(&input(None), &config(Some(1.0)), fake, Some(&observer));
     (report, observer.seen.into_inner().unwrap())
 }
 
