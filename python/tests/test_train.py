@@ -58,6 +58,8 @@ def test_a_reduction_that_does_not_hold_warns_and_returns_its_result():
         "reduction_success_rate": 0.25,
         "validation_episodes": 30,
         "validation_success_rate": 1,
+        "validation_lower_bound": "off",
+        "reduction_episodes_max": 4,
     }
     with pytest.warns(friq.NotReducedWarning, match=r"^not reduced: not validated: no rule-base the search built reached at least 100% on the held-out starts"):
         reduced = friq.reduce(learned, strategy="forward-selection", settings=judging)
