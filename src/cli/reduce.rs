@@ -230,10 +230,7 @@ fn event_text(e: &Event, names: &[&str]) -> String {
             visited,
             unused,
         } => workflow::generalised_text(*dropped, *visited, unused, names),
-        Event::KeptInput => {
-            "no rule-base it built did as well as the input: the result is the input, unchanged"
-                .into()
-        }
+        Event::KeptInput => friq::workflow::reduction::KEPT_INPUT.into(),
     }
 }
 

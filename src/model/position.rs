@@ -71,9 +71,11 @@ impl Dimension {
     /// the gap between the terms around `v`. O(log terms + log(gap/ε)).
     fn midpoint_near(&self, v: f64) -> Option<f64> {
         let step = self.grid_step().filter(|s| *s > 0.0 && s.is_finite())?;
-        let grid = self.grid();
-        let i = grid.partition_point(|&t| t <= v);
-        let (mut lo, mut hi) = (*grid.get(i.checked_sub(1)?)?, *grid.get(i)?);
+        let i = self.terms.partition_point(|t| t.value <= v);
+        let (mut lo, mut hi) = (
+            self.terms.get(i.checked_sub(1)?)?.value,
+            self.terms.get(i)?.value,
+        );
         // Each level halves the gap; 2100 levels span every f64 gap.
         for _ in 0..2100 {
             let gap = (hi - lo).abs();

@@ -52,6 +52,7 @@ pub use crate::learn::{EpisodeOutcome, EpisodeReport, TrainSummary};
 /// What a reduction did: every trial with its verdict, and which rules survived and why
 /// ([`Reduced::report`]).
 pub mod reduction {
+    pub use super::reduce::KEPT_INPUT;
     pub use crate::reduce::{
         AcceptTest, Change, Criteria, Event, Judged, Outcome, Progress, Report, RuleId, RuleList,
         Stage, Starts, Survivor, Trial, Validation, Verdict,

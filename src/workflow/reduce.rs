@@ -42,6 +42,11 @@ pub struct Reduced {
     pub log_path: PathBuf,
 }
 
+/// What a reduction that kept its input says ([`Event::KeptInput`](crate::workflow::reduction::Event::KeptInput)):
+/// the command line's line and Python's warning.
+pub const KEPT_INPUT: &str =
+    "no rule-base it built did as well as the input: the result is the input, unchanged";
+
 impl Reduced {
     /// Why the result is not a finished reduction that holds, if it is not: nothing built
     /// did as well as the input (the result is the input), or the result does not hold on
@@ -61,10 +66,7 @@ impl Reduced {
     /// ```
     pub fn shortfall(&self) -> Option<String> {
         if self.report.kept_input() {
-            return Some(
-                "no rule-base it built did as well as the input: the result is the input, unchanged"
-                    .into(),
-            );
+            return Some(KEPT_INPUT.into());
         }
         let v = self.report.validation.as_ref().filter(|v| !v.held)?;
         Some(super::validation::verdict(v))
