@@ -171,8 +171,10 @@ def reduce(
     strategy: str | None = None,
     settings: Mapping[str, _Setting] | None = None,
     out: _Path | None = None,
+    executor: Any = None,
 ) -> RuleBase:
-    """Rule-base reduction (`friq reduce`); `out` also writes the rule file and its log."""
+    """Rule-base reduction (`friq reduce`); `out` also writes the rule file and its log;
+    `executor` spreads the candidates' episodes over its workers."""
 
 def evaluate(
     rb: RuleBase,

@@ -1,6 +1,7 @@
-"""`friq.evaluate(executor=)`: the starts of an evaluation split into one part per worker,
-each part run where the executor puts it (on an environment the worker builds itself), and
-the parts' episodes put together into the figures one process gives, bit for bit."""
+"""`friq.evaluate(executor=)` and `friq.reduce(executor=)`: the starts of an evaluation, and
+of every candidate a reduction judges, split into one part per worker, each part run where
+the executor puts it (on an environment the worker builds itself), and the parts' episodes
+put together into the figures one process gives, bit for bit."""
 
 from __future__ import annotations
 
@@ -57,17 +58,99 @@ def evaluate(rb: Any, env: Any = None, *, episodes: int = 100, seed: int = 1, ex
     """
     if executor is None:
         return _friq.evaluate(rb, env, episodes=episodes, seed=seed)
-    if is_env_object(env):
-        raise TypeError(
-            "an environment object cannot be shared by an executor's workers: pass its class, "
-            "a zero-argument function that makes it, or its Gymnasium id as `env`"
-        )
+    refuse_object(env)
     if episodes < 1:
         return _friq.evaluate(rb, env, episodes=episodes, seed=seed)  # its error
     source = rb.path or f"{rb.name}.frb"
     jobs = [(rb.to_frb(), source, env, seed, first, count) for first, count in parts(episodes, workers(executor))]
     runs = [run for part in run_all(evaluate_part, jobs, executor) for run in part]
     return summary(runs)
+
+
+def reduce(
+    rb: Any,
+    env: Any = None,
+    *,
+    strategy: str | None = None,
+    settings: Any = None,
+    out: Any = None,
+    executor: Any = None,
+) -> Any:
+    """Rule-base reduction (`friq reduce`): leave out what the rule-base does not need.
+
+    Parameters
+    ----------
+    rb : RuleBase
+        The rule-base to reduce, usually what `train` returned.
+    env : str, type, callable or environment object, optional
+        Where the candidates are judged, as for `train`. Default None: the file's own
+        environment. With `executor`, a creator (a Gymnasium id, a class or a zero-argument
+        callable), so that every worker builds its own.
+    strategy : str, optional
+        The strategy by name, as ``friq reduce --strategy`` takes it: ``"min-q"``,
+        ``"forward-selection"``, ``"half-group-removal"``, ... (``friq list strategies``).
+        Default None: the file's `reduction_strategy` setting.
+    settings : dict of str to float, int or str, optional
+        Settings to change first, e.g. ``{"reduction_episodes": 20}``. Default None.
+    out : str or os.PathLike, optional
+        Also write the reduced rule file there, with its trial log (``OUT.reduce.csv``).
+        Default None: nothing is kept.
+    executor : concurrent.futures.Executor, optional
+        Default None: in this process. Any executor (a process pool with the ``spawn``
+        context, `friq.ray.Executor`): every candidate's judging episodes are split into one
+        part per worker, and the result is the one in process gives. Forward selection
+        judges its candidate sets by policy table in this process and sends the rest.
+
+    Returns
+    -------
+    RuleBase
+        The reduced rule-base.
+
+    Raises
+    ------
+    FriqError
+        An unknown strategy or setting (a `FriqValueError`), or the environment failed.
+    Interrupted
+        Ctrl-C: stopped after the current trial; ``result`` holds what was accepted.
+    TypeError
+        An environment object with an executor.
+
+    Warns
+    -----
+    NotReducedWarning
+        Nothing the strategy built did as well as the input (the result is the input,
+        unchanged), or forward selection's result does not hold on its held-out starts.
+        Try another strategy, more `reduction_episodes`, or a lower `validation_success_rate`.
+
+    Examples
+    --------
+    With `learned` from `train`'s example:
+
+    >>> reduced = friq.reduce(learned, strategy="min-q")
+    >>> len(reduced)
+    13
+    """
+    if executor is None:
+        return _friq.reduce(rb, env, strategy=strategy, settings=settings, out=out)
+    refuse_object(env)
+    source = rb.path or f"{rb.name}.frb"
+    n = workers(executor)
+
+    def judge(text: str, seed: int, starts: int) -> list:
+        jobs = [(text, source, env, seed, first, count) for first, count in parts(starts, n)]
+        runs = [run for part in run_all(evaluate_part, jobs, executor) for run in part]
+        return [(steps, reward, success) for _, steps, reward, success in runs]
+
+    return _friq.reduce(rb, env, strategy=strategy, settings=settings, out=out, judge=judge)
+
+
+def refuse_object(env: Any) -> None:
+    """An environment object cannot go to an executor's workers."""
+    if is_env_object(env):
+        raise TypeError(
+            "an environment object cannot be shared by an executor's workers: pass its class, "
+            "a zero-argument function that makes it, or its Gymnasium id as `env`"
+        )
 
 
 def workers(executor: Any) -> int:

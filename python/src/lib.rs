@@ -8,6 +8,7 @@
 mod environment;
 mod errors;
 mod interrupt;
+mod judge;
 mod query;
 mod report;
 mod rulebase;

@@ -2,6 +2,7 @@
 //! environment `env=` names ([`crate::environment`]).
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use friq::model::{SettingName, SettingValue};
 use friq::unstable::number;
@@ -15,6 +16,7 @@ use crate::errors::{
     self, Interrupted, NotReducedWarning, NotSolvedWarning, friq_error, plain_error,
 };
 use crate::interrupt::{Guard, Stopper};
+use crate::judge::PyJudge;
 use crate::rulebase::{PyRuleBase, Training};
 use crate::session::Sessions;
 
@@ -41,6 +43,8 @@ pub(crate) struct Run {
     guard: Option<Guard>,
     stopper: Stopper,
     sessions: Option<Sessions>,
+    /// The Python exception behind a failure outside the sessions (a judge's).
+    cause: Option<PyErr>,
 }
 
 impl Run {
@@ -51,6 +55,7 @@ impl Run {
             stopper: Stopper::new(guard.flag().clone()),
             guard: Some(guard),
             sessions,
+            cause: None,
         })
     }
 
@@ -66,11 +71,18 @@ impl Run {
             .sessions(self.factory())
     }
 
-    /// friq's error as an exception with the Python exception behind it (an environment's)
-    /// as its `__cause__`.
-    fn error(&self, py: Python<'_>, d: friq::Diagnostics) -> PyErr {
+    /// The Python exception behind a failure outside the sessions, for the error's
+    /// `__cause__`.
+    fn cause(&mut self, cause: PyErr) {
+        self.cause = Some(cause);
+    }
+
+    /// friq's error as an exception with the Python exception behind it (an environment's or
+    /// a judge's) as its `__cause__`.
+    fn error(&mut self, py: Python<'_>, d: friq::Diagnostics) -> PyErr {
         let err = friq_error(d);
-        if let Some(cause) = self.sessions.as_ref().and_then(Sessions::take_failure) {
+        let session = self.sessions.as_ref().and_then(Sessions::take_failure);
+        if let Some(cause) = session.or_else(|| self.cause.take()) {
             err.set_cause(py, Some(cause));
         }
         err
@@ -274,54 +286,14 @@ impl Output {
     }
 }
 
-/// Rule-base reduction (`friq reduce`): fewer rules that still do the job.
-///
-/// Parameters
-/// ----------
-/// rb : RuleBase
-///     The rule-base to reduce, usually what `train` returned.
-/// env : str, type, callable or environment object, optional
-///     Where the candidates are judged, as for `train`. Default None: the file's own
-///     environment. An object is deep-copied for trials run in parallel; a class or a
-///     creator is called for each.
-/// strategy : str, optional
-///     The strategy by name, as ``friq reduce --strategy`` takes it: ``"min-q"``,
-///     ``"forward-selection"``, ``"half-group-removal"``, ... (``friq list strategies``).
-///     Default None: the file's `reduction_strategy` setting.
-/// settings : dict of str to float, int or str, optional
-///     Settings to change first, e.g. ``{"reduction_episodes": 20}``. Default None.
-/// out : str or os.PathLike, optional
-///     Also write the reduced rule file there, with its trial log (``OUT.reduce.csv``).
-///     Default None: nothing is kept.
-///
-/// Returns
-/// -------
-/// RuleBase
-///     The reduced rule-base.
-///
-/// Raises
-/// ------
-/// FriqError
-///     An unknown strategy or setting (a `FriqValueError`), or the environment failed.
-/// Interrupted
-///     Ctrl-C: stopped after the current trial; ``result`` holds what was accepted.
-///
-/// Warns
-/// -----
-/// NotReducedWarning
-///     Nothing the strategy built did as well as the input (the result is the input,
-///     unchanged), or forward selection's result does not hold on its held-out starts.
-///     Try another strategy, more `reduction_episodes`, or a lower `validation_success_rate`.
-///
-/// Examples
-/// --------
-/// With `learned` from `train`'s example:
-///
-/// >>> reduced = friq.reduce(learned, strategy="min-q")
-/// >>> len(reduced)
-/// 13
+/// The reduction behind `friq.reduce` (python/friq/_judging.py documents it): `rb` reduced
+/// in `env` by `strategy` after `settings`, written to `out` if given. `judge`, if given, runs
+/// every candidate's judging episodes instead of this process: `judge(text, seed, starts)`
+/// gives the episodes of the rule file `text` from the starts `0..starts` of `seed` as
+/// `(steps, reward, success)` in start order.
 #[pyfunction]
-#[pyo3(signature = (rb, env = None, *, strategy = None, settings = None, out = None))]
+#[pyo3(signature = (rb, env = None, *, strategy = None, settings = None, out = None, judge = None))]
+#[allow(clippy::too_many_arguments)] // Python's keyword arguments
 pub fn reduce(
     py: Python<'_>,
     rb: &PyRuleBase,
@@ -329,6 +301,7 @@ pub fn reduce(
     strategy: Option<&str>,
     settings: Option<&Bound<'_, PyDict>>,
     out: Option<PathBuf>,
+    judge: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyRuleBase>> {
     let env = environment::resolve(env)?;
     let mut input = env.apply(&rb.rb);
@@ -341,9 +314,16 @@ pub fn reduce(
     };
     let config = ReduceConfig::from_rulebase(&input).map_err(friq_error)?;
     let output = Output::new(out, "reduced.frb")?;
-    let run = Run::start(py, &env, &input)?;
-    let runner = run.runner();
+    let mut run = Run::start(py, &env, &input)?;
+    let judge = judge.map(|j| Arc::new(PyJudge::new(j)));
+    let mut runner = run.runner();
+    if let Some(j) = &judge {
+        runner = runner.judge(j.clone());
+    }
     let reduced = py.detach(|| runner.reduce_to_file(&input, strategy, &config, &output.path));
+    if let Some(cause) = judge.as_ref().and_then(|j| j.take_failure()) {
+        run.cause(cause);
+    }
     let shortfall = reduced.as_ref().ok().and_then(|r| r.shortfall());
     let result = run.finish(py, reduced.map(|r| output.result(r.rulebase)))?;
     if let Some(why) = shortfall {

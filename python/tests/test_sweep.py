@@ -1,6 +1,6 @@
-"""`friq.sweep` in process, on a process pool and on Ray (`friq.ray.Executor`): the same seeds
-give the same figures wherever the runs ran; each run is the train, reduce and evaluate it
-stands for."""
+"""`friq.sweep`, `friq.evaluate` and `friq.reduce` in process, on a process pool and on Ray
+(`friq.ray.Executor`): the same seeds give the same figures and rules wherever the work ran;
+each run of a sweep is the train, reduce and evaluate it stands for."""
 
 import concurrent.futures
 import multiprocessing
@@ -125,6 +125,52 @@ def test_evaluate_split_over_workers_gives_the_figures_of_one_process(learned, l
         on_threads = friq.evaluate(learned, env=Corridor, episodes=25, seed=4, executor=threads)
     assert pooled == alone and on_ray == alone and on_threads == alone
     assert 0 < alone["successes"] <= 25
+
+
+class Counting(concurrent.futures.ThreadPoolExecutor):
+    """Threads that count what was submitted to them."""
+
+    def __init__(self, workers):
+        super().__init__(workers)
+        self.submitted = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.submitted += 1
+        return super().submit(fn, *args, **kwargs)
+
+
+@pytest.mark.parametrize("strategy", ["min-q", "half-group-removal", "forward-selection"])
+def test_reduce_judged_on_workers_gives_the_rules_of_one_process(learned, local_ray, strategy):
+    settings = {"reduction_episodes": 8}
+    alone = friq.reduce(learned, env=Corridor, strategy=strategy, settings=settings)
+    assert len(alone) < len(learned)
+    with Counting(2) as threads:
+        on_threads = friq.reduce(learned, env=Corridor, strategy=strategy, settings=settings, executor=threads)
+    # Every candidate's 8 starts went to the workers, in two parts.
+    assert threads.submitted >= 2 and threads.submitted % 2 == 0
+    with pool() as workers:
+        pooled = friq.reduce(learned, env=Corridor, strategy=strategy, settings=settings, executor=workers)
+    on_ray = friq.reduce(
+        learned, env=Corridor, strategy=strategy, settings=settings, executor=friq.ray.Executor(actors=2)
+    )
+    assert on_threads.to_frb() == pooled.to_frb() == on_ray.to_frb() == alone.to_frb()
+
+
+def test_a_judge_that_fails_names_the_worker_s_exception(learned):
+    class Broken(Corridor):
+        def step(self, action):
+            raise RuntimeError("the plant is down")
+
+    with concurrent.futures.ThreadPoolExecutor(2) as threads:
+        with pytest.raises(friq.FriqError, match="judging a candidate on the executor failed") as e:
+            friq.reduce(learned, env=Broken, strategy="min-q", executor=threads)
+    assert "the plant is down" in str(e.value.__cause__)
+
+
+def test_reduce_refuses_an_environment_object_with_an_executor(learned):
+    with pytest.raises(TypeError, match="cannot be shared by an executor's workers"):
+        with concurrent.futures.ThreadPoolExecutor(1) as threads:
+            friq.reduce(learned, env=Corridor(), strategy="min-q", executor=threads)
 
 
 def test_the_parts_of_an_evaluation():

@@ -195,11 +195,13 @@ impl<W: Writes> Updater<W> {
                         }
                     }
                     Some(counts) => {
+                        // Without branches, so that it vectorises: the select keeps the old
+                        // q bit for bit where the rule does not move.
                         for ((qi, &w), c) in weighted.zip(counts) {
-                            if w > MIN_WEIGHT {
-                                *qi = write(*qi, w);
-                                *c += 1;
-                            }
+                            let moves = w > MIN_WEIGHT;
+                            let moved = write(*qi, w);
+                            *qi = if moves { moved } else { *qi };
+                            *c += u64::from(moves);
                         }
                     }
                 }

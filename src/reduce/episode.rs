@@ -322,7 +322,7 @@ enum Route<'r> {
 
 /// The rule-base the judging episodes run: `rb` with `max_steps` set to `reduction_horizon`
 /// when it is given (docs/friq-spec.md 9).
-fn judged(rb: &RuleBase) -> Cow<'_, RuleBase> {
+pub(crate) fn judged(rb: &RuleBase) -> Cow<'_, RuleBase> {
     match rb.settings.get(SettingName::ReductionHorizon) {
         Some(h) => {
             let mut rb = rb.clone();

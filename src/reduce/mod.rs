@@ -38,6 +38,7 @@ mod half_group;
 mod hierarchical;
 pub(crate) mod kmeans;
 mod log;
+mod remote;
 mod report;
 mod rules;
 mod strategy;
@@ -52,6 +53,9 @@ use rayon::prelude::*;
 
 pub use antecedents::{Starts, minimise_report, unused_dimensions};
 pub use episode::EpisodeOracle;
+pub use remote::RemoteJudge;
+pub(crate) use episode::judged;
+pub(crate) use remote::RemoteOracle;
 pub use report::{Change, Event, Judged, Report, Survivor, Trial, Validation, Verdict};
 pub use rules::{RuleId, RuleList};
 pub use strategy::{AcceptTest, Strategy};

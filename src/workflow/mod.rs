@@ -48,6 +48,7 @@ pub use validation::{validation_table, verdict};
 
 pub use crate::language::parse_assignment;
 pub use crate::learn::{EpisodeOutcome, EpisodeReport, TrainSummary};
+pub use crate::reduce::RemoteJudge;
 
 /// What a reduction did: every trial with its verdict, and which rules survived and why
 /// ([`Reduced::report`]).

@@ -6,7 +6,6 @@ use std::time::Duration;
 
 use super::observer::{Observer, Trials};
 use super::{Runner, output, provenance};
-use crate::env::SessionFactory;
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::language;
 use crate::learn::{Backend, Problem};
@@ -110,38 +109,45 @@ pub fn reduce_to_file(
         .reduce_to_file(rb, strategy, config, out)
 }
 
-/// [`reduce_to_file`] for a [`Runner`] (which may name sessions of its own; candidates
-/// judged in parallel open one session each).
+/// [`reduce_to_file`] for a [`Runner`] (which may name sessions of its own, candidates judged
+/// in parallel opening one session each, or a judge elsewhere).
 pub(super) fn reduce_in(
     rb: &RuleBase,
     strategy: Strategy,
     config: &ReduceConfig,
-    sessions: Option<SessionFactory>,
     out: &Path,
-    observer: &dyn Observer,
+    runner: &Runner<'_>,
 ) -> Result<Reduced, Diagnostics> {
     output::prepare_pair(out, &logs::reduction_log_path(out))?;
-    let report = run(rb, strategy, config, sessions, observer)?;
+    let report = run(rb, strategy, config, runner)?;
     write(rb, report, config, out)
 }
 
-/// The reduction itself, its progress shown by `observer`, then minimal antecedents when the
-/// file asks for them.
+/// The reduction itself, its progress shown by the runner's observer, then minimal
+/// antecedents when the file asks for them.
 fn run(
     rb: &RuleBase,
     strategy: Strategy,
     config: &ReduceConfig,
-    sessions: Option<SessionFactory>,
-    observer: &dyn Observer,
+    runner: &Runner<'_>,
 ) -> Result<Report, Diagnostics> {
-    let problem = Problem::builder(rb).sessions(sessions);
-    let oracle = EpisodeOracle::build(&problem, Backend::Cached)?;
+    let observer = runner.watcher();
+    let problem = Problem::builder(rb).sessions(runner.session_factory());
+    let oracle: Box<dyn reduce::Oracle> = match runner.remote_judge() {
+        None => Box::new(EpisodeOracle::build(&problem, Backend::Cached)?),
+        Some(judge) => {
+            let template = reduce::judged(rb).into_owned();
+            let judging = problem.with_rulebase(&template).build()?;
+            let episodes = judged_starts(rb)[0].episodes;
+            Box::new(reduce::RemoteOracle::new(judge, judging, template, episodes))
+        }
+    };
     observer.reduction_started();
     let report = reduce::run(
         &rb.rules,
         strategy,
         config,
-        &oracle,
+        &*oracle,
         Some(&Trials(observer)),
     );
     observer.finished();
@@ -166,7 +172,7 @@ pub fn reduce_unwritten(
     observer: &dyn Observer,
 ) -> Result<(Reduced, crate::output::Outputs), Diagnostics> {
     output::prepare_pair(out, &logs::reduction_log_path(out))?;
-    let report = run(rb, strategy, config, None, observer)?;
+    let report = run(rb, strategy, config, &Runner::new().observer(observer))?;
     let (reduced, text, log) = written_form(rb, report, config, out);
     check_reads_back(out, &text, reduced.report.strategy)?;
     let mut set = crate::output::Outputs::new();

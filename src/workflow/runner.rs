@@ -1,6 +1,7 @@
 //! How a step of the pipeline runs: who watches it and where its episodes take place.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use super::observer::{Observer, Silent};
 use super::reduce::{Reduced, reduce_in};
@@ -9,7 +10,7 @@ use crate::env::SessionFactory;
 use crate::error::Diagnostics;
 use crate::evaluation::{EvaluateOptions, Evaluation, evaluate_in};
 use crate::model::{RuleBase, SettingName, SettingValue};
-use crate::reduce::{ReduceConfig, Strategy};
+use crate::reduce::{ReduceConfig, RemoteJudge, Strategy};
 
 /// Runs the steps of the pipeline with an [`Observer`] and, instead of the rule file's
 /// `environment` line, maybe sessions of an environment friq does not know by name (a Python
@@ -31,6 +32,7 @@ use crate::reduce::{ReduceConfig, Strategy};
 pub struct Runner<'a> {
     observer: &'a dyn Observer,
     sessions: Option<SessionFactory>,
+    judge: Option<Arc<dyn RemoteJudge>>,
 }
 
 impl Default for Runner<'static> {
@@ -45,16 +47,33 @@ impl Runner<'static> {
         Runner {
             observer: &Silent,
             sessions: None,
+            judge: None,
         }
     }
 }
 
 impl<'a> Runner<'a> {
+    /// Who watches the run.
+    pub(super) fn watcher(&self) -> &'a dyn Observer {
+        self.observer
+    }
+
+    /// The sessions to run in, if not the file's environment.
+    pub(super) fn session_factory(&self) -> Option<SessionFactory> {
+        self.sessions.clone()
+    }
+
+    /// Who judges a reduction's candidates, if not this process.
+    pub(super) fn remote_judge(&self) -> Option<Arc<dyn RemoteJudge>> {
+        self.judge.clone()
+    }
+
     /// Report progress to `observer` and stop when it asks to (evaluation has no progress).
     pub fn observer<'b>(self, observer: &'b dyn Observer) -> Runner<'b> {
         Runner {
             observer,
             sessions: self.sessions,
+            judge: self.judge,
         }
     }
 
@@ -105,6 +124,15 @@ impl<'a> Runner<'a> {
         self
     }
 
+    /// Judge a reduction's candidates by `judge` (e.g. on an executor's workers) instead of
+    /// in this process. It runs the episodes the reduction would run here, so the result is
+    /// the same; forward selection still judges its candidate sets by policy table here and
+    /// sends the rest (see [`RemoteJudge`]).
+    pub fn judge(mut self, judge: Arc<dyn RemoteJudge>) -> Runner<'a> {
+        self.judge = Some(judge);
+        self
+    }
+
     /// Learn from `seed` with the settings `overrides` applied in order, then write the
     /// learned rule-base to `out` and its episode log beside it ([`super::train_to_file`]).
     ///
@@ -152,14 +180,7 @@ impl<'a> Runner<'a> {
         config: &ReduceConfig,
         out: &Path,
     ) -> Result<Reduced, Diagnostics> {
-        reduce_in(
-            rb,
-            strategy,
-            config,
-            self.sessions.clone(),
-            out,
-            self.observer,
-        )
+        reduce_in(rb, strategy, config, out, self)
     }
 
     /// Run greedy episodes of `rb` from seeded starts ([`super::evaluate`]).
