@@ -30,7 +30,12 @@ impl PyJudge {
         self.failure.lock().ok().and_then(|mut f| f.take())
     }
 
-    fn call(&self, py: Python<'_>, rb: &friq::RuleBase, starts: usize) -> PyResult<Vec<EpisodeOutcome>> {
+    fn call(
+        &self,
+        py: Python<'_>,
+        rb: &friq::RuleBase,
+        starts: usize,
+    ) -> PyResult<Vec<EpisodeOutcome>> {
         // A checked setting: a whole number, exact as a cast; 0 when not set, as training's.
         let seed = rb.settings.number(SettingName::Seed).unwrap_or(0.0) as u64;
         let runs: Vec<(usize, f64, bool)> = self

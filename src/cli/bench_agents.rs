@@ -5,7 +5,8 @@
 //! Every run learns for the seed's whole `max_episodes` (the stop window is set beyond it), so
 //! each does the same number of episodes; they differ in the episodes themselves (every agent
 //! has its own starts) and so in their steps. The target: 2 agents on 2 cores at least 1.7×
-//! one agent's steps/s. Cart-pole's episodes are short and their lengths vary a lot, so its
+//! one agent's steps/s. The counts take turns, run by run, so that a slow spell of a shared
+//! machine does not fall on one of them. Cart-pole's episodes are short and their lengths vary a lot, so its
 //! rounds wait longer for their slowest agent than acrobot's.
 
 use friq::Diagnostics;
@@ -48,12 +49,10 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
     )?;
     for (name, text) in SEEDS {
         let seed = friq::parse_str(name, text)?;
-        let mut one = None;
-        for agents in AGENTS {
-            let (rb, summary, took) =
-                super::bench::best_of(&with_agents(&seed, agents), Backend::Cached, repeat)?;
+        let runs = interleaved(&seed, repeat)?;
+        let base = runs[0].1.steps as f64 / runs[0].2.as_secs_f64();
+        for (agents, (rb, summary, took)) in AGENTS.iter().zip(&runs) {
             let rate = summary.steps as f64 / took.as_secs_f64();
-            let base = *one.get_or_insert(rate);
             outln!(
                 "{:<16} {:>6} {:>8} {:>8} {:>6} {:>10.4} {:>10.0} {:>8.2}x",
                 name,
@@ -69,6 +68,28 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
     }
     Ok(())
 }
+
+/// The fastest of `repeat` runs of `seed` with each of [`AGENTS`], taken in turn (1, 2, 4,
+/// 1, 2, 4, ...), so that a slow spell of a shared machine slows every count alike.
+fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
+    let seeds: Vec<RuleBase> = AGENTS.iter().map(|&a| with_agents(seed, a)).collect();
+    let mut best: Vec<Option<Run>> = vec![None; AGENTS.len()];
+    for _ in 0..repeat.max(1) {
+        for (slot, rb) in best.iter_mut().zip(&seeds) {
+            let run = super::bench::best_of(rb, Backend::Cached, 1)?;
+            if slot.as_ref().is_none_or(|b| run.2 < b.2) {
+                *slot = Some(run);
+            }
+        }
+    }
+    Ok(best
+        .into_iter()
+        .map(|b| b.expect("at least one run"))
+        .collect())
+}
+
+/// A learned rule-base, what its training did and how long it took.
+type Run = (RuleBase, friq::workflow::TrainSummary, std::time::Duration);
 
 /// `seed` with `agents` agents and no stop before `max_episodes`.
 fn with_agents(seed: &RuleBase, agents: usize) -> RuleBase {

@@ -53,8 +53,8 @@ use rayon::prelude::*;
 
 pub use antecedents::{Starts, minimise_report, unused_dimensions};
 pub use episode::EpisodeOracle;
-pub use remote::RemoteJudge;
 pub(crate) use episode::judged;
+pub use remote::RemoteJudge;
 pub(crate) use remote::RemoteOracle;
 pub use report::{Change, Event, Judged, Report, Survivor, Trial, Validation, Verdict};
 pub use rules::{RuleId, RuleList};

@@ -139,7 +139,9 @@ fn run(
             let template = reduce::judged(rb).into_owned();
             let judging = problem.with_rulebase(&template).build()?;
             let episodes = judged_starts(rb)[0].episodes;
-            Box::new(reduce::RemoteOracle::new(judge, judging, template, episodes))
+            Box::new(reduce::RemoteOracle::new(
+                judge, judging, template, episodes,
+            ))
         }
     };
     observer.reduction_started();

@@ -300,19 +300,20 @@ fn the_cartpole_robust_seed_meets_the_goal() {
     assert!(long >= 0.95, "success rate at 10,000 steps {long}");
 }
 
-/// Validation inside selection (issue 21): selection on 4 starts of 30 steps is easy, but the
-/// 30 held-out starts at 30 and 300 steps need 100%, which no rule-base built from 3 episodes
-/// reaches; the result says so with both figures side by side, and the exit code is 1.
-#[test]
-fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
+/// `friq extract` of cartpole-robust after 3 episodes, selected on 4 starts of 30 steps (at
+/// most `episodes_max`) that are easy to pass, validated on 30 held-out starts at 30 and 300
+/// steps that need 100%, which no rule-base built from 3 episodes reaches. Its output, its
+/// error output, its exit code and the folder it wrote.
+fn hard_to_hold(episodes_max: usize) -> (String, String, Option<i32>, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("nohold");
     let out = out.to_str().unwrap();
+    let max = format!("reduction_episodes_max={episodes_max}");
     let sets = [
         "reduction_episodes=4",
         "reduction_horizon=30",
         "reduction_success_rate=0.25",
-        "reduction_episodes_max=4",
+        &max,
         "validation_episodes=30",
         "validation_success_rate=1",
         "validation_lower_bound=off",
@@ -329,7 +330,15 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
     args.extend(["-o", out, "--quiet"]);
     let o = crate::cli::friq(&args);
     let (text, err) = (crate::cli::stdout(&o), crate::cli::stderr(&o));
-    assert_eq!(o.status.code(), Some(1), "{text}\n{err}");
+    (text, err, o.status.code(), dir)
+}
+
+/// Validation inside selection (issue 21): the result says that it does not hold with both
+/// figures side by side, and the exit code is 1.
+#[test]
+fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
+    let (text, err, code, dir) = hard_to_hold(4);
+    assert_eq!(code, Some(1), "{text}\n{err}");
     assert!(
         err.contains("not validated: reduced.frb holds the best rule-base"),
         "{err}"
@@ -337,6 +346,32 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
     for row in ["selection       4  11", "held out       30", "  300  "] {
         assert!(text.contains(row), "no `{row}` in\n{text}");
     }
-    let reduced = std::fs::read_to_string(format!("{out}/reduced.frb")).unwrap();
+    let reduced = std::fs::read_to_string(dir.path().join("nohold/reduced.frb")).unwrap();
     assert!(reduced.contains("; it does not hold"), "{reduced}");
+}
+
+/// When a rule-base solved on the selection's starts does not hold and no addition scores
+/// better, the starts widen (`reduction_episodes_max`): the trial log goes on from 4 starts to
+/// more, up to 16, and the selection's figures are on all of them.
+#[test]
+fn a_result_that_does_not_hold_widens_the_selection_s_starts() {
+    let (text, err, code, dir) = hard_to_hold(16);
+    assert_eq!(code, Some(1), "{text}\n{err}");
+    assert!(text.contains("selection      16  11"), "{text}");
+    let log = std::fs::read_to_string(dir.path().join("nohold/reduced.reduce.csv")).unwrap();
+    let starts: Vec<usize> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    let wide = starts
+        .iter()
+        .position(|&n| n != 4)
+        .expect("the starts widened");
+    assert!(wide > 0, "{starts:?}");
+    assert!(
+        starts[wide..].windows(2).all(|w| w[0] <= w[1]),
+        "{starts:?}"
+    );
+    assert_eq!(starts.last(), Some(&16), "{starts:?}");
 }
