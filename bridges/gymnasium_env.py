@@ -11,6 +11,7 @@ stdin/stdout, one JSON object per line and one reply per request:
                                    [,"reward_threshold":R]}
     {"op":"reset","seed":S}    -> {"obs":[...][,"state":[...]]}       (S an integer or null)
     {"op":"step","action":A}   -> {"obs":[...],"reward":R,"terminated":T,"truncated":U[,"state":[...]]}
+    {"op":"restore","state":[...],"steps":K} -> {}   (the tasks of RESTORE only)
     {"op":"close"}             -> no reply; the process exits
 
 The task is `gymnasium.make(ID)` with its registered wrappers, so `truncated` includes the
@@ -19,7 +20,10 @@ observation must be a Box (flattened to N numbers). A Discrete(n) action has the
 0..n-1 (a rule-base's action term is the index; a Discrete with `start` s maps index i to
 s + i); a 1-D Box action has {"low": L, "high": H}. The spec carries the task's registered
 `reward_threshold` (the mean reward that counts as solved) when it has one. Replies carry `state` when the unwrapped
-environment has one (the classic-control tasks do). A request the bridge cannot serve gets
+environment has one (the classic-control tasks do). For the tasks of RESTORE, whose step is a
+function of `unwrapped.state` alone, the spec says "restore": true and `restore` puts the task
+back at a `state` it sent, K steps into the episode (the TimeLimit's count), so that friq's
+forward selection can resume episodes there instead of running them again. A request the bridge cannot serve gets
 {"error": "..."} and the bridge goes on. Standard library plus gymnasium (and its numpy).
 """
 
@@ -42,6 +46,10 @@ NAMES = {
         "theta2_dot",
     ],
 }
+
+# Tasks whose next step depends on nothing but `unwrapped.state` (and the TimeLimit's count),
+# so that setting both puts the task exactly where it was.
+RESTORE = {"Pendulum-v1"}
 
 
 class Refused(Exception):
@@ -88,7 +96,33 @@ class Bridge:
         threshold = getattr(self.env.spec, "reward_threshold", None)
         if threshold is not None and math.isfinite(threshold):
             spec["reward_threshold"] = float(threshold)
+        if self.env_id in RESTORE:
+            spec["restore"] = True
         return spec
+
+    def restore(self, request):
+        if self.env_id not in RESTORE:
+            raise Refused(f"`{self.env_id}` cannot be restored (its spec does not say `restore`)")
+        state, steps = request.get("state"), request.get("steps")
+        if not isinstance(state, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in state
+        ):
+            raise Refused("`restore` needs `state`, a list of numbers the task sent")
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+            raise Refused("`restore` needs `steps`, a non-negative integer")
+        import numpy as np
+
+        if not self.started:
+            self.env.reset()
+            self.started = True
+        unwrapped = self.env.unwrapped
+        unwrapped.state = np.array(state, dtype=np.float64)
+        env = self.env
+        while env is not unwrapped:
+            if hasattr(env, "_elapsed_steps"):
+                env._elapsed_steps = steps
+            env = env.env
+        return {}
 
     def with_state(self, reply):
         state = getattr(self.env.unwrapped, "state", None)
@@ -146,7 +180,7 @@ def reply(obj):
 
 
 def serve(bridge):
-    ops = {"spec": bridge.spec, "reset": bridge.reset, "step": bridge.step}
+    ops = {"spec": bridge.spec, "reset": bridge.reset, "step": bridge.step, "restore": bridge.restore}
     for line in sys.stdin:
         if not line.strip():
             continue
@@ -158,7 +192,7 @@ def serve(bridge):
             if op == "close":
                 break
             if op not in ops:
-                raise Refused(f"unknown `op` {json.dumps(op)}; the ops are spec, reset, step, close")
+                raise Refused(f"unknown `op` {json.dumps(op)}; the ops are spec, reset, step, restore, close")
             reply(ops[op](request))
         except json.JSONDecodeError as e:
             reply({"error": f"not JSON: {e}"})

@@ -97,6 +97,9 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
     if let Some(v) = &reduced.report.validation {
         super::print(&workflow::validation_table(v))?;
     }
+    if let Some(line) = reduced.report.simulated() {
+        super::print(&format!("forward selection {line}\n"))?;
+    }
     if reduced.report.kept_input() {
         eprintln!(
             "note: no rule-base forward selection built did as well as the learned one: reduced.frb is the learned rule-base, unchanged"

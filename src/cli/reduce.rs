@@ -208,6 +208,9 @@ fn summary(report: &Report, elapsed: Duration, written: &[PathBuf], names: &[&st
     if let Some(v) = &report.validation {
         s.push_str(&workflow::validation_table(v));
     }
+    if let Some(line) = report.simulated() {
+        s.push_str(&format!("forward selection {line}\n"));
+    }
     for e in &report.events {
         s.push_str(&format!("note: {}\n", event_text(e, names)));
     }

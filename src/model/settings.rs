@@ -150,6 +150,11 @@ settings! {
     ReductionHorizon => "reduction_horizon", Range::Count, "steps per reduction episode at most (default `max_steps`; docs/friq-spec.md 9)";
     ReductionSuccessRate => "reduction_success_rate", Range::ClosedUnit, "the success rate a reduction candidate must reach over its N episodes (default: the input's; docs/friq-spec.md 9)";
     ReductionEpisodesMax => "reduction_episodes_max", Range::Count, "forward selection doubles its starts, up to this many, when a rule-base solved on them does not hold on the held-out starts and no addition scores better on them (default `reduction_episodes`: never; docs/friq-spec.md 9)";
+    ReductionScreenEpisodes => "reduction_screen_episodes", Range::Count, "starts forward selection judges every candidate of a round on before the best of them go on to more (default 5; fewer makes a slow environment's rounds cheaper; docs/friq-spec.md 9)";
+    ReductionPaths => "reduction_paths", Range::Count, "how many of forward selection's best first additions start a path of their own (default 4; docs/friq-spec.md 9)";
+    ReductionConfirm => "reduction_confirm", Range::Count, "how many of a round's best candidates forward selection judges on all its starts (default 32; at least 4 times as many go on from the first starts; docs/friq-spec.md 9)";
+    ReductionSwaps => "reduction_swaps", Range::Count, "the most swaps per rule forward selection makes to improve each path's first addition (default 4; docs/friq-spec.md 9)";
+    ReductionPairsMax => "reduction_pairs_max", Range::Count, "the most pairs of rules forward selection's first round tries; with more it tries single rules (default 20000; docs/friq-spec.md 9)";
     ValidationEpisodes => "validation_episodes", Range::Count, "held-out starts forward selection validates its result on, from a seed stream of their own (default `reduction_episodes`; docs/friq-spec.md 9)";
     ValidationHorizon => "validation_horizon", Range::Count, "steps per validation episode at most (default 10 × `reduction_horizon`; docs/friq-spec.md 9)";
     ValidationSuccessRate => "validation_success_rate", Range::ClosedUnit, "the success rate forward selection's result must reach on the held-out starts to be final (default `reduction_success_rate`; docs/friq-spec.md 9)";
@@ -248,6 +253,11 @@ impl SettingName {
                     | SettingName::ReductionHorizon
                     | SettingName::ReductionSuccessRate
                     | SettingName::ReductionEpisodesMax
+                    | SettingName::ReductionScreenEpisodes
+                    | SettingName::ReductionPaths
+                    | SettingName::ReductionPairsMax
+                    | SettingName::ReductionConfirm
+                    | SettingName::ReductionSwaps
                     | SettingName::ValidationEpisodes
                     | SettingName::ValidationHorizon
                     | SettingName::ValidationSuccessRate

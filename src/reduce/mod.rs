@@ -511,6 +511,7 @@ pub fn run(
         trials: frame.trials,
         events: frame.events,
         validation: None,
+        steps: None,
     })
 }
 

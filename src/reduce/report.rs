@@ -217,6 +217,9 @@ pub struct Report {
     pub events: Vec<Event>,
     /// Forward selection: how the result did on held-out starts, when its judge has them.
     pub validation: Option<Validation>,
+    /// Forward selection: the environment steps its judge simulated (every candidate's,
+    /// record's and validation's episodes), when it runs an environment.
+    pub steps: Option<u64>,
 }
 
 /// Why a rule of the result is there.
@@ -241,6 +244,18 @@ impl Report {
     /// Whether the result is the input unchanged because nothing built did as well.
     pub fn kept_input(&self) -> bool {
         self.events.contains(&Event::KeptInput)
+    }
+
+    /// What the search cost in environment steps, when it counted them ([`Report::steps`]):
+    /// "simulated 1843200 environment steps, 614400 per rule of the result (3 rules)".
+    pub fn simulated(&self) -> Option<String> {
+        let steps = self.steps?;
+        let n = self.result.len();
+        let per = steps / n.max(1) as u64;
+        let rules = if n == 1 { "rule" } else { "rules" };
+        Some(format!(
+            "simulated {steps} environment steps, {per} per rule of the result ({n} {rules})"
+        ))
     }
 
     /// Whether the observer stopped the run before the strategy finished.

@@ -9,7 +9,11 @@
 //! | `{"op":"step","action":A}` | `{"obs":[...],"reward":R,"terminated":T,"truncated":U}` |
 //! | `{"op":"close"}` | nothing; the process exits |
 //!
-//! Any reply may carry `"state":[...]` (shown in traces) and `"info":{}` (ignored);
+//! Any reply may carry `"state":[...]` (shown in traces) and `"info":{}` (ignored). A spec with
+//! `"restore":true` promises that `state` is everything the environment needs to go on:
+//! friq may then send `{"op":"restore","state":[...],"steps":K}` (a `state` it sent, `K` the
+//! steps since that episode's reset), and the environment replies `{}` once it stands there
+//! (forward selection resumes episodes from recorded states, [`Session::restore`]);
 //! `{"error":"..."}` is the environment refusing a request. Every way a process can fail (not
 //! starting, dying, hanging past the timeout, writing something else) is a [`ProcessError`]
 //! naming the request and the reply; after one, the session answers every call with the same
@@ -54,6 +58,10 @@ pub struct Process {
     spec: ProcessSpec,
     /// The last reply's `state`, when it had one.
     state: Option<Vec<f64>>,
+    /// Whether the spec said `"restore":true`.
+    restore: bool,
+    /// Steps since the last reset (a snapshot's first number).
+    steps: usize,
     /// The request being sent, reused.
     request: String,
     /// The first failure; every later call returns it.
@@ -93,12 +101,15 @@ impl Process {
                 reward_threshold: None,
             },
             state: None,
+            restore: false,
+            steps: 0,
             request: String::new(),
             failed: None,
         };
         process.request.push_str(r#"{"op":"spec"}"#);
         let (line, reply) = process.exchange()?;
         process.spec = ProcessSpec::from_reply(&reply).map_err(|p| process.fail_reply(line, p))?;
+        process.restore = reply.get("restore") == Some(&Value::Bool(true));
         Ok(process)
     }
 
@@ -257,6 +268,7 @@ impl Session for Process {
         let read = self
             .read_obs(&reply, obs)
             .and_then(|()| self.read_state(&reply));
+        self.steps = 0;
         read.map_err(|p| self.fail_reply(line, p))
     }
 
@@ -269,6 +281,7 @@ impl Session for Process {
         self.request
             .push_str(&format!(r#"{{"op":"step","action":{action}}}"#));
         let (line, reply) = self.exchange()?;
+        self.steps += 1;
         match self.read_step(&reply, obs) {
             Ok(outcome) => Ok(outcome),
             Err(p) => Err(self.fail_reply(line, p)),
@@ -277,6 +290,39 @@ impl Session for Process {
 
     fn state(&self) -> Option<&[f64]> {
         self.state.as_deref()
+    }
+
+    /// With `"restore":true` and a `state` in the last reply: the steps since the reset, then
+    /// that state.
+    fn snapshot(&self, out: &mut Vec<f64>) -> bool {
+        out.clear();
+        let Some(state) = self.state.as_deref().filter(|_| self.restore) else {
+            return self.restore;
+        };
+        out.push(self.steps as f64);
+        out.extend_from_slice(state);
+        true
+    }
+
+    /// Sends `restore` with the snapshot's state and steps; `false` when the environment
+    /// cannot take it (then the session has failed, and says so on its next request).
+    fn restore(&mut self, snapshot: &[f64]) -> bool {
+        let Some((&steps, state)) = snapshot.split_first().filter(|_| self.restore) else {
+            return false;
+        };
+        let numbers: Vec<String> = state.iter().map(|v| format!("{v:?}")).collect();
+        self.request.clear();
+        self.request.push_str(&format!(
+            r#"{{"op":"restore","state":[{}],"steps":{}}}"#,
+            numbers.join(","),
+            steps as usize
+        ));
+        if self.exchange().is_err() {
+            return false;
+        }
+        self.state = Some(state.to_vec());
+        self.steps = steps as usize;
+        true
     }
 }
 

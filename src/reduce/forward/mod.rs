@@ -45,7 +45,7 @@ use judge::{Judge, OracleJudge};
 use search::{Plan, Selection};
 use table::TableJudge;
 
-/// Starts every candidate is judged on first.
+/// Starts every candidate is judged on first (`reduction_screen_episodes`).
 pub const QUICK: usize = 5;
 
 /// The share of a round's candidates (1 in this many) judged on [`SCREEN`] starts after
@@ -55,8 +55,11 @@ pub const QUICK_SHARE: usize = 8;
 /// Starts the best candidates of the first ones are judged on.
 pub const SCREEN: usize = 20;
 
-/// Candidates of a round judged again on all starts.
+/// Candidates of a round judged again on all starts (`reduction_confirm`).
 pub const CONFIRM: usize = 32;
+
+/// The most swaps per rule that improve a path's first addition (`reduction_swaps`).
+pub const SWAPS: usize = 4;
 
 /// With more action values than this, additions are made at this many of them (evenly
 /// spaced), and the chosen one is refined at the actions in between.
@@ -66,12 +69,12 @@ pub const COARSE: usize = 5;
 /// smallest first addition before any grows further (then twice as many, and so on).
 pub const DEEPER: usize = 2;
 
-/// How many of the best first additions start a path of their own.
+/// How many of the best first additions start a path of their own (`reduction_paths`).
 pub const PATHS: usize = 4;
 
 /// The most pairs the first round tries; with more (S·(S−1) for S state positions: acrobot's
 /// 225 positions give 50,400) it tries single rules only, and the second round completes the
-/// first pair.
+/// first pair (`reduction_pairs_max`).
 pub const MAX_PAIRS: usize = 20_000;
 
 /// Reduce `rules` by forward selection: with a [`TableJudge`] when the oracle runs an
@@ -97,14 +100,24 @@ pub(crate) fn run(
         Some(t) => t,
         None => &fallback,
     };
+    let setting = |name: SettingName, default: usize| {
+        oracle
+            .judging()
+            .and_then(|(_, rb)| rb.settings.number(name))
+            .map_or(default, |v| v as usize)
+    };
     let plan = Plan {
+        quick: setting(SettingName::ReductionScreenEpisodes, QUICK),
+        max_pairs: setting(SettingName::ReductionPairsMax, MAX_PAIRS),
+        confirm: setting(SettingName::ReductionConfirm, CONFIRM),
+        swaps: setting(SettingName::ReductionSwaps, SWAPS),
         target: config.criteria().success_rate,
         mean_above: config.criteria().mean_above,
         validation_target,
         lower_bound: oracle
             .judging()
             .is_some_and(|(_, rb)| rb.settings.validation_lower_bound()),
-        paths: PATHS,
+        paths: setting(SettingName::ReductionPaths, PATHS),
         stop_met: oracle
             .judging()
             .is_some_and(|(_, rb)| rb.settings.get(SettingName::ReductionEpisodesMax).is_some()),

@@ -5,7 +5,7 @@
 use super::candidates::{Candidate, pairs};
 use super::judge::{Base, Checked, Judge, Score};
 use super::race::{Pace, Race};
-use super::{COARSE, CONFIRM, DEEPER, MAX_PAIRS, QUICK, QUICK_SHARE, SCREEN};
+use super::{COARSE, DEEPER, QUICK_SHARE, SCREEN};
 use crate::error::Error;
 use crate::model::Rule;
 use crate::reduce::Starts;
@@ -22,6 +22,14 @@ type Ranked = Vec<(Vec<usize>, Score)>;
 /// What the search aims at and how widely it looks.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Plan {
+    /// `reduction_screen_episodes`: the starts every candidate is judged on first.
+    pub(super) quick: usize,
+    /// `reduction_pairs_max`: the most pairs the first round tries.
+    pub(super) max_pairs: usize,
+    /// `reduction_confirm`: a round's best candidates judged on all starts.
+    pub(super) confirm: usize,
+    /// `reduction_swaps`: the most swaps per rule of a path's first addition.
+    pub(super) swaps: usize,
     /// `reduction_success_rate`: the selection's target (default: the input's rate).
     pub(super) target: Option<f64>,
     /// `validation_success_rate`: the held-out starts' target (default: the selection's).
@@ -68,6 +76,14 @@ pub(super) struct Selection<'a> {
     /// Whether a path that meets an earlier path's rule-base stops (with
     /// `reduction_episodes_max`).
     stop_met: bool,
+    /// The starts every candidate is judged on first ([`Plan::quick`]).
+    quick: usize,
+    /// The most pairs the first round tries ([`Plan::max_pairs`]).
+    max_pairs: usize,
+    /// A round's best candidates judged on all starts ([`Plan::confirm`]).
+    confirm: usize,
+    /// The most swaps per rule of a path's first addition ([`Plan::swaps`]).
+    swaps: usize,
 }
 
 /// A result of one path: solved on the selection's starts, validated, pruned.
@@ -156,6 +172,10 @@ impl<'a> Selection<'a> {
             seen: HashMap::new(),
             met: false,
             stop_met: false,
+            quick: super::QUICK,
+            max_pairs: super::MAX_PAIRS,
+            confirm: super::CONFIRM,
+            swaps: super::SWAPS,
         };
         let n = s.input.len();
         s.record(Change::Baseline, n, before);
@@ -166,6 +186,8 @@ impl<'a> Selection<'a> {
     /// else the best unvalidated one, else the input.
     pub(super) fn run(mut self, plan: Plan) -> Result<Report, Error> {
         self.stop_met = plan.stop_met;
+        (self.quick, self.max_pairs) = (plan.quick, plan.max_pairs);
+        (self.confirm, self.swaps) = (plan.confirm, plan.swaps);
         let n = self.judge.starts();
         let input_score = self.judge.judge(&self.input, n)?;
         let target = plan.target.unwrap_or(input_score.rate());
@@ -313,6 +335,7 @@ impl<'a> Selection<'a> {
             trials: self.trials,
             events: self.events,
             validation: validated,
+            steps: Some(self.judge.steps()).filter(|&s| s > 0),
         })
     }
 
@@ -451,12 +474,12 @@ impl<'a> Selection<'a> {
     }
 
     /// Swap one rule of the current rule-base for one of `pool` while the best swap scores
-    /// better (at most four swaps per rule).
+    /// better (at most `reduction_swaps`, default four, swaps per rule).
     fn swap_while_better(&mut self, pool: &[usize]) -> Result<(), Error> {
         // Coordinate descent: the best replacement of one rule at a time, round the rules,
         // until none of them can be replaced for the better.
         let (mut i, mut failed, mut swapped) = (0, 0, 0);
-        while failed < self.current.len() && swapped < 4 * self.current.len() {
+        while failed < self.current.len() && swapped < self.swaps * self.current.len() {
             let swaps: Vec<Swap> = pool
                 .iter()
                 .filter(|&&c| !self.taken(c))
@@ -584,7 +607,7 @@ impl<'a> Selection<'a> {
         if self.current.is_empty() && self.input.len() >= 2 {
             // Every single rule alone is the same constant policy: pairs when there are.
             let pairs = pairs(&self.pool);
-            if !pairs.is_empty() && pairs.len() <= MAX_PAIRS {
+            if !pairs.is_empty() && pairs.len() <= self.max_pairs {
                 return pairs.into_iter().map(Vec::from).collect();
             }
         }
@@ -671,7 +694,7 @@ impl<'a> Selection<'a> {
     }
 
     /// The best `keep` additions of this round, best first (candidate order on ties), by
-    /// screening on [`SCREEN`] starts and confirming the best [`CONFIRM`] (at least `keep`)
+    /// screening on [`SCREEN`] starts and confirming the best [`super::CONFIRM`] (at least `keep`)
     /// on all, raced ([`Race`]). `None` when the observer stopped it (then
     /// [`Event::Stopped`] is logged).
     fn ranked_additions(&mut self, keep: usize) -> Result<Option<Ranked>, Error> {
@@ -695,8 +718,8 @@ impl<'a> Selection<'a> {
     }
 
     /// The best `keep` of `count` candidates (`lists` makes each), best first (candidate
-    /// order on ties), with their scores: all on [`QUICK`] starts, the best share of them on
-    /// [`SCREEN`], the best [`CONFIRM`] (at least `keep`) on all, raced ([`Race`]). `None`
+    /// order on ties), with their scores: all on [`super::QUICK`] starts, the best share of them on
+    /// [`SCREEN`], the best [`super::CONFIRM`] (at least `keep`) on all, raced ([`Race`]). `None`
     /// when the observer stopped it.
     fn race_lists(
         &self,
@@ -707,9 +730,9 @@ impl<'a> Selection<'a> {
         let n = self.judge.starts();
         let mut race = Race::new(count);
         let pace = self.pace(Stage::Adding, count);
-        let confirm = CONFIRM.max(keep);
+        let confirm = self.confirm.max(keep);
         let rungs = [
-            (QUICK, (count / QUICK_SHARE).max(4 * confirm)),
+            (self.quick, (count / QUICK_SHARE).max(4 * confirm)),
             (SCREEN, confirm),
         ];
         let mut from = 0;

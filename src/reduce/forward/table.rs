@@ -93,7 +93,9 @@ pub struct TableJudge {
     most: usize,
     /// `reduction_episodes`: the oracle's N, which a fixed start repeats.
     episodes: usize,
-    restorable: bool,
+    /// Whether sessions can be restored: a built-in's can; a process environment's when its
+    /// spec says so (the first session opened tells).
+    restorable: std::sync::OnceLock<bool>,
     pool: Mutex<Vec<Scratch>>,
     steps: AtomicU64,
 }
@@ -147,7 +149,7 @@ impl TableJudge {
                     .max(episodes)
             },
             episodes,
-            restorable: problem.restorable(),
+            restorable: std::sync::OnceLock::new(),
             pool: Mutex::new(Vec::new()),
             steps: AtomicU64::new(0),
         })
@@ -169,17 +171,25 @@ impl TableJudge {
     }
 
     fn scratch(&self) -> Result<Scratch, Error> {
+        let session = self.problem.open()?;
+        self.restorable
+            .get_or_init(|| self.problem.restorable() || session.snapshot(&mut Vec::new()));
         Ok(Scratch {
             engine: self.engine.clone(),
             ws: self.engine.workspace(),
             point: Vec::with_capacity(self.engine.dims()),
-            session: self.problem.open()?,
+            session,
             buffers: Buffers::new(self.problem.state_dims()),
             table: Table::default(),
             key: Vec::with_capacity(self.problem.state_dims()),
             memo: Vec::new(),
             state: vec![0.0; self.problem.state_dims()],
         })
+    }
+
+    /// Whether episodes resume at a recorded state (else they run again from their start).
+    fn restorable(&self) -> bool {
+        self.restorable.get().copied().unwrap_or(false)
     }
 
     fn count(&self, steps: usize) {
@@ -507,7 +517,7 @@ impl Scratch {
                     snapshots: Vec::new(),
                 },
                 seen: Vec::new(),
-                snapshots: judge.restorable,
+                snapshots: judge.restorable(),
                 pending: (Vec::new(), 0.0),
                 selects: 0,
             };
@@ -563,7 +573,7 @@ impl Scratch {
                 .find(|v| self.action_at(judge, base, v.key) != base.actions[v.key as usize]);
             let o = match change {
                 None => recorded.outcome,
-                Some(v) if judge.restorable => self.resume(judge, base, recorded, v, i)?,
+                Some(v) if judge.restorable() => self.resume(judge, base, recorded, v, i)?,
                 Some(_) => self.episode(judge, &judge.problem, i)?,
             };
             tally.add(o);
