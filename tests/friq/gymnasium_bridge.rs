@@ -228,6 +228,51 @@ fn gymnasium_bridge_continuous_action_spec() {
     b.close();
 }
 
+/// Pendulum-v1 declares `restore`: setting a `state` it sent and the steps so far puts it
+/// back there, so the next steps and the TimeLimit's truncation are those it had, bit for
+/// bit; a task not in the bridge's list refuses.
+#[test]
+fn gymnasium_bridge_restores_pendulum_bit_for_bit() {
+    let mut b = Bridge::start("Pendulum-v1");
+    assert_eq!(b.ask(&json!({"op": "spec"}))["restore"], json!(true));
+    b.ask(&json!({"op": "reset", "seed": 11}));
+    let torque = |t: usize| if t % 3 == 0 { 2.0 } else { -0.5 };
+    let mut state = Value::Null;
+    for t in 0..190 {
+        state = b.ask(&json!({"op": "step", "action": torque(t)}))["state"].clone();
+    }
+    let ahead = |b: &mut Bridge| -> Vec<Value> {
+        (190..200)
+            .map(|t| b.ask(&json!({"op": "step", "action": torque(t)})))
+            .collect()
+    };
+    let first = ahead(&mut b);
+    assert_eq!(first[9]["truncated"], json!(true));
+    let restore = json!({"op": "restore", "state": state, "steps": 190});
+    assert_eq!(b.ask(&restore), json!({}));
+    assert_eq!(ahead(&mut b), first);
+    let mut fresh = Bridge::start("Pendulum-v1");
+    assert_eq!(fresh.ask(&restore), json!({}));
+    assert_eq!(ahead(&mut fresh), first);
+    b.close();
+    fresh.close();
+    let mut cartpole = Bridge::start("CartPole-v1");
+    assert!(
+        cartpole
+            .ask(&json!({"op": "spec"}))
+            .get("restore")
+            .is_none()
+    );
+    let refused = cartpole.ask(&json!({"op": "restore", "state": [0, 0, 0, 0], "steps": 0}));
+    assert!(
+        refused["error"]
+            .as_str()
+            .unwrap()
+            .contains("cannot be restored")
+    );
+    cartpole.close();
+}
+
 /// The action of a simple balancing controller (push towards the pole's fall), with a
 /// deterministic flip every 7th step so the episodes end in both ways.
 fn controller(obs: &[f64], t: usize, flip: bool) -> u8 {

@@ -29,6 +29,7 @@ mod process;
 mod reduce;
 mod report;
 mod robust;
+mod slow_env;
 mod sweep;
 mod words;
 mod workflow;

@@ -17,7 +17,7 @@ use crate::common::root;
 const TIMEOUT: Duration = Duration::from_millis(500);
 
 /// The Python interpreter: `$FRIQ_PYTHON`, else `python3`. Fails (never skips) without one.
-fn python() -> String {
+pub(crate) fn python() -> String {
     let python = std::env::var("FRIQ_PYTHON").unwrap_or_else(|_| "python3".to_owned());
     let runs = Command::new(&python)
         .arg("--version")

@@ -10,8 +10,8 @@
 //! less ([`Record`]). A candidate's episode from a start is the base's up to the first state
 //! whose greedy action the candidate changes: there it is resumed (the session restored to the
 //! snapshot taken at that state's first visit, with the rewards summed so far), or, where the
-//! session cannot be restored (processes), run again from its start. An episode that meets no
-//! changed state is the base's. So a candidate costs FIVE at the states the base met before
+//! session cannot be restored (a process whose spec does not say `"restore":true`), run
+//! again from its start. An episode that meets no changed state is the base's. So a candidate costs FIVE at the states the base met before
 //! the first change, and the steps after it.
 
 use std::collections::HashMap;
