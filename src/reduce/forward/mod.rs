@@ -42,7 +42,7 @@ use crate::error::Error;
 use crate::model::Rule;
 use crate::model::SettingName;
 use judge::{Judge, OracleJudge};
-use search::{Plan, Selection};
+use search::{Effort, Plan, Selection};
 use table::TableJudge;
 
 /// Starts every candidate is judged on first (`reduction_screen_episodes`).
@@ -107,10 +107,12 @@ pub(crate) fn run(
             .map_or(default, |v| v as usize)
     };
     let plan = Plan {
-        quick: setting(SettingName::ReductionScreenEpisodes, QUICK),
-        max_pairs: setting(SettingName::ReductionPairsMax, MAX_PAIRS),
-        confirm: setting(SettingName::ReductionConfirm, CONFIRM),
-        swaps: setting(SettingName::ReductionSwaps, SWAPS),
+        effort: Effort {
+            quick: setting(SettingName::ReductionScreenEpisodes, QUICK),
+            confirm: setting(SettingName::ReductionConfirm, CONFIRM),
+            swaps: setting(SettingName::ReductionSwaps, SWAPS),
+            max_pairs: setting(SettingName::ReductionPairsMax, MAX_PAIRS),
+        },
         target: config.criteria().success_rate,
         mean_above: config.criteria().mean_above,
         validation_target,

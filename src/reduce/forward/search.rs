@@ -22,14 +22,8 @@ type Ranked = Vec<(Vec<usize>, Score)>;
 /// What the search aims at and how widely it looks.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Plan {
-    /// `reduction_screen_episodes`: the starts every candidate is judged on first.
-    pub(super) quick: usize,
-    /// `reduction_pairs_max`: the most pairs the first round tries.
-    pub(super) max_pairs: usize,
-    /// `reduction_confirm`: a round's best candidates judged on all starts.
-    pub(super) confirm: usize,
-    /// `reduction_swaps`: the most swaps per rule of a path's first addition.
-    pub(super) swaps: usize,
+    /// How much a round judges.
+    pub(super) effort: Effort,
     /// `reduction_success_rate`: the selection's target (default: the input's rate).
     pub(super) target: Option<f64>,
     /// `validation_success_rate`: the held-out starts' target (default: the selection's).
@@ -43,6 +37,31 @@ pub(super) struct Plan {
     pub(super) paths: usize,
     /// Whether a path that meets a rule-base an earlier path had stops there.
     pub(super) stop_met: bool,
+}
+
+/// How much a round judges: the settings that make forward selection cheaper on a slow
+/// environment, by default the module's constants.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Effort {
+    /// `reduction_screen_episodes`: the starts every candidate is judged on first.
+    pub(super) quick: usize,
+    /// `reduction_confirm`: a round's best candidates judged on all starts.
+    pub(super) confirm: usize,
+    /// `reduction_swaps`: the most swaps per rule of a path's first addition.
+    pub(super) swaps: usize,
+    /// `reduction_pairs_max`: the most pairs the first round tries.
+    pub(super) max_pairs: usize,
+}
+
+impl Default for Effort {
+    fn default() -> Effort {
+        Effort {
+            quick: super::QUICK,
+            confirm: super::CONFIRM,
+            swaps: super::SWAPS,
+            max_pairs: super::MAX_PAIRS,
+        }
+    }
 }
 
 /// The state of one forward selection.
@@ -76,14 +95,8 @@ pub(super) struct Selection<'a> {
     /// Whether a path that meets an earlier path's rule-base stops (with
     /// `reduction_episodes_max`).
     stop_met: bool,
-    /// The starts every candidate is judged on first ([`Plan::quick`]).
-    quick: usize,
-    /// The most pairs the first round tries ([`Plan::max_pairs`]).
-    max_pairs: usize,
-    /// A round's best candidates judged on all starts ([`Plan::confirm`]).
-    confirm: usize,
-    /// The most swaps per rule of a path's first addition ([`Plan::swaps`]).
-    swaps: usize,
+    /// How much a round judges ([`Plan::effort`]).
+    effort: Effort,
 }
 
 /// A result of one path: solved on the selection's starts, validated, pruned.
@@ -172,10 +185,7 @@ impl<'a> Selection<'a> {
             seen: HashMap::new(),
             met: false,
             stop_met: false,
-            quick: super::QUICK,
-            max_pairs: super::MAX_PAIRS,
-            confirm: super::CONFIRM,
-            swaps: super::SWAPS,
+            effort: Effort::default(),
         };
         let n = s.input.len();
         s.record(Change::Baseline, n, before);
@@ -186,8 +196,7 @@ impl<'a> Selection<'a> {
     /// else the best unvalidated one, else the input.
     pub(super) fn run(mut self, plan: Plan) -> Result<Report, Error> {
         self.stop_met = plan.stop_met;
-        (self.quick, self.max_pairs) = (plan.quick, plan.max_pairs);
-        (self.confirm, self.swaps) = (plan.confirm, plan.swaps);
+        self.effort = plan.effort;
         let n = self.judge.starts();
         let input_score = self.judge.judge(&self.input, n)?;
         let target = plan.target.unwrap_or(input_score.rate());
@@ -479,7 +488,7 @@ impl<'a> Selection<'a> {
         // Coordinate descent: the best replacement of one rule at a time, round the rules,
         // until none of them can be replaced for the better.
         let (mut i, mut failed, mut swapped) = (0, 0, 0);
-        while failed < self.current.len() && swapped < self.swaps * self.current.len() {
+        while failed < self.current.len() && swapped < self.effort.swaps * self.current.len() {
             let swaps: Vec<Swap> = pool
                 .iter()
                 .filter(|&&c| !self.taken(c))
@@ -607,7 +616,7 @@ impl<'a> Selection<'a> {
         if self.current.is_empty() && self.input.len() >= 2 {
             // Every single rule alone is the same constant policy: pairs when there are.
             let pairs = pairs(&self.pool);
-            if !pairs.is_empty() && pairs.len() <= self.max_pairs {
+            if !pairs.is_empty() && pairs.len() <= self.effort.max_pairs {
                 return pairs.into_iter().map(Vec::from).collect();
             }
         }
@@ -730,9 +739,9 @@ impl<'a> Selection<'a> {
         let n = self.judge.starts();
         let mut race = Race::new(count);
         let pace = self.pace(Stage::Adding, count);
-        let confirm = self.confirm.max(keep);
+        let confirm = self.effort.confirm.max(keep);
         let rungs = [
-            (self.quick, (count / QUICK_SHARE).max(4 * confirm)),
+            (self.effort.quick, (count / QUICK_SHARE).max(4 * confirm)),
             (SCREEN, confirm),
         ];
         let mut from = 0;
