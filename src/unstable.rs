@@ -29,8 +29,7 @@ pub mod learn {
     pub use crate::learn::{
         AppliedOverride, Backend, Construction, Evaluator, Failure, InsertionGrids, Learner,
         OutOfRange, Problem, ProblemBuilder, QCache, Rules, StepRecord, Stopped, Team, Trajectory,
-        agent_seed, apply_overrides, check_dimensions, evaluate, has_reference_quantiser,
-        resolution, train,
+        agent_seed, apply_overrides, check_dimensions, evaluate, resolution, train,
     };
 }
 
@@ -110,28 +109,24 @@ pub mod text {
 pub mod env {
     /// Cart-pole's constants (docs/friq-spec.md 4.1).
     pub mod cartpole {
-        pub use crate::env::cartpole::{
-            FORCE_SCALE, NAME, START, STATE_DIMS, TAU, reference_grids,
-        };
+        pub use crate::env::cartpole::{FORCE_SCALE, START, STATE_DIMS, TAU, reference_grids};
     }
 
     /// Mountain car's constants (docs/friq-spec.md 4.2).
     pub mod mountaincar {
-        pub use crate::env::mountaincar::{NAME, START, STATE_DIMS, reference_grids};
+        pub use crate::env::mountaincar::{START, STATE_DIMS, reference_grids};
     }
 
     /// Acrobot's constants (docs/friq-spec.md 4.3).
     pub mod acrobot {
-        pub use crate::env::acrobot::{
-            DT, Goal, NAME, START, STATE_DIMS, SUB_STEPS, reference_grids,
-        };
+        pub use crate::env::acrobot::{DT, Goal, START, STATE_DIMS, SUB_STEPS, reference_grids};
     }
 
     /// Pong's constants (docs/pong.md).
     pub mod pong {
         pub use crate::env::pong::{
-            HEIGHT, MIDDLE, MISS_REWARD, NAME, PADDLE_HALF, PADDLE_REACH, PADDLE_SPEED,
-            RALLY_STEPS, RETURN_REWARD, RETURN_SPEED, ROUND_TRIP, START, STATE_DIMS, TRACKING_GAIN,
+            HEIGHT, MIDDLE, MISS_REWARD, PADDLE_HALF, PADDLE_REACH, PADDLE_SPEED, RALLY_STEPS,
+            RETURN_REWARD, RETURN_SPEED, ROUND_TRIP, START, STATE_DIMS, TRACKING_GAIN,
         };
     }
 

@@ -215,14 +215,14 @@ impl Checked {
         let Some(name) = rb.environment.as_ref().and_then(EnvironmentDecl::builtin) else {
             return;
         };
-        if env::shape(name).is_none() {
+        let Some(builtin) = env::builtin(name) else {
             return; // already reported as an unknown environment
-        }
+        };
         let (Some(env_at), Some(action)) = (&anchors.environment, &anchors.action) else {
             return;
         };
         let values: Vec<f64> = rb.action.terms.iter().map(|t| t.value).collect();
-        let Err(e) = env::check_fit(name, rb.states.len(), &values) else {
+        let Err(e) = builtin.check_fit(rb.states.len(), &values) else {
             return;
         };
         let (at, note) = match &e {
@@ -267,11 +267,13 @@ impl Checked {
                 .unwrap_or(&anchors.states[k].name)
                 .clone()
         };
-        let reference = decl.builtin().filter(|n| {
-            rb.settings.compat() == Compat::Reference && crate::env::has_reference_quantiser(n)
-        });
-        if let Some(name) = reference {
-            for ignored in reference::ignored_in_reference(name, &grids) {
+        let reference = decl
+            .builtin()
+            .and_then(env::builtin)
+            .filter(|_| rb.settings.compat() == Compat::Reference)
+            .and_then(|b| Some((b.name(), b.reference_quantiser()?)));
+        if let Some((name, quantiser)) = reference {
+            for ignored in reference::ignored_in_reference(quantiser, &grids) {
                 let w = Error::new(
                     ErrorKind::InvalidValue,
                     format!(

@@ -4,7 +4,7 @@
 //! the environments for their reference grids and outputs and learning for where rules go
 //! (spec 3.7).
 
-use crate::env::{self, StateGrid};
+use crate::env::{self, ReferenceQuantiser, StateGrid};
 
 /// Where the reference quantiser of a built-in ignores or reinterprets the file's grid, so
 /// that an edit of the terms or the `resolution` has no effect (or another one) in
@@ -19,17 +19,16 @@ pub struct Ignored {
     pub reason: String,
 }
 
-/// The dimensions of `grids` whose edits the reference quantiser of the built-in `env`
-/// ignores (docs/friq-spec.md 4.1, 4.2). Empty for environments without one.
-pub fn ignored_in_reference(env: &str, grids: &[StateGrid]) -> Vec<Ignored> {
-    match env {
-        env::cartpole::NAME => cartpole_ignored(grids),
-        env::mountaincar::NAME | env::acrobot::NAME => grids
+/// The dimensions of `grids` whose edits the reference quantiser `quantiser` of a built-in
+/// ignores (docs/friq-spec.md 4.1, 4.2; [`env::Builtin::reference_quantiser`]).
+pub fn ignored_in_reference(quantiser: ReferenceQuantiser, grids: &[StateGrid]) -> Vec<Ignored> {
+    match quantiser {
+        ReferenceQuantiser::CartPole => cartpole_ignored(grids),
+        ReferenceQuantiser::Spec42 => grids
             .iter()
             .enumerate()
             .filter_map(|(dim, g)| spec_42_ignored(dim, g))
             .collect(),
-        _ => Vec::new(),
     }
 }
 
@@ -144,28 +143,32 @@ fn spec_42_ignored(dim: usize, g: &StateGrid) -> Option<Ignored> {
 mod tests {
     use super::*;
 
+    /// What the built-in `name`'s reference quantiser ignores, none without one.
+    fn ignored_by(name: &str, grids: &[StateGrid]) -> Vec<Ignored> {
+        env::builtin(name)
+            .and_then(env::Builtin::reference_quantiser)
+            .map_or_else(Vec::new, |q| ignored_in_reference(q, grids))
+    }
+
     #[test]
     fn reference_quantisers_report_ignored_edits() {
         let mut grids = env::cartpole::reference_grids();
-        assert!(ignored_in_reference("cartpole", &grids).is_empty());
+        assert!(ignored_by("cartpole", &grids).is_empty());
         grids[1].values.push(2.0);
-        let ignored = ignored_in_reference("cartpole", &grids);
+        let ignored = ignored_by("cartpole", &grids);
         assert_eq!(ignored.len(), 1);
         assert_eq!((ignored[0].dim, ignored[0].term), (1, Some(3)));
         let uneven = StateGrid {
             values: vec![-1.0, 0.0, 2.0],
             step: 1.0,
         };
-        assert_eq!(ignored_in_reference("acrobot", &[uneven])[0].term, Some(2));
+        assert_eq!(ignored_by("acrobot", &[uneven])[0].term, Some(2));
         let positive = StateGrid {
             values: vec![1.0, 2.0],
             step: 1.0,
         };
-        assert_eq!(
-            ignored_in_reference("mountaincar", &[positive])[0].term,
-            Some(0)
-        );
-        assert!(ignored_in_reference("pong", &grids).is_empty());
+        assert_eq!(ignored_by("mountaincar", &[positive])[0].term, Some(0));
+        assert!(ignored_by("pong", &grids).is_empty());
     }
 
     #[test]
@@ -174,6 +177,6 @@ mod tests {
             values: vec![-1.5, -1.295, -1.09, -0.885],
             step: 0.205,
         };
-        assert!(ignored_in_reference("mountaincar", &[sg]).is_empty());
+        assert!(ignored_by("mountaincar", &[sg]).is_empty());
     }
 }

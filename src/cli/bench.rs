@@ -5,26 +5,36 @@ use std::time::{Duration, Instant};
 
 use friq::Diagnostics;
 use friq::RuleBase;
-use friq::unstable::env;
+use friq::model::EnvironmentDecl;
 use friq::unstable::learn::{self, Backend};
 use friq::workflow::TrainSummary;
 
-/// The shipped seeds, built into the binary so the benchmark runs anywhere.
-const SEEDS: [(&str, &str); 4] = [
-    (
-        env::cartpole::NAME,
-        include_str!("../../rulebases/cartpole.frb"),
-    ),
-    (
-        env::mountaincar::NAME,
-        include_str!("../../rulebases/mountaincar.frb"),
-    ),
-    (
-        env::acrobot::NAME,
-        include_str!("../../rulebases/acrobot.frb"),
-    ),
-    (env::pong::NAME, include_str!("../../rulebases/pong.frb")),
+/// The shipped seeds of the three benchmarks and Pong, built into the binary so the benchmark
+/// runs anywhere; each names its built-in on its `environment` line.
+const SEEDS: [&str; 4] = [
+    include_str!("../../rulebases/cartpole.frb"),
+    include_str!("../../rulebases/mountaincar.frb"),
+    include_str!("../../rulebases/acrobot.frb"),
+    include_str!("../../rulebases/pong.frb"),
 ];
+
+/// The shipped seeds with the names of the built-ins they run in (the registry's, `cartpole`).
+fn named_seeds() -> Result<Vec<(&'static str, &'static str)>, Diagnostics> {
+    SEEDS
+        .iter()
+        .map(|&text| {
+            let rb = friq::parse_str("seed", text)?;
+            let name = rb
+                .environment
+                .as_ref()
+                .and_then(EnvironmentDecl::builtin)
+                .and_then(friq::env::builtin)
+                .map(friq::env::Builtin::name)
+                .expect("a shipped seed names a built-in");
+            Ok((name, text))
+        })
+        .collect()
+}
 
 /// Time rule-base construction on the shipped seeds, cached against uncached.
 ///
@@ -80,7 +90,7 @@ pub fn run(args: Args) -> super::Outcome {
     };
     let reduction = || {
         if wants(Section::Reduction) {
-            super::bench_reduce::reduction(&SEEDS, args.repeat)
+            super::bench_reduce::reduction(&named_seeds()?, args.repeat)
         } else {
             Ok(())
         }
@@ -88,14 +98,14 @@ pub fn run(args: Args) -> super::Outcome {
     let judging = || {
         if wants(Section::Judging) {
             outln!("")?;
-            super::bench_reduce::judging(SEEDS[0].1, args.repeat)
+            super::bench_reduce::judging(SEEDS[0], args.repeat)
         } else {
             Ok(())
         }
     };
     let scaling = || {
         if args.sections.contains(&Section::Scaling) {
-            super::bench_scaling::scaling(SEEDS[0].1)
+            super::bench_scaling::scaling(SEEDS[0])
         } else {
             Ok(())
         }
@@ -144,7 +154,7 @@ fn bench(repeat: u32) -> Result<(), Diagnostics> {
         "uncached s",
         "speed-up"
     )?;
-    for (name, text) in SEEDS {
+    for (name, text) in named_seeds()? {
         let seed = friq::parse_str(name, text)?;
         let (cached_rb, summary, cached) = best_of(&seed, Backend::Cached, repeat)?;
         let (direct_rb, _, direct) = best_of(&seed, Backend::Direct, repeat)?;

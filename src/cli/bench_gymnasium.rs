@@ -10,7 +10,7 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use friq::unstable::env::gymnasium::{self, IDS, PYTHON_VAR};
+use friq::unstable::env::gymnasium::{self, PYTHON_VAR};
 use friq::{Diagnostics, Error, ErrorKind};
 
 /// Gymnasium's side: times `gymnasium.make(ID)` and the bare environment.
@@ -30,10 +30,9 @@ fn action(i: u64, actions: u64) -> f64 {
 /// Steps per second of the preset `id` as a session: the best of `repeat` batches after
 /// one to warm up. O(STEPS) per batch.
 fn friq_rate(id: &str, repeat: u32) -> f64 {
-    let mut env = gymnasium::session(id).expect("one of the preset ids");
-    let actions = friq::env::shape(id)
-        .and_then(friq::env::Shape::action_count)
-        .expect("a discrete preset") as u64;
+    let preset = friq::env::builtin(id).expect("one of the preset ids");
+    let mut env = preset.session().expect("a preset");
+    let actions = preset.action_count().expect("a discrete preset") as u64;
     let mut obs = vec![0.0; env.observation_dims()];
     let mut batch = || {
         let started = Instant::now();
@@ -109,14 +108,9 @@ fn python_rates(repeat: u32) -> Result<PythonRates, Error> {
 /// Print the table: friq's presets, Gymnasium's `make` and bare environments, the ratios.
 pub fn gymnasium(repeat: u32) -> Result<(), Diagnostics> {
     // The discrete presets, which `dev/time_gymnasium.py` times with the same index pattern.
-    let ids: Vec<&str> = IDS
-        .iter()
-        .copied()
-        .filter(|id| {
-            friq::env::shape(id)
-                .and_then(friq::env::Shape::action_count)
-                .is_some()
-        })
+    let ids: Vec<&str> = friq::env::builtins()
+        .filter(|b| b.action_count().is_some())
+        .map(friq::env::Builtin::name)
         .collect();
     let friq: Vec<f64> = ids.iter().map(|id| friq_rate(id, repeat)).collect();
     let PythonRates {

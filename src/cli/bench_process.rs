@@ -198,7 +198,8 @@ fn serve_from_python(python: &str) -> Result<Timing, Error> {
         .args(["-c", CLIENT])
         .arg(&friq)
         .arg(STEPS.to_string())
-        .arg(friq::unstable::env::cartpole::NAME)
+        // The first built-in, cart-pole: actions from -1 to 1, as the client sends.
+        .arg(friq::env::NAMES[0])
         .output()
         .map_err(|e| Error::from_io(format!("cannot run `{python}`: {e}"), e))?;
     let text = String::from_utf8_lossy(&out.stdout);

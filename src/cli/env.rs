@@ -3,9 +3,7 @@
 
 use std::sync::Arc;
 
-use friq::env::Actions;
-use friq::env::{self, ModelSession, Shape, StateGrid};
-use friq::unstable::env::gymnasium;
+use friq::env::{self, Builtin, ModelSession, StateGrid};
 use friq::unstable::env::process::{ProcessSpec, serve};
 
 /// The built-in environments: list them, or serve one to another program.
@@ -55,16 +53,11 @@ pub fn run(args: Args) -> super::Outcome {
     Ok(super::SUCCESS)
 }
 
-/// The shapes of the built-ins, in the order of [`env::NAMES`].
-fn shapes() -> impl Iterator<Item = &'static Shape> {
-    env::NAMES.iter().filter_map(|n| env::shape(n))
-}
-
 fn list(format: ListFormat) -> Result<(), friq::Error> {
     let text = match format {
         ListFormat::Text => list_text(),
         ListFormat::Json => {
-            let list: Vec<serde_json::Value> = shapes().map(shape_json).collect();
+            let list: Vec<serde_json::Value> = env::builtins().map(builtin_json).collect();
             let mut text = serde_json::to_string_pretty(&list).expect("JSON values serialise");
             text.push('\n');
             text
@@ -75,14 +68,15 @@ fn list(format: ListFormat) -> Result<(), friq::Error> {
 
 fn list_text() -> String {
     let mut out = String::new();
-    for s in shapes() {
+    for b in env::builtins() {
+        let s = b.shape();
         out.push_str(&format!(
             "{} ({})\n  state    {} dimensions: {}\n  actions  {}\n  start    {}\n  reward   {}\n",
             s.name,
             s.doc(),
             s.states.len(),
             s.states.join(", "),
-            actions_text(s),
+            actions_text(b),
             s.start,
             s.reward
         ));
@@ -97,15 +91,15 @@ fn list_text() -> String {
 }
 
 /// "the indices 0, 1 and 2" for a discrete preset (what `env serve` accepts), else "from -1 to 1".
-fn actions_text(s: &Shape) -> String {
-    match s.action_count() {
+fn actions_text(b: &Builtin) -> String {
+    match b.action_count() {
         Some(n) => {
             let indices: Vec<String> = (0..n).map(|i| i.to_string()).collect();
             let (last, rest) = indices.split_last().expect("a preset has actions");
             format!("the indices {} and {last}", rest.join(", "))
         }
         None => {
-            let (low, high) = s.actions;
+            let (low, high) = b.shape().actions;
             format!(
                 "from {} to {}",
                 friq::unstable::number::format(low),
@@ -115,12 +109,13 @@ fn actions_text(s: &Shape) -> String {
     }
 }
 
-fn shape_json(s: &Shape) -> serde_json::Value {
+fn builtin_json(b: &Builtin) -> serde_json::Value {
+    let s = b.shape();
     serde_json::json!({
         "name": s.name,
         "section": s.section,
         "states": s.states,
-        "actions": match s.action_count() {
+        "actions": match b.action_count() {
             Some(n) => serde_json::json!({ "values": (0..n).collect::<Vec<usize>>() }),
             None => serde_json::json!({ "low": s.actions.0, "high": s.actions.1 }),
         },
@@ -141,25 +136,16 @@ fn serve_builtin(name: &str) -> Result<(), friq::Error> {
 /// A session of the built-in `name` (its own starts; a seed reaches its `reset`) and its spec.
 fn builtin(name: &str) -> Result<(Box<dyn env::Session>, ProcessSpec), friq::Error> {
     let unknown = |e: env::EnvError| friq::Error::new(friq::ErrorKind::UnknownName, e.to_string());
-    let shape = env::shape(name).ok_or_else(|| {
-        unknown(env::by_name(name, &[]).expect_err("a name without a shape is unknown"))
-    })?;
-    let names = Some(shape.states.iter().map(|s| (*s).to_owned()).collect());
+    let b = env::builtin(name).ok_or_else(|| unknown(env::EnvError::unknown(name)))?;
+    let shape = b.shape();
+    let spec = ProcessSpec {
+        dims: shape.states.len(),
+        names: Some(shape.states.iter().map(|s| (*s).to_owned()).collect()),
+        actions: b.actions(),
+        reward_threshold: shape.threshold,
+    };
     // The Gymnasium-exact presets: their own seeded sessions, actions by index (or the force).
-    if let (Some(session), Some(space)) = (gymnasium::session(name), gymnasium::space(name)) {
-        let actions = match space {
-            gymnasium::Space::Discrete(n) => Actions::Values((0..n).map(|i| i as f64).collect()),
-            gymnasium::Space::Box { low, high } => Actions::Range {
-                low: f64::from(low),
-                high: f64::from(high),
-            },
-        };
-        let spec = ProcessSpec {
-            dims: shape.states.len(),
-            names,
-            actions,
-            reward_threshold: shape.threshold,
-        };
+    if let Some(session) = b.session() {
         return Ok((session, spec));
     }
     // Serving hands out raw states; the grids only matter to the quantiser, never called here.
@@ -170,17 +156,12 @@ fn builtin(name: &str) -> Result<(Box<dyn env::Session>, ProcessSpec), friq::Err
         };
         shape.states.len()
     ];
-    let env: Arc<dyn env::Environment> = env::by_name(name, &grids).map_err(unknown)?.into();
+    let model = b.model(&grids, friq::model::Compat::Reference);
+    let env: Arc<dyn env::Environment> = model
+        .expect("a built-in is a preset or a model")
+        .map_err(unknown)?
+        .into();
     let session = Box::new(ModelSession::new(env, Vec::new()).map_err(unknown)?);
-    let spec = ProcessSpec {
-        dims: shape.states.len(),
-        names,
-        actions: Actions::Range {
-            low: shape.actions.0,
-            high: shape.actions.1,
-        },
-        reward_threshold: shape.threshold,
-    };
     Ok((session, spec))
 }
 
@@ -189,7 +170,7 @@ mod tests {
     #[test]
     fn every_builtin_is_listed_with_start_and_reward() {
         let text = super::list_text();
-        for shape in friq::env::NAMES.iter().filter_map(|n| friq::env::shape(n)) {
+        for shape in friq::env::builtins().map(friq::env::Builtin::shape) {
             assert!(
                 text.contains(&format!("{} ({})\n", shape.name, shape.doc())),
                 "{text}"
@@ -210,9 +191,9 @@ mod tests {
         assert!(text.contains("actions  the indices 0 and 1\n"), "{text}");
         assert!(text.contains("actions  the indices 0, 1 and 2\n"), "{text}");
         assert!(text.contains("actions  from -1 to 1\n"), "{text}");
-        let cartpole = friq::env::shape("CartPole-v1").unwrap();
+        let cartpole = friq::env::builtin("CartPole-v1").unwrap();
         assert_eq!(
-            super::shape_json(cartpole)["actions"],
+            super::builtin_json(cartpole)["actions"],
             serde_json::json!({ "values": [0, 1] })
         );
     }

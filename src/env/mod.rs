@@ -13,6 +13,7 @@
 use std::fmt;
 
 pub(crate) mod acrobot;
+pub(crate) mod builtin;
 pub(crate) mod cartpole;
 pub(crate) mod command;
 pub(crate) mod grid;
@@ -25,6 +26,7 @@ pub(crate) mod quantiser;
 pub(crate) mod session;
 
 pub use acrobot::Acrobot;
+pub use builtin::{Builtin, ReferenceQuantiser, builtin, builtins};
 pub use cartpole::CartPole;
 pub use grid::FileGrid;
 pub use model::{ModelSession, episode_seed};
@@ -35,17 +37,9 @@ pub use quantiser::{AxisRule, Quantiser};
 pub use session::{Session, SessionFactory, StepOutcome};
 
 /// The names of the known environments: the benchmarks in the order of spec 4.1–4.3, Pong
-/// (docs/pong.md), then the Gymnasium-exact presets under their Gymnasium ids (docs/gymnasium.md).
-pub const NAMES: &[&str] = &[
-    cartpole::NAME,
-    mountaincar::NAME,
-    acrobot::NAME,
-    pong::NAME,
-    gymnasium::IDS[0],
-    gymnasium::IDS[1],
-    gymnasium::IDS[2],
-    gymnasium::IDS[3],
-];
+/// (docs/pong.md), then the Gymnasium-exact presets under their Gymnasium ids (docs/gymnasium.md):
+/// the names of [`builtins`], in order.
+pub const NAMES: &[&str] = &builtin::names();
 
 /// A benchmark environment (spec 4).
 ///
@@ -106,9 +100,10 @@ pub trait Environment: Send + Sync + fmt::Debug {
     }
 }
 
-/// The built-ins whose reference quantisers `compat = reference` keeps (spec 4.1, 4.2).
+/// Whether `name` is a built-in whose reference quantiser `compat = reference` keeps (spec
+/// 4.1, 4.2): [`Builtin::reference_quantiser`].
 pub fn has_reference_quantiser(name: &str) -> bool {
-    [cartpole::NAME, mountaincar::NAME, acrobot::NAME].contains(&name)
+    builtin(name).is_some_and(|b| b.reference_quantiser().is_some())
 }
 
 /// The outcome of one [`Environment::step`] (spec 3.4).
@@ -225,6 +220,20 @@ pub enum EnvError {
 }
 
 impl EnvError {
+    /// The error for a name that is not one of [`NAMES`], with a "did you mean" suggestion
+    /// when one is close.
+    ///
+    /// ```
+    /// let e = friq::env::EnvError::unknown("cart-pole");
+    /// assert!(e.to_string().ends_with("(did you mean `cartpole`?)"));
+    /// ```
+    pub fn unknown(name: &str) -> EnvError {
+        EnvError::UnknownName {
+            name: name.to_owned(),
+            suggestion: suggest(name),
+        }
+    }
+
     /// The kind of friq error this is: the one table from the environments' errors to
     /// [`ErrorKind`](crate::ErrorKind)s.
     pub fn kind(&self) -> crate::ErrorKind {
@@ -301,7 +310,7 @@ impl Shape {
     /// assert_eq!(friq::env::shape("cartpole").unwrap().action_count(), None);
     /// ```
     pub fn action_count(&self) -> Option<usize> {
-        gymnasium::action_count(self.name)
+        builtin(self.name).and_then(Builtin::action_count)
     }
 
     /// The documentation reference: `docs/friq-spec.md 4.1`, or the environment's own page.
@@ -314,54 +323,9 @@ impl Shape {
     }
 }
 
-/// The shapes of the known environments, in the order of [`NAMES`]. Every action is bounded
-/// to [-1, 1]: cart-pole's force is 10·a (Gymnasium's `force_mag` 10), mountain car's and
-/// acrobot's push and torque are a itself (Gymnasium's actions -1, 0, 1), Pong's paddle moves by 1.5·a.
-const SHAPES: &[Shape] = &[
-    Shape {
-        name: cartpole::NAME,
-        states: &["x", "xd", "θ", "θd"],
-        actions: (-1.0, 1.0),
-        section: "docs/friq-spec.md 4.1",
-        start: "x = 1, xd = 0, θ = 0, θd = 0",
-        reward: "-10000 - 50|x| - 100|θ| and terminated when |x| > 4 or |θ| > π/4; else 10 - 1000θ² - 5|x| - 10θd",
-        threshold: None,
-    },
-    Shape {
-        name: mountaincar::NAME,
-        states: &["x", "v"],
-        actions: (-1.0, 1.0),
-        section: "docs/friq-spec.md 4.2",
-        start: "x = -0.5, v = 0",
-        reward: "+1000 and terminated when x ≥ 0.45; else -10",
-        threshold: None,
-    },
-    Shape {
-        name: acrobot::NAME,
-        states: &["t1", "t2", "w1", "w2"],
-        actions: (-1.0, 1.0),
-        section: "docs/friq-spec.md 4.3",
-        start: "t1 = 0, t2 = 0, w1 = 0, w2 = 0",
-        reward: "+1000 and terminated when -cos t1 - cos t2 ≥ 1 (compat = clean: the tip height, -cos t1 - cos(t1 + t2) > 1); else -10",
-        threshold: None,
-    },
-    Shape {
-        name: pong::NAME,
-        states: &["height", "climb", "distance", "paddle"],
-        actions: (-1.0, 1.0),
-        section: "docs/pong.md",
-        start: "a seeded serve from the back wall: height uniform in [-15, 15), climb uniform in [-1, 1), distance = 40, paddle = 0 (unseeded: height = 0, climb = 0.5)",
-        reward: "10·(|height| − |height'|) each step; +100 on a return; −2000 and terminated on a miss",
-        threshold: None,
-    },
-];
-
 /// The shape of the environment called `name`, if it is known.
 pub fn shape(name: &str) -> Option<&'static Shape> {
-    SHAPES
-        .iter()
-        .chain(&gymnasium::SHAPES)
-        .find(|s| s.name == name)
+    builtin(name).map(Builtin::shape)
 }
 
 /// The success threshold on the mean reward the built-in `name` declares ([`Shape::threshold`]):
@@ -380,43 +344,9 @@ pub fn threshold(name: &str) -> Option<f64> {
 /// [`EnvError::NotAnActionIndex`] for the first one of a discrete environment (a Gymnasium
 /// preset) that is not one of its action indices.
 pub fn check_fit(name: &str, state_dims: usize, actions: &[f64]) -> Result<(), EnvError> {
-    let Some(shape) = shape(name) else {
-        return Err(EnvError::UnknownName {
-            name: name.to_owned(),
-            suggestion: suggest(name),
-        });
-    };
-    if state_dims != shape.states.len() {
-        return Err(EnvError::DimensionMismatch {
-            env: shape.name,
-            expected: shape.states.len(),
-            found: state_dims,
-        });
-    }
-    if let Some(count) = gymnasium::action_count(shape.name) {
-        return match actions
-            .iter()
-            .position(|&a| gymnasium::action_index(a, count).is_none())
-        {
-            Some(index) => Err(EnvError::NotAnActionIndex {
-                env: shape.name,
-                index: Some(index),
-                value: actions[index],
-                last: count - 1,
-            }),
-            None => Ok(()),
-        };
-    }
-    let (min, max) = shape.actions;
-    match actions.iter().position(|a| !(min..=max).contains(a)) {
-        Some(index) => Err(EnvError::ActionOutOfRange {
-            env: shape.name,
-            index: Some(index),
-            value: actions[index],
-            min,
-            max,
-        }),
-        None => Ok(()),
+    match builtin(name) {
+        Some(b) => b.check_fit(state_dims, actions),
+        None => Err(EnvError::unknown(name)),
     }
 }
 
@@ -455,12 +385,13 @@ impl EnvError {
     }
 }
 
-/// Builds the environment called `name` (one of [`NAMES`]) for a rule-base
-/// with the given state grids (spec 3.1, 4).
+/// Builds the pure model called `name` (one of [`NAMES`] that is no Gymnasium preset:
+/// [`Builtin::model`]) for a rule-base with the given state grids (spec 3.1, 4).
 ///
 /// # Errors
 /// [`EnvError::UnknownName`] for a name not in [`NAMES`] (with a "did you
-/// mean" suggestion when one is close), [`EnvError::DimensionMismatch`] when
+/// mean" suggestion when one is close) and for a preset, which is a session of its own
+/// ([`Builtin::session`]), [`EnvError::DimensionMismatch`] when
 /// the number of grids differs from the environment's state dimension count,
 /// [`EnvError::InvalidGrid`] when a grid the environment quantises onto is
 /// empty, unsorted, non-finite or has a non-positive step.
@@ -469,7 +400,8 @@ pub fn by_name(name: &str, grids: &[StateGrid]) -> Result<Box<dyn Environment>, 
 }
 
 /// [`by_name`] for a run in `compat`: in `compat = clean` acrobot's goal is the tip height
-/// ([`acrobot::Goal::TipHeight`], spec 9); the other built-ins do not depend on it.
+/// ([`acrobot::Goal::TipHeight`], spec 9); the other built-ins do not depend on it. A thin
+/// wrapper of [`builtin`] and [`Builtin::model`].
 ///
 /// # Errors
 /// As [`by_name`].
@@ -478,22 +410,9 @@ pub fn by_name_in(
     grids: &[StateGrid],
     compat: crate::model::Compat,
 ) -> Result<Box<dyn Environment>, EnvError> {
-    match name {
-        cartpole::NAME => Ok(Box::new(CartPole::new(grids)?)),
-        mountaincar::NAME => Ok(Box::new(MountainCar::new(grids)?)),
-        acrobot::NAME => {
-            let goal = match compat {
-                crate::model::Compat::Reference => acrobot::Goal::Reference,
-                crate::model::Compat::Clean => acrobot::Goal::TipHeight,
-            };
-            Ok(Box::new(Acrobot::new(grids)?.with_goal(goal)))
-        }
-        pong::NAME => Ok(Box::new(Pong::new(grids)?)),
-        _ => Err(EnvError::UnknownName {
-            name: name.to_owned(),
-            suggestion: suggest(name),
-        }),
-    }
+    builtin(name)
+        .and_then(|b| b.model(grids, compat))
+        .unwrap_or_else(|| Err(EnvError::unknown(name)))
 }
 
 /// The known name closest to `name`, if it is close enough to be a likely

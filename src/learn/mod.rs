@@ -72,7 +72,7 @@ pub use construct::{EpisodeReport, Learner, Stopped, TrainSummary};
 pub use episode::{EpisodeOutcome, Failure, OutOfRange, StepRecord};
 pub use evaluate::{Evaluator, evaluate};
 pub use position::InsertionGrids;
-pub use problem::{Problem, ProblemBuilder, has_reference_quantiser, resolution};
+pub use problem::{Problem, ProblemBuilder, resolution};
 pub use qvalues::Backend;
 pub use replay::Trajectory;
 

@@ -17,7 +17,8 @@ use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
 use crate::env::{
-    self, Environment, FileGrid, ModelSession, Quantiser, Session, SessionFactory, StateGrid,
+    self, Builtin, Environment, FileGrid, ModelSession, Quantiser, Session, SessionFactory,
+    StateGrid,
 };
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::model::{Compat, Dimension, EnvironmentDecl, RuleBase, Start};
@@ -29,9 +30,9 @@ use super::config::{LearnConfig, check_dimensions};
 enum Source {
     /// A pure built-in, wrapped in [`ModelSession`]s.
     Model(Arc<dyn Environment>),
-    /// A Gymnasium-exact preset by its id (docs/gymnasium.md 7), which keeps its own seeded
+    /// A Gymnasium-exact preset (docs/gymnasium.md 7), which keeps its own seeded
     /// generator.
-    Preset(&'static str),
+    Preset(&'static Builtin),
     /// A program speaking the protocol, started in `dir`.
     Process { argv: Vec<String>, dir: PathBuf },
     /// The caller's sessions.
@@ -42,7 +43,7 @@ impl fmt::Debug for Source {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Source::Model(env) => f.debug_tuple("Model").field(&env.name()).finish(),
-            Source::Preset(id) => f.debug_tuple("Preset").field(id).finish(),
+            Source::Preset(b) => f.debug_tuple("Preset").field(&b.name()).finish(),
             Source::Process { argv, dir } => f
                 .debug_struct("Process")
                 .field("argv", argv)
@@ -142,8 +143,6 @@ pub fn resolution(d: &Dimension) -> f64 {
     d.grid_step().unwrap_or(f64::NAN)
 }
 
-pub use crate::env::has_reference_quantiser;
-
 impl Problem {
     /// The problem of a rule-base with its own settings.
     ///
@@ -231,7 +230,8 @@ impl Problem {
         }
         let quantiser = match &source {
             Source::Model(env)
-                if config.compat() == Compat::Reference && has_reference_quantiser(env.name()) =>
+                if config.compat() == Compat::Reference
+                    && env::has_reference_quantiser(env.name()) =>
             {
                 Quantiser::Reference(Arc::clone(env))
             }
@@ -260,7 +260,7 @@ impl Problem {
             Source::Model(env) => {
                 Box::new(ModelSession::new(Arc::clone(env), self.starts.clone())?)
             }
-            Source::Preset(id) => env::gymnasium::session(id).expect("a preset id"),
+            Source::Preset(b) => b.session().expect("a preset"),
             Source::Process { argv, dir } => self.spawn(argv, dir)?,
             Source::External(open) => open()?,
         };
@@ -276,7 +276,7 @@ impl Problem {
     pub fn reward_threshold(&self) -> Option<f64> {
         match &self.source {
             Source::Model(env) => env::threshold(env.name()),
-            Source::Preset(id) => env::threshold(id),
+            Source::Preset(b) => b.threshold(),
             _ => self.threshold.get().copied().flatten(),
         }
     }
@@ -396,13 +396,13 @@ fn state_grids(rb: &RuleBase) -> Vec<StateGrid> {
 fn builtin(name: &str, rb: &RuleBase) -> Result<Source, Error> {
     let grids = state_grids(rb);
     let actions = rb.action.grid();
+    let b = env::builtin(name).ok_or_else(|| env::EnvError::unknown(name))?;
     // The same check `friq check` makes with a location (`check`).
-    env::check_fit(name, grids.len(), &actions)?;
-    if let Some(&id) = env::gymnasium::IDS.iter().find(|&&id| id == name) {
-        return Ok(Source::Preset(id));
+    b.check_fit(grids.len(), &actions)?;
+    match b.model(&grids, rb.settings.compat()) {
+        Some(env) => Ok(Source::Model(Arc::from(env?))),
+        None => Ok(Source::Preset(b)),
     }
-    let env = env::by_name_in(name, &grids, rb.settings.compat())?;
-    Ok(Source::Model(Arc::from(env)))
 }
 
 /// The environment a rule-base names.

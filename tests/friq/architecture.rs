@@ -131,9 +131,21 @@ fn the_import_scanner_reads_grouped_and_nested_paths() {
     assert_eq!(named("f(crate::env::NAMES, learn)"), ["env"]);
 }
 
-/// The registry in `src/env` says what a built-in's name stands for (its shape, dynamics,
-/// quantiser and preset); every other module asks it, so no other code writes one of the
-/// names as a string (comments, docs and unit tests may).
+/// Whether a line of code names an environment's name constant (`cartpole::NAME`, a preset's
+/// `<CartPole as Dynamics>::ID`), as a match arm or comparison on names would.
+fn names_a_name_constant(text: &str) -> bool {
+    let constant = |token: &str| {
+        text.match_indices(token).any(|(i, _)| {
+            !text[i + token.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_')
+        })
+    };
+    constant("::NAME") || constant("Dynamics>::ID")
+}
+
+/// The registry in `src/env` (`env::builtin`) says what a built-in's name stands for (its
+/// shape, dynamics, quantiser and preset); every other module asks it, so no other code
+/// writes one of the names as a string or names their constants (comments, docs and unit
+/// tests may).
 #[test]
 fn no_built_in_name_is_spelled_outside_the_environments() {
     let quoted: Vec<String> = friq::env::NAMES
@@ -149,9 +161,20 @@ fn no_built_in_name_is_spelled_outside_the_environments() {
             for q in quoted.iter().filter(|q| text.contains(q.as_str())) {
                 spelled.push(format!("{}:{line}: {q}", path.display()));
             }
+            if names_a_name_constant(&text) {
+                spelled.push(format!("{}:{line}: {text}", path.display()));
+            }
         }
     }
     assert!(spelled.is_empty(), "{}", spelled.join("\n"));
+}
+
+#[test]
+fn the_name_constant_scanner_reads_paths_not_prefixes() {
+    assert!(names_a_name_constant("env::cartpole::NAME => x,"));
+    assert!(names_a_name_constant("<CartPole as Dynamics>::ID,"));
+    assert!(!names_a_name_constant("let n = env::NAMES[0];"));
+    assert!(!names_a_name_constant("Foo::IDENT"));
 }
 
 /// An import is renamed to a word, never a letter (`Rule as Grammar`, not `Rule as G`).

@@ -21,7 +21,6 @@
 
 use std::fmt;
 
-use super::Shape;
 use crate::{Error, ErrorKind};
 
 pub(crate) mod acrobot;
@@ -37,62 +36,8 @@ pub use mountaincar::MountainCar;
 pub use mountaincar_continuous::MountainCarContinuous;
 use seeding::Generator;
 
-/// The Gymnasium ids of the presets.
-pub const IDS: &[&str] = &[
-    <CartPole as Dynamics>::ID,
-    <MountainCar as Dynamics>::ID,
-    <Acrobot as Dynamics>::ID,
-    <MountainCarContinuous as Dynamics>::ID,
-];
-
-/// The presets' shapes for the fit check ([`super::check_fit`]), in the order of [`IDS`]: the
-/// observation's entries (as Gymnasium's documentation names them) and the action indices (or
-/// the force's bounds).
-pub(crate) const SHAPES: [Shape; 4] = [
-    Shape {
-        name: <CartPole as Dynamics>::ID,
-        states: &["x", "x_dot", "theta", "theta_dot"],
-        actions: (0.0, 1.0),
-        section: "docs/gymnasium.md 3.1",
-        start: "each of x, x_dot, theta, theta_dot uniform in [-0.05, 0.05] (seeded)",
-        reward: "+1 per step; terminated when |x| > 2.4 or |theta| > 12°; truncated at 500 steps",
-        threshold: Some(475.0),
-    },
-    Shape {
-        name: <MountainCar as Dynamics>::ID,
-        states: &["position", "velocity"],
-        actions: (0.0, 2.0),
-        section: "docs/gymnasium.md 3.2",
-        start: "position uniform in [-0.6, -0.4], velocity 0 (seeded)",
-        reward: "-1 per step; terminated when position ≥ 0.5 (velocity ≥ 0); truncated at 200 steps",
-        threshold: Some(-110.0),
-    },
-    Shape {
-        name: <Acrobot as Dynamics>::ID,
-        states: &[
-            "cos_theta1",
-            "sin_theta1",
-            "cos_theta2",
-            "sin_theta2",
-            "theta1_dot",
-            "theta2_dot",
-        ],
-        actions: (0.0, 2.0),
-        section: "docs/gymnasium.md 3.3",
-        start: "each of θ1, θ2, θ1_dot, θ2_dot uniform in [-0.1, 0.1] (seeded)",
-        reward: "-1 per step, 0 on reaching the goal; terminated when -cos θ1 - cos(θ1 + θ2) > 1; truncated at 500 steps",
-        threshold: Some(-100.0),
-    },
-    Shape {
-        name: <MountainCarContinuous as Dynamics>::ID,
-        states: &["position", "velocity"],
-        actions: (-1.0, 1.0),
-        section: "docs/gymnasium.md 3.4",
-        start: "position uniform in [-0.6, -0.4], velocity 0 (seeded)",
-        reward: "-0.1·force² per step, +100 on reaching the goal; terminated when position ≥ 0.45 (velocity ≥ 0); truncated at 999 steps",
-        threshold: Some(90.0),
-    },
-];
+/// The Gymnasium ids of the presets, in the order of the registry ([`super::builtins`]).
+pub const IDS: &[&str] = &super::builtin::preset_ids();
 
 /// The actions a task takes: Gymnasium's action space.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,22 +113,7 @@ impl Action for f32 {
 
 /// The action space of the preset `id`, `None` when `id` is not a preset.
 pub fn space(id: &str) -> Option<Space> {
-    match id {
-        <CartPole as Dynamics>::ID => Some(CartPole::<CoreMath>::SPACE),
-        <MountainCar as Dynamics>::ID => Some(MountainCar::<CoreMath>::SPACE),
-        <Acrobot as Dynamics>::ID => Some(Acrobot::<CoreMath>::SPACE),
-        <MountainCarContinuous as Dynamics>::ID => Some(MountainCarContinuous::<CoreMath>::SPACE),
-        _ => None,
-    }
-}
-
-/// The number of discrete actions of the preset `id`, `None` when `id` is not a preset or
-/// its action is continuous (`MountainCarContinuous-v0`).
-pub fn action_count(id: &str) -> Option<usize> {
-    match space(id)? {
-        Space::Discrete(n) => Some(n),
-        Space::Box { .. } => None,
-    }
+    super::builtin(id)?.space()
 }
 
 /// The action index an action value stands for: `Some(i)` when the value is exactly the
@@ -197,15 +127,10 @@ pub fn action_index(value: f64, count: usize) -> Option<usize> {
 }
 
 /// The preset `id` as a fresh session (not yet reset, docs/gymnasium.md 1), `None` when `id`
-/// is not one of [`IDS`]. The presets compute with correctly rounded functions ([`CoreMath`]).
+/// is not one of [`IDS`]: [`Builtin::session`](super::Builtin::session). The presets compute
+/// with correctly rounded functions ([`CoreMath`]).
 pub fn session(id: &str) -> Option<Box<dyn super::Session>> {
-    match id {
-        <CartPole as Dynamics>::ID => Some(Box::new(CartPoleV1::new())),
-        <MountainCar as Dynamics>::ID => Some(Box::new(MountainCarV0::new())),
-        <Acrobot as Dynamics>::ID => Some(Box::new(AcrobotV1::new())),
-        <MountainCarContinuous as Dynamics>::ID => Some(Box::new(MountainCarContinuousV0::new())),
-        _ => None,
-    }
+    super::builtin(id)?.session()
 }
 
 /// The source of the Gymnasium bridge (`bridges/gymnasium_env.py`), built into the binary so
