@@ -410,7 +410,7 @@ mod tests {
     #[test]
     fn the_learner_s_cache_gives_the_figures_of_a_fresh_evaluation() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/cartpole.frb");
-        let seed = crate::language::load(&path).unwrap();
+        let seed = crate::check::load(&path).unwrap();
         let mut learner = Learner::new(&seed, Backend::Cached).unwrap();
         for _ in 0..5 {
             learner.episode().unwrap();
@@ -448,7 +448,7 @@ mod tests {
     #[test]
     fn parts_from_first_are_the_episodes_of_the_whole() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/cartpole.frb");
-        let rb = crate::language::load(&path).unwrap();
+        let rb = crate::check::load(&path).unwrap();
         let all = |n: usize, first: usize| {
             let options = EvaluateOptions::new(n)
                 .unwrap()

@@ -222,6 +222,11 @@ impl Interpolator {
 /// How FIVE answers a point where several rules hit exactly (docs/friq-spec.md 2.9, Q9):
 /// `compat = reference` takes the first hitting rule, as the reference's fast build does and
 /// reproduction needs; `compat = clean` the mean of all hitting rules, as the spec's FIVE.
+/// The one mapping from `compat` to the policy: an [`Interpolator`] (which answers queries
+/// without a learning run) reads it here, and a run's [`LearnConfig::exact_hit`] wraps it;
+/// learning, its evaluator and cache, and reduction's judges ask the configuration.
+///
+/// [`LearnConfig::exact_hit`]: crate::LearnConfig::exact_hit
 pub(crate) fn exact_hit_policy(compat: crate::model::Compat) -> ExactHit {
     match compat {
         crate::model::Compat::Reference => ExactHit::First,
@@ -385,7 +390,7 @@ mod tests {
 
     #[test]
     fn points_are_read_by_name() {
-        let rb = crate::language::parse_str("t.frb", RB).unwrap();
+        let rb = crate::check::parse_str("t.frb", RB).unwrap();
         let p = parse_point(&rb, " shift = right , speed=any,force=0.5").unwrap();
         assert_eq!(p.values[0], Some(1.0));
         assert!(p.values[1].unwrap().is_nan());

@@ -157,7 +157,7 @@ mod tests {
 
     fn load(path: &str) -> RuleBase {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-        crate::language::load(&path).unwrap()
+        crate::check::load(&path).unwrap()
     }
 
     #[test]

@@ -18,10 +18,6 @@ mod tests;
 
 use std::sync::Arc;
 
-/// The unit tests of every stage read their rule files through the checks, as a user does
-/// (test code only: the language itself stands below the checks).
-#[cfg(test)]
-pub(crate) use crate::check::{load, parse_str};
 pub use lower::{Anchors, Lowered};
 pub use print::{
     fuzzy_set as print_fuzzy_set, position as print_position, print, rule as print_rule,

@@ -5,7 +5,8 @@
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 
-use super::{parse_str, print};
+use super::print;
+use crate::check::parse_str;
 use crate::exchange::{Format, export, import};
 
 /// A file with every item a comment can belong to, as (line, whether a comment may end it):

@@ -970,7 +970,7 @@ mod tests {
 
     fn cartpole() -> (Engine, ActionSet) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/cartpole.frb");
-        let rb = crate::language::load(&path).unwrap();
+        let rb = crate::check::load(&path).unwrap();
         let (mut engine, actions) = Interpolator::new(&rb, EnginePath::Auto)
             .unwrap()
             .into_parts();

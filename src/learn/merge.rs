@@ -161,7 +161,7 @@ mod tests {
     fn base() -> Engine {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/mountaincar.frb");
-        let rb = crate::language::load(&path).unwrap();
+        let rb = crate::check::load(&path).unwrap();
         Interpolator::new(&rb, EnginePath::Auto)
             .unwrap()
             .into_parts()

@@ -427,7 +427,7 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("rulebases")
             .join(name);
-        crate::language::load(&path).unwrap()
+        crate::check::load(&path).unwrap()
     }
 
     #[test]

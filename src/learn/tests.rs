@@ -7,7 +7,7 @@ pub(super) fn seed(name: &str) -> RuleBase {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("rulebases")
         .join(name);
-    crate::language::load(&path).unwrap_or_else(|d| panic!("{d:#}"))
+    crate::check::load(&path).unwrap_or_else(|d| panic!("{d:#}"))
 }
 
 fn reports(rb: &RuleBase, backend: Backend, episodes: usize) -> Vec<EpisodeReport> {

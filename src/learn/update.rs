@@ -280,7 +280,7 @@ mod tests {
     fn setup(compat: &str) -> Setup {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/mountaincar.frb");
-        let mut rb = crate::language::load(&path).unwrap();
+        let mut rb = crate::check::load(&path).unwrap();
         rb.settings
             .set(SettingName::CompatMode, SettingValue::Word(compat.into()));
         let problem = Problem::new(&rb).unwrap();

@@ -33,7 +33,7 @@ use std::collections::HashMap;
 use crate::env::Session;
 use crate::error::{Error, ErrorKind};
 use crate::five::{ExactHit, Workspace, first_max};
-use crate::inference::{EnginePath, Interpolator, exact_hit_policy};
+use crate::inference::{EnginePath, Interpolator};
 use crate::learn::ProblemBuilder;
 use crate::learn::episode::{self, Buffers, Policy, QOutOfRange, Transition};
 use crate::model::{Rule, RuleBase, SettingName, SettingValue};
@@ -84,11 +84,10 @@ pub fn minimal_antecedents(
             "the rule-base has no rules whose conditions could be left out",
         ));
     }
-    let policy = exact_hit_policy(rb.settings.compat());
-    let visits = Visits::collect(problem, starts, policy)?;
+    let visits = Visits::collect(problem, starts)?;
     let mut search = Search {
         template: rb,
-        policy,
+        policy: visits.policy,
         visits: &visits,
         rules: rb.rules.clone(),
         dropped: 0,
@@ -147,22 +146,21 @@ pub fn unused_dimensions(rules: &[Rule], dims: usize) -> Vec<usize> {
 }
 
 /// The quantised states the episodes decided in, in the order first met, with the greedy
-/// action (its index) taken there.
+/// action (its index) taken there, with the run's exact-hit policy
+/// ([`LearnConfig::exact_hit`](crate::learn::LearnConfig::exact_hit)).
 struct Visits {
     states: Vec<Vec<f64>>,
     actions: Vec<usize>,
+    policy: ExactHit,
 }
 
 impl Visits {
     /// Runs the episodes of every entry of `starts` with `rb`'s rules. O(episodes × steps)
     /// steps, and FIVE once per distinct state.
-    fn collect(
-        problem: &ProblemBuilder<'_>,
-        starts: &[Starts],
-        policy: ExactHit,
-    ) -> Result<Visits, Error> {
+    fn collect(problem: &ProblemBuilder<'_>, starts: &[Starts]) -> Result<Visits, Error> {
         let rb = problem.rulebase();
         let interp = Interpolator::new(rb, EnginePath::Auto)?;
+        let policy = problem.build().map_err(first_error)?.config().exact_hit();
         let mut recorder = Recorder {
             interp: &interp,
             policy,
@@ -171,6 +169,7 @@ impl Visits {
             visits: Visits {
                 states: Vec::new(),
                 actions: Vec::new(),
+                policy,
             },
         };
         for s in starts {
@@ -334,7 +333,7 @@ mod tests {
 
     fn seed(name: &str) -> RuleBase {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases");
-        crate::language::load(&path.join(name)).unwrap()
+        crate::check::load(&path.join(name)).unwrap()
     }
 
     /// Two opposite rules at the same cart position and velocity: both terms are shared, so

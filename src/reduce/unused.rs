@@ -69,7 +69,8 @@ fn rb_uses(rules: &[crate::model::Rule], k: usize, v: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::language::{parse_str, print};
+    use crate::check::parse_str;
+    use crate::language::print;
 
     const TINY: &str = include_str!("../../tests/fixtures/valid/tiny.frb");
 

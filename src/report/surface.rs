@@ -138,7 +138,7 @@ mod tests {
 
     #[test]
     fn the_axes_are_the_dimensions_the_used_rules_spread_along() {
-        let rb = crate::language::parse_str(
+        let rb = crate::check::parse_str(
             "t.frb",
             &std::fs::read_to_string(concat!(
                 env!("CARGO_MANIFEST_DIR"),

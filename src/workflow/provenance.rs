@@ -330,7 +330,7 @@ mod tests {
     #[test]
     fn a_rule_file_pairs_with_the_log_whose_fingerprint_it_records() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/mountaincar.frb");
-        let mut rb = crate::language::load(&path).unwrap();
+        let mut rb = crate::check::load(&path).unwrap();
         let (ours, other) = (log(-5.0), log(-6.0));
         let check = |rb: &RuleBase, l: &TrainingLog| {
             check_log(rb, &path, Some((Path::new("l.csv"), l)), None)

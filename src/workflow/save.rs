@@ -39,11 +39,11 @@ mod tests {
     #[test]
     fn a_saved_rule_base_reads_back_and_leaves_no_temp_file() {
         let seed = Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/mountaincar.frb");
-        let rb = language::load(&seed).unwrap();
+        let rb = crate::check::load(&seed).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("sub/saved.frb");
         save(&rb, &out).unwrap();
-        assert_eq!(language::load(&out).unwrap().rules, rb.rules);
+        assert_eq!(crate::check::load(&out).unwrap().rules, rb.rules);
         assert_eq!(
             std::fs::read_dir(dir.path().join("sub")).unwrap().count(),
             1

@@ -124,7 +124,7 @@ mod tests {
     #[test]
     fn the_table_judge_agrees_with_the_oracle() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let mut rb = crate::language::load(&path.join("rulebases/cartpole-robust.frb")).unwrap();
+        let mut rb = crate::check::load(&path.join("rulebases/cartpole-robust.frb")).unwrap();
         rb.settings
             .set(SettingName::ReductionEpisodes, SettingValue::Number(12.0));
         rb.settings

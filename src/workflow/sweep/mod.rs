@@ -254,7 +254,7 @@ mod tests {
     fn an_interrupted_sweep_keeps_its_finished_runs_and_resume_runs_the_rest() {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rulebases/cartpole-robust.frb");
-        let seed = crate::language::load(&path).unwrap();
+        let seed = crate::check::load(&path).unwrap();
         let n = |v: f64| vec![SettingValue::Number(v)];
         let plan = SweepPlan::new(
             1..=3,
