@@ -12,6 +12,14 @@ use crate::model::{Compat, RuleBase, SettingName, SettingValue, Settings};
 
 /// The learning parameters of docs/friq-spec.md 3.1, checked: built only by
 /// [`LearnConfig::from_settings`], read through its getters.
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let config = friq::LearnConfig::from_settings(&rb.settings)?;
+/// assert_eq!(config.compat(), friq::model::Compat::Reference);
+/// assert!(config.alpha() > 0.0 && config.alpha() <= 1.0);
+/// # Ok::<(), friq::Diagnostics>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnConfig {
     /// Learning rate α, in (0, 1].

@@ -308,6 +308,14 @@ impl Criteria {
 
 /// Everything a reduction needs besides the rules and the oracle, checked when built (the
 /// linfa way: private fields, a checked constructor, `with_*` setters that check too).
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let config = friq::ReduceConfig::from_rulebase(&rb)?.with_seed(7);
+/// assert_eq!((config.seed(), config.criteria().success_above), (7, 0.0));
+/// assert!(config.with_similar_distance(-1.0).is_err());
+/// # Ok::<(), friq::Diagnostics>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReduceConfig {
     criteria: Criteria,

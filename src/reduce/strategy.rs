@@ -8,6 +8,14 @@ use crate::model::STRATEGY_WORDS;
 
 /// A reduction strategy, numbered as in the framework (docs/friq-spec.md 5). The kebab-case names
 /// ([`Strategy::name`]) are the words of the `reduction_strategy` setting.
+///
+/// ```
+/// use friq::Strategy;
+/// let s = Strategy::parse("min-q").unwrap();
+/// assert_eq!((s, s.number(), s.name()), (Strategy::MinQ, 1, "min-q"));
+/// assert_eq!(Strategy::ALL.len(), 22);
+/// assert_eq!(Strategy::parse("min_q"), None);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Strategy {
     /// Strategy 1, MIN_Q: remove rules in ascending order of |q|.

@@ -200,3 +200,74 @@ fn no_import_is_renamed_to_a_single_letter() {
     }
     assert!(short.is_empty(), "{}", short.join("\n"));
 }
+
+/// The items `src/lib.rs` re-exports at the crate root (`pub use a::b::{C, d};`), each with
+/// the top-level module it comes from.
+fn root_items() -> Vec<(String, String)> {
+    let lib = std::fs::read_to_string(root().join("src/lib.rs")).unwrap();
+    let mut items = Vec::new();
+    for line in lib.lines().filter_map(|l| l.strip_prefix("pub use ")) {
+        let path = line.trim_end_matches(';');
+        let module = path.split("::").next().unwrap().to_string();
+        let last = path.rsplit("::").next().unwrap();
+        let names = last.trim_start_matches('{').trim_end_matches('}');
+        for name in names.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            items.push((module.clone(), name.to_string()));
+        }
+    }
+    items
+}
+
+/// Whether the doc comment right above line `at` of `lines` (attributes aside) holds a code
+/// example.
+fn has_example(lines: &[&str], at: usize) -> bool {
+    lines[..at]
+        .iter()
+        .rev()
+        .map(|l| l.trim())
+        .skip_while(|l| l.starts_with("#["))
+        .take_while(|l| l.starts_with("///"))
+        .any(|l| l.starts_with("/// ```"))
+}
+
+/// Every item of the crate root shows how a user calls it: its definition's documentation
+/// holds an example (a doc test, compiled and run by `cargo test --doc`).
+#[test]
+fn every_root_item_has_an_example() {
+    let items = root_items();
+    assert!(items.len() > 10, "the re-exports were read: {items:?}");
+    let mut missing = Vec::new();
+    for (module, name) in &items {
+        let mut all = Vec::new();
+        let dir = root().join("src").join(module);
+        if dir.is_dir() {
+            files(&dir, Some(module), &mut all);
+        } else {
+            all.push((
+                module.clone(),
+                root().join("src").join(format!("{module}.rs")),
+            ));
+        }
+        let heads = ["fn", "struct", "enum", "trait", "type"].map(|k| format!("pub {k} {name}"));
+        let mut found = Vec::new();
+        for (_, path) in &all {
+            let text = std::fs::read_to_string(path).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            for (i, line) in lines.iter().enumerate() {
+                let line = line.trim();
+                let defines = heads.iter().any(|h| {
+                    line.strip_prefix(h.as_str())
+                        .is_some_and(|rest| rest.starts_with(['(', '<', ' ', '{', ';']))
+                });
+                if defines {
+                    found.push(has_example(&lines, i));
+                }
+            }
+        }
+        assert_eq!(found.len(), 1, "`{name}` is defined once in `{module}`");
+        if !found[0] {
+            missing.push(format!("`{module}`: `{name}`"));
+        }
+    }
+    assert!(missing.is_empty(), "no example:\n{}", missing.join("\n"));
+}
