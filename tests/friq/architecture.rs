@@ -131,9 +131,21 @@ fn the_import_scanner_reads_grouped_and_nested_paths() {
     assert_eq!(named("f(crate::env::NAMES, learn)"), ["env"]);
 }
 
-/// The registry in `src/env` says what a built-in's name stands for (its shape, dynamics,
-/// quantiser and preset); every other module asks it, so no other code writes one of the
-/// names as a string (comments, docs and unit tests may).
+/// Whether a line of code names an environment's name constant (`cartpole::NAME`, a preset's
+/// `<CartPole as Dynamics>::ID`), as a match arm or comparison on names would.
+fn names_a_name_constant(text: &str) -> bool {
+    let constant = |token: &str| {
+        text.match_indices(token).any(|(i, _)| {
+            !text[i + token.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_')
+        })
+    };
+    constant("::NAME") || constant("Dynamics>::ID")
+}
+
+/// The registry in `src/env` (`env::builtin`) says what a built-in's name stands for (its
+/// shape, dynamics, quantiser and preset); every other module asks it, so no other code
+/// writes one of the names as a string or names their constants (comments, docs and unit
+/// tests may).
 #[test]
 fn no_built_in_name_is_spelled_outside_the_environments() {
     let quoted: Vec<String> = friq::env::NAMES
@@ -149,9 +161,20 @@ fn no_built_in_name_is_spelled_outside_the_environments() {
             for q in quoted.iter().filter(|q| text.contains(q.as_str())) {
                 spelled.push(format!("{}:{line}: {q}", path.display()));
             }
+            if names_a_name_constant(&text) {
+                spelled.push(format!("{}:{line}: {text}", path.display()));
+            }
         }
     }
     assert!(spelled.is_empty(), "{}", spelled.join("\n"));
+}
+
+#[test]
+fn the_name_constant_scanner_reads_paths_not_prefixes() {
+    assert!(names_a_name_constant("env::cartpole::NAME => x,"));
+    assert!(names_a_name_constant("<CartPole as Dynamics>::ID,"));
+    assert!(!names_a_name_constant("let n = env::NAMES[0];"));
+    assert!(!names_a_name_constant("Foo::IDENT"));
 }
 
 /// An import is renamed to a word, never a letter (`Rule as Grammar`, not `Rule as G`).
@@ -176,4 +199,75 @@ fn no_import_is_renamed_to_a_single_letter() {
         }
     }
     assert!(short.is_empty(), "{}", short.join("\n"));
+}
+
+/// The items `src/lib.rs` re-exports at the crate root (`pub use a::b::{C, d};`), each with
+/// the top-level module it comes from.
+fn root_items() -> Vec<(String, String)> {
+    let lib = std::fs::read_to_string(root().join("src/lib.rs")).unwrap();
+    let mut items = Vec::new();
+    for line in lib.lines().filter_map(|l| l.strip_prefix("pub use ")) {
+        let path = line.trim_end_matches(';');
+        let module = path.split("::").next().unwrap().to_string();
+        let last = path.rsplit("::").next().unwrap();
+        let names = last.trim_start_matches('{').trim_end_matches('}');
+        for name in names.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            items.push((module.clone(), name.to_string()));
+        }
+    }
+    items
+}
+
+/// Whether the doc comment right above line `at` of `lines` (attributes aside) holds a code
+/// example.
+fn has_example(lines: &[&str], at: usize) -> bool {
+    lines[..at]
+        .iter()
+        .rev()
+        .map(|l| l.trim())
+        .skip_while(|l| l.starts_with("#["))
+        .take_while(|l| l.starts_with("///"))
+        .any(|l| l.starts_with("/// ```"))
+}
+
+/// Every item of the crate root shows how a user calls it: its definition's documentation
+/// holds an example (a doc test, compiled and run by `cargo test --doc`).
+#[test]
+fn every_root_item_has_an_example() {
+    let items = root_items();
+    assert!(items.len() > 10, "the re-exports were read: {items:?}");
+    let mut missing = Vec::new();
+    for (module, name) in &items {
+        let mut all = Vec::new();
+        let dir = root().join("src").join(module);
+        if dir.is_dir() {
+            files(&dir, Some(module), &mut all);
+        } else {
+            all.push((
+                module.clone(),
+                root().join("src").join(format!("{module}.rs")),
+            ));
+        }
+        let heads = ["fn", "struct", "enum", "trait", "type"].map(|k| format!("pub {k} {name}"));
+        let mut found = Vec::new();
+        for (_, path) in &all {
+            let text = std::fs::read_to_string(path).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            for (i, line) in lines.iter().enumerate() {
+                let line = line.trim();
+                let defines = heads.iter().any(|h| {
+                    line.strip_prefix(h.as_str())
+                        .is_some_and(|rest| rest.starts_with(['(', '<', ' ', '{', ';']))
+                });
+                if defines {
+                    found.push(has_example(&lines, i));
+                }
+            }
+        }
+        assert_eq!(found.len(), 1, "`{name}` is defined once in `{module}`");
+        if !found[0] {
+            missing.push(format!("`{module}`: `{name}`"));
+        }
+    }
+    assert!(missing.is_empty(), "no example:\n{}", missing.join("\n"));
 }
