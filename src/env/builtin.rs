@@ -412,17 +412,7 @@ impl fmt::Debug for Builtin {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Four grids of two terms: what every model of spec 4 and Pong accepts.
-    fn grids(n: usize) -> Vec<StateGrid> {
-        vec![
-            StateGrid {
-                values: vec![-1.0, 1.0],
-                step: 2.0,
-            };
-            n
-        ]
-    }
+    use crate::env::tests::grids;
 
     #[test]
     fn every_entry_agrees_with_what_it_makes() {

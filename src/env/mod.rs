@@ -517,7 +517,8 @@ fn quantise_on_grid(v: f64, grid: &StateGrid) -> f64 {
 mod tests {
     use super::*;
 
-    fn grids(n: usize) -> Vec<StateGrid> {
+    /// `n` grids of two terms: what every model of spec 4 and Pong accepts.
+    pub(super) fn grids(n: usize) -> Vec<StateGrid> {
         vec![
             StateGrid {
                 values: vec![-1.0, 1.0],
