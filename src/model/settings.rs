@@ -159,6 +159,7 @@ settings! {
     ValidationHorizon => "validation_horizon", Range::Count, "steps per validation episode at most (default 10 × `reduction_horizon`; docs/friq-spec.md 9)";
     ValidationSuccessRate => "validation_success_rate", Range::ClosedUnit, "the success rate forward selection's result must reach on the held-out starts to be final (default `reduction_success_rate`; docs/friq-spec.md 9)";
     ValidationLowerBound => "validation_lower_bound", Range::Words(crate::model::settings::ON_OFF), "judge the held-out starts by the lower end of their 95% Wilson interval instead of their success rate: `on` holds a result only when that lower end reaches `validation_success_rate` at both horizons (default `off`; docs/friq-spec.md 9)";
+    ReductionRepair => "reduction_repair", Range::Words(crate::model::settings::ON_OFF), "when a rule-base forward selection solved on its starts does not hold on the held-out starts, swap its rules while that scores better and validate it again before the search grows it (default `off`; fewer rules for more CPU; docs/friq-spec.md 9)";
     ReductionMeanAbove => "reduction_mean_above", Range::Finite, "the mean reward a reduction candidate must reach over its N episodes, e.g. the task's threshold, or keep when the input's is lower (default: none; docs/friq-spec.md 9)";
     MinimalAntecedents => "minimal_antecedents", Range::Words(crate::model::settings::ON_OFF), "leave out of the reduced rules every condition that does not change the greedy action on the visited states (default `on` in `compat = clean`, `off` in `reference`; docs/friq-spec.md 9)";
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
@@ -262,6 +263,7 @@ impl SettingName {
                     | SettingName::ValidationHorizon
                     | SettingName::ValidationSuccessRate
                     | SettingName::ValidationLowerBound
+                    | SettingName::ReductionRepair
                     | SettingName::ReductionMeanAbove
                     | SettingName::MinimalAntecedents
             )
@@ -413,6 +415,12 @@ impl Settings {
     /// Wilson interval (`validation_lower_bound = on`) rather than their success rate.
     pub fn validation_lower_bound(&self) -> bool {
         self.word(SettingName::ValidationLowerBound).as_deref() == Some("on")
+    }
+
+    /// Whether forward selection repairs a solved rule-base that does not hold by swaps
+    /// (`reduction_repair = on`) before it grows it.
+    pub fn reduction_repair(&self) -> bool {
+        self.word(SettingName::ReductionRepair).as_deref() == Some("on")
     }
 
     /// Whether reductions leave out the conditions that do not matter

@@ -300,6 +300,36 @@ fn the_cartpole_robust_seed_meets_the_goal() {
     assert!(long >= 0.95, "success rate at 10,000 steps {long}");
 }
 
+/// `reduction_repair` (issue 21): with the shipped settings, training seed 17 ends on 5 rules,
+/// because its 4-rule base solved on the selection's 100 starts does not hold on the held-out
+/// ones and the search grows it. With the repair, that base's rules are swapped first and a
+/// smaller one holds.
+#[test]
+fn the_repair_finds_a_smaller_rule_base_that_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("repaired");
+    let out = out.to_str().unwrap();
+    friq_ok(&[
+        "extract",
+        "rulebases/cartpole-robust.frb",
+        "--seed",
+        "17",
+        "--set",
+        "reduction_repair=on",
+        "-o",
+        out,
+        "--quiet",
+    ]);
+    let reduced = format!("{out}/reduced.frb");
+    let rb = crate::common::load(std::path::Path::new(&reduced));
+    assert!(rb.rules.len() <= 4, "{} rules", rb.rules.len());
+    let text = std::fs::read_to_string(&reduced).unwrap();
+    assert!(
+        text.contains("; it holds"),
+        "no validation that holds in {reduced}"
+    );
+}
+
 /// `friq extract` of cartpole-robust after 3 episodes, selected on 4 starts of 30 steps (at
 /// most `episodes_max`) that are easy to pass, validated on 30 held-out starts at 30 and 300
 /// steps that need 100%, which no rule-base built from 3 episodes reaches. Its output, its

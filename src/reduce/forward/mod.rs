@@ -119,6 +119,9 @@ pub(crate) fn run(
         lower_bound: oracle
             .judging()
             .is_some_and(|(_, rb)| rb.settings.validation_lower_bound()),
+        repair: oracle
+            .judging()
+            .is_some_and(|(_, rb)| rb.settings.reduction_repair()),
         paths: setting(SettingName::ReductionPaths, PATHS),
         stop_met: oracle
             .judging()

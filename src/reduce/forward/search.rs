@@ -33,6 +33,9 @@ pub(super) struct Plan {
     /// `validation_lower_bound`: judge the held-out starts by the lower end of their 95%
     /// Wilson interval rather than their success rate.
     pub(super) lower_bound: bool,
+    /// `reduction_repair`: swap the rules of a solved rule-base that does not hold before
+    /// growing it.
+    pub(super) repair: bool,
     /// How many of the best first additions start a path of their own.
     pub(super) paths: usize,
     /// Whether a path that meets a rule-base an earlier path had stops there.
@@ -95,6 +98,8 @@ pub(super) struct Selection<'a> {
     /// Whether a path that meets an earlier path's rule-base stops (with
     /// `reduction_episodes_max`).
     stop_met: bool,
+    /// `reduction_repair`: a solved rule-base that does not hold is improved by swaps first.
+    repair: bool,
     /// How much a round judges ([`Plan::effort`]).
     effort: Effort,
 }
@@ -185,6 +190,7 @@ impl<'a> Selection<'a> {
             seen: HashMap::new(),
             met: false,
             stop_met: false,
+            repair: false,
             effort: Effort::default(),
         };
         let n = s.input.len();
@@ -196,6 +202,7 @@ impl<'a> Selection<'a> {
     /// else the best unvalidated one, else the input.
     pub(super) fn run(mut self, plan: Plan) -> Result<Report, Error> {
         self.stop_met = plan.stop_met;
+        self.repair = plan.repair;
         self.effort = plan.effort;
         let n = self.judge.starts();
         let input_score = self.judge.judge(&self.input, n)?;
@@ -412,6 +419,11 @@ impl<'a> Selection<'a> {
                     return Ok(Some(f));
                 }
                 path.last = Some(f);
+                if let Some(f) = self.repaired(targets)? {
+                    path.done = true;
+                    path.last = Some(f.clone());
+                    return Ok(Some(f));
+                }
             }
             if self.current.len() >= cap || self.stop_requested() {
                 break;
@@ -469,6 +481,23 @@ impl<'a> Selection<'a> {
                 .last
                 .as_ref()
                 .is_some_and(|f| !f.held && same_rules(&f.rules, &self.current))
+    }
+
+    /// With `reduction_repair`, a solved current rule-base that does not hold: its rules
+    /// swapped while that scores better (as a path's first addition is), then validated again
+    /// when that changed it. The result when it holds.
+    fn repaired(&mut self, targets: &Targets) -> Result<Option<Found>, Error> {
+        if !self.repair || self.stop_requested() {
+            return Ok(None);
+        }
+        let before = self.current.clone();
+        let all: Vec<usize> = (0..self.pool.len()).collect();
+        self.swap_while_better(&all)?;
+        if same_rules(&before, &self.current) || !self.score.is_some_and(|s| targets.solved(&s)) {
+            return Ok(None);
+        }
+        let f = self.validated(targets)?;
+        Ok(f.held.then_some(f))
     }
 
     /// Double the selection's starts (`reduction_episodes_max`): the current rule-base is
