@@ -272,24 +272,28 @@ fn evaluate(file: &str, steps: &str) -> f64 {
     v["success_rate"].as_f64().unwrap()
 }
 
+/// `friq extract rulebases/cartpole-robust.frb` with `args` (quiet) into a temporary folder:
+/// the reduced rule-base, its text and path, and the folder.
+fn extract_robust(args: &[&str]) -> (friq::RuleBase, String, String, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robust");
+    let out = out.to_str().unwrap();
+    let mut all = vec!["extract", "rulebases/cartpole-robust.frb"];
+    all.extend(args);
+    all.extend(["-o", out, "--quiet"]);
+    friq_ok(&all);
+    let reduced = format!("{out}/reduced.frb");
+    let rb = crate::common::load(std::path::Path::new(&reduced));
+    let text = std::fs::read_to_string(&reduced).unwrap();
+    (rb, text, reduced, dir)
+}
+
 /// Issue 21's goal: `friq extract` on the shipped seed, validated on held-out starts at 1000
 /// and 10,000 steps, then 500 starts training, selection and validation never used (seed 2026).
 #[test]
 fn the_cartpole_robust_seed_meets_the_goal() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("robust");
-    let out = out.to_str().unwrap();
-    friq_ok(&[
-        "extract",
-        "rulebases/cartpole-robust.frb",
-        "-o",
-        out,
-        "--quiet",
-    ]);
-    let reduced = format!("{out}/reduced.frb");
-    let rb = crate::common::load(std::path::Path::new(&reduced));
+    let (rb, text, reduced, _dir) = extract_robust(&[]);
     assert!(rb.rules.len() <= 4, "{} rules", rb.rules.len());
-    let text = std::fs::read_to_string(&reduced).unwrap();
     assert!(
         text.contains("over 10000 steps") && text.contains("; it holds"),
         "no validation that holds in {reduced}"
@@ -300,30 +304,15 @@ fn the_cartpole_robust_seed_meets_the_goal() {
     assert!(long >= 0.95, "success rate at 10,000 steps {long}");
 }
 
-/// `reduction_repair` (issue 21): with the shipped settings, training seed 17 ends on 5 rules,
-/// because its 4-rule base solved on the selection's 100 starts does not hold on the held-out
-/// ones and the search grows it. With the repair, that base's rules are swapped first and a
-/// smaller one holds.
+/// `reduction_repair` (issue 21; the shipped seed sets it on): without it, training seed 17
+/// ends on 5 rules, because its 4-rule base solved on the selection's 100 starts does not hold
+/// on the held-out ones and the search grows it. With the repair, that base's rules are
+/// swapped first and a smaller one holds.
 #[test]
 fn the_repair_finds_a_smaller_rule_base_that_holds() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("repaired");
-    let out = out.to_str().unwrap();
-    friq_ok(&[
-        "extract",
-        "rulebases/cartpole-robust.frb",
-        "--seed",
-        "17",
-        "--set",
-        "reduction_repair=on",
-        "-o",
-        out,
-        "--quiet",
-    ]);
-    let reduced = format!("{out}/reduced.frb");
-    let rb = crate::common::load(std::path::Path::new(&reduced));
+    let (rb, text, reduced, _dir) =
+        extract_robust(&["--seed", "17", "--set", "reduction_repair=on"]);
     assert!(rb.rules.len() <= 4, "{} rules", rb.rules.len());
-    let text = std::fs::read_to_string(&reduced).unwrap();
     assert!(
         text.contains("; it holds"),
         "no validation that holds in {reduced}"
