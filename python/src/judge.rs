@@ -5,7 +5,6 @@
 
 use std::sync::Mutex;
 
-use friq::model::SettingName;
 use friq::workflow::{EpisodeOutcome, RemoteJudge};
 use pyo3::prelude::*;
 
@@ -34,10 +33,9 @@ impl PyJudge {
         &self,
         py: Python<'_>,
         rb: &friq::RuleBase,
+        seed: u64,
         starts: usize,
     ) -> PyResult<Vec<EpisodeOutcome>> {
-        // A checked setting: a whole number, exact as a cast; 0 when not set, as training's.
-        let seed = rb.settings.number(SettingName::Seed).unwrap_or(0.0) as u64;
         let runs: Vec<(usize, f64, bool)> = self
             .judge
             .bind(py)
@@ -58,10 +56,11 @@ impl RemoteJudge for PyJudge {
     fn episodes(
         &self,
         rb: &friq::RuleBase,
+        seed: u64,
         starts: usize,
     ) -> Result<Vec<EpisodeOutcome>, friq::Error> {
         Python::attach(|py| {
-            self.call(py, rb, starts).map_err(|e| {
+            self.call(py, rb, seed, starts).map_err(|e| {
                 let error = friq::Error::new(
                     friq::ErrorKind::Environment,
                     format!(

@@ -13,9 +13,9 @@ use crate::model::RuleBase;
 
 /// Runs the judging episodes of a candidate rule-base somewhere else.
 ///
-/// `episodes(rb, starts)` must give the greedy episodes of `rb` from the starts `0..starts` of
-/// its `seed` setting (episode i reset with [`crate::env::episode_seed`]`(seed, i)`), of at most
-/// its `max_steps` steps each, in start order: what `friq evaluate --seed SEED --episodes
+/// `episodes(rb, seed, starts)` must give the greedy episodes of `rb` from the starts
+/// `0..starts` of `seed` (episode i reset with [`crate::env::episode_seed`]`(seed, i)`), of at
+/// most its `max_steps` steps each, in start order: what `friq evaluate --seed SEED --episodes
 /// STARTS` runs. It is called from several threads at once, one candidate each.
 ///
 /// ```
@@ -26,8 +26,8 @@ use crate::model::RuleBase;
 /// /// it and runs these episodes on an environment of its own.
 /// struct Here;
 /// impl RemoteJudge for Here {
-///     fn episodes(&self, rb: &friq::RuleBase, starts: usize) -> Result<Vec<EpisodeOutcome>, friq::Error> {
-///         let options = EvaluateOptions::new(starts)?.worst(starts);
+///     fn episodes(&self, rb: &friq::RuleBase, seed: u64, starts: usize) -> Result<Vec<EpisodeOutcome>, friq::Error> {
+///         let options = EvaluateOptions::new(starts)?.seed(seed).worst(starts);
 ///         let e = friq::workflow::evaluate(rb, &options).map_err(|d| d.errors()[0].clone())?;
 ///         let mut runs = e.worst.clone();
 ///         runs.sort_by_key(|r| r.episode);
@@ -45,11 +45,16 @@ use crate::model::RuleBase;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub trait RemoteJudge: Send + Sync {
-    /// The episodes of `rb` from its first `starts` starts, in start order.
+    /// The episodes of `rb` from the first `starts` starts of `seed`, in start order.
     ///
     /// # Errors
     /// Whatever kept an episode from running (an environment's error, a worker that died).
-    fn episodes(&self, rb: &RuleBase, starts: usize) -> Result<Vec<EpisodeOutcome>, Error>;
+    fn episodes(
+        &self,
+        rb: &RuleBase,
+        seed: u64,
+        starts: usize,
+    ) -> Result<Vec<EpisodeOutcome>, Error>;
 }
 
 /// The oracle of a reduction whose episodes a [`RemoteJudge`] runs: each candidate is the
@@ -95,7 +100,8 @@ impl Oracle for RemoteOracle {
     fn evaluate(&self, rules: &RuleList) -> Result<Outcome, Error> {
         let mut rb = self.template.clone();
         rb.rules = rules.to_rules();
-        let mut runs = self.judge.episodes(&rb, self.starts)?;
+        let seed = self.problem.config().seed();
+        let mut runs = self.judge.episodes(&rb, seed, self.starts)?;
         if runs.len() != self.starts {
             return Err(Error::new(
                 crate::ErrorKind::Environment,
