@@ -524,10 +524,11 @@ impl<'a> Selection<'a> {
                 .map(|&c| (i, c))
                 .collect();
             self.round += 1;
-            let Some((m, score)) = self.best_swap(&swaps)? else {
+            let best = self.best_swap(&swaps)?;
+            if self.stop_requested() {
                 return Ok(());
-            };
-            if self.score.is_some_and(|s| score.beats(&s)) {
+            }
+            if let Some((m, score)) = best {
                 // The replaced rule's successors move up one: `i` is the next rule now.
                 self.swap(m, score)?;
                 if self.met {
@@ -569,14 +570,22 @@ impl<'a> Selection<'a> {
         Ok(())
     }
 
-    /// The best of `swaps` (raced as [`Selection::rank`] does).
+    /// The best of `swaps` (raced as [`Selection::rank`] does) when it beats the current
+    /// rule-base. A swap that fails more of the starts than the current rule-base cannot beat
+    /// it, so the race drops it once it has ([`Race`]'s `need`).
     fn best_swap(&mut self, swaps: &[Swap]) -> Result<Option<(Swap, Score)>, Error> {
         let lists = |m: usize| self.swapped(swaps[m]);
-        let best = self.race_lists(&lists, swaps.len(), 1)?;
+        let current = self.score;
+        let most = current.map(|s| s.episodes.saturating_sub(s.successes));
+        let best = self.race_lists(&lists, swaps.len(), 1, most)?;
         let Some(best) = best else {
             return self.stopped();
         };
-        Ok(best.into_iter().next().map(|(m, s)| (swaps[m], s)))
+        Ok(best
+            .into_iter()
+            .next()
+            .map(|(m, s)| (swaps[m], s))
+            .filter(|(_, s)| current.is_some_and(|c| s.beats(&c))))
     }
 
     /// Floating search (Pudil et al. 1994): leave a rule out again while that beats the best
@@ -744,7 +753,7 @@ impl<'a> Selection<'a> {
     /// The best `keep` of `additions` (see [`Selection::ranked_additions`]).
     fn rank(&mut self, additions: Vec<Vec<usize>>, keep: usize) -> Result<Option<Ranked>, Error> {
         let lists = |a: usize| self.with(&additions[a]);
-        let best = self.race_lists(&lists, additions.len(), keep)?;
+        let best = self.race_lists(&lists, additions.len(), keep, None)?;
         let Some(best) = best else {
             return self.stopped();
         };
@@ -757,15 +766,18 @@ impl<'a> Selection<'a> {
 
     /// The best `keep` of `count` candidates (`lists` makes each), best first (candidate
     /// order on ties), with their scores: all on [`super::QUICK`] starts, the best share of them on
-    /// [`SCREEN`], the best [`super::CONFIRM`] (at least `keep`) on all, raced ([`Race`]). `None`
-    /// when the observer stopped it.
+    /// [`SCREEN`], the best [`super::CONFIRM`] (at least `keep`) on all, raced ([`Race`]),
+    /// without those that fail more than `most` of the starts (then fewer than `keep` may
+    /// come out). `None` when the observer stopped it.
     fn race_lists(
         &self,
         lists: &(dyn Fn(usize) -> RuleList + Sync),
         count: usize,
         keep: usize,
+        most: Option<usize>,
     ) -> Result<Option<Vec<(usize, Score)>>, Error> {
         let n = self.judge.starts();
+        let need = |to: usize| most.map_or(0, |m| to.saturating_sub(m));
         let mut race = Race::new(count);
         let pace = self.pace(Stage::Adding, count);
         let confirm = self.effort.confirm.max(keep);
@@ -783,7 +795,7 @@ impl<'a> Selection<'a> {
                 &self.base,
                 lists,
                 &stages(from, to),
-                (best, 0),
+                (best, need(to)),
                 &pace,
             )? {
                 return Ok(None);
@@ -796,7 +808,7 @@ impl<'a> Selection<'a> {
             &self.base,
             lists,
             &stages(from, n),
-            (keep, 0),
+            (keep, need(n)),
             &pace,
         )? {
             return Ok(None);
