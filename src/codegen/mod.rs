@@ -32,6 +32,21 @@ use crate::error::Diagnostics;
 use crate::model::RuleBase;
 
 /// The target language.
+///
+/// ```
+/// use friq::codegen::{Lang, Names, Precision};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let names = Names::new(Some("pole"))?;
+/// let c = friq::codegen::generate(&rb, Lang::C, Precision::Exact, &names)?;
+/// assert_eq!(
+///     c.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
+///     ["pole.h", "pole.c"]
+/// );
+/// let rust = friq::codegen::generate(&rb, Lang::Rust, Precision::Exact, &names)?;
+/// assert_eq!(rust[0].name, "pole.rs");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Lang {
     /// C99: `PREFIX.h` and `PREFIX.c`.
@@ -41,6 +56,16 @@ pub enum Lang {
 }
 
 /// The arithmetic of the generated code.
+///
+/// ```
+/// use friq::codegen::{Lang, Names, Precision};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let names = Names::new(None)?;
+/// let files = friq::codegen::generate(&rb, Lang::Rust, Precision::Single, &names)?;
+/// assert!(files[0].text.contains("f32"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Precision {
     /// `double`/`f64`: friq's bits.
@@ -51,6 +76,18 @@ pub enum Precision {
 }
 
 /// One generated file: its name (no folder) and its text.
+///
+/// ```
+/// use friq::codegen::{Lang, Names, Precision};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let dir = tempfile::tempdir()?;
+/// for file in friq::codegen::generate(&rb, Lang::C, Precision::Exact, &Names::new(None)?)? {
+///     std::fs::write(dir.path().join(&file.name), &file.text)?;
+/// }
+/// assert!(dir.path().join("friq_controller.c").is_file());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct File {
     /// The file name, e.g. `friq_controller.c`.
@@ -60,6 +97,17 @@ pub struct File {
 }
 
 /// The controller of `rb` in `lang` and `precision`: the files to write, in order.
+///
+/// ```
+/// use friq::codegen::{Lang, Names, Precision};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let files = friq::codegen::generate(&rb, Lang::C, Precision::Exact, &Names::new(None)?)?;
+/// let header = &files[0];
+/// assert_eq!(header.name, "friq_controller.h");
+/// assert!(header.text.contains("friq_q"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// A rule-base FIVE cannot load (see [`crate::inference::Interpolator::new`]), one without

@@ -22,6 +22,16 @@ const DEFAULT_PREFIX: &str = "friq";
 const MAX_LEN: usize = 64;
 
 /// The names a generated controller uses.
+///
+/// ```
+/// use friq::codegen::{DEFAULT_STEM, Names};
+///
+/// let names = Names::new(None)?;
+/// assert_eq!(names.stem, DEFAULT_STEM);
+/// assert_eq!(names.prefix, "friq");
+/// assert_eq!(Names::new(Some("pole"))?.stem, "pole");
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Names {
     /// File stem (the Rust module name).

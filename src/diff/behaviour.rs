@@ -17,6 +17,22 @@ use crate::model::RuleBase;
 const WORST: usize = 5;
 
 /// Which rule-base.
+///
+/// ```
+/// use friq::diff::{BehaviourVerdict, Side};
+/// use friq::workflow::EvaluateOptions;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.truncate(1);
+/// let behaviour = friq::diff::compare_behaviour(&a, &b, &EvaluateOptions::new(3)?)?;
+/// if let BehaviourVerdict::MoreSuccesses(side) | BehaviourVerdict::HigherReward(side) =
+///     behaviour.verdict
+/// {
+///     assert!(matches!(side, Side::A | Side::B));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Side {
@@ -27,6 +43,17 @@ pub enum Side {
 }
 
 /// Which rule-base behaved better, and by what.
+///
+/// ```
+/// use friq::diff::BehaviourVerdict;
+/// use friq::workflow::EvaluateOptions;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let behaviour = friq::diff::compare_behaviour(&a, &a, &EvaluateOptions::new(3)?)?;
+/// assert_eq!(behaviour.verdict, BehaviourVerdict::Tie);
+/// assert!(behaviour.identical);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BehaviourVerdict {
@@ -42,6 +69,16 @@ pub enum BehaviourVerdict {
 }
 
 /// The starts by who succeeded from them.
+///
+/// ```
+/// use friq::workflow::EvaluateOptions;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let paired = friq::diff::compare_behaviour(&a, &a, &EvaluateOptions::new(4)?)?.paired;
+/// assert!(paired.only_a.is_empty() && paired.only_b.is_empty());
+/// assert_eq!(paired.both + paired.neither, 4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Paired {
     /// Both succeeded.
@@ -55,6 +92,21 @@ pub struct Paired {
 }
 
 /// The behaviour of both rule-bases on the same starts.
+///
+/// ```
+/// use friq::workflow::EvaluateOptions;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.truncate(1);
+/// let mut diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let behaviour = friq::diff::compare_behaviour(&a, &b, &EvaluateOptions::new(3)?.seed(7))?;
+/// assert_eq!((behaviour.episodes, behaviour.seed), (3, 7));
+/// assert!(behaviour.same_environment && behaviour.same_starts);
+/// diff.behaviour = Some(behaviour);
+/// assert!(friq::diff::text(&diff, friq::diff::View::Full, false).contains("successes"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Behaviour {
     /// Episodes each ran.
@@ -87,6 +139,18 @@ pub struct Behaviour {
 /// own environment with its own `start` lines, and each episode succeeds by its own file's
 /// test (`success_above`), as `friq evaluate` would judge it. `options`' count of worst starts
 /// is not used (each side keeps its 5 worst). O(episodes × steps) greedy decisions per side.
+///
+/// ```
+/// use friq::workflow::EvaluateOptions;
+///
+/// let a = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let options = EvaluateOptions::new(2)?.max_steps(50)?;
+/// let behaviour = friq::diff::compare_behaviour(&a, &a, &options)?;
+/// assert_eq!(behaviour.max_steps, 50);
+/// assert_eq!(behaviour.p_value, 1.0); // no start tells them apart
+/// assert_eq!(behaviour.a.successes, behaviour.b.successes);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// A rule-base that cannot run, or an environment that failed, with a note naming the
@@ -178,6 +242,14 @@ fn verdict(a: &Evaluation, b: &Evaluation, same_environment: bool) -> BehaviourV
 /// The two-sided exact McNemar p-value for `n_a` starts only `a` succeeded from and `n_b`
 /// only `b` did: min(1, 2·P(X <= min)) with X ~ Binomial(n_a + n_b, 1/2). The binomial
 /// probabilities are summed in logs, so large counts do not overflow. O(min(n_a, n_b)).
+///
+/// ```
+/// use friq::diff::mcnemar_exact;
+///
+/// assert_eq!(mcnemar_exact(0, 0), 1.0);
+/// assert_eq!(mcnemar_exact(3, 3), 1.0);
+/// assert!((mcnemar_exact(6, 0) - 0.03125).abs() < 1e-12); // 2 · (1/2)^6
+/// ```
 pub fn mcnemar_exact(n_a: usize, n_b: usize) -> f64 {
     let n = n_a + n_b;
     if n == 0 {

@@ -39,6 +39,14 @@ use crate::number;
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
 
 /// Everything that differs between rule-base `a` (before) and `b` (after).
+///
+/// ```
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let diff = friq::diff::compare(&a, &a, friq::diff::DEFAULT_TOLERANCE);
+/// assert!(diff.is_equal());
+/// assert_eq!(diff.summary(), "no differences; 32 rules equal");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diff {
     /// The name of `a`'s rule-base.
@@ -64,6 +72,29 @@ pub struct Diff {
 }
 
 /// A dimension that differs.
+///
+/// ```
+/// use friq::diff::{DimensionChange, PropertyChange};
+///
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let a = friq::parse_str("a.frb", &text)?;
+/// let b = friq::parse_str("b.frb", &text.replacen("resolution 2", "resolution 3", 1))?;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let DimensionChange::Changed {
+///     name, properties, ..
+/// } = &diff.dimensions[0]
+/// else {
+///     panic!("a changed dimension");
+/// };
+/// assert_eq!(name, "shift");
+/// let resolution = PropertyChange {
+///     property: "resolution",
+///     before: "2".into(),
+///     after: "3".into(),
+/// };
+/// assert_eq!(properties, &[resolution]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "change", rename_all = "lowercase")]
 pub enum DimensionChange {
@@ -90,6 +121,24 @@ pub enum DimensionChange {
 
 /// A dimension property (`universe`, `scaling`, `resolution`, `start`) as the file writes it
 /// (`none` for no `resolution`, `the environment's` for no `start`).
+///
+/// ```
+/// use friq::diff::DimensionChange;
+///
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let a = friq::parse_str("a.frb", &text)?;
+/// let b = friq::parse_str("b.frb", &text.replacen("scaling 1", "scaling 2", 1))?;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let DimensionChange::Changed { properties, .. } = &diff.dimensions[0] else {
+///     panic!()
+/// };
+/// assert_eq!(properties[0].property, "scaling");
+/// assert_eq!(
+///     (properties[0].before.as_str(), properties[0].after.as_str()),
+///     ("1", "2")
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PropertyChange {
     /// `universe`, `scaling`, `resolution` or `start`.
@@ -101,6 +150,28 @@ pub struct PropertyChange {
 }
 
 /// A term that differs.
+///
+/// ```
+/// use friq::diff::{DimensionChange, TermChange};
+///
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let a = friq::parse_str("a.frb", &text)?;
+/// let b = friq::parse_str(
+///     "b.frb",
+///     &text.replacen("term left = -1", "term left = -0.5", 1),
+/// )?;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let DimensionChange::Changed { terms, .. } = &diff.dimensions[0] else {
+///     panic!()
+/// };
+/// let moved = TermChange::Moved {
+///     name: "left".into(),
+///     before: -1.0,
+///     after: -0.5,
+/// };
+/// assert_eq!(terms, &[moved]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "change", rename_all = "lowercase")]
 pub enum TermChange {
@@ -130,6 +201,27 @@ pub enum TermChange {
 }
 
 /// A rule that differs.
+///
+/// ```
+/// use friq::diff::RuleChange;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules[2].q += 1.0;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let RuleChange::Changed {
+///     a: in_a,
+///     b: in_b,
+///     before,
+///     after,
+/// } = &diff.rules[0]
+/// else {
+///     panic!("a changed rule");
+/// };
+/// assert_eq!((*in_a, *in_b), (3, 3));
+/// assert_eq!(after.q - before.q, 1.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "change", rename_all = "lowercase")]
 pub enum RuleChange {
@@ -161,6 +253,21 @@ pub enum RuleChange {
 }
 
 /// A rule as one side has it.
+///
+/// ```
+/// use friq::diff::RuleChange;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.remove(0);
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let RuleChange::Removed { a: 1, rule } = &diff.rules[0] else {
+///     panic!("rule 1 removed")
+/// };
+/// assert!(rule.position.starts_with("if shift is left"));
+/// assert_eq!(rule.q, a.rules[0].q);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RuleSide {
     /// `if .. then ACTION` as that side's file writes it.
@@ -191,11 +298,29 @@ impl Diff {
 }
 
 /// Whether two q values are equal within a tolerance: |a-b| <= tol·max(|a|, |b|, 1).
+///
+/// ```
+/// use friq::diff::{DEFAULT_TOLERANCE, q_equal};
+///
+/// assert!(q_equal(1000.0, 1000.0 + 1e-7, DEFAULT_TOLERANCE));
+/// assert!(!q_equal(1000.0, 1000.1, DEFAULT_TOLERANCE));
+/// assert!(q_equal(0.0, 1e-10, DEFAULT_TOLERANCE)); // tol·max(|a|, |b|, 1)
+/// ```
 pub fn q_equal(a: f64, b: f64, tolerance: f64) -> bool {
     (a - b).abs() <= tolerance * a.abs().max(b.abs()).max(1.0)
 }
 
 /// Compare rule-base `a` (before) with `b` (after).
+///
+/// ```
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let a = friq::parse_str("before.frb", &text)?;
+/// let b = friq::parse_str("after.frb", &text.replace("gamma = 1", "gamma = 0.9"))?;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// assert!(!diff.is_equal());
+/// assert_eq!(diff.summary(), "1 setting changed; 32 rules unchanged");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn compare(a: &RuleBase, b: &RuleBase, tolerance: f64) -> Diff {
     let (rules, unchanged_rules) = compare_rules(a, b, tolerance);
     Diff {

@@ -13,6 +13,20 @@ use crate::model::{RuleBase, SettingName};
 use crate::number;
 
 /// The `environment` line that differs, as each file writes it.
+///
+/// ```
+/// use friq::diff::EnvironmentChange;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let b = friq::parse_str("b.frb", &text.replace("environment cartpole\n", ""))?;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let removed = EnvironmentChange::Removed {
+///     before: "cartpole".into(),
+/// };
+/// assert_eq!(diff.environment, Some(removed));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(tag = "change", rename_all = "lowercase")]
 pub enum EnvironmentChange {
@@ -36,6 +50,18 @@ pub enum EnvironmentChange {
 }
 
 /// How a setting differs.
+///
+/// ```
+/// use friq::diff::SettingKind;
+///
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let a = friq::parse_str("a.frb", &text)?;
+/// let b = friq::parse_str("b.frb", &text.replace("alpha = 0.3", "alpha = 0.5"))?;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// assert_eq!(diff.settings[0].change, SettingKind::Changed);
+/// assert!(SettingKind::Changed.is_difference() && !SettingKind::Explicit.is_difference());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SettingKind {
@@ -59,6 +85,19 @@ impl SettingKind {
 }
 
 /// A setting that differs in value or in whether the file gives it.
+///
+/// ```
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let a = friq::parse_str("a.frb", &text)?;
+/// let b = friq::parse_str("b.frb", &text.replace("alpha = 0.3", "alpha = 0.5"))?;
+/// let change = &friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE).settings[0];
+/// assert_eq!(change.name, "alpha");
+/// assert_eq!(
+///     (change.before.as_deref(), change.after.as_deref()),
+///     (Some("0.3"), Some("0.5"))
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SettingChange {
     /// The setting's name.

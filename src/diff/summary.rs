@@ -5,6 +5,26 @@ use serde::Serialize;
 use super::{Diff, DimensionChange, EnvironmentChange, RuleChange, SettingKind, TermChange};
 
 /// How many things were removed, added and changed.
+///
+/// ```
+/// use friq::diff::Tally;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.truncate(30);
+/// let rules = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE)
+///     .counts()
+///     .rules;
+/// assert_eq!(
+///     rules,
+///     Tally {
+///         removed: 2,
+///         added: 0,
+///         changed: 0
+///     }
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct Tally {
     /// Only in `a`.
@@ -40,6 +60,20 @@ impl Tally {
 }
 
 /// Everything [`Diff::summary`] says, as numbers (the JSON's `counts`).
+///
+/// ```
+/// use friq::diff::Counts;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.pop();
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let counts = Counts::of(&diff);
+/// assert_eq!((counts.rules.removed, counts.rules_unchanged), (1, 31));
+/// assert!(!counts.is_equal());
+/// assert_eq!(counts.line(), diff.summary());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct Counts {
     /// The `environment` line: removed, added or changed (at most one).

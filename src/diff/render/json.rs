@@ -56,6 +56,19 @@ struct Full<'a> {
 /// (the summary line) and `counts` ([`Counts`]); [`View::Summary`] adds only the behaviour's
 /// `summary`, `verdict`, `p_value`, `episodes` and `successes`, [`View::Full`] every field
 /// of [`Diff`].
+///
+/// ```
+/// use friq::diff::View;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.pop();
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let json: serde_json::Value = serde_json::from_str(&friq::diff::json(&diff, View::Full))?;
+/// assert_eq!(json["counts"]["rules"]["removed"], 1);
+/// assert_eq!(json["rules"][0]["change"], "removed");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn json(diff: &Diff, view: View) -> String {
     let head = Head {
         a: &diff.a,

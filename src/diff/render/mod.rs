@@ -16,6 +16,19 @@ use crate::number::format as num;
 use crate::report::{code_span as code, escape_markdown, escape_plain};
 
 /// How much to write.
+///
+/// ```
+/// use friq::diff::View;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.pop();
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let summary = friq::diff::text(&diff, View::Summary, false);
+/// assert_eq!(summary, "1 rule removed; 31 rules unchanged\n");
+/// assert!(friq::diff::text(&diff, View::Full, false).len() > summary.len());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum View {
     /// The summary, then every difference.
@@ -59,6 +72,19 @@ impl Mark {
 /// evaluated), then one line per difference, marked `-` (removed), `+` (added), `~` (changed)
 /// or `=` (a default written out or left out), then the behaviour of both. With `colour`, the
 /// lines are red, green, yellow and dim. [`View::Summary`] writes the summary lines alone.
+///
+/// ```
+/// use friq::diff::View;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules[0].q = 10.0;
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let text = friq::diff::text(&diff, View::Full, false);
+/// assert!(text.starts_with("--- cart-pole\n+++ cart-pole\n1 rule changed"));
+/// assert!(text.lines().any(|l| l.starts_with("~ ")));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn text(diff: &Diff, view: View, colour: bool) -> String {
     let mut out = String::new();
     if view == View::Full {
@@ -93,6 +119,18 @@ pub fn text(diff: &Diff, view: View, colour: bool) -> String {
 /// The diff as Markdown: a title, the summary (and the behaviour's verdict), then the
 /// environment, settings and dimensions as a list, the rules as a table and the behaviour as
 /// a table. [`View::Summary`] stops after the summary.
+///
+/// ```
+/// use friq::diff::View;
+///
+/// let a = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let mut b = a.clone();
+/// b.rules.pop();
+/// let diff = friq::diff::compare(&a, &b, friq::diff::DEFAULT_TOLERANCE);
+/// let md = friq::diff::markdown(&diff, View::Summary);
+/// assert!(md.starts_with("# Differences from `cart-pole` to `cart-pole`"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn markdown(diff: &Diff, view: View) -> String {
     let mut out = format!(
         "# Differences from {} to {}\n\n{}.\n",
