@@ -34,6 +34,23 @@ const HALF_PI: f64 = PI / 2.0;
 const GRAVITY_1: f64 = 14.700000000000001;
 
 /// The acrobot benchmark (spec 4.3).
+///
+/// ```
+/// use friq::env::{Acrobot, Environment, StateGrid};
+///
+/// let rb = friq::load("rulebases/acrobot.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let acrobot = Acrobot::new(&grids)?;
+/// let mut next = [0.0; 4];
+/// let step = acrobot.step(acrobot.start(), 1.0, &mut next);
+/// // spec 4.3: a reward of -10 a step until the goal
+/// assert_eq!((step.reward, step.terminated), (-10.0, false));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Acrobot {
     quantiser: GridQuantiser,

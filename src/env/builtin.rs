@@ -52,6 +52,22 @@ enum Kind {
 
 /// The reference quantiser of one of the paper's benchmarks, which `compat = reference`
 /// keeps instead of the file's grid (docs/friq-spec.md 4.1, 4.2, 9).
+///
+/// ```
+/// use friq::env::{ReferenceQuantiser, builtin};
+///
+/// let cartpole = builtin("cartpole").unwrap();
+/// assert_eq!(
+///     cartpole.reference_quantiser(),
+///     Some(ReferenceQuantiser::CartPole)
+/// );
+/// let mountaincar = builtin("mountaincar").unwrap();
+/// assert_eq!(
+///     mountaincar.reference_quantiser(),
+///     Some(ReferenceQuantiser::Spec42)
+/// );
+/// assert_eq!(builtin("pong").unwrap().reference_quantiser(), None);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReferenceQuantiser {
     /// Cart-pole's fixed outputs (spec 4.1): signs, rounded speeds and π/60 steps of θ,
@@ -254,6 +270,13 @@ pub(crate) const fn preset_ids() -> [&'static str; PRESETS] {
 }
 
 /// The built-in called `name` (one of [`crate::env::NAMES`]), if there is one.
+///
+/// ```
+/// let pong = friq::env::builtin("pong").expect("a built-in");
+/// assert_eq!(pong.shape().states.len(), 4);
+/// assert!(!pong.is_preset());
+/// assert!(friq::env::builtin("cart-pole").is_none());
+/// ```
 pub fn builtin(name: &str) -> Option<&'static Builtin> {
     BUILTINS.iter().find(|b| b.shape.name == name)
 }

@@ -39,6 +39,25 @@ const X_FAIL: f64 = 4.0;
 ///
 /// Its quantisation is fixed by the spec and does not read the grid values;
 /// the grids are only checked for their count.
+///
+/// ```
+/// use friq::env::{CartPole, Environment, StateGrid};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let cartpole = CartPole::new(&grids)?;
+/// let mut next = [0.0; 4];
+/// let step = cartpole.step(cartpole.start(), 1.0, &mut next); // push right
+/// assert!(next[1] > 0.0 && !step.terminated);
+/// let mut quantised = [0.0; 4];
+/// cartpole.quantise(&next, &mut quantised);
+/// assert_eq!(quantised[0], 1.0); // the sign of x
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CartPole(());
 

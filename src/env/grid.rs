@@ -72,6 +72,22 @@ impl Axis {
 }
 
 /// The file's grid of every state dimension.
+///
+/// ```
+/// use friq::env::{FileGrid, StateGrid};
+///
+/// let grids = [StateGrid {
+///     values: vec![-1.0, 0.0, 1.0],
+///     step: 0.5,
+/// }];
+/// let grid = FileGrid::new("mine", &grids)?;
+/// let mut out = [0.0];
+/// grid.quantise(&[0.8], &mut out);
+/// assert_eq!(out, [1.0]); // the nearest term
+/// grid.quantise(&[0.4], &mut out);
+/// assert_eq!(out, [0.5]); // a point of the `resolution` lattice
+/// # Ok::<(), friq::env::EnvError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct FileGrid {
     axes: Vec<Axis>,

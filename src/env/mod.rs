@@ -48,6 +48,27 @@ pub const NAMES: &[&str] = &builtin::names();
 ///
 /// [`step`]: Environment::step
 /// [`quantise`]: Environment::quantise
+///
+/// ```
+/// use friq::env::{Environment, StateGrid};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let env = friq::env::by_name("cartpole", &grids)?;
+/// assert_eq!((env.name(), env.state_dims()), ("cartpole", 4));
+/// let (mut state, mut next) = (env.start().to_vec(), vec![0.0; 4]);
+/// let mut steps = 0;
+/// while !env.step(&state, -1.0, &mut next).terminated {
+///     std::mem::swap(&mut state, &mut next);
+///     steps += 1;
+/// }
+/// assert!(steps > 0); // pushed left until the cart or the pole fails
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Environment: Send + Sync + fmt::Debug {
     /// The registry name (one of [`NAMES`]).
     fn name(&self) -> &'static str;
@@ -102,11 +123,34 @@ pub trait Environment: Send + Sync + fmt::Debug {
 
 /// Whether `name` is a built-in whose reference quantiser `compat = reference` keeps (spec
 /// 4.1, 4.2): [`Builtin::reference_quantiser`].
+///
+/// ```
+/// assert!(friq::env::has_reference_quantiser("cartpole"));
+/// assert!(friq::env::has_reference_quantiser("acrobot"));
+/// assert!(!friq::env::has_reference_quantiser("pong"));
+/// assert!(!friq::env::has_reference_quantiser("unknown"));
+/// ```
 pub fn has_reference_quantiser(name: &str) -> bool {
     builtin(name).is_some_and(|b| b.reference_quantiser().is_some())
 }
 
 /// The outcome of one [`Environment::step`] (spec 3.4).
+///
+/// ```
+/// use friq::env::{Environment, StateGrid, Step};
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let car = friq::env::by_name("mountaincar", &grids)?;
+/// let mut next = [0.0; 2];
+/// let Step { reward, terminated } = car.step(car.start(), 0.0, &mut next);
+/// assert_eq!((reward, terminated), (-10.0, false)); // spec 4.2: -10 a step until the goal
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
     /// The reward r of the step, computed on the successor state.
@@ -118,6 +162,20 @@ pub struct Step {
 
 /// The grid of one state dimension as the rule file defines it (spec 3.1):
 /// the sorted term values G_k and the step ε_k.
+///
+/// ```
+/// use friq::env::StateGrid;
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let position = &rb.states[0];
+/// let grid = StateGrid {
+///     values: position.grid(),
+///     step: position.grid_step().expect("a resolution"),
+/// };
+/// assert_eq!(grid.step, 0.205);
+/// assert!(grid.values.windows(2).all(|w| w[0] < w[1]));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateGrid {
     /// The grid values G_k, strictly increasing.
@@ -127,6 +185,29 @@ pub struct StateGrid {
 }
 
 /// Errors building an environment (spec 4).
+///
+/// ```
+/// use friq::env::EnvError;
+///
+/// let e = friq::env::check_fit("cartpole", 3, &[-1.0, 1.0]).unwrap_err();
+/// assert!(matches!(
+///     e,
+///     EnvError::DimensionMismatch {
+///         expected: 4,
+///         found: 3,
+///         ..
+///     }
+/// ));
+/// assert!(e.hint().unwrap().contains("x, xd, θ, θd"));
+/// let e = friq::env::by_name("cartpol", &[]).unwrap_err();
+/// assert!(matches!(
+///     e,
+///     EnvError::UnknownName {
+///         suggestion: Some("cartpole"),
+///         ..
+///     }
+/// ));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnvError {
     /// The name is not one of [`NAMES`].
@@ -278,6 +359,13 @@ impl From<process::ProcessError> for EnvError {
 }
 
 /// What a rule-base must fit to run in a known environment (spec 4.1–4.3).
+///
+/// ```
+/// let shape = friq::env::shape("mountaincar").unwrap();
+/// assert_eq!(shape.states, ["x", "v"]);
+/// assert_eq!(shape.actions, (-1.0, 1.0));
+/// assert_eq!(shape.doc(), "docs/friq-spec.md 4.2");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shape {
     /// The registry name (one of [`NAMES`]).
@@ -324,12 +412,23 @@ impl Shape {
 }
 
 /// The shape of the environment called `name`, if it is known.
+///
+/// ```
+/// let shape = friq::env::shape("acrobot").expect("a built-in");
+/// assert_eq!(shape.states.len(), 4);
+/// assert!(friq::env::shape("pendulum").is_none());
+/// ```
 pub fn shape(name: &str) -> Option<&'static Shape> {
     builtin(name).map(Builtin::shape)
 }
 
 /// The success threshold on the mean reward the built-in `name` declares ([`Shape::threshold`]):
 /// `Some(475.0)` for `CartPole-v1`, `None` for the paper's benchmarks and unknown names.
+///
+/// ```
+/// assert_eq!(friq::env::threshold("CartPole-v1"), Some(475.0));
+/// assert_eq!(friq::env::threshold("cartpole"), None);
+/// ```
 pub fn threshold(name: &str) -> Option<f64> {
     shape(name).and_then(|s| s.threshold)
 }
@@ -337,6 +436,18 @@ pub fn threshold(name: &str) -> Option<f64> {
 /// Checks that a rule-base with `state_dims` state dimensions and the action values `actions`
 /// fits the environment called `name`. `check` (with the error's location) and `train`/`run`
 /// (through [`crate::learn::Problem`]) both ask this one function.
+///
+/// ```
+/// use friq::env::{EnvError, check_fit};
+///
+/// assert!(check_fit("cartpole", 4, &[-1.0, 1.0]).is_ok());
+/// let e = check_fit("cartpole", 4, &[-2.0, 1.0]).unwrap_err();
+/// assert!(matches!(e, EnvError::ActionOutOfRange { value: -2.0, .. }));
+/// assert!(matches!(
+///     check_fit("CartPole-v1", 4, &[0.5]),
+///     Err(EnvError::NotAnActionIndex { .. })
+/// ));
+/// ```
 ///
 /// # Errors
 /// [`EnvError::UnknownName`], [`EnvError::DimensionMismatch`], or
@@ -388,6 +499,21 @@ impl EnvError {
 /// Builds the pure model called `name` (one of [`NAMES`] that is no Gymnasium preset:
 /// [`Builtin::model`]) for a rule-base with the given state grids (spec 3.1, 4).
 ///
+/// ```
+/// use friq::env::StateGrid;
+///
+/// let rb = friq::load("rulebases/pong.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let pong = friq::env::by_name("pong", &grids)?;
+/// assert_eq!(pong.state_dims(), 4);
+/// assert!(friq::env::by_name("CartPole-v1", &grids).is_err()); // a preset: its own sessions
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
 /// # Errors
 /// [`EnvError::UnknownName`] for a name not in [`NAMES`] (with a "did you
 /// mean" suggestion when one is close) and for a preset, which is a session of its own
@@ -402,6 +528,22 @@ pub fn by_name(name: &str, grids: &[StateGrid]) -> Result<Box<dyn Environment>, 
 /// [`by_name`] for a run in `compat`: in `compat = clean` acrobot's goal is the tip height
 /// ([`acrobot::Goal::TipHeight`], spec 9); the other built-ins do not depend on it. A thin
 /// wrapper of [`builtin`] and [`Builtin::model`].
+///
+/// ```
+/// use friq::env::StateGrid;
+/// use friq::model::Compat;
+///
+/// let rb = friq::load("rulebases/acrobot.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let clean = friq::env::by_name_in("acrobot", &grids, Compat::Clean)?;
+/// let reference = friq::env::by_name_in("acrobot", &grids, Compat::Reference)?;
+/// assert_eq!(clean.name(), reference.name());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// As [`by_name`].

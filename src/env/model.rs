@@ -24,6 +24,16 @@ fn mix(mut z: u64) -> u64 {
 /// from the same state on any thread count. Below 2^53, so it survives JSON readers that
 /// hold integers in doubles. Distinct runs' episodes get unrelated seeds: `friq evaluate
 /// --seed 1` never replays the starts training with `seed = 0` saw, except by a 2^-53 chance.
+///
+/// ```
+/// use friq::env::episode_seed;
+///
+/// let first = episode_seed(0, 0);
+/// assert_eq!(first, episode_seed(0, 0)); // the same on every run and thread count
+/// assert_ne!(first, episode_seed(0, 1));
+/// assert_ne!(first, episode_seed(1, 0));
+/// assert!(first < 1 << 53);
+/// ```
 pub fn episode_seed(run_seed: u64, episode: u64) -> u64 {
     mix(mix(run_seed) ^ episode) >> 11
 }
@@ -33,6 +43,26 @@ pub fn episode_seed(run_seed: u64, episode: u64) -> u64 {
 const STARTS_STREAM: u64 = 0x7374_6172_7473; // "starts"
 
 /// A pure environment with its state and the file's start overrides.
+///
+/// ```
+/// use friq::env::{ModelSession, Session, StateGrid};
+/// use std::sync::Arc;
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let env = friq::env::by_name("mountaincar", &grids)?;
+/// let mut session = ModelSession::new(Arc::from(env), Vec::new())?;
+/// let mut obs = [0.0; 2];
+/// session.reset(Some(1), &mut obs)?;
+/// assert_eq!(obs, [-0.5, 0.0]); // mountain car's fixed start
+/// let outcome = session.step(1.0, &mut obs)?;
+/// assert_eq!(outcome.reward, -10.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct ModelSession {
     env: Arc<dyn Environment>,

@@ -23,6 +23,23 @@ const X_WALL: f64 = -1.5;
 const X_GOAL: f64 = 0.45;
 
 /// The mountain-car benchmark (spec 4.2).
+///
+/// ```
+/// use friq::env::{Environment, MountainCar, StateGrid};
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let car = MountainCar::new(&grids)?;
+/// assert_eq!(car.start(), [-0.5, 0.0]);
+/// let mut next = [0.0; 2];
+/// car.step(car.start(), -1.0, &mut next);
+/// assert!(next[1] < 0.0); // pushed left
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MountainCar {
     quantiser: GridQuantiser,

@@ -58,6 +58,24 @@ pub const RALLY_STEPS: usize = 760;
 pub const START: [f64; STATE_DIMS] = [0.0, 0.5, 40.0, 0.0];
 
 /// The Pong environment (docs/pong.md). Immutable: the whole game is in the state.
+///
+/// ```
+/// use friq::env::{Environment, Pong, StateGrid};
+///
+/// let rb = friq::load("rulebases/pong.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let pong = Pong::new(&grids)?;
+/// assert!(!pong.fixed_start()); // every serve is drawn
+/// let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+/// pong.reset(Some(3), &mut a);
+/// pong.reset(Some(3), &mut b);
+/// assert_eq!(a, b); // from the seed alone
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pong {
     grid: super::FileGrid,

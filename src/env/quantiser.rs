@@ -7,6 +7,18 @@ use super::{Environment, FileGrid, StateGrid};
 /// How observations become the states rules are looked up at: the one rule for "how does
 /// learning quantise this file", shared by the learner, `friq infer --policy`, `friq codegen`
 /// and the Python package's `policy` ([`Quantiser::of`]).
+///
+/// ```
+/// use friq::env::Quantiser;
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let quantiser = Quantiser::of(&rb)?;
+/// assert_eq!(quantiser.reference(), Some("cartpole")); // `compat = reference`
+/// let mut state = [0.0; 4];
+/// quantiser.quantise(&[0.3, -2.0, 0.01, 0.0], &mut state);
+/// assert_eq!(state[..2], [1.0, -1.0]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub enum Quantiser {
     /// The reference quantiser of one of the paper's benchmarks (spec 4.1, 4.2).
@@ -39,6 +51,22 @@ impl Quantiser {
 
 /// One state dimension's quantiser as data: what an environment's reference quantiser does
 /// ([`Environment::reference_quantisation`]), for code generation to print.
+///
+/// ```
+/// use friq::env::{AxisRule, Environment, StateGrid};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// let cartpole = friq::env::by_name("cartpole", &grids)?;
+/// let rules = cartpole.reference_quantisation().expect("spec 4.1 as data");
+/// assert_eq!(rules[0], AxisRule::Sign);
+/// assert_eq!(rules[1], AxisRule::RoundClamp { limit: 1.0 });
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum AxisRule {
     /// -1 below 0, +1 above, 0 (and NaN) unchanged (cart-pole's x and θd, 4.1).

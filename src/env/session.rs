@@ -20,6 +20,24 @@ use super::EnvError;
 
 /// What one step of a [`Session`] reports besides the new observation (Gymnasium's
 /// `step` return without `info`).
+///
+/// ```
+/// use friq::env::{Session, StepOutcome};
+///
+/// let mut session = friq::env::builtin("CartPole-v1")
+///     .unwrap()
+///     .session()
+///     .expect("a preset");
+/// let mut obs = [0.0; 4];
+/// session.reset(Some(0), &mut obs)?;
+/// let StepOutcome {
+///     reward,
+///     terminated,
+///     truncated,
+/// } = session.step(1.0, &mut obs)?;
+/// assert_eq!((reward, terminated, truncated), (1.0, false, false));
+/// # Ok::<(), friq::env::EnvError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
     /// The reward of the step.
@@ -35,6 +53,43 @@ pub struct StepOutcome {
 ///
 /// Errors are the environment's: a process that died, hung or sent nonsense. The caller adds
 /// the episode and the step.
+///
+/// ```
+/// use friq::env::{EnvError, Session, StepOutcome};
+///
+/// /// A walk along a line from 0 to the goal at 1.
+/// #[derive(Debug, Default)]
+/// struct Walk(f64);
+///
+/// impl Session for Walk {
+///     fn observation_dims(&self) -> usize {
+///         1
+///     }
+///     fn reset(&mut self, _seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
+///         (self.0, obs[0]) = (0.0, 0.0);
+///         Ok(())
+///     }
+///     fn step(&mut self, action: f64, obs: &mut [f64]) -> Result<StepOutcome, EnvError> {
+///         self.0 += 0.25 * action;
+///         obs[0] = self.0;
+///         Ok(StepOutcome {
+///             reward: -1.0,
+///             terminated: self.0 >= 1.0,
+///             truncated: false,
+///         })
+///     }
+/// }
+///
+/// let mut walk = Walk::default();
+/// let mut obs = [0.0];
+/// walk.reset(None, &mut obs)?;
+/// let mut steps = 1;
+/// while !walk.step(1.0, &mut obs)?.terminated {
+///     steps += 1;
+/// }
+/// assert_eq!((steps, obs[0]), (4, 1.0));
+/// # Ok::<(), EnvError>(())
+/// ```
 pub trait Session: Send + fmt::Debug {
     /// The number of observation values: the rule-base's state dimensions.
     fn observation_dims(&self) -> usize;
@@ -82,4 +137,24 @@ pub trait Session: Send + fmt::Debug {
 
 /// Opens sessions of an environment friq does not know by name (e.g. a Python object): one
 /// per thread that runs episodes (`workflow::Runner::sessions`).
+///
+/// ```
+/// use friq::env::{Session, SessionFactory};
+/// use friq::workflow::{EvaluateOptions, Runner};
+/// use std::sync::Arc;
+///
+/// // Gymnasium's CartPole-v1 as friq has it built in, one session per thread.
+/// let sessions: SessionFactory = Arc::new(|| {
+///     Ok(friq::env::builtin("CartPole-v1")
+///         .unwrap()
+///         .session()
+///         .unwrap() as Box<dyn Session>)
+/// });
+/// let rb = friq::load("rulebases/gym-cartpole-v1.frb".as_ref())?;
+/// let evaluation = Runner::new()
+///     .sessions(sessions)
+///     .evaluate(&rb, &EvaluateOptions::new(2)?)?;
+/// assert_eq!(evaluation.episodes, 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub type SessionFactory = Arc<dyn Fn() -> Result<Box<dyn Session>, crate::Error> + Send + Sync>;

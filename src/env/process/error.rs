@@ -9,6 +9,23 @@ use crate::number::format as num;
 const PROTOCOL: &str = "README \"Environment protocol\"";
 
 /// A process environment failed (README "Environment protocol").
+///
+/// ```
+/// use friq::env::{ProcessError, StartFailure};
+///
+/// let e = ProcessError::Start {
+///     command: "envy --fast".into(),
+///     program: "envy".into(),
+///     reason: StartFailure::NotFound,
+/// };
+/// assert_eq!(
+///     e.to_string(),
+///     "cannot start the environment process `envy --fast`: command not found"
+/// );
+/// assert!(!e.fix().is_empty());
+/// let error: friq::Error = e.into();
+/// assert_eq!(error.kind(), friq::ErrorKind::Environment);
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProcessError {
     /// The program could not be started.
@@ -103,6 +120,17 @@ pub enum ProcessError {
 }
 
 /// Why a program did not start.
+///
+/// ```
+/// use friq::env::StartFailure;
+///
+/// assert_eq!(StartFailure::NotFound.to_string(), "command not found");
+/// let missing = StartFailure::NoDirectory("envs".into());
+/// assert_eq!(
+///     missing.to_string(),
+///     "the working directory `envs` does not exist"
+/// );
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StartFailure {
     /// No such program on `PATH`, or no such file.
@@ -123,6 +151,23 @@ pub enum StartFailure {
 }
 
 /// What is wrong with one reply.
+///
+/// ```
+/// use friq::env::ReplyProblem;
+///
+/// let problem = ReplyProblem::ObsLength {
+///     expected: 2,
+///     found: 3,
+/// };
+/// assert_eq!(
+///     problem.to_string(),
+///     "`obs` has 3 values, the environment's spec says 2"
+/// );
+/// assert_eq!(
+///     ReplyProblem::Missing("obs").to_string(),
+///     "the field `obs` is missing"
+/// );
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReplyProblem {
     /// The line does not parse as JSON.

@@ -31,6 +31,17 @@ pub struct ProcessSpec {
 }
 
 /// The action values an environment takes.
+///
+/// ```
+/// use friq::env::Actions;
+///
+/// assert_eq!(Actions::Values(vec![0.0, 1.0]).to_string(), "one of 0, 1");
+/// let range = Actions::Range {
+///     low: -1.0,
+///     high: 1.0,
+/// };
+/// assert_eq!(range.to_string(), "any value from -1 to 1");
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Actions {
     /// Exactly these values (a discrete action).
