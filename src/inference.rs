@@ -15,6 +15,18 @@ use crate::model::{Dimension, FuzzySet, RuleBase, Scaling, UniverseSpec};
 use crate::number;
 
 /// Which FIVE path answers queries (docs/friq-spec.md 2.6).
+///
+/// ```
+/// use friq::inference::{EnginePath, Interpolator};
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let state = [-0.5, 0.0];
+/// let fast = Interpolator::new(&rb, EnginePath::Fast)?;
+/// let general = Interpolator::new(&rb, EnginePath::General)?;
+/// let q = |i: &Interpolator| i.at_state(&state, 0, &mut i.workspace()).map(|a| a.q);
+/// assert_eq!(q(&fast)?, q(&general)?); // the same bits by either path
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EnginePath {
     /// The fast path when every dimension allows it (fixed-step universe, constant
@@ -55,6 +67,25 @@ pub(crate) fn vague_env(d: &Dimension) -> Result<VagueEnv, Error> {
 }
 
 /// A rule-base loaded into FIVE.
+///
+/// ```
+/// use friq::inference::{EnginePath, Interpolator};
+///
+/// let rb = friq::parse_str(
+///     "line.frb",
+///     "rulebase line\n\
+/// state x { universe 0 .. 1 step 0.01 term low = 0 term high = 1 }\n\
+/// action push { universe -1 .. 1 step 1 term back = -1 term on = 1 }\n\
+/// if x is low then on (q = 10)\n\
+/// if x is high then back (q = 5)\n",
+/// )?;
+/// let five = Interpolator::new(&rb, EnginePath::Auto)?;
+/// let mut ws = five.workspace();
+/// assert_eq!(five.q_at(&[0.0, 1.0], &mut ws)?, 10.0); // an exact hit of rule 1
+/// let answer = five.at_state(&[0.3], 2, &mut ws)?;
+/// assert_eq!(rb.action.terms[answer.best].name, "on");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Interpolator {
     engine: Engine,
@@ -63,6 +94,26 @@ pub struct Interpolator {
 }
 
 /// The answer at a state: q per action, the best action and the rules behind it.
+///
+/// ```
+/// use friq::inference::{EnginePath, Interpolator};
+///
+/// let rb = friq::parse_str(
+///     "line.frb",
+///     "rulebase line\n\
+/// state x { universe 0 .. 1 step 0.01 term low = 0 term high = 1 }\n\
+/// action push { universe -1 .. 1 step 1 term back = -1 term on = 1 }\n\
+/// if x is low then on (q = 10)\n\
+/// if x is high then back (q = 5)\n",
+/// )?;
+/// let five = Interpolator::new(&rb, EnginePath::Auto)?;
+/// let answer = five.at_state(&[0.9], 2, &mut five.workspace())?;
+/// assert_eq!(answer.q.len(), 2); // one q per action term
+/// assert!(answer.q[0] < answer.q[1]);
+/// assert_eq!(answer.best, 1); // `on`: rule 1 carries it even near `high`
+/// assert_eq!(answer.contributions[0].rule, 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct StateAnswer {
     /// q of every action term, in the action dimension's order.
@@ -74,6 +125,24 @@ pub struct StateAnswer {
 }
 
 /// One rule's share of an interpolated answer.
+///
+/// ```
+/// use friq::inference::{EnginePath, Interpolator};
+///
+/// let rb = friq::parse_str(
+///     "line.frb",
+///     "rulebase line\n\
+/// state x { universe 0 .. 1 step 0.01 term low = 0 term high = 1 }\n\
+/// action push { universe -1 .. 1 step 1 term back = -1 term on = 1 }\n\
+/// if x is low then on (q = 10)\n\
+/// if x is high then back (q = 5)\n",
+/// )?;
+/// let five = Interpolator::new(&rb, EnginePath::Auto)?;
+/// let shares = five.contributions(&[0.3, 1.0], 2, &mut five.workspace())?;
+/// assert_eq!(shares[0].rule, 0);
+/// assert!((shares.iter().map(|c| c.weight).sum::<f64>() - 1.0).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Contribution {
     /// 0-based rule index in rule-base order.
@@ -239,6 +308,16 @@ fn query_error(e: five::FiveError) -> Error {
 }
 
 /// Values given by name for some of a rule-base's dimensions (`shift=1,pole=upright`).
+///
+/// ```
+/// use friq::inference::PartialPoint;
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let point = PartialPoint::from_pairs(&rb, [("shift", "left"), ("pole", "0.1")])?;
+/// assert_eq!(point.values[..3], [Some(-1.0), None, Some(0.1)]);
+/// assert!(point.states(&rb).is_err()); // `speed` and `fall` are missing
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PartialPoint {
     /// One entry per dimension, the states then the action: the value (NaN for `any`), or
@@ -308,6 +387,18 @@ impl PartialPoint {
 
 /// Read `NAME=VALUE` pairs separated by commas (`shift=1,speed=0,pole=upright`) against the
 /// rule-base's dimensions; see [`PartialPoint::from_pairs`].
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let point = friq::inference::parse_point(&rb, "shift=1,speed=any,pole=upright,fall=right")?;
+/// let states = point.states(&rb)?;
+/// assert_eq!((states[0], states[2], states[3]), (1.0, 0.0, 1.0));
+/// assert!(states[1].is_nan()); // `any`: don't care
+/// assert_eq!(point.action(), None);
+/// let e = friq::inference::parse_point(&rb, "shft=1").unwrap_err();
+/// assert_eq!(e.message(), "unknown dimension `shft`");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn parse_point(rb: &RuleBase, text: &str) -> Result<PartialPoint, Error> {
     let pairs = text
         .split(',')

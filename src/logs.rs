@@ -45,6 +45,17 @@ pub const REDUCTION_STARTS_HEADER: &str =
 pub const NO_EPISODE: &str = "none";
 
 /// One construction episode.
+///
+/// ```
+/// use friq::logs::{TRAINING_HEADER, TrainingLog};
+///
+/// let text = format!("{TRAINING_HEADER}\n1,12,-4,33,250.5,0.01\n2,1000,0,34,0,0.4\n");
+/// let log = TrainingLog::parse(&friq::Source::new("train.log.csv", text))?;
+/// let last = log.episodes.last().unwrap();
+/// assert_eq!((last.episode, last.steps, last.rules), (2, 1000, 34));
+/// assert_eq!(last.max_dq, 0.0);
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct EpisodeRecord {
     /// The episode number, from 1.
@@ -62,6 +73,23 @@ pub struct EpisodeRecord {
 }
 
 /// One reduction trial.
+///
+/// ```
+/// use friq::logs::{REDUCTION_HEADER, ReductionLog};
+///
+/// let text = format!(
+///     "{REDUCTION_HEADER}\n1,0,true,1000,0,5\n2,1,false,20,-1,5\n3,1,true,1000,0,4\n"
+/// );
+/// let log = ReductionLog::parse(&friq::Source::new("r.reduce.csv", text))?;
+/// let rejected = &log.trials[1];
+/// assert!(!rejected.accepted);
+/// assert_eq!(
+///     (rejected.rules_removed, rejected.steps, rejected.rules),
+///     (1, Some(20), 5)
+/// );
+/// assert_eq!(rejected.episodes, None); // judged on one start
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct TrialRecord {
     /// The trial number, from 1.
@@ -84,16 +112,42 @@ pub struct TrialRecord {
 }
 
 /// The training log written next to a learned rule-base: `OUT.log.csv` for `OUT.frb`.
+///
+/// ```
+/// use std::path::Path;
+///
+/// let log = friq::logs::training_log_path(Path::new("out/cartpole.frb"));
+/// assert_eq!(log, Path::new("out/cartpole.log.csv"));
+/// ```
 pub fn training_log_path(rulebase: &Path) -> std::path::PathBuf {
     rulebase.with_extension("log.csv")
 }
 
 /// The reduction log written next to a reduced rule-base: `OUT.reduce.csv` for `OUT.frb`.
+///
+/// ```
+/// use std::path::Path;
+///
+/// let log = friq::logs::reduction_log_path(Path::new("out/cartpole.frb"));
+/// assert_eq!(log, Path::new("out/cartpole.reduce.csv"));
+/// ```
 pub fn reduction_log_path(rulebase: &Path) -> std::path::PathBuf {
     rulebase.with_extension("reduce.csv")
 }
 
 /// A training log: the construction episodes in order.
+///
+/// ```
+/// use friq::logs::TrainingLog;
+///
+/// let text = "episode,steps,reward,rules,max_dq,seconds\n1,12,-4,33,250.5,0.010000\n";
+/// let log = TrainingLog::parse(&friq::Source::new("train.log.csv", text))?;
+/// assert_eq!(log.episodes.len(), 1);
+/// assert_eq!(log.to_csv(), text); // every log written reads back
+/// let broken = TrainingLog::parse(&friq::Source::new("bad.csv", "episode,steps\n"));
+/// assert!(broken.unwrap_err().to_string().starts_with("bad.csv:1:"));
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TrainingLog {
     /// The episodes, numbered from 1.
@@ -101,6 +155,18 @@ pub struct TrainingLog {
 }
 
 /// A reduction log: the trials in order.
+///
+/// ```
+/// use friq::logs::ReductionLog;
+///
+/// let text = "trial,rules_removed,accepted,steps,reward,rules\n\
+///     1,0,true,1000,0,5\n2,1,true,1000,0,4\n";
+/// let log = ReductionLog::parse(&friq::Source::new("r.reduce.csv", text))?;
+/// assert_eq!(log.trials.len(), 2);
+/// assert!(!log.judged_on_starts());
+/// assert_eq!(log.to_csv(), text);
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReductionLog {
     /// The trials, numbered from 1; trial 1 is the baseline.

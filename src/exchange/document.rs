@@ -20,6 +20,18 @@ use crate::model::{
 use crate::number;
 
 /// A number that may be infinite or NaN: finite values are plain numbers, others strings.
+///
+/// ```
+/// use friq::exchange::Num;
+///
+/// assert_eq!(serde_json::to_string(&Num(0.5))?, "0.5");
+/// assert_eq!(serde_json::to_string(&Num(f64::INFINITY))?, "\"inf\""); // JSON has no infinity
+/// assert_eq!(
+///     serde_json::from_str::<Num>("\"-inf\"")?,
+///     Num(f64::NEG_INFINITY)
+/// );
+/// # Ok::<(), serde_json::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Num(pub f64);
 
@@ -55,6 +67,20 @@ impl<'de> Deserialize<'de> for Num {
 /// A document's number is a number and its string a word, so a term named `1e5` or `inf`
 /// stays a name; a word that names no term is read as `any` or as a number (`"0.5"`,
 /// `"inf"`) where one is wanted.
+///
+/// ```
+/// use friq::exchange::{Num, Value};
+///
+/// assert_eq!(
+///     serde_json::from_str::<Value>("0.3")?,
+///     Value::Number(Num(0.3))
+/// );
+/// assert_eq!(
+///     serde_json::from_str::<Value>("\"reference\"")?,
+///     Value::Word("reference".into())
+/// );
+/// # Ok::<(), serde_json::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Value {
@@ -80,6 +106,19 @@ impl<'de> Deserialize<'de> for Value {
 }
 
 /// The whole rule-base.
+///
+/// ```
+/// use friq::exchange::Document;
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let mut doc = Document::from_rulebase(&rb);
+/// assert_eq!(doc.rulebase, "mountain-car");
+/// doc.description = Some("edited as data".into());
+/// let edited = doc.into_rulebase("edited.frb")?;
+/// assert_eq!(edited.description.as_deref(), Some("edited as data"));
+/// assert_eq!(edited.rules, rb.rules);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Document {

@@ -13,6 +13,18 @@ use crate::language;
 use crate::model::RuleBase;
 
 /// An exchange format.
+///
+/// ```
+/// use friq::exchange::{Format, export, import};
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// for format in [Format::Yaml, Format::Json] {
+///     let text = export(&rb, format);
+///     let back = import(&format!("mountaincar.{format}"), &text, format, None)?;
+///     assert_eq!(back.rules, rb.rules);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// The reference's numeric rows (`%.18f`).
@@ -34,6 +46,19 @@ impl fmt::Display for Format {
 }
 
 /// The rule-base in a format.
+///
+/// ```
+/// use friq::exchange::Format;
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let json: serde_json::Value =
+///     serde_json::from_str(&friq::exchange::export(&rb, Format::Json))?;
+/// assert_eq!(json["rulebase"], "cart-pole");
+/// assert_eq!(json["rules"].as_array().unwrap().len(), 32);
+/// let table = friq::exchange::export(&rb, Format::Csv);
+/// assert_eq!(table.lines().count(), 32); // one numeric row per rule
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn export(rb: &RuleBase, format: Format) -> String {
     match format {
         Format::Csv => table::write(rb),
@@ -49,6 +74,18 @@ pub fn export(rb: &RuleBase, format: Format) -> String {
 }
 
 /// Read a rule-base from a format. A `csv` table needs the seed whose dimensions it fits.
+///
+/// ```
+/// use friq::exchange::Format;
+///
+/// let seed = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let table = friq::exchange::export(&seed, Format::Csv);
+/// // A table holds numbers only: the seed gives it its dimensions.
+/// let back = friq::exchange::import("rules.csv", &table, Format::Csv, Some(&seed))?;
+/// assert_eq!(back.rules.len(), 32);
+/// assert!(friq::exchange::import("rules.csv", &table, Format::Csv, None).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn import(
     name: &str,
     text: &str,

@@ -83,6 +83,26 @@ fn distance_bounds(env: &VagueEnv) -> (f64, f64) {
 pub const DONT_CARE: usize = usize::MAX;
 
 /// What a query returns when some rule is hit exactly (distance 0, docs/friq-spec.md 2.9, Q9).
+///
+/// ```
+/// use friq::inference::{EnginePath, ExactHit, Interpolator};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// assert_eq!(
+///     Interpolator::new(&rb, EnginePath::Auto)?.exact_hit(),
+///     ExactHit::First
+/// ); // `compat = reference`
+/// let text = std::fs::read_to_string("rulebases/cartpole.frb")?;
+/// let clean = friq::parse_str(
+///     "clean.frb",
+///     &text.replace("compat = reference", "compat = clean"),
+/// )?;
+/// assert_eq!(
+///     Interpolator::new(&clean, EnginePath::Auto)?.exact_hit(),
+///     ExactHit::Mean
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ExactHit {
     /// \[C\]: q of the first hitting rule in rule-base order (the reference behaviour).
