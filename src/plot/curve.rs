@@ -18,6 +18,24 @@ pub(super) const THRESHOLD: RGBColor = RGBColor(44, 160, 44);
 const STOP: RGBColor = RGBColor(255, 127, 14);
 
 /// What the learning curve marks besides the series.
+///
+/// ```
+/// use friq::logs::TrainingLog;
+/// use friq::plot::CurveMarks;
+///
+/// let text =
+///     "episode,steps,reward,rules,max_dq,seconds\n1,12,-4,33,250.5,0.01\n2,1000,0,34,0,0.4\n";
+/// let log = TrainingLog::parse(&friq::Source::new("train.log.csv", text))?;
+/// let marks = CurveMarks {
+///     success_above: Some(0.0),
+///     stop_episode: Some(2),
+/// };
+/// assert_ne!(
+///     friq::plot::learning_curve(&log, &marks)?,
+///     friq::plot::learning_curve(&log, &CurveMarks::default())?
+/// );
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CurveMarks {
     /// `success_above`: a horizontal line on the reward panel.
@@ -65,6 +83,22 @@ impl<'a> Panel<'a> {
 /// The learning curve of a training log: reward, steps and rules per episode, one panel each;
 /// with `marks`, the success threshold on the reward panel and the episode where the stop
 /// test held across all three, named in a legend.
+///
+/// ```
+/// use friq::logs::TrainingLog;
+/// use friq::plot::CurveMarks;
+///
+/// let text =
+///     "episode,steps,reward,rules,max_dq,seconds\n1,12,-4,33,250.5,0.01\n2,1000,0,34,0,0.4\n";
+/// let log = TrainingLog::parse(&friq::Source::new("train.log.csv", text))?;
+/// let svg = friq::plot::learning_curve(&log, &CurveMarks::default())?;
+/// assert!(svg.starts_with("<svg"));
+/// assert_eq!(
+///     svg,
+///     friq::plot::learning_curve(&log, &CurveMarks::default())?
+/// ); // the same bytes
+/// # Ok::<(), friq::Error>(())
+/// ```
 pub fn learning_curve(log: &TrainingLog, marks: &CurveMarks) -> Result<String, Error> {
     let e = &log.episodes;
     let series = |f: fn(&EpisodeRecord) -> f64| -> Vec<(f64, f64)> {
@@ -113,6 +147,17 @@ pub fn learning_curve(log: &TrainingLog, marks: &CurveMarks) -> Result<String, E
 /// trials are red rings off the line, and trials that ran no episode have no reward point.
 /// Accepted trials are filled green dots. The title's counts are
 /// [`ReductionLog::verdict_counts`], as the report's.
+///
+/// ```
+/// use friq::logs::ReductionLog;
+///
+/// let text = "trial,rules_removed,accepted,steps,reward,rules\n\
+///     1,0,true,1000,0,5\n2,1,false,20,-1,5\n3,1,true,1000,0,4\n";
+/// let log = ReductionLog::parse(&friq::Source::new("r.reduce.csv", text))?;
+/// let svg = friq::plot::reduction_history(&log)?;
+/// assert!(svg.starts_with("<svg") && svg.contains("</svg>"));
+/// # Ok::<(), friq::Error>(())
+/// ```
 pub fn reduction_history(log: &ReductionLog) -> Result<String, Error> {
     let initial = log.initial_rules();
     let left = log.rules_left();

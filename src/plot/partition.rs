@@ -44,6 +44,13 @@ struct Partition<'a> {
 }
 
 /// The SVG partition plot of dimension `index` (the states, then the action at index n).
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let pole = friq::plot::partition(&rb, 2)?; // the third state dimension, `pole`
+/// assert!(pole.starts_with("<svg") && pole.contains("upright"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn partition(rb: &RuleBase, index: usize) -> Result<String, Error> {
     let p = Partition::new(rb, index)?;
     super::svg(SIZE, |root| p.draw(root))
@@ -56,6 +63,17 @@ const MAX_STEM: usize = 100;
 /// `A-Za-z0-9_-` replaced by `_` (`dimension` when empty, at most 100 characters), made unique
 /// with `-2`, `-3`, ... (ignoring case, as some file systems do, and keeping clear of the
 /// report's own [`super::REPORT_PLOTS`]), then `.svg`.
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let names = friq::plot::file_names(&rb);
+/// assert_eq!(
+///     names[..4],
+///     ["shift.svg", "speed.svg", "pole.svg", "fall.svg"]
+/// );
+/// assert_eq!(names.len(), 5); // and the action's
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn file_names(rb: &RuleBase) -> Vec<String> {
     let mut taken: Vec<String> = super::REPORT_PLOTS.iter().map(|n| n.to_string()).collect();
     let mut names: Vec<String> = Vec::new();

@@ -6,6 +6,24 @@ use super::{ACCEPTED, CAPTION_SIZE, FONT, REJECTED, legend, with_legend};
 use crate::error::Error;
 
 /// One figure of a sweep's runs.
+///
+/// ```
+/// use friq::plot::SpreadPanel;
+///
+/// let steps = [120.0, 500.0, 500.0];
+/// let panel = SpreadPanel {
+///     name: "steps",
+///     points: steps
+///         .iter()
+///         .enumerate()
+///         .map(|(i, &s)| (i as f64 + 1.0, s, s >= 475.0))
+///         .collect(),
+///     median: 500.0,
+/// };
+/// let svg = friq::plot::spread("3 runs", &[panel])?;
+/// assert!(svg.contains("steps"));
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpreadPanel<'a> {
     /// The figure's name, the panel's y axis.

@@ -35,6 +35,24 @@ const ROW: u32 = 18;
 const NO_ANSWER: RGBColor = RGBColor(127, 127, 127);
 
 /// What colours a cell.
+///
+/// ```
+/// use friq::plot::{SurfaceSpec, SurfaceValue};
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let spec = |value| SurfaceSpec {
+///     x: 0,
+///     y: 1,
+///     state: vec![0.0; 2],
+///     value,
+///     cells: 8,
+///     quantise: false,
+/// };
+/// let action = friq::plot::surface(&rb, &spec(SurfaceValue::Action))?;
+/// let q = friq::plot::surface(&rb, &spec(SurfaceValue::Q))?;
+/// assert_ne!(action, q);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SurfaceValue {
     /// The greedy action: the first action with the largest q (docs/friq-spec.md 3.5).
@@ -46,6 +64,23 @@ pub enum SurfaceValue {
 
 /// A surface plot: which state dimensions go on the axes, where the others are fixed, what
 /// colours the cells and how many cells there are per axis.
+///
+/// ```
+/// use friq::plot::{SurfaceSpec, SurfaceValue};
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// // `pole` across, `fall` up; the cart at rest in the centre.
+/// let spec = SurfaceSpec {
+///     x: 2,
+///     y: 3,
+///     state: vec![0.0, 0.0, f64::NAN, f64::NAN],
+///     value: SurfaceValue::Action,
+///     cells: 10,
+///     quantise: true,
+/// };
+/// assert!(friq::plot::surface(&rb, &spec)?.starts_with("<svg"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SurfaceSpec {
     /// The state dimension on the x axis (an index into `rb.states`).
@@ -70,6 +105,13 @@ pub struct SurfaceSpec {
 /// values and finite rule values, widened by one grid step (`resolution`, else the smallest
 /// gap between two terms) on each side, within the universe. The whole universe when that
 /// leaves nothing to plot (one value and no step).
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let shift = friq::plot::surface_axis(&rb, 0);
+/// assert_eq!(shift, -3.0..3.0); // the terms ±1, widened by the `resolution` 2
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn surface_axis(rb: &RuleBase, k: usize) -> Range<f64> {
     let dim = &rb.states[k];
     let (lo, hi) = dim
@@ -112,6 +154,25 @@ type Cell = Option<(usize, f64)>;
 /// The SVG surface plot. Cells are queried at their centres (see [`surface_axis`] for the
 /// ranges) with [`Interpolator`] on the automatic path, as `friq infer --at` does, and drawn
 /// row by row from the bottom, left to right.
+///
+/// ```
+/// use friq::plot::{SurfaceSpec, SurfaceValue};
+///
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let spec = SurfaceSpec {
+///     x: 0,
+///     y: 1,
+///     state: vec![0.0; 2],
+///     value: SurfaceValue::Action,
+///     cells: 6,
+///     quantise: false,
+/// };
+/// let svg = friq::plot::surface(&rb, &spec)?;
+/// assert!(svg.starts_with("<svg"));
+/// let same_axes = SurfaceSpec { y: 0, ..spec };
+/// assert!(friq::plot::surface(&rb, &same_axes).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn surface(rb: &RuleBase, spec: &SurfaceSpec) -> Result<String, Error> {
     check(rb, spec)?;
     let xr = surface_axis(rb, spec.x);
