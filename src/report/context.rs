@@ -14,6 +14,18 @@ use crate::model::{Dimension, Rule, RuleBase, Term};
 use super::words::{self, Standing, TERM_TOLERANCE, Words};
 
 /// A rule-base as the templates see it.
+///
+/// ```
+/// use friq::report::{RuleBaseContext, Template, Templates, Words};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?; // the paper's Table II
+/// let context = RuleBaseContext::with_words(&rb, Words::Absolute);
+/// assert_eq!(context.name, "cart-pole, Table II");
+/// assert_eq!(context.rules.len(), 5);
+/// let table = Templates::embedded().render(Template::Labels, &context)?;
+/// assert!(table.lines().nth(6).unwrap().ends_with("very bad"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct RuleBaseContext {
     /// The rule-base's name (`rulebase "NAME"`).
@@ -38,6 +50,23 @@ pub struct RuleBaseContext {
 }
 
 /// Where quality words come from.
+///
+/// ```
+/// use friq::report::{QualitySource, RuleBaseContext};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// assert_eq!(
+///     RuleBaseContext::new(&rb).quality_source,
+///     QualitySource::File
+/// );
+/// let mut bare = rb.clone();
+/// bare.quality.clear();
+/// assert_eq!(
+///     RuleBaseContext::new(&bare).quality_source,
+///     QualitySource::Humanize
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum QualitySource {
@@ -48,6 +77,16 @@ pub enum QualitySource {
 }
 
 /// Whether a dimension is a state or the action.
+///
+/// ```
+/// use friq::report::{Role, RuleBaseContext};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let context = RuleBaseContext::new(&rb);
+/// assert!(context.states.iter().all(|d| d.role == Role::State));
+/// assert_eq!(context.action.role, Role::Action);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
@@ -58,6 +97,18 @@ pub enum Role {
 }
 
 /// One dimension.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let pole = &friq::report::RuleBaseContext::new(&rb).states[2];
+/// assert_eq!(
+///     (pole.name.as_str(), pole.label.as_str()),
+///     ("pole", "pole pos")
+/// );
+/// assert_eq!(pole.phrase, "the pole is {term}");
+/// assert_eq!(pole.terms.len(), 9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct DimensionContext {
     /// The name rules use (`shift`).
@@ -85,6 +136,19 @@ pub struct DimensionContext {
 }
 
 /// One term.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let context = friq::report::RuleBaseContext::new(&rb);
+/// let upright = context.states[2]
+///     .terms
+///     .iter()
+///     .find(|t| t.name == "upright")
+///     .unwrap();
+/// assert_eq!((upright.value, upright.label.as_str()), (0.0, "stands"));
+/// assert_eq!(upright.phrase, "standing");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct TermContext {
     /// The name (`little left`).
@@ -102,6 +166,16 @@ pub struct TermContext {
 }
 
 /// One rule.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let rule = &friq::report::RuleBaseContext::new(&rb).rules[0];
+/// assert_eq!(rule.number, 1);
+/// assert_eq!(rule.conditions[0], "the cart is to the right of the center");
+/// assert_eq!(rule.quality.as_deref(), Some("good"));
+/// assert_eq!(rule.standing.as_ref().unwrap().label, "best here");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct RuleContext {
     /// 1-based position in the rule-base (the tables' R#).
@@ -128,6 +202,22 @@ pub struct RuleContext {
 }
 
 /// How bad a rule's action is.
+///
+/// ```
+/// use friq::report::{Badness, RuleBaseContext};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let badness: Vec<Option<Badness>> = RuleBaseContext::new(&rb)
+///     .rules
+///     .iter()
+///     .map(|r| r.badness)
+///     .collect();
+/// assert_eq!(
+///     badness,
+///     [None, None, None, Some(Badness::Bad), Some(Badness::VeryBad)]
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Badness {
     /// A bad rule: its action should not be taken.
@@ -139,6 +229,22 @@ pub enum Badness {
 }
 
 /// What a rule says about one dimension.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let rule = &friq::report::RuleBaseContext::new(&rb).rules[1];
+/// let pole = &rule.states[2];
+/// assert_eq!(
+///     (pole.name.as_str(), pole.value),
+///     ("little left", Some(-0.0524))
+/// );
+/// assert_eq!(
+///     pole.clause.as_deref(),
+///     Some("the pole is a little bit to the left")
+/// );
+/// assert_eq!(rule.action.label, "full left");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct CellContext {
     /// `term` (the value is a term's, within 1e-4, the reference's humanize tolerance),
@@ -157,6 +263,23 @@ pub struct CellContext {
 }
 
 /// What kind of value a cell holds.
+///
+/// ```
+/// use friq::report::{CellKind, RuleBaseContext};
+///
+/// let text = std::fs::read_to_string("tests/fixtures/valid/table2.frb")?;
+/// let rb = friq::parse_str(
+///     "t.frb",
+///     &text.replacen("and speed is stands", "and speed is any", 1),
+/// )?;
+/// let rule = &RuleBaseContext::new(&rb).rules[0];
+/// assert_eq!(rule.states[0].kind, CellKind::Term);
+/// assert_eq!(
+///     (rule.states[1].kind, rule.states[1].name.as_str()),
+///     (CellKind::Any, "*")
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CellKind {
@@ -169,6 +292,15 @@ pub enum CellKind {
 }
 
 /// The rules as tables.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let tables = friq::report::RuleBaseContext::new(&rb).tables;
+/// assert_eq!(tables.names.headers.last().unwrap(), "q");
+/// assert_eq!(tables.labels.headers.last().unwrap(), "quality");
+/// assert_eq!(tables.labels.rows.len(), 5);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct Tables {
     /// Table I of the paper: R#, one column per state (by name), the action, q; cells are
@@ -181,6 +313,15 @@ pub struct Tables {
 }
 
 /// A table of text cells.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let names = friq::report::RuleBaseContext::new(&rb).tables.names;
+/// assert_eq!(names.headers[..2], ["R#", "shift"]);
+/// assert_eq!(names.rows[0][1], "right");
+/// assert_eq!(names.widths[1], 5); // the longest of `shift` and its cells
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct Table {
     /// The column headers.
@@ -194,6 +335,16 @@ pub struct Table {
 }
 
 /// Column alignment.
+///
+/// ```
+/// use friq::report::{Align, RuleBaseContext};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let names = RuleBaseContext::new(&rb).tables.names;
+/// assert_eq!(names.align[1], Align::Left); // term names
+/// assert_eq!(names.align.last(), Some(&Align::Right)); // q
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Align {

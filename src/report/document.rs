@@ -14,6 +14,17 @@ use crate::model::{RuleBase, SettingName, SettingValue};
 use crate::usage::Usage;
 
 /// The context of the `report` template.
+///
+/// ```
+/// use friq::report::{ReportContext, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let context = ReportContext::new(&rb); // the rule-base alone: no run's figures
+/// assert!(context.outcome.is_none() && context.learning.is_none());
+/// let text = friq::report::report(&context, TextFormat::Text, &Templates::embedded())?;
+/// assert!(text.contains("cart-pole, Table II"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct ReportContext {
     /// The rule-base the report is about (the final one of a run).
@@ -34,6 +45,15 @@ pub struct ReportContext {
 }
 
 /// The summary of a run.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let summary = friq::report::ReportContext::new(&rb).summary;
+/// assert_eq!(summary.environment.as_deref(), Some("cartpole"));
+/// assert_eq!(summary.seed, Some(0));
+/// assert!(summary.stages.is_empty() && summary.unused.is_empty());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     /// The environment the rule-base is for, if it names one.
@@ -55,6 +75,15 @@ pub struct Summary {
 }
 
 /// One setting.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let settings = friq::report::ReportContext::new(&rb).summary.settings;
+/// let alpha = settings.iter().find(|s| s.name == "alpha").unwrap();
+/// assert_eq!((alpha.value.as_str(), alpha.given), ("0.3", true));
+/// assert!(settings.iter().any(|s| !s.given)); // the defaults are listed too
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct SettingContext {
     /// The name (`alpha`).
@@ -69,6 +98,26 @@ pub struct SettingContext {
 }
 
 /// The rule count after one stage of a run.
+///
+/// ```
+/// use friq::report::{ReportContext, Stage, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let mut context = ReportContext::new(&rb);
+/// context.summary.stages = vec![
+///     Stage {
+///         name: "seed".into(),
+///         rules: 32,
+///     },
+///     Stage {
+///         name: "reduced".into(),
+///         rules: 5,
+///     },
+/// ];
+/// let md = friq::report::report(&context, TextFormat::Markdown, &Templates::embedded())?;
+/// assert!(md.contains("32"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct Stage {
     /// The stage (`seed`, `constructed`, `reduced`).
@@ -78,6 +127,15 @@ pub struct Stage {
 }
 
 /// Rule usage (docs/friq-spec.md 6 "Measure RB usage").
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let usage = friq::unstable::usage::measure(&rb, None)?; // one greedy episode
+/// let context = friq::report::UsageContext::new(&usage);
+/// assert_eq!(context.rows.len(), 5);
+/// assert_eq!(context.steps, 1000);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct UsageContext {
     /// One row per rule, in rule-base order.
@@ -91,6 +149,16 @@ pub struct UsageContext {
 }
 
 /// The usage of one rule.
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let rows =
+///     friq::report::UsageContext::new(&friq::unstable::usage::measure(&rb, None)?).rows;
+/// let total: f64 = rows.iter().map(|r| r.percent).sum();
+/// assert!((total - 100.0).abs() < 1e-9);
+/// assert!(rows.iter().any(|r| r.label == "very high"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct UsageRow {
     /// The rule's number (R#).
@@ -108,6 +176,18 @@ pub struct UsageRow {
 }
 
 /// A construction run.
+///
+/// ```
+/// use friq::logs::TrainingLog;
+/// use friq::report::LearningContext;
+///
+/// let text =
+///     "episode,steps,reward,rules,max_dq,seconds\n1,12,-4,33,250.5,0.01\n2,1000,0,34,0,0.4\n";
+/// let log = TrainingLog::parse(&friq::Source::new("train.log.csv", text))?;
+/// let learning = LearningContext::new(&log, Some("learning.svg".into()));
+/// assert_eq!((learning.episodes.len(), learning.last.rules), (2, 34));
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct LearningContext {
     /// Every episode, in order.
@@ -119,6 +199,18 @@ pub struct LearningContext {
 }
 
 /// A reduction run.
+///
+/// ```
+/// use friq::logs::ReductionLog;
+/// use friq::report::ReductionContext;
+///
+/// let text = "trial,rules_removed,accepted,steps,reward,rules\n\
+///     1,0,true,1000,0,5\n2,1,false,20,-1,5\n3,1,true,1000,0,4\n";
+/// let log = ReductionLog::parse(&friq::Source::new("r.reduce.csv", text))?;
+/// let reduction = ReductionContext::new(&log, None)?;
+/// assert_eq!((reduction.accepted, reduction.rejected), (1, 1));
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct ReductionContext {
     /// Every trial, in order.

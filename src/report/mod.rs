@@ -36,7 +36,7 @@ pub use document::{
 pub use escape::{code_span, link_destination, markdown as escape_markdown, plain as escape_plain};
 pub use outcome::{GreedyRun, OutcomeContext, StopTest, SuccessRate, TaskVerdict};
 pub(crate) use surface::choose_surface;
-pub use surface::{Held, SurfaceChoice, SurfaceContext};
+pub use surface::{Held, SurfaceContext};
 pub use templates::{Template, Templates, embedded_names};
 pub use words::{Rank, Standing, Words, hedge};
 
@@ -44,6 +44,17 @@ use crate::error::Error;
 use crate::model::RuleBase;
 
 /// Which words a rule table shows.
+///
+/// ```
+/// use friq::report::{TableStyle, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let table =
+///     |style| friq::report::table(&rb, style, TextFormat::Text, &Templates::embedded());
+/// assert!(table(TableStyle::Names)?.starts_with("R#  shift  speed   pole "));
+/// assert!(table(TableStyle::Labels)?.starts_with("R#  shift  speed   pole pos"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TableStyle {
     /// Term names and q (Table I of the paper).
@@ -53,6 +64,20 @@ pub enum TableStyle {
 }
 
 /// Plain text for a terminal, or Markdown.
+///
+/// ```
+/// use friq::report::{TableStyle, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let md = friq::report::table(
+///     &rb,
+///     TableStyle::Names,
+///     TextFormat::Markdown,
+///     &Templates::embedded(),
+/// )?;
+/// assert!(md.starts_with("| R#"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TextFormat {
     /// Plain text.
@@ -75,6 +100,24 @@ impl Template {
 
 /// The rules of a rule-base as a table, with relative words (for other words, render a
 /// [`RuleBaseContext::with_words`] with [`Template::table`]).
+///
+/// ```
+/// use friq::report::{TableStyle, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let text = friq::report::table(
+///     &rb,
+///     TableStyle::Names,
+///     TextFormat::Text,
+///     &Templates::embedded(),
+/// )?;
+/// let first = text.lines().nth(2).unwrap();
+/// assert_eq!(
+///     first,
+///     " 1  right  stands  upright      right  right10   1325.10"
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn table(
     rb: &RuleBase,
     style: TableStyle,
@@ -86,11 +129,40 @@ pub fn table(
 
 /// The rules of a rule-base as numbered sentences, with relative words (for other words,
 /// render a [`RuleBaseContext::with_words`] with [`Template::Sentences`]).
+///
+/// ```
+/// use friq::report::Templates;
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let text = friq::report::sentences(&rb, &Templates::embedded())?;
+/// assert_eq!(text.lines().count(), 5);
+/// assert!(
+///     text.lines()
+///         .nth(2)
+///         .unwrap()
+///         .ends_with("then go to the left with high speed is the best action here.")
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn sentences(rb: &RuleBase, templates: &Templates) -> Result<String, Error> {
     templates.render(Template::Sentences, &RuleBaseContext::new(rb))
 }
 
 /// The report, as Markdown or plain text.
+///
+/// ```
+/// use friq::report::{ReportContext, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let md = friq::report::report(
+///     &ReportContext::new(&rb),
+///     TextFormat::Markdown,
+///     &Templates::embedded(),
+/// )?;
+/// assert!(md.starts_with("# "));
+/// assert!(md.contains("| R#")); // the rules as a table
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn report(
     context: &ReportContext,
     format: TextFormat,

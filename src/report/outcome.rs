@@ -9,6 +9,39 @@ use serde::Serialize;
 /// The verdict of the summary. When the environment declares a threshold on the mean reward
 /// (Gymnasium's `reward_threshold`), solved means the mean reward meets it; otherwise it is
 /// the success rate's verdict.
+///
+/// ```
+/// use friq::report::{GreedyRun, OutcomeContext, SuccessRate, TaskVerdict};
+///
+/// let greedy = GreedyRun {
+///     steps: 500,
+///     reward: 500.0,
+///     success: true,
+/// };
+/// let rate = |successes, mean_reward| SuccessRate {
+///     episodes: 100,
+///     successes,
+///     percent: successes as f64,
+///     interval: [0.0, 100.0],
+///     seed: 1,
+///     max_steps: 500,
+///     fixed_start: false,
+///     mean_reward,
+///     threshold: Some(475.0),
+/// };
+/// assert_eq!(
+///     OutcomeContext::new(greedy, rate(97, 490.0)).verdict,
+///     TaskVerdict::Solved
+/// );
+/// assert_eq!(
+///     OutcomeContext::new(greedy, rate(97, 400.0)).verdict,
+///     TaskVerdict::Partly
+/// );
+/// assert_eq!(
+///     OutcomeContext::new(greedy, rate(0, 20.0)).verdict,
+///     TaskVerdict::NotSolved
+/// );
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum TaskVerdict {
     /// Every evaluated start succeeded (with a fixed start: the greedy run succeeded); with a
@@ -25,6 +58,21 @@ pub enum TaskVerdict {
 }
 
 /// How construction ended, as the rule file's provenance records it.
+///
+/// ```
+/// use friq::report::{ReportContext, StopTest, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let mut context = ReportContext::new(&rb);
+/// context.summary.stop_test = Some(StopTest {
+///     held: true,
+///     episodes: 58,
+///     max_episodes: 1000,
+/// });
+/// let md = friq::report::report(&context, TextFormat::Markdown, &Templates::embedded())?;
+/// assert!(md.contains("58"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct StopTest {
     /// Whether the stop test held (docs/friq-spec.md 3.9; with random starts, section 9).
@@ -36,6 +84,21 @@ pub struct StopTest {
 }
 
 /// One greedy episode from the run's first start (`friq run`'s first episode).
+///
+/// ```
+/// use friq::report::GreedyRun;
+/// use friq::workflow::EvaluateOptions;
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let run = &friq::workflow::evaluate(&rb, &EvaluateOptions::new(1)?)?.worst[0];
+/// let greedy = GreedyRun {
+///     steps: run.steps,
+///     reward: run.reward,
+///     success: run.success,
+/// };
+/// assert_eq!(greedy.steps, 1000);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GreedyRun {
     /// Steps run.
@@ -48,6 +111,27 @@ pub struct GreedyRun {
 }
 
 /// The success rate over seeded starts (`friq evaluate --episodes N` with the file's seed).
+///
+/// ```
+/// use friq::report::SuccessRate;
+/// use friq::workflow::EvaluateOptions;
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let e = friq::workflow::evaluate(&rb, &EvaluateOptions::new(3)?)?;
+/// let rate = SuccessRate {
+///     episodes: e.episodes,
+///     successes: e.successes,
+///     percent: 100.0 * e.successes as f64 / e.episodes as f64,
+///     interval: [0.0, 100.0],
+///     seed: e.seed,
+///     max_steps: e.max_steps,
+///     fixed_start: true,
+///     mean_reward: e.reward.mean,
+///     threshold: None,
+/// };
+/// assert_eq!(rate.successes, 3); // cart-pole always starts in the same state
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SuccessRate {
     /// Episodes run: `report_episodes`, or 1 when every start is the same.
@@ -71,6 +155,35 @@ pub struct SuccessRate {
 }
 
 /// What the rule-base achieves.
+///
+/// ```
+/// use friq::report::{
+///     GreedyRun, OutcomeContext, ReportContext, SuccessRate, Templates, TextFormat,
+/// };
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let greedy = GreedyRun {
+///     steps: 1000,
+///     reward: 0.0,
+///     success: true,
+/// };
+/// let success = SuccessRate {
+///     episodes: 1,
+///     successes: 1,
+///     percent: 100.0,
+///     interval: [20.7, 100.0],
+///     seed: 0,
+///     max_steps: 1000,
+///     fixed_start: true,
+///     mean_reward: 0.0,
+///     threshold: None,
+/// };
+/// let mut context = ReportContext::new(&rb);
+/// context.outcome = Some(OutcomeContext::new(greedy, success));
+/// let md = friq::report::report(&context, TextFormat::Markdown, &Templates::embedded())?;
+/// assert!(md.contains("**Solved** from the fixed start."));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OutcomeContext {
     /// Solved, partly solved or not solved: by the success rate (all, some, none of the starts).

@@ -19,6 +19,28 @@ use crate::usage::Usage;
 const CELLS: usize = 60;
 
 /// The surface plot of a report.
+///
+/// ```
+/// use friq::report::{Held, ReportContext, SurfaceContext, Templates, TextFormat};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let mut context = ReportContext::new(&rb);
+/// let held = |name: &str, value: &str| Held {
+///     name: name.into(),
+///     label: name.into(),
+///     value: value.into(),
+/// };
+/// context.surface = Some(SurfaceContext {
+///     plot: "surface.svg".into(),
+///     x: "pole pos".into(),
+///     y: "pole fall".into(),
+///     rule: 1,
+///     held: vec![held("shift", "right"), held("speed", "stands")],
+/// });
+/// let md = friq::report::report(&context, TextFormat::Markdown, &Templates::embedded())?;
+/// assert!(md.contains("surface.svg"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct SurfaceContext {
     /// The plot's path relative to the report.
@@ -34,6 +56,18 @@ pub struct SurfaceContext {
 }
 
 /// A state dimension held at one value.
+///
+/// ```
+/// use friq::report::Held;
+///
+/// // `shift` held at the most used rule's term, as `friq plot surface --fix shift=right` would.
+/// let held = Held {
+///     name: "shift".into(),
+///     label: "shift".into(),
+///     value: "right".into(),
+/// };
+/// assert_eq!(format!("{}={}", held.name, held.value), "shift=right");
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct Held {
     /// The dimension's name (as `--fix` takes it).
@@ -46,16 +80,16 @@ pub struct Held {
 
 /// The surface a report shows: the plot's spec and the most used rule (0-based).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SurfaceChoice {
+pub(crate) struct SurfaceChoice {
     /// What `plot::surface` draws.
-    pub spec: SurfaceSpec,
+    pub(crate) spec: SurfaceSpec,
     /// The most used rule, whose position holds the other dimensions.
-    pub rule: usize,
+    pub(crate) rule: usize,
 }
 
 /// The surface to show for `rb` after its greedy run measured `usage`; none with fewer than
 /// two state dimensions or no rules. O(rules × dimensions).
-pub fn choose_surface(rb: &RuleBase, usage: &Usage) -> Option<SurfaceChoice> {
+pub(crate) fn choose_surface(rb: &RuleBase, usage: &Usage) -> Option<SurfaceChoice> {
     let n = rb.states.len();
     if n < 2 || rb.rules.is_empty() {
         return None;
@@ -111,7 +145,11 @@ fn spread(rb: &RuleBase, weight: &[f64], k: usize) -> f64 {
 
 impl SurfaceContext {
     /// The report's words for a chosen surface drawn into `plot`.
-    pub fn new(rb: &RuleBaseContext, choice: &SurfaceChoice, plot: String) -> SurfaceContext {
+    pub(crate) fn new(
+        rb: &RuleBaseContext,
+        choice: &SurfaceChoice,
+        plot: String,
+    ) -> SurfaceContext {
         let spec = &choice.spec;
         let rule = &rb.rules[choice.rule];
         let held = (0..rb.states.len())

@@ -23,6 +23,16 @@ use crate::source::{Location, Source};
 
 /// A template friq renders, by the file name it has in `templates/` and in a `--templates`
 /// folder.
+///
+/// ```
+/// use friq::report::{RuleBaseContext, Template, Templates};
+///
+/// assert_eq!(Template::Sentences.file_name(), "sentences.txt.j2");
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let text = Templates::embedded().render(Template::Sentences, &RuleBaseContext::new(&rb))?;
+/// assert!(text.starts_with("1. If the cart is to the right of the center"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Template {
     /// `table.txt.j2`: the rules with term names, an aligned plain-text table.
@@ -89,11 +99,31 @@ impl Template {
 }
 
 /// The file names of the shipped templates, macros included.
+///
+/// ```
+/// let names: Vec<&str> = friq::report::embedded_names().collect();
+/// assert!(names.contains(&"report.md.j2") && names.contains(&"macros.j2"));
+/// ```
 pub fn embedded_names() -> impl Iterator<Item = &'static str> {
     EMBEDDED.iter().map(|(name, _)| *name)
 }
 
 /// A set of loaded templates.
+///
+/// ```
+/// use friq::report::{RuleBaseContext, Template, Templates};
+///
+/// let dir = tempfile::tempdir()?;
+/// std::fs::write(
+///     dir.path().join("table.txt.j2"),
+///     "{{ name }}: {{ rules | length }} rules\n",
+/// )?;
+/// let templates = Templates::with_overrides(dir.path())?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let text = templates.render(Template::Table, &RuleBaseContext::new(&rb))?;
+/// assert_eq!(text, "cart-pole, Table II: 5 rules\n");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct Templates {
     env: Environment<'static>,
     /// Each template's source under its display name (a path, or `templates/NAME`), so that

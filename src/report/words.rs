@@ -22,6 +22,21 @@ pub const TERM_TOLERANCE: f64 = 1e-4;
 pub type Describe<'a> = &'a dyn Fn(f64) -> (String, Option<String>);
 
 /// Which words describe a rule in sentences and in the label table's quality column.
+///
+/// ```
+/// use friq::report::{RuleBaseContext, Template, Templates, Words};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let render = |words| {
+///     Templates::embedded().render(
+///         Template::Sentences,
+///         &RuleBaseContext::with_words(&rb, words),
+///     )
+/// };
+/// assert!(render(Words::Relative)?.contains("is the best action here"));
+/// assert!(render(Words::Absolute)?.contains("is a very bad idea: do something else."));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Words {
@@ -35,6 +50,15 @@ pub enum Words {
 }
 
 /// Where a rule's action stands among the actions at its position.
+///
+/// ```
+/// use friq::report::{Rank, RuleBaseContext};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let standing = RuleBaseContext::new(&rb).rules[0].standing.clone().unwrap();
+/// assert_eq!((standing.rank, standing.place), (Rank::Best, 1));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rank {
@@ -48,6 +72,18 @@ pub enum Rank {
 
 /// A rule's action compared with every action term at the rule's state antecedents, by the
 /// rule-base's own answers there (FIVE, `any` antecedents as don't-care coordinates).
+///
+/// ```
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let rules = friq::report::RuleBaseContext::new(&rb).rules;
+/// let standing = rules[0]
+///     .standing
+///     .as_ref()
+///     .expect("an answer at its position");
+/// assert_eq!(standing.phrase, "the best action here");
+/// assert!(standing.actions >= 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct Standing {
     /// `best`, `tied` or `worse`.
@@ -181,6 +217,21 @@ fn unique(items: impl Iterator<Item = String>) -> Vec<String> {
 /// than a quarter gap, `beyond P`. The action reads `something like P` and `something between
 /// P and Q`, as its phrases are commands. `None` without a gap to measure by (fewer than two
 /// terms and no `resolution`): the number is then shown.
+///
+/// ```
+/// use friq::report::hedge;
+///
+/// let terms = [(0.0, "standing"), (1.0, "moving")];
+/// assert_eq!(
+///     hedge(&terms, None, 0.1, false).as_deref(),
+///     Some("about standing")
+/// );
+/// assert_eq!(
+///     hedge(&terms, None, 0.5, false).as_deref(),
+///     Some("between standing and moving")
+/// );
+/// assert_eq!(hedge(&[(0.0, "standing")], None, 0.5, false), None); // no gap to measure by
+/// ```
 pub fn hedge(
     terms: &[(f64, &str)],
     resolution: Option<f64>,
