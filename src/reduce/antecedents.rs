@@ -43,6 +43,19 @@ use super::report::{Event, Report};
 /// Greedy episodes whose decisions must stay the same: `episodes` episodes from the starts of
 /// seed `seed` (episode i from `reset(episode_seed(seed, i))`, as `friq evaluate --seed`
 /// draws them), each at most `horizon` steps.
+///
+/// ```
+/// use friq::workflow::reduction::Starts;
+///
+/// // 100 episodes of at most 500 steps from the starts of seed 11, as `friq evaluate --seed 11`
+/// // draws them.
+/// let starts = Starts {
+///     seed: 11,
+///     episodes: 100,
+///     horizon: 500,
+/// };
+/// assert_eq!(starts.episodes, 100);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Starts {
     /// The seed S of the starts.

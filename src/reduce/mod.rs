@@ -72,6 +72,14 @@ use frame::{Context, Frame, Plan};
 ///
 /// Built with [`Outcome::episode`] (one episode) or [`Outcome::over`] (N, in start order);
 /// the counts are private so that they always agree with each other.
+///
+/// ```
+/// use friq::workflow::reduction::Outcome;
+///
+/// let one = Outcome::episode(1000, 2654.5, true);
+/// assert_eq!((one.episodes(), one.successes(), one.steps), (1, 1, 1000));
+/// assert_eq!(one.success_rate(), 1.0);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome {
     /// Steps of the episode; over N episodes their mean rounded to the nearest whole step
@@ -208,6 +216,25 @@ impl<F: Fn(&[Rule]) -> Outcome + Sync> Oracle for F {
 
 /// How far a long reduction has got, told while it judges candidates (forward selection:
 /// after every candidate judged).
+///
+/// ```
+/// use friq::workflow::reduction::{Progress, Stage};
+///
+/// // What a `workflow::Observer` sees in `reduction_progress` while forward selection runs.
+/// let progress = Progress {
+///     round: 3,
+///     stage: Stage::Adding,
+///     rules: 2,
+///     judged: 1234,
+///     candidates: 6804,
+///     best: None,
+///     steps: 19_500_000,
+/// };
+/// assert_eq!(
+///     progress.to_string(),
+///     "round 3, adding to 2 rules: 6804 candidates, 1234 judgements; 19.5 M steps"
+/// );
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
     /// The round (1-based, counted over the whole search).
@@ -227,6 +254,22 @@ pub struct Progress {
 }
 
 /// What a round of a search does.
+///
+/// ```
+/// use friq::workflow::Observer;
+/// use friq::workflow::reduction::{Progress, Stage};
+///
+/// /// Prints when forward selection starts validating its result.
+/// struct Validating;
+/// impl Observer for Validating {
+///     fn reduction_progress(&self, progress: &Progress) {
+///         if progress.stage == Stage::Validating {
+///             println!("validating {} rules", progress.rules);
+///         }
+///     }
+/// }
+/// # let _ = Validating;
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
     /// Tries rules to add.
@@ -281,6 +324,27 @@ impl<F: Fn(&Trial, usize) + Sync> TrialObserver for F {
 /// 1-2; friq takes `reduction_tolerance` in both modes, and the benchmark seeds set 0, so the
 /// reference reductions come out as \[C\]'s. Rewards are compared at full precision (Q14:
 /// \[M\] saw q rounded to 5 digits).
+///
+/// ```
+/// use friq::model::Compat;
+/// use friq::workflow::reduction::Criteria;
+///
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let criteria = friq::ReduceConfig::from_rulebase(&rb)?.criteria();
+/// assert_eq!(
+///     (criteria.success_above, criteria.tolerance, criteria.compat),
+///     (0.0, 0.0, Compat::Reference)
+/// );
+/// // A test of my own: any reward above 0 passes, judged on the starts at 95%.
+/// let mine = Criteria {
+///     tolerance: f64::INFINITY,
+///     success_rate: Some(0.95),
+///     ..criteria
+/// };
+/// let config = friq::ReduceConfig::new(mine, vec![(-8.0, 8.0); 5])?;
+/// assert_eq!(config.criteria().success_rate, Some(0.95));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Criteria {
     /// R_good: a successful episode has a reward above it.

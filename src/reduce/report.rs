@@ -11,6 +11,33 @@ use super::strategy::Strategy;
 use crate::model::Rule;
 
 /// What a trial changed, relative to the current rule-base.
+///
+/// ```
+/// use friq::workflow::reduction::{Change, RuleId};
+/// use friq::{ReduceConfig, Strategy};
+///
+/// let dir = tempfile::tempdir()?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let config = ReduceConfig::from_rulebase(&rb)?;
+/// let reduced = friq::workflow::reduce_to_file(
+///     &rb,
+///     Strategy::MinQ,
+///     &config,
+///     &dir.path().join("r.frb"),
+///     &friq::workflow::Silent,
+/// )?;
+/// let trials = &reduced.report.trials;
+/// assert_eq!(trials[0].change, Change::Baseline);
+/// // MIN_Q tries the rule with the smallest |q| first: rule #2.
+/// assert_eq!(
+///     trials[1].change,
+///     Change::Remove {
+///         removed: vec![RuleId(1)],
+///         added: vec![]
+///     }
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Change {
     /// Iteration 1: the unchanged input.
@@ -41,6 +68,26 @@ pub enum Change {
 }
 
 /// The verdict on a trial (docs/friq-spec.md 5 "Accept").
+///
+/// ```
+/// use friq::workflow::reduction::Verdict;
+/// use friq::{ReduceConfig, Strategy};
+///
+/// let dir = tempfile::tempdir()?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let config = ReduceConfig::from_rulebase(&rb)?;
+/// let reduced = friq::workflow::reduce_to_file(
+///     &rb,
+///     Strategy::MinQ,
+///     &config,
+///     &dir.path().join("r.frb"),
+///     &friq::workflow::Silent,
+/// )?;
+/// let verdicts: Vec<Verdict> = reduced.report.trials.iter().map(|t| t.verdict).collect();
+/// assert_eq!(verdicts[..2], [Verdict::Baseline, Verdict::Failed]); // every rule is needed
+/// assert_eq!(Verdict::Failed.reason(), "not successful");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
     /// The baseline run that sets prev and steps_inc.
@@ -81,6 +128,29 @@ impl Verdict {
 }
 
 /// One iteration of the frame.
+///
+/// ```
+/// use friq::{ReduceConfig, Strategy};
+///
+/// let dir = tempfile::tempdir()?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let config = ReduceConfig::from_rulebase(&rb)?;
+/// let reduced = friq::workflow::reduce_to_file(
+///     &rb,
+///     Strategy::MinQ,
+///     &config,
+///     &dir.path().join("r.frb"),
+///     &friq::workflow::Silent,
+/// )?;
+/// let second = &reduced.report.trials[1];
+/// assert_eq!(
+///     (second.number, second.rules_before, second.rules_removed()),
+///     (2, 5, 1)
+/// );
+/// assert!(!second.accepted());
+/// assert_eq!(second.outcome.unwrap().steps, 18); // the pole falls without rule #2
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trial {
     /// 1-based; trial 1 is the baseline.
@@ -126,6 +196,31 @@ impl Trial {
 }
 
 /// Something the frame did besides trials.
+///
+/// ```
+/// use friq::workflow::reduction::Event;
+/// use friq::{ReduceConfig, Strategy};
+///
+/// let dir = tempfile::tempdir()?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let config = ReduceConfig::from_rulebase(&rb)?;
+/// let reduced = friq::workflow::reduce_to_file(
+///     &rb,
+///     Strategy::MinQ,
+///     &config,
+///     &dir.path().join("r.frb"),
+///     &friq::workflow::Silent,
+/// )?;
+/// for event in &reduced.report.events {
+///     match event {
+///         Event::Stopped => println!("stopped: the result is what was accepted so far"),
+///         Event::CapReached(n) => println!("the iteration cap {n} stopped it"),
+///         other => println!("{other:?}"),
+///     }
+/// }
+/// assert!(!reduced.report.events.contains(&Event::Stopped));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Event {
     /// The iteration cap stopped the strategy.
@@ -158,6 +253,21 @@ pub enum Event {
 }
 
 /// How a rule-base did on some [`Starts`].
+///
+/// ```
+/// use friq::workflow::reduction::{Judged, Starts};
+///
+/// let judged = Judged {
+///     starts: Starts {
+///         seed: 11,
+///         episodes: 100,
+///         horizon: 1000,
+///     },
+///     successes: 97,
+///     reward: 950.0,
+/// };
+/// assert_eq!(judged.success_rate(), 0.97);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Judged {
     /// The starts.
@@ -177,6 +287,29 @@ impl Judged {
 
 /// How a forward selection's result did on the starts it was selected on and on held-out
 /// starts it never saw (docs/friq-spec.md 9): it is final only when it holds on both.
+///
+/// ```
+/// use friq::workflow::reduction::{Judged, Starts, Validation};
+///
+/// let judged = |successes| Judged {
+///     starts: Starts {
+///         seed: 1,
+///         episodes: 100,
+///         horizon: 1000,
+///     },
+///     successes,
+///     reward: 0.0,
+/// };
+/// let v = Validation {
+///     selection: judged(100),
+///     short: judged(98),
+///     long: judged(97),
+///     target: 0.99,
+///     lower_bound: false,
+///     held: false,
+/// };
+/// assert!(friq::workflow::verdict(&v).starts_with("not validated"));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Validation {
     /// On the selection's starts.
@@ -197,6 +330,30 @@ pub struct Validation {
 }
 
 /// The result of a reduction run.
+///
+/// ```
+/// use friq::{ReduceConfig, Strategy};
+///
+/// let dir = tempfile::tempdir()?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let config = ReduceConfig::from_rulebase(&rb)?;
+/// let report = friq::workflow::reduce_to_file(
+///     &rb,
+///     Strategy::MinQ,
+///     &config,
+///     &dir.path().join("r.frb"),
+///     &friq::workflow::Silent,
+/// )?
+/// .report;
+/// assert_eq!(
+///     (report.strategy, report.input_rules, report.result.len()),
+///     (Strategy::MinQ, 5, 5)
+/// );
+/// assert_eq!(report.before, report.after); // nothing removed: the same episode
+/// assert!(!report.stopped() && !report.kept_input());
+/// assert_eq!(report.rules(), rb.rules);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
     /// The strategy that ran.
@@ -223,6 +380,31 @@ pub struct Report {
 }
 
 /// Why a rule of the result is there.
+///
+/// ```
+/// use friq::{ReduceConfig, Strategy};
+///
+/// let dir = tempfile::tempdir()?;
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let config = ReduceConfig::from_rulebase(&rb)?;
+/// let report = friq::workflow::reduce_to_file(
+///     &rb,
+///     Strategy::MinQ,
+///     &config,
+///     &dir.path().join("r.frb"),
+///     &friq::workflow::Silent,
+/// )?
+/// .report;
+/// let survivors = report.survivors();
+/// assert_eq!(survivors.len(), 5);
+/// // Rule #1 stays because its removal was rejected (trial 4), not because it was built in.
+/// assert_eq!(
+///     (survivors[0].id.to_string(), survivors[0].rejected[0].number),
+///     ("#1".to_string(), 4)
+/// );
+/// assert!(survivors[0].origin.is_none());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Survivor<'a> {
     /// The rule's identity (its number in the input, or a created one's).

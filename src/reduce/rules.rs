@@ -14,6 +14,12 @@ use crate::model::same_value;
 /// The identity of a rule across a reduction: `RuleId(i)` is input rule `i` (0-based); ids from
 /// the input length upward name rules a strategy created. Displays 1-based, `#1` for the first
 /// input rule, as the paper numbers rules (R#).
+///
+/// ```
+/// use friq::workflow::reduction::RuleId;
+///
+/// assert_eq!(RuleId(0).to_string(), "#1"); // numbered as the paper numbers rules (R#)
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct RuleId(pub usize);
 
@@ -32,6 +38,21 @@ impl fmt::Display for RuleId {
 /// antecedents). Leaving rules out copies the slots, O(n) machine words, and never a rule;
 /// an oracle can tell the input rules a candidate keeps from the slots alone
 /// ([`RuleList::input_subset`]).
+///
+/// ```
+/// use friq::workflow::reduction::{RuleId, RuleList};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let list = RuleList::numbered(&rb.rules);
+/// let fewer = list.without(&[0, 2]);
+/// assert_eq!(fewer.len(), 3);
+/// assert_eq!(
+///     fewer.ids().collect::<Vec<_>>(),
+///     [RuleId(1), RuleId(3), RuleId(4)]
+/// );
+/// assert_eq!(fewer.rule(0), &rb.rules[1]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Default)]
 pub struct RuleList {
     /// The run's input: slot `s < input.len()` is input rule `s`, unchanged, `RuleId(s)`.

@@ -68,6 +68,21 @@ pub enum Strategy {
 }
 
 /// How a candidate's episode is judged (docs/friq-spec.md 5 "Accept").
+///
+/// ```
+/// use friq::Strategy;
+/// use friq::workflow::reduction::AcceptTest;
+///
+/// assert_eq!(Strategy::MinQ.accept_test(), AcceptTest::Strict);
+/// assert_eq!(
+///     Strategy::BuildMinAndMaxQ.accept_test(),
+///     AcceptTest::AllowBetter
+/// );
+/// assert_eq!(
+///     Strategy::ClusterHierarchical.accept_test(),
+///     AcceptTest::RewardOnly
+/// );
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AcceptTest {
     /// Strategies 1-3: reward > R_good, steps <= steps_inc, |prev - reward| <= tol.

@@ -42,6 +42,27 @@ pub struct ExtractPlan<'a> {
 }
 
 /// What [`extract`] wrote (see there for an example).
+///
+/// ```
+/// use friq::report::{Templates, TextFormat};
+/// use friq::workflow::{self, ExtractPlan, Silent};
+///
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/pong.frb".as_ref())?;
+/// let templates = Templates::embedded();
+/// let plan = ExtractPlan {
+///     overrides: Vec::new(),
+///     strategy: None,
+///     format: TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let done = workflow::extract(&seed, &plan, dir.path(), &Silent)?;
+/// assert!(done.trained.log_path.ends_with("learned.log.csv"));
+/// assert_eq!(done.strategy, friq::Strategy::MinQ); // pong.frb's `reduction_strategy`
+/// assert!(done.report.ends_with("report.txt"));
+/// assert!(done.judged.is_some());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Extracted {
     /// `learned.frb` and its log.

@@ -210,6 +210,15 @@ pub(super) fn judged_starts(rb: &RuleBase) -> Vec<reduce::Starts> {
 /// The line that says what minimal antecedents did: "minimal antecedents: 4 conditions left
 /// out, the same greedy actions on 153 visited states; not used by the controller: `x`,
 /// `x_dot`". `names` are the state dimensions' names.
+///
+/// ```
+/// let text = friq::workflow::generalised_text(4, 153, &[0], &["x", "x_dot"]);
+/// assert_eq!(
+///     text,
+///     "minimal antecedents: 4 conditions left out, the same greedy actions on 153 visited \
+///      states; not used by the controller: `x`"
+/// );
+/// ```
 pub fn generalised_text(
     dropped: usize,
     visited: usize,

@@ -83,6 +83,21 @@ impl Trained {
 
 /// A training that failed, with what was learned before the failure when learning had begun
 /// (an environment that failed in episode 40 leaves 39 episodes' rules).
+///
+/// ```
+/// use friq::workflow::{Silent, train_to_file};
+///
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let seed = friq::parse_str(
+///     "no-env.frb",
+///     &friq::print(&seed).replace("environment cartpole\n", ""),
+/// )?;
+/// let e = train_to_file(&seed, &[], &dir.path().join("learned.frb"), &Silent).unwrap_err();
+/// assert!(e.learned.is_none()); // refused before learning: nothing written
+/// assert!(!e.diagnostics.errors().is_empty());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct TrainError {
     /// What went wrong, located where it can be.

@@ -14,6 +14,31 @@ use crate::reduce::{Judged, Report, Validation};
 /// held out        100  6251802226311563  10000   99/100  94.6% .. 99.8%
 /// validation holds: at least 99% on the held-out starts at both horizons
 /// ```
+///
+/// ```
+/// use friq::workflow::reduction::{Judged, Starts, Validation};
+///
+/// let judged = |seed, horizon, successes| Judged {
+///     starts: Starts {
+///         seed,
+///         episodes: 100,
+///         horizon,
+///     },
+///     successes,
+///     reward: 0.0,
+/// };
+/// let v = Validation {
+///     selection: judged(11, 1000, 100),
+///     short: judged(62, 1000, 100),
+///     long: judged(62, 10000, 99),
+///     target: 0.99,
+///     lower_bound: false,
+///     held: true,
+/// };
+/// let table = friq::workflow::validation_table(&v);
+/// assert!(table.lines().nth(3).unwrap().starts_with("held out"));
+/// assert!(table.contains(" 99/100"));
+/// ```
 pub fn validation_table(v: &Validation) -> String {
     let rows = [
         ("selection", &v.selection),
@@ -70,6 +95,32 @@ fn percent(p: f64) -> String {
 }
 
 /// "validation holds: …" or "not validated: …".
+///
+/// ```
+/// use friq::workflow::reduction::{Judged, Starts, Validation};
+///
+/// let judged = |successes| Judged {
+///     starts: Starts {
+///         seed: 1,
+///         episodes: 100,
+///         horizon: 1000,
+///     },
+///     successes,
+///     reward: 0.0,
+/// };
+/// let v = Validation {
+///     selection: judged(100),
+///     short: judged(100),
+///     long: judged(99),
+///     target: 0.99,
+///     lower_bound: false,
+///     held: true,
+/// };
+/// assert_eq!(
+///     friq::workflow::verdict(&v),
+///     "validation holds: at least 99% on the held-out starts at both horizons"
+/// );
+/// ```
 pub fn verdict(v: &Validation) -> String {
     let what = if v.lower_bound {
         "the 95% interval's lower end at least"

@@ -38,6 +38,16 @@ use crate::model::RuleBase;
 pub const RECORDS: &str = ".sweep";
 
 /// How a sweep runs.
+///
+/// ```
+/// use friq::workflow::SweepOptions;
+///
+/// let options = SweepOptions {
+///     jobs: 2,
+///     resume: true,
+/// }; // `friq sweep --jobs 2 --resume`
+/// assert!(options.resume);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SweepOptions {
     /// Runs at a time (at least 1); each gets an equal share of rayon's threads.
@@ -48,6 +58,46 @@ pub struct SweepOptions {
 }
 
 /// What [`sweep`] did.
+///
+/// ```
+/// use friq::model::{SettingName, SettingValue};
+/// use friq::workflow::{RunStyle, Silent, SweepOptions, SweepPlan};
+///
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let plan = SweepPlan::new(
+///     1..=2,
+///     vec![(SettingName::MaxEpisodes, vec![SettingValue::Number(2.0)])],
+///     false,
+/// )?;
+/// let templates = friq::report::Templates::embedded();
+/// let style = RunStyle {
+///     format: friq::report::TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let options = SweepOptions {
+///     jobs: 1,
+///     resume: false,
+/// };
+/// let swept = friq::workflow::sweep(&seed, &plan, dir.path(), style, options, &Silent)?;
+/// assert_eq!(
+///     (swept.resumed, swept.failed(), swept.interrupted),
+///     (0, 0, false)
+/// );
+/// let again = friq::workflow::sweep(
+///     &seed,
+///     &plan,
+///     dir.path(),
+///     style,
+///     SweepOptions {
+///         resume: true,
+///         ..options
+///     },
+///     &Silent,
+/// )?;
+/// assert_eq!(again.resumed, 2); // both runs kept
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Swept {
     /// The summary, as written.
@@ -85,6 +135,42 @@ enum Slot {
 /// the summary. When `observer` asks to stop, the runs in progress stop as `train` and
 /// `extract` stop (their folders hold what was done), no new run starts, and the summary of
 /// the finished runs is written.
+///
+/// ```
+/// use friq::model::{SettingName, SettingValue};
+/// use friq::workflow::{RunStyle, Silent, SweepOptions, SweepPlan};
+///
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// // Two training seeds × two learning rates, two episodes each.
+/// let axes = vec![
+///     (
+///         SettingName::Alpha,
+///         vec![SettingValue::Number(0.3), SettingValue::Number(0.5)],
+///     ),
+///     (SettingName::MaxEpisodes, vec![SettingValue::Number(2.0)]),
+/// ];
+/// let plan = SweepPlan::new(1..=2, axes, false)?;
+/// let templates = friq::report::Templates::embedded();
+/// let style = RunStyle {
+///     format: friq::report::TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let swept = friq::workflow::sweep(
+///     &seed,
+///     &plan,
+///     dir.path(),
+///     style,
+///     SweepOptions {
+///         jobs: 2,
+///         resume: false,
+///     },
+///     &Silent,
+/// )?;
+/// assert_eq!(swept.summary.runs.len(), 4);
+/// assert!(dir.path().join("summary.md").is_file());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// A combination of settings the seed cannot run with (checked for every run before any

@@ -34,6 +34,24 @@ pub struct SweepPlan {
 }
 
 /// One run of a sweep: its folder's name, its seed and the settings it applies.
+///
+/// ```
+/// use friq::model::{SettingName, SettingValue};
+/// use friq::workflow::SweepPlan;
+///
+/// let plan = SweepPlan::new(
+///     7..=7,
+///     vec![(SettingName::Gamma, vec![SettingValue::Number(0.9)])],
+///     false,
+/// )?;
+/// let run = &plan.runs()[0];
+/// assert_eq!((run.name.as_str(), run.seed), ("seed-7", 7)); // one value: not in the name
+/// assert_eq!(
+///     run.settings,
+///     [(SettingName::Gamma, SettingValue::Number(0.9))]
+/// );
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepRun {
     /// The folder's name: `seed-S`, then `-NAME-VALUE` for every setting the sweep varies.

@@ -20,6 +20,36 @@ use crate::workflow::train::train_to_file;
 pub const LEARNED: &str = "learned.frb";
 
 /// What one finished run of a sweep achieved (a line of `summary.json`'s `runs`).
+///
+/// ```
+/// use friq::model::{SettingName, SettingValue};
+/// use friq::workflow::{RunEnd, Silent, SweepPlan};
+///
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let plan = SweepPlan::new(
+///     5..=5,
+///     vec![(SettingName::MaxEpisodes, vec![SettingValue::Number(2.0)])],
+///     false,
+/// )?;
+/// let run = &plan.runs()[0];
+/// let templates = friq::report::Templates::embedded();
+/// let style = friq::workflow::RunStyle {
+///     format: friq::report::TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let RunEnd::Finished(record) =
+///     friq::workflow::run_one(&seed, &plan, run, dir.path(), style, 1, &Silent)?
+/// else {
+///     panic!("not interrupted");
+/// };
+/// assert_eq!(
+///     (record.name.as_str(), record.seed, record.episodes),
+///     ("seed-5", 5, 2)
+/// );
+/// assert_eq!(record.judged_episodes, 1); // mountain car starts in one state
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// The run's folder name.
@@ -61,6 +91,14 @@ pub struct RunRecord {
 /// How a run's result is judged: `report_episodes` greedy episodes (one from a fixed start)
 /// from the starts of `seed`, as the report's success rate is counted.
 ///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let judged = friq::workflow::judge(&rb, friq::workflow::JUDGE_SEED)?;
+/// assert_eq!(judged.episodes, 1); // a fixed start: one episode says it all
+/// assert_eq!(judged.seed, friq::workflow::JUDGE_SEED);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
 /// # Errors
 /// A rule-base that cannot run, or an environment that failed.
 pub fn judge(rb: &RuleBase, seed: u64) -> Result<Evaluation, Diagnostics> {
@@ -75,11 +113,33 @@ pub fn judge(rb: &RuleBase, seed: u64) -> Result<Evaluation, Diagnostics> {
 /// Whether a judged run meets its task's threshold (the one place that decides it): the mean
 /// reward meets the threshold the environment declares ([`Evaluation::solved`]), or, where it
 /// declares none, every judged start succeeds (a reward above `success_above` in each).
+///
+/// ```
+/// use friq::workflow::{EvaluateOptions, meets_threshold};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let judged = friq::workflow::evaluate(&rb, &EvaluateOptions::new(1)?)?;
+/// assert_eq!(judged.solved, None); // cart-pole declares no threshold ...
+/// assert!(meets_threshold(&judged)); // ... and its one start succeeds
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn meets_threshold(judged: &Evaluation) -> bool {
     judged.solved.unwrap_or(judged.successes == judged.episodes)
 }
 
 /// How the runs of a sweep write their reports (extract runs).
+///
+/// ```
+/// use friq::report::{Templates, TextFormat};
+/// use friq::workflow::RunStyle;
+///
+/// let templates = Templates::embedded();
+/// let style = RunStyle {
+///     format: TextFormat::Markdown,
+///     templates: &templates,
+/// };
+/// assert_eq!(style.format, TextFormat::Markdown);
+/// ```
 #[derive(Clone, Copy)]
 pub struct RunStyle<'a> {
     /// `report.md` or `report.txt`.
@@ -90,6 +150,31 @@ pub struct RunStyle<'a> {
 
 /// What [`run_one`] ended with: a finished run, or one the observer stopped (its folder holds
 /// what was done, and it is no finished run).
+///
+/// ```
+/// use friq::workflow::{Observer, RunEnd, SweepPlan};
+///
+/// /// Stops before any work.
+/// struct Stop;
+/// impl Observer for Stop {
+///     fn stop_requested(&self) -> bool {
+///         true
+///     }
+/// }
+///
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let plan = SweepPlan::new(1..=1, Vec::new(), false)?;
+/// let templates = friq::report::Templates::embedded();
+/// let style = friq::workflow::RunStyle {
+///     format: friq::report::TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let end =
+///     friq::workflow::run_one(&seed, &plan, &plan.runs()[0], dir.path(), style, 1, &Stop)?;
+/// assert_eq!(end, RunEnd::Interrupted);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunEnd {
     /// The run finished and was judged.
@@ -104,6 +189,28 @@ pub enum RunEnd {
 /// of an extract) on the plan's judging starts. The CPU seconds count every thread of the run:
 /// it runs on a pool of `threads` threads of its own. A library caller (the Python package)
 /// runs a sweep's runs one by one with this, then [`super::summarize`].
+///
+/// ```
+/// use friq::workflow::{RunEnd, Silent, SweepPlan};
+///
+/// let dir = tempfile::tempdir()?;
+/// let text = std::fs::read_to_string("rulebases/mountaincar.frb")?;
+/// let seed = friq::parse_str(
+///     "mc.frb",
+///     &text.replace("max_episodes = 1000", "max_episodes = 2"),
+/// )?;
+/// let plan = SweepPlan::new(1..=1, Vec::new(), false)?;
+/// let templates = friq::report::Templates::embedded();
+/// let style = friq::workflow::RunStyle {
+///     format: friq::report::TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let end =
+///     friq::workflow::run_one(&seed, &plan, &plan.runs()[0], dir.path(), style, 1, &Silent)?;
+/// assert!(matches!(end, RunEnd::Finished(_)));
+/// assert!(dir.path().join("seed-1/learned.frb").is_file());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// Those of `train_to_file`, `extract` and [`judge`].

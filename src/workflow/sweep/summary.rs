@@ -10,6 +10,15 @@ use crate::error::Error;
 use crate::number::display_number;
 
 /// The mean, median, smallest and largest of one figure over the runs that have it.
+///
+/// ```
+/// use friq::workflow::Spread;
+///
+/// let spread = Spread::of(&[3.0, 5.0, 4.0, 9.0]).expect("values");
+/// assert_eq!((spread.mean, spread.median), (5.25, 4.5));
+/// assert_eq!((spread.min, spread.max), (3.0, 9.0));
+/// assert_eq!(Spread::of(&[]), None);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Spread {
     /// The mean, summed in run order.
@@ -63,6 +72,19 @@ const FIGURES: [Figure; 6] = [
 ];
 
 /// Across the runs: each figure's spread and the share that meets the task's threshold.
+///
+/// ```
+/// use friq::workflow::{SweepPlan, summarize};
+///
+/// let plan = SweepPlan::new(1..=2, Vec::new(), false)?;
+/// let summary = summarize("pong", &plan, Vec::new(), Vec::new()); // no run finished yet
+/// assert_eq!(
+///     (summary.across.runs, summary.across.meets_threshold),
+///     (0, 0.0)
+/// );
+/// assert!(summary.across.figures.values().all(Option::is_none));
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Across {
     /// Finished runs.
@@ -77,6 +99,19 @@ pub struct Across {
 }
 
 /// A run that did not finish: its name and why.
+///
+/// ```
+/// use friq::workflow::{SweepPlan, Unfinished, summarize};
+///
+/// let plan = SweepPlan::new(1..=1, Vec::new(), false)?;
+/// let failed = Unfinished {
+///     name: "seed-1".into(),
+///     reason: "the environment process died".into(),
+/// };
+/// let summary = summarize("pong", &plan, Vec::new(), vec![failed]);
+/// assert_eq!(summary.unfinished[0].name, "seed-1");
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Unfinished {
     /// The run's folder name.
@@ -86,6 +121,15 @@ pub struct Unfinished {
 }
 
 /// How the runs were judged.
+///
+/// ```
+/// use friq::workflow::{JUDGE_SEED, SweepPlan, summarize};
+///
+/// let plan = SweepPlan::new(1..=3, Vec::new(), true)?;
+/// let judging = summarize("pong", &plan, Vec::new(), Vec::new()).judging;
+/// assert_eq!((judging.seed, judging.extract), (JUDGE_SEED, true));
+/// # Ok::<(), friq::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Judging {
     /// The seed of the judging starts.
@@ -95,6 +139,28 @@ pub struct Judging {
 }
 
 /// What `summary.json` holds.
+///
+/// ```
+/// use friq::workflow::{SweepPlan, Unfinished, summarize, write_summary};
+///
+/// let plan = SweepPlan::new(1..=1, Vec::new(), false)?;
+/// let failed = Unfinished {
+///     name: "seed-1".into(),
+///     reason: "the environment process died".into(),
+/// };
+/// let summary = summarize("pong", &plan, Vec::new(), vec![failed]);
+/// assert_eq!(
+///     (
+///         summary.rulebase.as_str(),
+///         summary.planned,
+///         summary.runs.len()
+///     ),
+///     ("pong", 1, 0)
+/// );
+/// let dir = tempfile::tempdir()?;
+/// write_summary(&summary, dir.path())?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// The seed rule-base's name.
@@ -116,6 +182,33 @@ const THRESHOLD: &str = "the mean reward meets the threshold the environment dec
      where it declares none, every judged start succeeds (a reward above `success_above`)";
 
 /// The summary of a sweep's runs (`runs` finished, in plan order; `unfinished` the others).
+///
+/// ```
+/// use friq::model::{SettingName, SettingValue};
+/// use friq::workflow::{RunEnd, Silent, SweepPlan};
+///
+/// // Run a sweep's runs one by one, as a front end that runs them elsewhere would.
+/// let dir = tempfile::tempdir()?;
+/// let seed = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let few = vec![(SettingName::MaxEpisodes, vec![SettingValue::Number(2.0)])];
+/// let plan = SweepPlan::new(1..=2, few, false)?;
+/// let templates = friq::report::Templates::embedded();
+/// let style = friq::workflow::RunStyle {
+///     format: friq::report::TextFormat::Text,
+///     templates: &templates,
+/// };
+/// let mut records = Vec::new();
+/// for run in plan.runs() {
+///     if let RunEnd::Finished(record) =
+///         friq::workflow::run_one(&seed, &plan, &run, dir.path(), style, 1, &Silent)?
+///     {
+///         records.push(*record);
+///     }
+/// }
+/// let summary = friq::workflow::summarize(&seed.name, &plan, records, Vec::new());
+/// assert_eq!(summary.across.runs, 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn summarize(
     rulebase: &str,
     plan: &SweepPlan,
@@ -155,6 +248,21 @@ pub fn summarize(
 
 /// Write `summary.md`, `summary.json` and `summary.svg` into `dir`, as a set: all three are
 /// written and synced before any replaces its old file.
+///
+/// ```
+/// use friq::workflow::{SweepPlan, summarize};
+///
+/// let dir = tempfile::tempdir()?;
+/// let plan = SweepPlan::new(1..=1, Vec::new(), false)?;
+/// friq::workflow::write_summary(
+///     &summarize("pong", &plan, Vec::new(), Vec::new()),
+///     dir.path(),
+/// )?;
+/// for file in ["summary.md", "summary.json", "summary.svg"] {
+///     assert!(dir.path().join(file).is_file());
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// A file that cannot be written, or the plot.
