@@ -201,73 +201,388 @@ fn no_import_is_renamed_to_a_single_letter() {
     assert!(short.is_empty(), "{}", short.join("\n"));
 }
 
-/// The items `src/lib.rs` re-exports at the crate root (`pub use a::b::{C, d};`), each with
-/// the top-level module it comes from.
-fn root_items() -> Vec<(String, String)> {
-    let lib = std::fs::read_to_string(root().join("src/lib.rs")).unwrap();
-    let mut items = Vec::new();
-    for line in lib.lines().filter_map(|l| l.strip_prefix("pub use ")) {
-        let path = line.trim_end_matches(';');
-        let module = path.split("::").next().unwrap().to_string();
-        let last = path.rsplit("::").next().unwrap();
-        let names = last.trim_start_matches('{').trim_end_matches('}');
-        for name in names.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-            items.push((module.clone(), name.to_string()));
-        }
-    }
-    items
+/// A publicly reachable item: the path a user names it by (`env::Quantiser`), what it is
+/// (`fn`, `struct`, `enum`, `trait`, `type`, `const`, `static`) and where it is defined.
+#[derive(Debug)]
+struct Public {
+    path: String,
+    kind: String,
+    file: std::path::PathBuf,
+    line: usize,
 }
 
-/// Whether the doc comment right above line `at` of `lines` (attributes aside) holds a code
-/// example.
-fn has_example(lines: &[&str], at: usize) -> bool {
-    lines[..at]
+/// A module's own code: the file that holds it and, for a module written inline
+/// (`pub mod reduction { … }`), the names of the inline blocks within that file.
+#[derive(Clone)]
+struct Scope {
+    module: Vec<String>,
+    file: std::path::PathBuf,
+    inline: Vec<String>,
+}
+
+impl Scope {
+    /// The file-backed module at `module` (`src/a/b.rs` or `src/a/b/mod.rs`; `src/lib.rs` for the
+    /// crate root).
+    fn of(module: Vec<String>) -> Scope {
+        let base = root().join("src").join(module.join("/"));
+        let file = if module.is_empty() {
+            root().join("src/lib.rs")
+        } else if base.with_extension("rs").is_file() {
+            base.with_extension("rs")
+        } else {
+            base.join("mod.rs")
+        };
+        Scope {
+            module,
+            file,
+            inline: Vec::new(),
+        }
+    }
+
+    /// The module's statements at its own level, each with its line: a `use` whole (over as
+    /// many lines as it takes), any other item by its first line. Unit tests are left out.
+    fn statements(&self) -> Vec<(usize, String)> {
+        let text = std::fs::read_to_string(&self.file)
+            .unwrap_or_else(|e| panic!("{}: {e}", self.file.display()));
+        let lines: Vec<&str> = text.lines().collect();
+        let (mut from, mut to, mut indent) = (0, lines.len(), 0);
+        for name in &self.inline {
+            let open = format!("{}pub mod {name} {{", " ".repeat(indent));
+            let close = format!("{}}}", " ".repeat(indent));
+            from += lines[from..to].iter().position(|l| *l == open).unwrap() + 1;
+            to = from + lines[from..to].iter().position(|l| *l == close).unwrap();
+            indent += 4;
+        }
+        let mut out: Vec<(usize, String)> = Vec::new();
+        let (mut open_use, mut test, mut test_body) = (false, false, None);
+        for (i, raw) in lines.iter().enumerate().take(to).skip(from) {
+            let lead = raw.len() - raw.trim_start().len();
+            let line = raw.trim();
+            // A unit-test item (`#[cfg(test)] mod tests …`) is left out, body and all.
+            if let Some(close) = &test_body {
+                if raw == close {
+                    test_body = None;
+                }
+                continue;
+            }
+            if lead == indent && line == "#[cfg(test)]" {
+                test = true;
+                continue;
+            }
+            if test && lead == indent {
+                test = false;
+                if line.ends_with('{') {
+                    test_body = Some(format!("{}}}", " ".repeat(indent)));
+                }
+                continue;
+            }
+            if open_use {
+                out.last_mut().unwrap().1.push_str(line);
+            } else if lead == indent && !line.is_empty() && !line.starts_with("//") {
+                out.push((i, line.to_string()));
+            }
+            let last = &out.last().map_or("", |(_, s)| s.as_str());
+            open_use = split_visibility(last).is_some_and(|(_, r)| r.starts_with("use "))
+                && !last.ends_with(';');
+        }
+        out
+    }
+}
+
+/// A statement's visibility (`pub`, `pub(crate)`, …) and the rest, if it has one.
+fn split_visibility(statement: &str) -> Option<(&str, &str)> {
+    let rest = statement.strip_prefix("pub")?;
+    if let Some(inner) = rest.strip_prefix('(') {
+        let end = inner.find(')')?;
+        return Some((&statement[..3 + end + 2], inner[end + 1..].trim_start()));
+    }
+    rest.strip_prefix(' ').map(|r| ("pub", r))
+}
+
+/// What an item statement (visibility taken off) defines: its kind and name.
+fn definition(rest: &str) -> Option<(&'static str, String)> {
+    let kinds = [
+        ("const fn ", "fn"),
+        ("unsafe fn ", "fn"),
+        ("fn ", "fn"),
+        ("struct ", "struct"),
+        ("enum ", "enum"),
+        ("trait ", "trait"),
+        ("type ", "type"),
+        ("const ", "const"),
+        ("static ", "static"),
+        ("mod ", "mod"),
+    ];
+    let (head, kind) = kinds.iter().find(|(head, _)| rest.starts_with(head))?;
+    let name: String = rest[head.len()..]
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .collect();
+    Some((kind, name))
+}
+
+/// The paths a `use` statement brings in, each with the name it is known by there:
+/// `a::{b::C, d as e}` gives `a::b::C` as `C` and `a::d` as `e`.
+fn use_paths(statement: &str) -> Vec<(Vec<String>, String)> {
+    let body = statement.trim_start_matches("use ").trim_end_matches(';');
+    let (prefix, group) = match body.split_once('{') {
+        Some((prefix, group)) => (prefix, group.trim_end_matches('}')),
+        None => ("", body),
+    };
+    assert!(
+        !group.contains('{'),
+        "nested groups are not read: {statement}"
+    );
+    let mut out = Vec::new();
+    for entry in group.split(',').map(str::trim).filter(|e| !e.is_empty()) {
+        let (path, alias) = match entry.split_once(" as ") {
+            Some((path, alias)) => (path, alias.to_string()),
+            None => (entry, entry.rsplit("::").next().unwrap().to_string()),
+        };
+        let full = format!("{prefix}{path}");
+        out.push((full.split("::").map(str::to_string).collect(), alias));
+    }
+    out
+}
+
+/// A `use` path taken from inside `module`, as a path from the crate root.
+fn absolute(module: &[String], path: &[String]) -> Vec<String> {
+    let mut out = module.to_vec();
+    let rest = match path[0].as_str() {
+        "crate" => {
+            out.clear();
+            &path[1..]
+        }
+        "self" => &path[1..],
+        _ => path,
+    };
+    for segment in rest {
+        if segment == "super" {
+            out.pop();
+        } else {
+            out.push(segment.clone());
+        }
+    }
+    out
+}
+
+/// Where the item `path` (from the crate root) is defined: in its module's file, or through
+/// that module's own re-exports.
+fn resolve(path: &[String], public: String) -> Public {
+    let (name, module) = path.split_last().unwrap();
+    let scope = Scope::of(module.to_vec());
+    let statements = scope.statements();
+    for (line, statement) in &statements {
+        let Some((_, rest)) = split_visibility(statement) else {
+            continue;
+        };
+        if let Some((kind, _)) = definition(rest).filter(|(_, n)| n == name) {
+            return Public {
+                path: public,
+                kind: kind.to_string(),
+                file: scope.file,
+                line: *line,
+            };
+        }
+        let Some(used) = rest.strip_prefix("use ") else {
+            continue;
+        };
+        if let Some((target, _)) = use_paths(used).into_iter().find(|(_, a)| a == name) {
+            return resolve(&absolute(module, &target), public);
+        }
+    }
+    // An item a `macro_rules!` writes is defined within the macro's body.
+    let text = std::fs::read_to_string(&scope.file).unwrap();
+    let within_macro = text.lines().enumerate().find_map(|(line, l)| {
+        let (_, rest) = split_visibility(l.trim())?;
+        let (kind, defined) = definition(rest)?;
+        (defined == *name).then(|| Public {
+            path: public.clone(),
+            kind: kind.to_string(),
+            file: scope.file.clone(),
+            line,
+        })
+    });
+    within_macro.unwrap_or_else(|| {
+        panic!(
+            "`{}` is not defined in {}",
+            path.join("::"),
+            scope.file.display()
+        )
+    })
+}
+
+/// Every item a user can name, from the crate root down through its public modules
+/// (`friq::unstable` aside): a module's own `pub` items and its `pub use` re-exports, followed
+/// to their definitions. Items of private modules that no public module re-exports are not
+/// reachable and not listed.
+fn public_items() -> Vec<Public> {
+    let mut out = Vec::new();
+    collect_public(&Scope::of(Vec::new()), &mut out);
+    out
+}
+
+fn collect_public(scope: &Scope, out: &mut Vec<Public>) {
+    let named = |name: &str| {
+        let mut path = scope.module.clone();
+        path.push(name.to_string());
+        path.join("::")
+    };
+    for (line, statement) in scope.statements() {
+        let Some(("pub", rest)) = split_visibility(&statement) else {
+            continue;
+        };
+        if let Some(used) = rest.strip_prefix("use ") {
+            for (path, alias) in use_paths(used) {
+                out.push(resolve(&absolute(&scope.module, &path), named(&alias)));
+            }
+            continue;
+        }
+        match definition(rest) {
+            Some(("mod", name)) if scope.module.is_empty() && name == "unstable" => {}
+            Some(("mod", name)) => {
+                let mut inner = scope.clone();
+                inner.module.push(name.clone());
+                if rest.ends_with('{') {
+                    inner.inline.push(name);
+                } else {
+                    inner = Scope::of(inner.module);
+                }
+                collect_public(&inner, out);
+            }
+            Some((kind, name)) => out.push(Public {
+                path: named(&name),
+                kind: kind.to_string(),
+                file: scope.file.clone(),
+                line,
+            }),
+            None => {}
+        }
+    }
+}
+
+/// Whether the documentation right above line `at` of `file` (attributes aside) holds a
+/// doc test: a code block that is Rust and is compiled and run (or compiled, `no_run`), not a
+/// `text` block or an `ignore`d one.
+fn has_example(file: &Path, at: usize) -> bool {
+    let text = std::fs::read_to_string(file).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    doc_has_example(&lines[..at])
+}
+
+/// Whether the doc comment that ends `lines` (attributes aside) holds a doc test.
+fn doc_has_example(lines: &[&str]) -> bool {
+    let mut doc: Vec<&str> = lines
         .iter()
         .rev()
         .map(|l| l.trim())
         .skip_while(|l| l.starts_with("#["))
         .take_while(|l| l.starts_with("///"))
-        .any(|l| l.starts_with("/// ```"))
+        .collect();
+    doc.reverse();
+    let mut inside = false;
+    for line in doc {
+        let Some(fence) = line.trim_start_matches("///").trim().strip_prefix("```") else {
+            continue;
+        };
+        if !inside && ["", "rust", "no_run", "rust,no_run"].contains(&fence) {
+            return true;
+        }
+        inside = !inside;
+    }
+    false
+}
+
+/// The types, traits and free functions among the public items (constants need no example).
+fn callable(items: &[Public]) -> Vec<&Public> {
+    let kinds = ["fn", "struct", "enum", "trait", "type"];
+    items
+        .iter()
+        .filter(|i| kinds.contains(&i.kind.as_str()))
+        .collect()
+}
+
+/// The items among `items` whose definitions show no example, as `path (file:line)`.
+fn without_example(items: &[&Public]) -> Vec<String> {
+    items
+        .iter()
+        .filter(|i| !has_example(&i.file, i.line))
+        .map(|i| format!("`{}` ({}:{})", i.path, i.file.display(), i.line + 1))
+        .collect()
 }
 
 /// Every item of the crate root shows how a user calls it: its definition's documentation
 /// holds an example (a doc test, compiled and run by `cargo test --doc`).
 #[test]
 fn every_root_item_has_an_example() {
-    let items = root_items();
-    assert!(items.len() > 10, "the re-exports were read: {items:?}");
-    let mut missing = Vec::new();
-    for (module, name) in &items {
-        let mut all = Vec::new();
-        let dir = root().join("src").join(module);
-        if dir.is_dir() {
-            files(&dir, Some(module), &mut all);
-        } else {
-            all.push((
-                module.clone(),
-                root().join("src").join(format!("{module}.rs")),
-            ));
-        }
-        let heads = ["fn", "struct", "enum", "trait", "type"].map(|k| format!("pub {k} {name}"));
-        let mut found = Vec::new();
-        for (_, path) in &all {
-            let text = std::fs::read_to_string(path).unwrap();
-            let lines: Vec<&str> = text.lines().collect();
-            for (i, line) in lines.iter().enumerate() {
-                let line = line.trim();
-                let defines = heads.iter().any(|h| {
-                    line.strip_prefix(h.as_str())
-                        .is_some_and(|rest| rest.starts_with(['(', '<', ' ', '{', ';']))
-                });
-                if defines {
-                    found.push(has_example(&lines, i));
-                }
-            }
-        }
-        assert_eq!(found.len(), 1, "`{name}` is defined once in `{module}`");
-        if !found[0] {
-            missing.push(format!("`{module}`: `{name}`"));
-        }
-    }
+    let items = public_items();
+    let root: Vec<&Public> = callable(&items)
+        .into_iter()
+        .filter(|i| !i.path.contains("::"))
+        .collect();
+    assert!(root.len() > 10, "the re-exports were read: {root:?}");
+    let missing = without_example(&root);
     assert!(missing.is_empty(), "no example:\n{}", missing.join("\n"));
+}
+
+/// Every type, trait and free function a user reaches through a public module
+/// (`friq::env`, `friq::workflow::reduction`, …; `friq::unstable` aside) shows how a user
+/// calls it, as the crate root's items do.
+#[test]
+fn every_public_module_item_has_an_example() {
+    let items = public_items();
+    let modules: Vec<&Public> = callable(&items)
+        .into_iter()
+        .filter(|i| i.path.contains("::"))
+        .collect();
+    assert!(modules.len() > 100, "the modules were read: {modules:?}");
+    let missing = without_example(&modules);
+    assert!(
+        missing.is_empty(),
+        "{} of {} public items have no example:\n{}",
+        missing.len(),
+        modules.len(),
+        missing.join("\n")
+    );
+}
+
+/// The scanner follows re-exports through private modules to the definition, and leaves
+/// `friq::unstable` out.
+#[test]
+fn the_public_item_scanner_follows_re_exports() {
+    let items = public_items();
+    let find = |path: &str| items.iter().find(|i| i.path == path);
+    let quantiser = find("env::Quantiser").expect("a re-export of a private submodule");
+    assert!(
+        quantiser.file.ends_with("src/env/quantiser.rs"),
+        "{quantiser:?}"
+    );
+    assert_eq!(find("workflow::reduction::Verdict").unwrap().kind, "enum");
+    assert_eq!(find("report::escape_markdown").unwrap().kind, "fn");
+    assert_eq!(find("RuleBase").unwrap().kind, "struct");
+    assert!(items.iter().all(|i| !i.path.starts_with("unstable")));
+    assert!(doc_has_example(&[
+        "/// A.",
+        "/// ```",
+        "/// f();",
+        "/// ```",
+        "#[derive(Debug)]"
+    ]));
+    assert!(doc_has_example(&[
+        "/// ```no_run",
+        "/// serve();",
+        "/// ```"
+    ]));
+    assert!(!doc_has_example(&["/// ```text", "/// a | b", "/// ```"]));
+    assert!(!doc_has_example(&["/// ```ignore", "/// f();", "/// ```"]));
+    assert!(!doc_has_example(&[
+        "/// ```", "/// f();", "/// ```", "", "/// B."
+    ]));
+    assert_eq!(
+        use_paths("use a::{b::C, d as e};"),
+        [
+            (vec!["a".into(), "b".into(), "C".into()], "C".into()),
+            (vec!["a".into(), "d".into()], "e".to_string()),
+        ]
+    );
 }
