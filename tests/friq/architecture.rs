@@ -206,7 +206,7 @@ fn no_import_is_renamed_to_a_single_letter() {
 #[derive(Debug)]
 struct Public {
     path: String,
-    kind: String,
+    kind: &'static str,
     file: std::path::PathBuf,
     line: usize,
 }
@@ -239,12 +239,8 @@ impl Scope {
         }
     }
 
-    /// The module's statements at its own level, each with its line: a `use` whole (over as
-    /// many lines as it takes), any other item by its first line. Unit tests are left out.
-    fn statements(&self) -> Vec<(usize, String)> {
-        let text = std::fs::read_to_string(&self.file)
-            .unwrap_or_else(|e| panic!("{}: {e}", self.file.display()));
-        let lines: Vec<&str> = text.lines().collect();
+    /// The lines of the module's own code: `from..to` of the file's lines, at `indent`.
+    fn region(&self, lines: &[&str]) -> (usize, usize, usize) {
         let (mut from, mut to, mut indent) = (0, lines.len(), 0);
         for name in &self.inline {
             let open = format!("{}pub mod {name} {{", " ".repeat(indent));
@@ -253,35 +249,34 @@ impl Scope {
             to = from + lines[from..to].iter().position(|l| *l == close).unwrap();
             indent += 4;
         }
+        (from, to, indent)
+    }
+
+    /// The module's statements at its own level, each with its line: a `use` whole (over as
+    /// many lines as it takes), any other item by its first line. Unit tests
+    /// (`#[cfg(test)] mod tests …`, body and all) are left out.
+    fn statements(&self) -> Vec<(usize, String)> {
+        let text = std::fs::read_to_string(&self.file)
+            .unwrap_or_else(|e| panic!("{}: {e}", self.file.display()));
+        let lines: Vec<&str> = text.lines().collect();
+        let (from, to, indent) = self.region(&lines);
+        let own = |raw: &str| raw.len() - raw.trim_start().len() == indent;
         let mut out: Vec<(usize, String)> = Vec::new();
-        let (mut open_use, mut test, mut test_body) = (false, false, None);
+        let (mut open_use, mut test, mut test_body) = (false, false, false);
         for (i, raw) in lines.iter().enumerate().take(to).skip(from) {
-            let lead = raw.len() - raw.trim_start().len();
             let line = raw.trim();
-            // A unit-test item (`#[cfg(test)] mod tests …`) is left out, body and all.
-            if let Some(close) = &test_body {
-                if raw == close {
-                    test_body = None;
-                }
-                continue;
-            }
-            if lead == indent && line == "#[cfg(test)]" {
+            if test_body {
+                test_body = !(own(raw) && line == "}");
+            } else if own(raw) && line == "#[cfg(test)]" {
                 test = true;
-                continue;
-            }
-            if test && lead == indent {
-                test = false;
-                if line.ends_with('{') {
-                    test_body = Some(format!("{}}}", " ".repeat(indent)));
-                }
-                continue;
-            }
-            if open_use {
+            } else if test && own(raw) {
+                (test, test_body) = (false, line.ends_with('{'));
+            } else if open_use {
                 out.last_mut().unwrap().1.push_str(line);
-            } else if lead == indent && !line.is_empty() && !line.starts_with("//") {
+            } else if own(raw) && !line.is_empty() && !line.starts_with("//") {
                 out.push((i, line.to_string()));
             }
-            let last = &out.last().map_or("", |(_, s)| s.as_str());
+            let last = out.last().map_or("", |(_, s)| s.as_str());
             open_use = split_visibility(last).is_some_and(|(_, r)| r.starts_with("use "))
                 && !last.ends_with(';');
         }
@@ -379,7 +374,7 @@ fn resolve(path: &[String], public: String) -> Public {
         if let Some((kind, _)) = definition(rest).filter(|(_, n)| n == name) {
             return Public {
                 path: public,
-                kind: kind.to_string(),
+                kind,
                 file: scope.file,
                 line: *line,
             };
@@ -391,24 +386,28 @@ fn resolve(path: &[String], public: String) -> Public {
             return resolve(&absolute(module, &target), public);
         }
     }
-    // An item a `macro_rules!` writes is defined within the macro's body.
-    let text = std::fs::read_to_string(&scope.file).unwrap();
-    let within_macro = text.lines().enumerate().find_map(|(line, l)| {
-        let (_, rest) = split_visibility(l.trim())?;
-        let (kind, defined) = definition(rest)?;
-        (defined == *name).then(|| Public {
-            path: public.clone(),
-            kind: kind.to_string(),
-            file: scope.file.clone(),
-            line,
-        })
-    });
-    within_macro.unwrap_or_else(|| {
+    within_macro(&scope.file, name, &public).unwrap_or_else(|| {
         panic!(
             "`{}` is not defined in {}",
             path.join("::"),
             scope.file.display()
         )
+    })
+}
+
+/// The definition of `name` anywhere in `file`, at any depth: an item a `macro_rules!`
+/// writes (`SettingName`) is defined within the macro's body.
+fn within_macro(file: &Path, name: &str, public: &str) -> Option<Public> {
+    let text = std::fs::read_to_string(file).unwrap();
+    text.lines().enumerate().find_map(|(line, l)| {
+        let (_, rest) = split_visibility(l.trim())?;
+        let (kind, defined) = definition(rest)?;
+        (defined == name).then(|| Public {
+            path: public.to_string(),
+            kind,
+            file: file.to_path_buf(),
+            line,
+        })
     })
 }
 
@@ -422,6 +421,7 @@ fn public_items() -> Vec<Public> {
     out
 }
 
+/// The public items of `scope` into `out`, and those of its public modules.
 fn collect_public(scope: &Scope, out: &mut Vec<Public>) {
     let named = |name: &str| {
         let mut path = scope.module.clone();
@@ -452,7 +452,7 @@ fn collect_public(scope: &Scope, out: &mut Vec<Public>) {
             }
             Some((kind, name)) => out.push(Public {
                 path: named(&name),
-                kind: kind.to_string(),
+                kind,
                 file: scope.file.clone(),
                 line,
             }),
@@ -496,10 +496,7 @@ fn doc_has_example(lines: &[&str]) -> bool {
 /// The types, traits and free functions among the public items (constants need no example).
 fn callable(items: &[Public]) -> Vec<&Public> {
     let kinds = ["fn", "struct", "enum", "trait", "type"];
-    items
-        .iter()
-        .filter(|i| kinds.contains(&i.kind.as_str()))
-        .collect()
+    items.iter().filter(|i| kinds.contains(&i.kind)).collect()
 }
 
 /// The items among `items` whose definitions show no example, as `path (file:line)`.
