@@ -12,7 +12,7 @@ use super::{
     Area, Axes, Chart, FONT, LABEL_SIZE, RULE, SCALING, SET, TERM, build_chart, dimension_desc,
     draw_mesh, estimated_width, key_points, legend, with_legend,
 };
-use crate::error::Error;
+use crate::error::{Error, ErrorKind};
 use crate::inference::vague_env;
 use crate::model::{Dimension, FuzzySet, RuleBase, Scaling, Term};
 use crate::number::display_number;
@@ -45,10 +45,14 @@ struct Partition<'a> {
 
 /// The SVG partition plot of dimension `index` (the states, then the action at index n).
 ///
+/// # Errors
+/// An `index` past the action, or a dimension whose scaling FIVE cannot sample.
+///
 /// ```
 /// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
 /// let pole = friq::plot::partition(&rb, 2)?; // the third state dimension, `pole`
 /// assert!(pole.starts_with("<svg") && pole.contains("upright"));
+/// assert!(friq::plot::partition(&rb, 5).is_err()); // 4 states and the action
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn partition(rb: &RuleBase, index: usize) -> Result<String, Error> {
@@ -107,10 +111,18 @@ pub fn file_names(rb: &RuleBase) -> Vec<String> {
 
 impl<'a> Partition<'a> {
     fn new(rb: &'a RuleBase, index: usize) -> Result<Partition<'a>, Error> {
-        let dim = rb
-            .dimensions()
-            .nth(index)
-            .expect("the dimension index is in range");
+        let count = rb.dimensions().count();
+        let dim = rb.dimensions().nth(index).ok_or_else(|| {
+            Error::new(
+                ErrorKind::InvalidValue,
+                format!(
+                    "`{}` has no dimension {index}: its {count} dimensions are numbered 0 to {}",
+                    rb.name,
+                    count - 1
+                ),
+            )
+            .hint("the states come first, in order, then the action")
+        })?;
         let values: Vec<f64> = rb
             .rules
             .iter()
