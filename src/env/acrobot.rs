@@ -58,6 +58,25 @@ pub struct Acrobot {
 }
 
 /// When the acrobot has reached its goal.
+///
+/// ```
+/// use friq::env::{Acrobot, Environment, Goal, StateGrid};
+///
+/// let rb = friq::load("rulebases/acrobot.frb".as_ref())?;
+/// # let grid = |d: &friq::model::Dimension| StateGrid {
+/// #     values: d.grid(),
+/// #     step: d.grid_step().unwrap(),
+/// # };
+/// let grids: Vec<StateGrid> = rb.states.iter().map(grid).collect();
+/// // The arm folded back: the reference's test counts it, the tip height does not.
+/// let folded = [2.0 * std::f64::consts::FRAC_PI_3, std::f64::consts::PI, 0.0, 0.0];
+/// let reference = Acrobot::new(&grids)?;
+/// let clean = Acrobot::new(&grids)?.with_goal(Goal::TipHeight);
+/// let mut next = [0.0; 4];
+/// assert!(reference.step(&folded, 0.0, &mut next).terminated);
+/// assert!(!clean.step(&folded, 0.0, &mut next).terminated);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Goal {
     /// The reference's test, `(0 - cos t1) - cos t2 >= 1` (spec 4.3, `compat = reference`):

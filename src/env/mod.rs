@@ -25,7 +25,7 @@ pub(crate) mod process;
 pub(crate) mod quantiser;
 pub(crate) mod session;
 
-pub use acrobot::Acrobot;
+pub use acrobot::{Acrobot, Goal};
 pub use builtin::{Builtin, ReferenceQuantiser, builtin, builtins};
 pub use cartpole::CartPole;
 pub use grid::FileGrid;

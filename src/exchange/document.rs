@@ -170,6 +170,15 @@ pub struct Document {
 }
 
 /// `name: value`, with comments.
+///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// let alpha: &friq::exchange::SettingDoc = &doc.settings[0];
+/// assert_eq!(alpha.name, "alpha");
+/// assert_eq!(alpha.value, friq::exchange::Value::Number(friq::exchange::Num(0.5)));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SettingDoc {
@@ -180,6 +189,16 @@ pub struct SettingDoc {
 }
 
 /// A dimension.
+///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// let position: &friq::exchange::DimensionDoc = &doc.states[0];
+/// assert_eq!(position.name, "position");
+/// assert_eq!(position.phrase.as_deref(), Some("the car is {term}"));
+/// assert_eq!(position.terms[0].name, "left8");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DimensionDoc {
@@ -206,6 +225,14 @@ pub struct DimensionDoc {
 }
 
 /// Comments above the lines inside a dimension block.
+///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// let comments: &friq::exchange::ItemComments = &doc.states[0].item_comments;
+/// assert_eq!(comments.universe, ["41 points, δ = 0.1"]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ItemComments {
@@ -232,6 +259,17 @@ impl ItemComments {
 }
 
 /// `{min, max, step}` or `{points: [...]}`.
+///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// use friq::exchange::{Num, UniverseDoc};
+/// let UniverseDoc::Range { min, max, .. } = &doc.states[0].universe else {
+///     panic!("a range");
+/// };
+/// assert_eq!((min, max), (&Num(-2.0), &Num(2.0)));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum UniverseDoc {
@@ -240,6 +278,15 @@ pub enum UniverseDoc {
 }
 
 /// A term.
+///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// let term: &friq::exchange::TermDoc = &doc.states[0].terms[0];
+/// assert_eq!((term.name.as_str(), term.value.0), ("left8", -1.5));
+/// assert_eq!(term.label.as_deref(), Some("far left"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TermDoc {
@@ -258,6 +305,14 @@ pub struct TermDoc {
 }
 
 /// A quality word.
+///
+/// ```
+/// let rb = friq::load("rulebases/cartpole.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// let word: &friq::exchange::QualityDoc = &doc.quality[0];
+/// assert!(word.low.0 <= word.high.0, "{word:?}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QualityDoc {
@@ -271,6 +326,15 @@ pub struct QualityDoc {
 }
 
 /// A rule: `if` maps state dimensions to values (left out = any), `then` is the action.
+///
+/// ```
+/// let rb = friq::load("rulebases/mountaincar.frb".as_ref())?;
+/// let doc = friq::exchange::Document::from_rulebase(&rb);
+/// let rule: &friq::exchange::RuleDoc = &doc.rules[0];
+/// assert_eq!(rule.conditions.len(), 2); // position and velocity
+/// assert_eq!(rule.q.0, rb.rules[0].q);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RuleDoc {

@@ -6,7 +6,10 @@ mod table;
 
 use std::fmt;
 
-pub use document::{Document, Num, Value};
+pub use document::{
+    DimensionDoc, Document, ItemComments, Num, QualityDoc, RuleDoc, SettingDoc, TermDoc,
+    UniverseDoc, Value,
+};
 
 use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::language;
