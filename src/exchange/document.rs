@@ -182,8 +182,11 @@ pub struct Document {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SettingDoc {
+    /// The setting's name (`alpha`).
     pub name: String,
+    /// Its value: a number or a word.
     pub value: Value,
+    /// Comment lines above it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<String>,
 }
@@ -202,24 +205,33 @@ pub struct SettingDoc {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DimensionDoc {
+    /// The dimension's name.
     pub name: String,
+    /// Its phrase for sentences (`"the car is {term}"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phrase: Option<String>,
+    /// Its label in tables and plots.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
+    /// Its unit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// Its universe.
     pub universe: UniverseDoc,
     /// A steepness, or the word `terms`.
     pub scaling: Value,
+    /// Its grid step (`resolution`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution: Option<Num>,
     /// `start`: one number (fixed) or two (a uniform range).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<Vec<Num>>,
+    /// Its terms, in order.
     pub terms: Vec<TermDoc>,
+    /// Comment lines above the dimension.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<String>,
+    /// Comment lines above the lines inside its block.
     #[serde(default, skip_serializing_if = "ItemComments::is_empty")]
     pub item_comments: ItemComments,
 }
@@ -236,18 +248,25 @@ pub struct DimensionDoc {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ItemComments {
+    /// Above `label`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub label: Vec<String>,
+    /// Above `unit`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub unit: Vec<String>,
+    /// Above `universe`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub universe: Vec<String>,
+    /// Above `scaling`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub scaling: Vec<String>,
+    /// Above `resolution`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub resolution: Vec<String>,
+    /// Above `start`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub start: Vec<String>,
+    /// Before the block's closing brace.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub end: Vec<String>,
 }
@@ -273,8 +292,20 @@ impl ItemComments {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum UniverseDoc {
-    Range { min: Num, max: Num, step: Num },
-    Points { points: Vec<Num> },
+    /// `universe MIN .. MAX step STEP`.
+    Range {
+        /// The lowest point.
+        min: Num,
+        /// The highest point.
+        max: Num,
+        /// The step between points.
+        step: Num,
+    },
+    /// `universe points P1, P2, ...`.
+    Points {
+        /// The points, ascending.
+        points: Vec<Num>,
+    },
 }
 
 /// A term.
@@ -290,16 +321,23 @@ pub enum UniverseDoc {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TermDoc {
+    /// The term's name.
     pub name: String,
+    /// Its value (the term's point).
     pub value: Num,
+    /// Its triangular fuzzy set, when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub triangle: Option<[Num; 3]>,
+    /// Its trapezoidal fuzzy set, when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trapezoid: Option<[Num; 4]>,
+    /// Its label in tables and sentences.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
+    /// Its phrase for sentences.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phrase: Option<String>,
+    /// Comment lines above it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<String>,
 }
@@ -316,11 +354,16 @@ pub struct TermDoc {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QualityDoc {
+    /// The quality word.
     pub word: String,
+    /// The lowest q it names.
     pub low: Num,
+    /// The highest q it names.
     pub high: Num,
+    /// The q a rule given only the word takes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub typical: Option<Num>,
+    /// Comment lines above it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<String>,
 }
@@ -338,12 +381,17 @@ pub struct QualityDoc {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RuleDoc {
+    /// Each named state dimension's value (a term name or a number); a dimension left out is `any`.
     #[serde(rename = "if")]
     pub conditions: IndexMap<String, Value>,
+    /// The action (a term name or a number).
     pub then: Value,
+    /// The quality word, when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quality: Option<String>,
+    /// The rule's q.
     pub q: Num,
+    /// Comment lines above it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub comments: Vec<String>,
 }

@@ -127,7 +127,7 @@ pub(crate) fn run(
             .judging()
             .is_some_and(|(_, rb)| rb.settings.get(SettingName::ReductionEpisodesMax).is_some()),
     };
-    Selection::new(rules, judge, oracle, observer)?.run(plan)
+    Selection::new(rules, judge, oracle, observer, plan)?.run()
 }
 
 #[cfg(test)]

@@ -56,17 +56,6 @@ pub(super) struct Effort {
     pub(super) max_pairs: usize,
 }
 
-impl Default for Effort {
-    fn default() -> Effort {
-        Effort {
-            quick: super::QUICK,
-            confirm: super::CONFIRM,
-            swaps: super::SWAPS,
-            max_pairs: super::MAX_PAIRS,
-        }
-    }
-}
-
 /// The state of one forward selection.
 pub(super) struct Selection<'a> {
     judge: &'a dyn Judge,
@@ -95,13 +84,8 @@ pub(super) struct Selection<'a> {
     seen: HashMap<Vec<u64>, usize>,
     /// Whether the current rule-base is one an earlier path had.
     met: bool,
-    /// Whether a path that meets an earlier path's rule-base stops (with
-    /// `reduction_episodes_max`).
-    stop_met: bool,
-    /// `reduction_repair`: a solved rule-base that does not hold is improved by swaps first.
-    repair: bool,
-    /// How much a round judges ([`Plan::effort`]).
-    effort: Effort,
+    /// What the search aims at and how widely it looks.
+    plan: Plan,
 }
 
 /// A result of one path: solved on the selection's starts, validated, pruned.
@@ -167,6 +151,7 @@ impl<'a> Selection<'a> {
         judge: &'a dyn Judge,
         oracle: &'a dyn Oracle,
         observer: Option<&'a dyn TrialObserver>,
+        plan: Plan,
     ) -> Result<Selection<'a>, Error> {
         let input = RuleList::numbered(rules);
         let before = oracle.evaluate(&input)?;
@@ -189,9 +174,7 @@ impl<'a> Selection<'a> {
             path: 0,
             seen: HashMap::new(),
             met: false,
-            stop_met: false,
-            repair: false,
-            effort: Effort::default(),
+            plan,
         };
         let n = s.input.len();
         s.record(Change::Baseline, n, before);
@@ -200,10 +183,8 @@ impl<'a> Selection<'a> {
 
     /// Search, then report: the smallest validated result of the paths (the first on ties),
     /// else the best unvalidated one, else the input.
-    pub(super) fn run(mut self, plan: Plan) -> Result<Report, Error> {
-        self.stop_met = plan.stop_met;
-        self.repair = plan.repair;
-        self.effort = plan.effort;
+    pub(super) fn run(mut self) -> Result<Report, Error> {
+        let plan = self.plan;
         let n = self.judge.starts();
         let input_score = self.judge.judge(&self.input, n)?;
         let target = plan.target.unwrap_or(input_score.rate());
@@ -487,7 +468,7 @@ impl<'a> Selection<'a> {
     /// swapped while that scores better (as a path's first addition is), then validated again
     /// when that changed it. The result when it holds.
     fn repaired(&mut self, targets: &Targets) -> Result<Option<Found>, Error> {
-        if !self.repair || self.stop_requested() {
+        if !self.plan.repair || self.stop_requested() {
             return Ok(None);
         }
         let before = self.current.clone();
@@ -517,7 +498,7 @@ impl<'a> Selection<'a> {
         // Coordinate descent: the best replacement of one rule at a time, round the rules,
         // until none of them can be replaced for the better.
         let (mut i, mut failed, mut swapped) = (0, 0, 0);
-        while failed < self.current.len() && swapped < self.effort.swaps * self.current.len() {
+        while failed < self.current.len() && swapped < self.plan.effort.swaps * self.current.len() {
             let swaps: Vec<Swap> = pool
                 .iter()
                 .filter(|&&c| !self.taken(c))
@@ -654,7 +635,7 @@ impl<'a> Selection<'a> {
         if self.current.is_empty() && self.input.len() >= 2 {
             // Every single rule alone is the same constant policy: pairs when there are.
             let pairs = pairs(&self.pool);
-            if !pairs.is_empty() && pairs.len() <= self.effort.max_pairs {
+            if !pairs.is_empty() && pairs.len() <= self.plan.effort.max_pairs {
                 return pairs.into_iter().map(Vec::from).collect();
             }
         }
@@ -780,9 +761,12 @@ impl<'a> Selection<'a> {
         let need = |to: usize| most.map_or(0, |m| to.saturating_sub(m));
         let mut race = Race::new(count);
         let pace = self.pace(Stage::Adding, count);
-        let confirm = self.effort.confirm.max(keep);
+        let confirm = self.plan.effort.confirm.max(keep);
         let rungs = [
-            (self.effort.quick, (count / QUICK_SHARE).max(4 * confirm)),
+            (
+                self.plan.effort.quick,
+                (count / QUICK_SHARE).max(4 * confirm),
+            ),
             (SCREEN, confirm),
         ];
         let mut from = 0;
@@ -976,7 +960,7 @@ impl<'a> Selection<'a> {
             .collect();
         key.sort_unstable();
         let first = *self.seen.entry(key.concat()).or_insert(self.path);
-        self.met = self.stop_met && first != self.path;
+        self.met = self.plan.stop_met && first != self.path;
         Ok(())
     }
 
