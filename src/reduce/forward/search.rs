@@ -557,7 +557,11 @@ impl<'a> Selection<'a> {
     fn best_swap(&mut self, swaps: &[Swap]) -> Result<Option<(Swap, Score)>, Error> {
         let lists = |m: usize| self.swapped(swaps[m]);
         let current = self.score;
-        let most = current.map(|s| s.episodes.saturating_sub(s.successes));
+        // (Only on the starts the current score was judged on: a path entered after the
+        // starts widened has its first addition's score on fewer.)
+        let most = current
+            .filter(|s| s.episodes == self.judge.starts())
+            .map(|s| s.episodes - s.successes);
         let best = self.race_lists(&lists, swaps.len(), 1, most)?;
         let Some(best) = best else {
             return self.stopped();
