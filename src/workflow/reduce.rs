@@ -138,7 +138,7 @@ fn run(
         Some(judge) => {
             let template = reduce::judged(rb).into_owned();
             let judging = problem.with_rulebase(&template).build()?;
-            let episodes = judged_starts(rb)[0].episodes;
+            let episodes = reduction_starts(rb).episodes;
             Box::new(reduce::RemoteOracle::new(
                 judge, judging, template, episodes,
             ))
@@ -188,23 +188,28 @@ pub fn reduce_unwritten(
 /// the report's (`report_episodes` of at most `max_steps`), both from the file's seed. Their
 /// figures are then the same before and after.
 pub(super) fn judged_starts(rb: &RuleBase) -> Vec<reduce::Starts> {
-    let s = &rb.settings;
-    // Checked settings: whole numbers, exact as casts.
-    let count = |name, default: f64| s.number(name).unwrap_or(default) as usize;
-    let seed = s.number(SettingName::Seed).unwrap_or(0.0) as u64;
-    let max_steps = count(SettingName::MaxSteps, 1000.0);
-    vec![
-        reduce::Starts {
-            seed,
-            episodes: count(SettingName::ReductionEpisodes, 1.0),
-            horizon: count(SettingName::ReductionHorizon, max_steps as f64),
-        },
-        reduce::Starts {
-            seed,
-            episodes: count(SettingName::ReportEpisodes, 100.0),
-            horizon: max_steps,
-        },
-    ]
+    let report = reduce::Starts {
+        episodes: count(rb, SettingName::ReportEpisodes, 100),
+        horizon: count(rb, SettingName::MaxSteps, 1000),
+        ..reduction_starts(rb)
+    };
+    vec![reduction_starts(rb), report]
+}
+
+/// The reduction's judging starts: `reduction_episodes` (default 1) from the file's seed, of
+/// at most `reduction_horizon` steps (default `max_steps`).
+fn reduction_starts(rb: &RuleBase) -> reduce::Starts {
+    let max_steps = count(rb, SettingName::MaxSteps, 1000);
+    reduce::Starts {
+        seed: rb.settings.number(SettingName::Seed).unwrap_or(0.0) as u64,
+        episodes: count(rb, SettingName::ReductionEpisodes, 1),
+        horizon: count(rb, SettingName::ReductionHorizon, max_steps),
+    }
+}
+
+/// A whole-number setting of `rb`, or `default` (checked settings: exact as casts).
+fn count(rb: &RuleBase, name: SettingName, default: usize) -> usize {
+    rb.settings.number(name).map_or(default, |v| v as usize)
 }
 
 /// The line that says what minimal antecedents did: "minimal antecedents: 4 conditions left
