@@ -111,8 +111,8 @@ pub fn file_names(rb: &RuleBase) -> Vec<String> {
 
 impl<'a> Partition<'a> {
     fn new(rb: &'a RuleBase, index: usize) -> Result<Partition<'a>, Error> {
-        let count = rb.dimensions().count();
         let dim = rb.dimensions().nth(index).ok_or_else(|| {
+            let count = rb.dimensions().count();
             Error::new(
                 ErrorKind::InvalidValue,
                 format!(
