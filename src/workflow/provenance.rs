@@ -248,7 +248,16 @@ pub(super) fn reduced_rulebase(
         .map_or(String::new(), |s| format!(" --then {s}"));
     let (before, after) = (&report.before, &report.after);
     // Judged on many starts (docs/friq-spec.md 9): the means, and the success counts.
-    let starts = if before.episodes() > 1 {
+    let starts = if before.episodes() > 1 && after.episodes() != before.episodes() {
+        // The selection's starts widened (docs/friq-spec.md 9): each count with its starts.
+        format!(
+            " Success {} of {} starts -> {} of {}.",
+            before.successes(),
+            before.episodes(),
+            after.successes(),
+            after.episodes()
+        )
+    } else if before.episodes() > 1 {
         format!(
             " Over {} starts: success {} -> {}.",
             before.episodes(),

@@ -319,6 +319,23 @@ fn the_repair_finds_a_smaller_rule_base_that_holds() {
     );
 }
 
+/// The repair as the last solved rule-base (issue 21): with training seed 79 the 3-rule base
+/// repaired on the 100 selection starts succeeds from all of them but does not hold, and no
+/// addition scores better. The starts widen from that repaired base and the search goes on,
+/// to a 4-rule base that holds once its rules are swapped. When the path's last solved
+/// rule-base was the one before the repair, the path stopped there and nothing held (exit 1).
+#[test]
+fn the_starts_widen_from_a_repaired_rule_base_that_does_not_hold() {
+    let (rb, text, reduced, _dir) = extract_robust(&["--seed", "79"]);
+    assert!(rb.rules.len() <= 4, "{} rules", rb.rules.len());
+    assert!(
+        text.contains("; it holds") && text.contains("on the selection's 200 starts"),
+        "no validation that holds after the starts widened in {reduced}"
+    );
+    // The provenance gives each success count with its own starts.
+    assert!(text.contains(" of 100 starts -> 200 of 200."), "{text}");
+}
+
 /// `friq extract` of cartpole-robust after 3 episodes, selected on 4 starts of 30 steps (at
 /// most `episodes_max`) that are easy to pass, validated on 30 held-out starts at 30 and 300
 /// steps that need 100%, which no rule-base built from 3 episodes reaches. Its output, its

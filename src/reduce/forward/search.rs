@@ -400,9 +400,7 @@ impl<'a> Selection<'a> {
                     return Ok(Some(f));
                 }
                 path.last = Some(f);
-                if let Some(f) = self.repaired(targets)? {
-                    path.done = true;
-                    path.last = Some(f.clone());
+                if let Some(f) = self.repair(path, targets)? {
                     return Ok(Some(f));
                 }
             }
@@ -418,6 +416,10 @@ impl<'a> Selection<'a> {
                 // Solved here but not holding, and no addition scores better: the starts
                 // cannot tell the candidates apart; with more of them, go on.
                 if self.failed_here(path, targets) && self.widen()? {
+                    // On the wider starts, first the rules swapped while that scores better.
+                    if let Some(f) = self.repair(path, targets)? {
+                        return Ok(Some(f));
+                    }
                     continue;
                 }
                 path.done = true;
@@ -464,10 +466,11 @@ impl<'a> Selection<'a> {
                 .is_some_and(|f| !f.held && same_rules(&f.rules, &self.current))
     }
 
-    /// With `reduction_repair`, a solved current rule-base that does not hold: its rules
-    /// swapped while that scores better (as a path's first addition is), then validated again
-    /// when that changed it. The result when it holds.
-    fn repaired(&mut self, targets: &Targets) -> Result<Option<Found>, Error> {
+    /// With `reduction_repair`, the current rule-base of `path` (solved, not holding; after the
+    /// starts widened, judged on all of them): its rules swapped while that scores better (as a path's first addition is), then, when that
+    /// changed it and it is still solved, validated again as the path's last solved rule-base.
+    /// The result when it holds (the path is done).
+    fn repair(&mut self, path: &mut Path, targets: &Targets) -> Result<Option<Found>, Error> {
         if !self.plan.repair || self.stop_requested() {
             return Ok(None);
         }
@@ -478,6 +481,8 @@ impl<'a> Selection<'a> {
             return Ok(None);
         }
         let f = self.validated(targets)?;
+        path.done = f.held;
+        path.last = Some(f.clone());
         Ok(f.held.then_some(f))
     }
 
