@@ -1,6 +1,6 @@
 //! `friq extract SEED.frb -o DIR`: the whole job, train, reduce and report, in one command.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::TemplatesArg;
@@ -110,11 +110,7 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
         return Ok(INTERRUPTED);
     }
     if !done.trained.solved() {
-        let learned = args.output.join("learned.frb");
-        eprintln!(
-            "warning: training is {}",
-            super::train::unsolved(&done.trained, &learned)
-        );
+        eprintln!("{}", unsolved_training(&done, &args.output));
     }
     if reduced.report.validation.is_some_and(|v| !v.held) {
         eprintln!(
@@ -133,4 +129,28 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
         return Ok(super::VERDICT_NO);
     }
     Ok(super::SUCCESS)
+}
+
+/// What to say of a training that is not solved: a note when forward selection's result
+/// holds on the held-out starts anyway (the learned base was only its raw material), else a
+/// warning with what to try.
+fn unsolved_training(done: &workflow::Extracted, dir: &Path) -> String {
+    let held = done
+        .reduced
+        .report
+        .validation
+        .as_ref()
+        .is_some_and(|v| v.held);
+    if held {
+        format!(
+            "note: training is not solved: {}; the rules forward selection built from it hold on the held-out starts all the same",
+            done.trained.shortfall().unwrap_or_default()
+        )
+    } else {
+        let learned = dir.join("learned.frb");
+        format!(
+            "warning: training is {}",
+            super::train::unsolved(&done.trained, &learned)
+        )
+    }
 }

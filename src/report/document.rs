@@ -72,6 +72,8 @@ pub struct Summary {
     /// The labels of the state dimensions no rule names (every rule is `any` there): not
     /// used by the controller. Empty without rules.
     pub unused: Vec<String>,
+    /// The validation of a forward selection's result, when the run made it (`friq extract`).
+    pub validation: Option<super::ValidationContext>,
 }
 
 /// One setting.
@@ -281,6 +283,7 @@ impl Summary {
             stop_test: None,
             strategy: None,
             unused: unused_labels(rb),
+            validation: None,
         }
     }
 }

@@ -34,7 +34,9 @@ pub use document::{
     UsageRow,
 };
 pub use escape::{code_span, link_destination, markdown as escape_markdown, plain as escape_plain};
-pub use outcome::{GreedyRun, OutcomeContext, StopTest, SuccessRate, TaskVerdict};
+pub use outcome::{
+    GreedyRun, OutcomeContext, StopTest, SuccessRate, TaskVerdict, ValidationContext, ValidationRow,
+};
 pub(crate) use surface::choose_surface;
 pub use surface::{Held, SurfaceContext};
 pub use templates::{Template, Templates, embedded_names};

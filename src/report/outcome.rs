@@ -83,6 +83,71 @@ pub struct StopTest {
     pub max_episodes: u64,
 }
 
+/// A forward selection's validation (docs/friq-spec.md 9), as the report shows it: the
+/// starts the result was selected on and the held-out ones side by side, and the verdict.
+///
+/// ```
+/// use friq::report::{ReportContext, Templates, TextFormat, ValidationContext, ValidationRow};
+///
+/// let rb = friq::load("tests/fixtures/valid/table2.frb".as_ref())?;
+/// let mut context = ReportContext::new(&rb);
+/// let row = |name: &str, seed, successes| ValidationRow {
+///     name: name.into(),
+///     starts: 100,
+///     seed,
+///     steps: 1000,
+///     successes,
+///     interval: [90.0, 99.0],
+/// };
+/// context.summary.validation = Some(ValidationContext {
+///     held: false,
+///     verdict: "not validated: ...".into(),
+///     rows: vec![row("selection", 11, 100), row("held out", 62, 93), row("held out", 62, 90)],
+/// });
+/// let md = friq::report::report(&context, TextFormat::Markdown, &Templates::embedded())?;
+/// assert!(md.contains("| held out | 100 | 62 | 1000 | 93/100 |"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValidationContext {
+    /// Whether the result holds on the held-out starts.
+    pub held: bool,
+    /// "validation holds: …" or "not validated: …", as `friq extract` prints it.
+    pub verdict: String,
+    /// The selection's starts, then the held-out ones at the selection's horizon and at
+    /// `validation_horizon`.
+    pub rows: Vec<ValidationRow>,
+}
+
+/// One row of a [`ValidationContext`]: starts, their seed, their horizon and the successes.
+///
+/// ```
+/// let row = friq::report::ValidationRow {
+///     name: "held out".into(),
+///     starts: 500,
+///     seed: 62,
+///     steps: 10000,
+///     successes: 497,
+///     interval: [98.3, 99.8],
+/// };
+/// assert!(row.successes <= row.starts);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValidationRow {
+    /// `selection` or `held out`.
+    pub name: String,
+    /// The starts judged.
+    pub starts: usize,
+    /// The seed that draws them.
+    pub seed: u64,
+    /// Steps per episode at most.
+    pub steps: usize,
+    /// The episodes that succeeded.
+    pub successes: usize,
+    /// The 95% Wilson interval of the success rate, in percent.
+    pub interval: [f64; 2],
+}
+
 /// One greedy episode from the run's first start (`friq run`'s first episode).
 ///
 /// ```

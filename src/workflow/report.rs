@@ -53,6 +53,9 @@ pub struct ReportInputs {
     /// Sessions of an environment outside friq's registry (a Python object) to run the
     /// rule-base in instead of the file's environment ([`Runner::sessions`]).
     pub sessions: Option<SessionFactory>,
+    /// The validation of the forward selection that made the rule-base, shown beside the
+    /// report's own success rate (`friq extract` hands it over).
+    pub validation: Option<crate::reduce::Validation>,
 }
 
 impl std::fmt::Debug for ReportInputs {
@@ -64,6 +67,7 @@ impl std::fmt::Debug for ReportInputs {
             .field("stages", &self.stages)
             .field("usage", &self.usage)
             .field("sessions", &self.sessions.is_some())
+            .field("validation", &self.validation)
             .finish()
     }
 }
@@ -208,6 +212,7 @@ pub(super) fn report_outputs(
         judged = Some(starts);
     }
     ctx.summary.stages = inputs.stages.clone();
+    ctx.summary.validation = inputs.validation.as_ref().map(super::validation::context);
     let name = report_name(format);
     files.add(
         dir.join(name),

@@ -4,6 +4,7 @@
 
 use crate::evaluation::wilson_interval;
 use crate::reduce::{Judged, Report, Validation};
+use crate::report::{ValidationContext, ValidationRow};
 
 /// The table and verdict of a validation, e.g.
 ///
@@ -75,6 +76,27 @@ pub fn validation_table(v: &Validation) -> String {
     out.push_str(&verdict(v));
     out.push('\n');
     out
+}
+
+/// The report's view of `v`: its rows (the intervals in percent) and verdict.
+pub(super) fn context(v: &Validation) -> ValidationContext {
+    let row = |name: &str, j: &Judged| ValidationRow {
+        name: name.into(),
+        starts: j.starts.episodes,
+        seed: j.starts.seed,
+        steps: j.starts.horizon,
+        successes: j.successes,
+        interval: wilson_interval(j.successes, j.starts.episodes).map(|p| 100.0 * p),
+    };
+    ValidationContext {
+        held: v.held,
+        verdict: verdict(v),
+        rows: vec![
+            row("selection", &v.selection),
+            row("held out", &v.short),
+            row("held out", &v.long),
+        ],
+    }
 }
 
 /// One row: name, starts, seed, steps, successes, interval.
@@ -152,7 +174,7 @@ pub(super) fn provenance_sentence(report: &Report) -> String {
         ""
     };
     format!(
-        " Validation on {} held-out starts (seed {}): success {}/{} over {} steps and {}/{} over {} steps, against {} on the selection's {} starts (seed {}); it {held} (`validation_success_rate` {}{bound}).",
+        " Validation on {} held-out starts (seed {}): success {}/{} over {} steps and {}/{} over {} steps, against {}/{} on the selection's starts (seed {}); it {held} (`validation_success_rate` {}{bound}).",
         v.long.starts.episodes,
         v.long.starts.seed,
         v.short.successes,

@@ -292,7 +292,17 @@ fn extract_robust(args: &[&str]) -> (friq::RuleBase, String, String, tempfile::T
 /// and 10,000 steps, then 500 starts training, selection and validation never used (seed 2026).
 #[test]
 fn the_cartpole_robust_seed_meets_the_goal() {
-    let (rb, text, reduced, _dir) = extract_robust(&[]);
+    let (rb, text, reduced, dir) = extract_robust(&[]);
+    let report = std::fs::read_to_string(dir.path().join("robust/report.md")).unwrap();
+    for part in [
+        "### Validation",
+        "| selection | 100 | 11 | 1000 | ",
+        "| held out | 500 | ",
+        "| 10000 | ",
+        "Validation holds",
+    ] {
+        assert!(report.contains(part), "no `{part}` in\n{report}");
+    }
     assert!(rb.rules.len() <= 4, "{} rules", rb.rules.len());
     assert!(
         text.contains("over 10000 steps") && text.contains("; it holds"),
@@ -329,7 +339,7 @@ fn the_starts_widen_from_a_repaired_rule_base_that_does_not_hold() {
     let (rb, text, reduced, _dir) = extract_robust(&["--seed", "79"]);
     assert!(rb.rules.len() <= 4, "{} rules", rb.rules.len());
     assert!(
-        text.contains("; it holds") && text.contains("on the selection's 200 starts"),
+        text.contains("; it holds") && text.contains("against 200/200 on the selection's starts"),
         "no validation that holds after the starts widened in {reduced}"
     );
     // The provenance gives each success count with its own starts.
@@ -384,6 +394,20 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
     }
     let reduced = std::fs::read_to_string(dir.path().join("nohold/reduced.frb")).unwrap();
     assert!(reduced.contains("; it does not hold"), "{reduced}");
+    // The report says so too, with the figures side by side, instead of "solved".
+    let report = std::fs::read_to_string(dir.path().join("nohold/report.md")).unwrap();
+    assert!(
+        report.contains("**Not validated**: the result does not hold on the held-out starts"),
+        "{report}"
+    );
+    for row in [
+        "| selection | 4 | 11 | 30 | ",
+        "| held out | 30 | ",
+        "| 300 | ",
+    ] {
+        assert!(report.contains(row), "no `{row}` in\n{report}");
+    }
+    assert!(!report.contains("**Solved**"), "{report}");
 }
 
 /// When a rule-base solved on the selection's starts does not hold and no addition scores
