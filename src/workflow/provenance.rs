@@ -152,12 +152,16 @@ const REDUCED: &str = "Reduced by `friq reduce --strategy ";
 /// The strategy that reduced `rb` (with its `--then` hand-over), if its provenance records a
 /// reduction; the last one when it was reduced more than once.
 pub fn recorded_strategy(rb: &RuleBase) -> Option<String> {
-    let line = rb
-        .comments
+    let line = recorded_reduction(rb)?;
+    Some(line.split_once('`')?.0.to_string())
+}
+
+/// The provenance line of the last reduction of `rb`, after [`REDUCED`].
+pub(super) fn recorded_reduction(rb: &RuleBase) -> Option<&str> {
+    rb.comments
         .iter()
         .rev()
-        .find_map(|c| c.strip_prefix(REDUCED))?;
-    Some(line.split_once('`')?.0.to_string())
+        .find_map(|c| c.strip_prefix(REDUCED))
 }
 
 fn training_lines(

@@ -212,7 +212,12 @@ pub(super) fn report_outputs(
         judged = Some(starts);
     }
     ctx.summary.stages = inputs.stages.clone();
-    ctx.summary.validation = inputs.validation.as_ref().map(super::validation::context);
+    // `extract` hands the validation over; a reduced file alone records it in its provenance.
+    ctx.summary.validation = inputs
+        .validation
+        .or_else(|| super::validation::recorded(rb))
+        .as_ref()
+        .map(super::validation::context);
     let name = report_name(format);
     files.add(
         dir.join(name),

@@ -3,7 +3,7 @@
 //! seed that draws them, and the verdict.
 
 use crate::evaluation::wilson_interval;
-use crate::reduce::{Judged, Report, Validation};
+use crate::reduce::{Judged, Report, Starts, Validation};
 use crate::report::{ValidationContext, ValidationRow};
 
 /// The table and verdict of a validation, e.g.
@@ -164,9 +164,61 @@ pub fn verdict(v: &Validation) -> String {
 
 /// One sentence for the provenance of a reduced rule file.
 pub(super) fn provenance_sentence(report: &Report) -> String {
-    let Some(v) = &report.validation else {
-        return String::new();
+    report.validation.as_ref().map_or(String::new(), sentence)
+}
+
+/// The validation that the provenance of `rb`'s last reduction records ([`sentence`]), for a
+/// report of the file alone. The rewards are not recorded (0), and the selection's horizon is
+/// the held-out starts' shorter one.
+pub(super) fn recorded(rb: &crate::model::RuleBase) -> Option<Validation> {
+    let rest = super::provenance::recorded_reduction(rb)?
+        .split_once(" Validation on ")?
+        .1;
+    let (_, rest) = rest.split_once(" held-out starts (seed ")?;
+    let (held_seed, rest) = rest.split_once("): success ")?;
+    let (short, rest) = fraction(rest, " steps and ")?;
+    let (long, rest) = fraction(rest, " steps, against ")?;
+    let (successes, rest) = rest.split_once('/')?;
+    let (episodes, rest) = rest.split_once(" on the selection's starts (seed ")?;
+    let (seed, rest) = rest.split_once("); it ")?;
+    let held = rest.starts_with("holds");
+    let (_, rest) = rest.split_once("`validation_success_rate` ")?;
+    let end = rest.find([',', ')'])?;
+    let starts = |seed: &str, (episodes, horizon): (usize, usize)| -> Option<Starts> {
+        Some(Starts {
+            seed: seed.parse().ok()?,
+            episodes,
+            horizon,
+        })
     };
+    let judged = |starts, successes| Judged {
+        starts,
+        successes,
+        reward: 0.0,
+    };
+    Some(Validation {
+        selection: judged(
+            starts(seed, (episodes.parse().ok()?, short.2))?,
+            successes.parse().ok()?,
+        ),
+        short: judged(starts(held_seed, (short.1, short.2))?, short.0),
+        long: judged(starts(held_seed, (long.1, long.2))?, long.0),
+        target: rest[..end].parse().ok()?,
+        lower_bound: rest[end..].starts_with(", judged by the lower end"),
+        held,
+    })
+}
+
+/// "A/N over H" up to `end`: (A, N, H) and what follows.
+fn fraction<'a>(text: &'a str, end: &str) -> Option<((usize, usize, usize), &'a str)> {
+    let (part, rest) = text.split_once(end)?;
+    let (a, part) = part.split_once('/')?;
+    let (n, h) = part.split_once(" over ")?;
+    Some(((a.parse().ok()?, n.parse().ok()?, h.parse().ok()?), rest))
+}
+
+/// The provenance sentence of `v`, which [`recorded`] reads back.
+fn sentence(v: &Validation) -> String {
     let held = if v.held { "holds" } else { "does not hold" };
     let bound = if v.lower_bound {
         ", judged by the lower end of the 95% Wilson interval"
@@ -193,7 +245,6 @@ pub(super) fn provenance_sentence(report: &Report) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reduce::Starts;
 
     fn judged(seed: u64, horizon: usize, successes: usize) -> Judged {
         Judged {
@@ -205,6 +256,39 @@ mod tests {
             successes,
             reward: 0.0,
         }
+    }
+
+    fn table2() -> crate::model::RuleBase {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        crate::load(&dir.join("tests/fixtures/valid/table2.frb")).unwrap()
+    }
+
+    #[test]
+    fn a_recorded_validation_reads_back_as_written() {
+        for (held, lower_bound) in [(true, false), (false, true)] {
+            let v = Validation {
+                selection: judged(79, 1000, 200),
+                short: judged(5197848171493249, 1000, 97),
+                long: judged(5197848171493249, 10000, 93),
+                target: 0.97,
+                lower_bound,
+                held,
+            };
+            let mut rb = table2();
+            rb.comments.push(format!(
+                "Reduced by `friq reduce --strategy forward-selection` (docs/friq-spec.md 5, strategy 23): 469 -> 4 rules.{}",
+                sentence(&v)
+            ));
+            assert_eq!(recorded(&rb), Some(v));
+        }
+    }
+
+    #[test]
+    fn a_file_without_a_recorded_validation_has_none() {
+        let mut rb = table2();
+        assert_eq!(recorded(&rb), None);
+        rb.comments.push("Reduced by `friq reduce --strategy min-q` (docs/friq-spec.md 5, strategy 1): 9 -> 4 rules.".into());
+        assert_eq!(recorded(&rb), None);
     }
 
     #[test]

@@ -408,6 +408,22 @@ fn a_result_that_does_not_hold_on_the_held_out_starts_is_verdict_no() {
         assert!(report.contains(row), "no `{row}` in\n{report}");
     }
     assert!(!report.contains("**Solved**"), "{report}");
+    // `friq report` of the reduced file alone reads the validation from its provenance.
+    let again = dir.path().join("again");
+    let reduced = dir.path().join("nohold/reduced.frb");
+    friq_ok(&[
+        "report",
+        reduced.to_str().unwrap(),
+        "-o",
+        again.to_str().unwrap(),
+    ]);
+    let alone = std::fs::read_to_string(again.join("report.md")).unwrap();
+    let section = |r: &str| {
+        let (_, v) = r.split_once("### Validation")?;
+        Some(v.split_once("## Rules")?.0.to_string())
+    };
+    assert_eq!(section(&alone), section(&report), "{alone}");
+    assert!(alone.contains("**Not validated**"), "{alone}");
 }
 
 /// When a rule-base solved on the selection's starts does not hold and no addition scores
