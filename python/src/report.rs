@@ -92,7 +92,6 @@ pub fn report(
         stages: Vec::new(),
         usage,
         sessions: run.factory(),
-        validation: None,
     };
     let written = py.detach(|| {
         let templates = match &templates {

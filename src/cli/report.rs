@@ -63,7 +63,6 @@ fn report(args: Args) -> Result<(), Diagnostics> {
         stages: Vec::new(),
         usage: !args.no_usage,
         sessions: None,
-        validation: None,
     };
     let path = workflow::write_report(&rb, &args.output, args.format.into(), &templates, &inputs)?;
     super::print(&format!("wrote {}\n", path.display()))?;

@@ -166,7 +166,6 @@ pub fn extract(
         ],
         usage: true,
         sessions: None,
-        validation: reduced.report.validation,
     };
     let logs = Logs {
         training: Some((trained.log_path.clone(), trained.log.clone())),

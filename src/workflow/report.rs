@@ -53,9 +53,6 @@ pub struct ReportInputs {
     /// Sessions of an environment outside friq's registry (a Python object) to run the
     /// rule-base in instead of the file's environment ([`Runner::sessions`]).
     pub sessions: Option<SessionFactory>,
-    /// The validation of the forward selection that made the rule-base, shown beside the
-    /// report's own success rate (`friq extract` hands it over).
-    pub validation: Option<crate::reduce::Validation>,
 }
 
 impl std::fmt::Debug for ReportInputs {
@@ -67,7 +64,6 @@ impl std::fmt::Debug for ReportInputs {
             .field("stages", &self.stages)
             .field("usage", &self.usage)
             .field("sessions", &self.sessions.is_some())
-            .field("validation", &self.validation)
             .finish()
     }
 }
@@ -212,10 +208,8 @@ pub(super) fn report_outputs(
         judged = Some(starts);
     }
     ctx.summary.stages = inputs.stages.clone();
-    // `extract` hands the validation over; a reduced file alone records it in its provenance.
-    ctx.summary.validation = inputs
-        .validation
-        .or_else(|| super::validation::recorded(rb))
+    // A forward selection's validation, as the reduced rule-base's provenance records it.
+    ctx.summary.validation = super::validation::recorded(rb)
         .as_ref()
         .map(super::validation::context);
     let name = report_name(format);

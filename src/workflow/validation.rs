@@ -167,9 +167,9 @@ pub(super) fn provenance_sentence(report: &Report) -> String {
     report.validation.as_ref().map_or(String::new(), sentence)
 }
 
-/// The validation that the provenance of `rb`'s last reduction records ([`sentence`]), for a
-/// report of the file alone. The rewards are not recorded (0), and the selection's horizon is
-/// the held-out starts' shorter one.
+/// The validation that the provenance of `rb`'s last reduction records ([`sentence`]), for
+/// its report (of `extract`'s result in memory, or of the file alone). The rewards are not
+/// recorded (0), and the selection's horizon is the held-out starts' shorter one.
 pub(super) fn recorded(rb: &crate::model::RuleBase) -> Option<Validation> {
     let rest = super::provenance::recorded_reduction(rb)?
         .split_once(" Validation on ")?

@@ -467,9 +467,10 @@ impl<'a> Selection<'a> {
     }
 
     /// With `reduction_repair`, the current rule-base of `path` (solved, not holding; after the
-    /// starts widened, judged on all of them): its rules swapped while that scores better (as a path's first addition is), then, when that
-    /// changed it and it is still solved, validated again as the path's last solved rule-base.
-    /// The result when it holds (the path is done).
+    /// starts widened, judged on all of them): its rules swapped while that scores better (as
+    /// a path's first addition is), then, when that changed it and it is still solved,
+    /// validated again as the path's last solved rule-base. The result when it holds (the
+    /// path is done).
     fn repair(&mut self, path: &mut Path, targets: &Targets) -> Result<Option<Found>, Error> {
         if !self.plan.repair || self.stop_requested() {
             return Ok(None);
