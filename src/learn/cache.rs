@@ -66,6 +66,9 @@ struct Entry {
     w: Vec<f64>,
     /// First rule at distance 0 per action, or [`NONE`].
     hit: Vec<usize>,
+    /// Last rule at distance 0 per action, or [`NONE`]: an exact hit's mean only needs the
+    /// rules from `hit` to `last`.
+    last: Vec<usize>,
     /// `(Σ w_r·q_r, Σ w_r)` over all `covered` rules per action, for the q of
     /// `totals_of.0` and `totals_of.1` rules (see [`QCache::weights_with_totals`]).
     totals: Vec<(f64, f64)>,
@@ -176,6 +179,7 @@ impl QCache {
                     covered: 0,
                     w: Vec::new(),
                     hit: Vec::new(),
+                    last: Vec::new(),
                     totals: Vec::new(),
                     totals_of: None,
                 },
@@ -283,6 +287,7 @@ impl QCache {
                 covered: 0,
                 w: Vec::new(),
                 hit: vec![NONE; self.n_actions],
+                last: vec![NONE; self.n_actions],
                 totals: Vec::new(),
                 totals_of: None,
             };
@@ -601,6 +606,7 @@ impl QCache {
             covered: 0,
             w: Vec::new(),
             hit: vec![NONE; self.n_actions],
+            last: vec![NONE; self.n_actions],
             totals: Vec::new(),
             totals_of: None,
         };
@@ -632,7 +638,7 @@ impl QCache {
             self.budget.used += (len - from) * stride * 8;
         }
         e.w.resize(len * stride, 0.0);
-        let (power, hit) = (engine.power(), &mut e.hit);
+        let (power, hit, last) = (engine.power(), &mut e.hit, &mut e.last);
         let w = &mut e.w[from * stride..];
         // Rule by rule, every action of a rule side by side: the state is snapped once, each
         // rule's state terms are summed once (the same distances as a full point's), and the
@@ -648,6 +654,7 @@ impl QCache {
                     if hit[i] == NONE {
                         hit[i] = r;
                     }
+                    last[i] = r;
                     *w = f64::NAN;
                 }
             }
@@ -683,8 +690,25 @@ fn cut(e: &mut Entry, len: usize, stride: usize) -> usize {
         .iter_mut()
         .filter(|h| **h >= len)
         .for_each(|h| *h = NONE);
+    for (action, last) in e.last.iter_mut().enumerate() {
+        if *last >= len && *last != NONE {
+            *last = last_hit(&e.w, stride, action, e.hit[action]);
+        }
+    }
     e.totals_of = None;
     freed
+}
+
+/// The last rule at distance 0 at `action` among the rows of `w`, searched back to `first`,
+/// the first one ([`NONE`]: none).
+fn last_hit(w: &[f64], stride: usize, action: usize, first: usize) -> usize {
+    if first == NONE {
+        return NONE;
+    }
+    (first..w.len() / stride)
+        .rev()
+        .find(|&r| w[r * stride + action].is_nan())
+        .unwrap_or(first)
 }
 
 /// Append the weights `w` of the next rule to entry `e`, within the budget; false when
@@ -693,9 +717,12 @@ fn push_row(e: &mut Entry, w: &[f64], budget: &mut Budget) -> bool {
     if budget.used + w.len() * 8 > budget.limit {
         return false;
     }
-    for (h, x) in e.hit.iter_mut().zip(w) {
-        if x.is_nan() && *h == NONE {
-            *h = e.covered;
+    for ((h, last), x) in e.hit.iter_mut().zip(&mut e.last).zip(w) {
+        if x.is_nan() {
+            if *h == NONE {
+                *h = e.covered;
+            }
+            *last = e.covered;
         }
     }
     e.w.extend_from_slice(w);
@@ -891,12 +918,18 @@ fn exact_value(
     if policy == ExactHit::First {
         return q[first];
     }
+    // No rule past the last hit of every covered rule hits.
+    let last = e.last[action];
     let hits = |r: &usize| *r > first && e.w[r * stride + action].is_nan();
     let (sum, count) = match rules {
-        Rules::All => (0..e.covered).filter(hits).fold((q[first], 1), add_hit(q)),
+        Rules::All => (first + 1..=last)
+            .filter(hits)
+            .fold((q[first], 1), add_hit(q)),
         Rules::Subset(list) => list
             .iter()
             .copied()
+            .skip_while(|&r| r <= first)
+            .take_while(|&r| r <= last)
             .filter(hits)
             .fold((q[first], 1), add_hit(q)),
         // The hits after the first one's position, in list order.
@@ -1065,6 +1098,26 @@ mod tests {
             let x = engine.antecedents(r).unwrap();
             let q = engine.infer(&x, ExactHit::Mean, &mut ws).unwrap();
             assert_eq!(cache.value(&engine, &actions, s, i).to_bits(), q.to_bits());
+        }
+        // Half of the copies cut off (a merge's truncation: the last hits move back to the
+        // first ones), then a third copy of some rules appended (they move on again).
+        let keep = n + n / 2;
+        engine.truncate(keep);
+        cache.truncate(keep);
+        for r in (0..n).step_by(4) {
+            let (x, q) = (engine.antecedents(r).unwrap(), engine.q(r).unwrap());
+            engine.push_rule(&x, q + 2.0).unwrap();
+        }
+        for r in 0..n {
+            let s = &engine.antecedents(r).unwrap()[..4];
+            let expected = engine
+                .action_values(s, &actions, ExactHit::Mean, &mut ws)
+                .unwrap();
+            assert_eq!(
+                bits(cache.action_values(&engine, &actions, s, Rules::All)),
+                bits(expected),
+                "after the cut, rule {r}"
+            );
         }
     }
 
