@@ -6,8 +6,9 @@
 //! each does the same number of episodes; they differ in the episodes themselves (every agent
 //! has its own starts) and so in their steps. The target: 2 agents on 2 cores at least 1.7×
 //! one agent's steps/s. The counts take turns, run by run, so that a slow spell of a shared
-//! machine does not fall on one of them. Cart-pole's episodes are short and their lengths vary a lot, so its
-//! rounds wait longer for their slowest agent than acrobot's.
+//! machine does not fall on one of them. The teams run twice: merging every `merge_every`
+//! episodes (the default), where a round waits for its slowest agent, and every
+//! [`MERGE_STEPS`] steps (`merge_steps`), where the agents of a round do equal work.
 
 use friq::Diagnostics;
 
@@ -27,8 +28,19 @@ const SEEDS: [(&str, &str); 2] = [
     ),
 ];
 
-/// The agent counts timed.
-const AGENTS: [usize; 3] = [1, 2, 4];
+/// The runs timed: agents, and the steps between merges if by steps. One agent first: the
+/// baseline.
+const RUNS: [(usize, Option<usize>); 5] = [
+    (1, None),
+    (2, None),
+    (4, None),
+    (2, Some(MERGE_STEPS)),
+    (4, Some(MERGE_STEPS)),
+];
+
+/// The `merge_steps` of the runs that merge by steps: Ray RLlib's default batch of 4000 steps
+/// between two updates of the weights its workers share.
+const MERGE_STEPS: usize = 4000;
 
 /// Print the agents table.
 pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
@@ -37,9 +49,10 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         rayon::current_num_threads()
     )?;
     outln!(
-        "{:<16} {:>6} {:>8} {:>8} {:>6} {:>10} {:>10} {:>9}",
+        "{:<16} {:>6} {:>11} {:>8} {:>8} {:>6} {:>10} {:>10} {:>9}",
         "seed",
         "agents",
+        "merge",
         "episodes",
         "steps",
         "rules",
@@ -51,12 +64,18 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         let seed = friq::parse_str(name, text)?;
         let runs = interleaved(&seed, repeat)?;
         let base = runs[0].1.steps as f64 / runs[0].2.as_secs_f64();
-        for (agents, (rb, summary, took)) in AGENTS.iter().zip(&runs) {
+        for (&(agents, steps), (rb, summary, took)) in RUNS.iter().zip(&runs) {
             let rate = summary.steps as f64 / took.as_secs_f64();
+            let merge = match (agents, steps) {
+                (1, _) => "-".to_owned(),
+                (_, None) => "by episodes".to_owned(),
+                (_, Some(s)) => format!("{s} steps"),
+            };
             outln!(
-                "{:<16} {:>6} {:>8} {:>8} {:>6} {:>10.4} {:>10.0} {:>8.2}x",
+                "{:<16} {:>6} {:>11} {:>8} {:>8} {:>6} {:>10.4} {:>10.0} {:>8.2}x",
                 name,
                 agents,
+                merge,
                 summary.episodes,
                 summary.steps,
                 rb.rules.len(),
@@ -69,11 +88,14 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
     Ok(())
 }
 
-/// The fastest of `repeat` runs of `seed` with each of [`AGENTS`], taken in turn (1, 2, 4,
+/// The fastest of `repeat` runs of `seed` with each of [`RUNS`], taken in turn (1, 2, 4,
 /// 1, 2, 4, ...), so that a slow spell of a shared machine slows every count alike.
 fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
-    let seeds: Vec<RuleBase> = AGENTS.iter().map(|&a| with_agents(seed, a)).collect();
-    let mut best: Vec<Option<Run>> = vec![None; AGENTS.len()];
+    let seeds: Vec<RuleBase> = RUNS
+        .iter()
+        .map(|&(a, steps)| with_agents(seed, a, steps))
+        .collect();
+    let mut best: Vec<Option<Run>> = vec![None; RUNS.len()];
     for _ in 0..repeat.max(1) {
         for (slot, rb) in best.iter_mut().zip(&seeds) {
             let run = super::bench::best_of(rb, Backend::Cached, 1)?;
@@ -91,12 +113,16 @@ fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
 /// A learned rule-base, what its training did and how long it took.
 type Run = (RuleBase, friq::workflow::TrainSummary, std::time::Duration);
 
-/// `seed` with `agents` agents and no stop before `max_episodes`.
-fn with_agents(seed: &RuleBase, agents: usize) -> RuleBase {
+/// `seed` with `agents` agents, merging every `steps` steps if given, and no stop before
+/// `max_episodes`.
+fn with_agents(seed: &RuleBase, agents: usize, steps: Option<usize>) -> RuleBase {
     let mut rb = seed.clone();
     let max = rb.settings.number(SettingName::MaxEpisodes).unwrap_or(1.0);
     let mut set = |name, v| rb.settings.set(name, SettingValue::Number(v));
     set(SettingName::Agents, agents as f64);
     set(SettingName::StopWindow, max + 1.0);
+    if let Some(s) = steps {
+        set(SettingName::MergeSteps, s as f64);
+    }
     rb
 }

@@ -9,6 +9,10 @@
 //! round: agents 0..N each run K episodes (the last round shares out what is left of
 //!        max_episodes agent by agent), then the merge; the round's episodes are numbered
 //!        agent by agent
+//! round with merge_steps = S: agents 0..N each run S steps, or until they ended their
+//!        share of what is left of max_episodes (left/N, the first left%N agents one more);
+//!        an episode the S steps cut goes on in the next round from the merged base; rounds
+//!        in which no episode ended go on into the next before the stop test and the log
 //! stop test (3.9, 9) after the merge, on the merged base: the round's episodes in that order
 //!        as if one learner ran them, "inserted no rule and moved no q by T" judged on the
 //!        merged base against the base the round started from
@@ -29,7 +33,7 @@ use super::cache::Row;
 use super::construct::{
     self, Agent, EpisodeReport, Exploration, Step, Steps, Stopped, TrainSummary,
 };
-use super::episode::{self, Buffers, EpisodeOutcome, Failure};
+use super::episode::{self, Buffers, EpisodeOutcome, Failure, Progress, Running};
 use super::evaluate::Evaluator;
 use super::merge::{self, AgentRules};
 use super::position::InsertionGrids;
@@ -62,8 +66,11 @@ struct Member {
     agent: Agent<Visits>,
     buffers: Buffers,
     seed: u64,
-    /// The agent's own episodes so far (its next start is `episode_seed(seed, episodes)`).
+    /// The agent's own episodes so far, started (its next start is
+    /// `episode_seed(seed, episodes)`).
     episodes: usize,
+    /// The episode under way, when rounds are counted in steps and one cut it.
+    running: Option<Running>,
 }
 
 /// What one agent did in a round.
@@ -110,6 +117,49 @@ impl Member {
             outcomes,
             failure: None,
         }
+    }
+
+    /// Runs until `budget` steps have run or `share` episodes have ended, whichever comes
+    /// first, going on with the episode a round before cut, and cutting the last one where the
+    /// budget runs out. Stops at the first failure. O(budget) updates.
+    fn play_steps(&mut self, problem: &Problem, budget: usize, share: usize) -> Played {
+        let mut played = Played {
+            outcomes: Vec::new(),
+            failure: None,
+        };
+        let mut left = budget;
+        while left > 0 && played.outcomes.len() < share {
+            match self.advance(problem, left) {
+                Ok((Progress::Ended(o), n)) => {
+                    left -= n;
+                    played.outcomes.push(o);
+                    Exploration::decay(&mut self.agent.explore);
+                }
+                Ok((Progress::Running(r), n)) => {
+                    left -= n;
+                    self.running = Some(r);
+                }
+                Err(f) => {
+                    played.failure = Some(f);
+                    break;
+                }
+            }
+        }
+        played
+    }
+
+    /// The episode under way, or the next one started, run for at most `budget` steps.
+    fn advance(&mut self, problem: &Problem, budget: usize) -> Result<(Progress, usize), Failure> {
+        let (session, agent, b) = (&mut *self.session, &mut self.agent, &mut self.buffers);
+        let running = match self.running.take() {
+            Some(r) => r,
+            None => {
+                let seed = env::episode_seed(self.seed, self.episodes as u64);
+                self.episodes += 1;
+                episode::start(problem, session, agent, b, Some(seed))?
+            }
+        };
+        episode::advance(problem, session, agent, b, running, budget)
     }
 
     /// Continue from `merged`, which the round started from `base_len` rules of: the rules
@@ -190,6 +240,7 @@ impl Team {
                     buffers: Buffers::new(problem.state_dims()),
                     seed,
                     episodes: 0,
+                    running: None,
                 })
             })
             .collect::<Result<Vec<Member>, Error>>()?;
@@ -228,7 +279,7 @@ impl Team {
     }
 
     /// One round: every agent's episodes at once, the merge, and the stop test on the merged
-    /// base. The report's `episode` counts every agent's episodes so far, its outcome is the
+    /// base (merging by steps, the rounds until one in which an episode ended). The report's `episode` counts every agent's episodes so far, its outcome is the
     /// round's mean (steps rounded to the nearest whole step, the reward summed in episode
     /// order) and succeeds when every episode did. O(N·K·max_steps) updates on N threads.
     ///
@@ -263,14 +314,19 @@ impl Team {
     }
 
     /// How many episodes each agent runs this round: K, or what is left of `max_episodes`
-    /// shared out agent by agent.
+    /// shared out agent by agent. Merging by steps, the most each may end: what is left,
+    /// shared out evenly, the first agents taking one more.
     fn shares(&self) -> Vec<usize> {
         let config = self.problem.config();
         let left = config.max_episodes().saturating_sub(self.episodes);
+        let n = self.members.len();
+        if config.merge_steps().is_some() {
+            return (0..n)
+                .map(|i| left / n + usize::from(i < left % n))
+                .collect();
+        }
         let k = config.merge_every();
-        (0..self.members.len())
-            .map(|i| left.saturating_sub(i * k).min(k))
-            .collect()
+        (0..n).map(|i| left.saturating_sub(i * k).min(k)).collect()
     }
 
     /// The merge of every agent's rule-base, which every agent then continues from.
@@ -371,6 +427,33 @@ impl Team {
         None
     }
 
+    /// One round and its merge; returns the episodes that ended in it, in agent order (none
+    /// when merging by steps and every agent's episode went on past the round).
+    ///
+    /// # Errors
+    /// As [`Team::round`].
+    fn play_round(&mut self) -> Result<Vec<EpisodeOutcome>, Error> {
+        let shares = self.shares();
+        let (problem, steps) = (&self.problem, self.problem.config().merge_steps());
+        let played: Vec<Played> = self
+            .members
+            .par_iter_mut()
+            .zip(shares.into_par_iter())
+            .map(|(m, n)| match steps {
+                Some(budget) => m.play_steps(problem, budget, n),
+                None => m.play(problem, n),
+            })
+            .collect();
+        let first = self.episodes;
+        self.episodes += played.iter().map(Played::ran).sum::<usize>();
+        if let Some(error) = self.failure(first, &played) {
+            self.restore();
+            return Err(error);
+        }
+        self.merge();
+        Ok(played.into_iter().flat_map(|p| p.outcomes).collect())
+    }
+
     /// The stop test after the merge (see the module documentation).
     fn stop_test(&mut self, settled: bool, outcomes: &[EpisodeOutcome]) -> bool {
         if self.problem.fixed_start() {
@@ -406,22 +489,10 @@ impl Steps for Team {
         let rules_before = self.merged.len();
         self.prev_q.clear();
         self.prev_q.extend_from_slice(self.merged.qs());
-        let shares = self.shares();
-        let problem = &self.problem;
-        let played: Vec<Played> = self
-            .members
-            .par_iter_mut()
-            .zip(shares.into_par_iter())
-            .map(|(m, n)| m.play(problem, n))
-            .collect();
-        let first = self.episodes;
-        self.episodes += played.iter().map(Played::ran).sum::<usize>();
-        if let Some(error) = self.failure(first, &played) {
-            self.restore();
-            return Err(error);
+        let mut outcomes = Vec::new();
+        while outcomes.is_empty() {
+            outcomes = self.play_round()?;
         }
-        self.merge();
-        let outcomes: Vec<EpisodeOutcome> = played.into_iter().flat_map(|p| p.outcomes).collect();
         let max_dq = construct::max_change(self.merged.qs(), &self.prev_q);
         let config = self.problem.config();
         let settled = self.merged.len() == rules_before && max_dq < config.stop_tolerance();
@@ -609,6 +680,108 @@ mod tests {
         assert_eq!(zero.outcomes, solo);
         assert_eq!(bits(&members[0].agent.engine), bits(learner.engine()));
         assert_ne!(one.outcomes, solo);
+    }
+
+    #[test]
+    fn an_episode_cut_into_rounds_of_steps_runs_as_the_whole() {
+        // Agent 1 of two teams: one plays 3 whole episodes, the other the same in pieces of
+        // 7 steps (no merge between them): the same outcomes and the same rule-base bits.
+        let rb = with(seed("cartpole-robust.frb"), &[(SettingName::Agents, 2.0)]);
+        let (mut whole, mut cut) = (
+            Team::new(&rb, Backend::Cached).unwrap(),
+            Team::new(&rb, Backend::Cached).unwrap(),
+        );
+        let played = whole.members[1].play(&whole.problem, 3);
+        assert!(played.failure.is_none());
+        let (problem, member) = (&cut.problem, &mut cut.members[1]);
+        let (mut ended, mut calls) = (Vec::new(), 0);
+        while ended.len() < 3 {
+            let p = member.play_steps(problem, 7, 3 - ended.len());
+            assert!(p.failure.is_none());
+            ended.extend(p.outcomes);
+            calls += 1;
+        }
+        assert_eq!(ended, played.outcomes);
+        let steps: usize = ended.iter().map(|o| o.steps).sum();
+        assert_eq!(
+            calls,
+            steps.div_ceil(7),
+            "every call but the last ran 7 steps"
+        );
+        assert!(member.running.is_none() && member.episodes == 3);
+        assert_eq!(
+            bits(&member.agent.engine),
+            bits(&whole.members[1].agent.engine)
+        );
+    }
+
+    #[test]
+    fn rounds_of_more_steps_than_the_shares_need_are_rounds_of_the_shares() {
+        // 2 agents, 12 episodes: one round of 6 episodes each, by steps (a budget no share
+        // uses up) as by `merge_every = 6`.
+        let rb = with(
+            seed("cartpole-robust.frb"),
+            &[
+                (SettingName::Agents, 2.0),
+                (SettingName::MaxEpisodes, 12.0),
+                (SettingName::StopWindow, 100.0),
+            ],
+        );
+        let learn = |setting, v| {
+            let mut team = Team::new(&with(rb.clone(), &[(setting, v)]), Backend::Cached).unwrap();
+            let mut log = Vec::new();
+            let summary = team
+                .train(|r| {
+                    log.push(*r);
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+            (summary.episodes, summary.steps, log, bits(team.engine()))
+        };
+        let by_steps = learn(SettingName::MergeSteps, 1e9);
+        assert_eq!(by_steps, learn(SettingName::MergeEvery, 6.0));
+        assert_eq!((by_steps.0, by_steps.2.len()), (12, 1));
+    }
+
+    #[test]
+    fn rounds_of_steps_end_at_max_episodes_reporting_ended_episodes() {
+        // 3 agents, rounds of 5 steps (shorter than most episodes), 14 episodes: shares of
+        // 5, 5 and 4; a report only after a round by which an episode ended; every agent on
+        // the merged base at the end.
+        let rb = with(
+            seed("cartpole-robust.frb"),
+            &[
+                (SettingName::Agents, 3.0),
+                (SettingName::MergeSteps, 5.0),
+                (SettingName::MaxEpisodes, 14.0),
+                (SettingName::StopWindow, 100.0),
+            ],
+        );
+        let mut team = Team::new(&rb, Backend::Cached).unwrap();
+        assert_eq!(team.shares(), [5, 5, 4]);
+        let mut log = Vec::new();
+        let summary = team
+            .train(|r| {
+                log.push(*r);
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        assert_eq!(summary.episodes, 14);
+        let episodes: Vec<usize> = log.iter().map(|r| r.episode).collect();
+        assert!(episodes.windows(2).all(|w| w[0] < w[1]), "{episodes:?}");
+        assert_eq!(episodes.last(), Some(&14));
+        // Most 5-step rounds end no episode: they run on into the next (a report of no
+        // episodes would have no mean), and a report starts where the one before ended.
+        assert!(log.len() <= 14);
+        assert!(summary.steps > 5 * 3 * log.len(), "{summary:?}");
+        for w in log.windows(2) {
+            assert_eq!(w[1].rules_before, w[0].rules);
+        }
+        for m in &team.members {
+            assert_eq!(bits(&m.agent.engine), bits(team.engine()));
+        }
+        let started: usize = team.members.iter().map(|m| m.episodes).sum();
+        assert!(started >= 14);
     }
 
     #[test]

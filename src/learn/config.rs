@@ -56,6 +56,8 @@ pub struct LearnConfig {
     agents: usize,
     /// With several agents, the episodes each runs between two merges.
     merge_every: usize,
+    /// With several agents, the steps each runs between two merges, if by steps.
+    merge_steps: Option<usize>,
 }
 
 /// The episodes each agent runs between two merges unless `merge_every` says otherwise.
@@ -198,6 +200,12 @@ impl LearnConfig {
         self.merge_every
     }
 
+    /// With several agents, the environment steps each runs between two merges, when they
+    /// merge by steps (`merge_steps`, default none: by `merge_every` episodes).
+    pub fn merge_steps(&self) -> Option<usize> {
+        self.merge_steps
+    }
+
     /// Check every setting (given or defaulted) and build the configuration. All problems are
     /// reported at once.
     ///
@@ -252,6 +260,7 @@ impl LearnConfig {
             merge_every: settings
                 .number(SettingName::MergeEvery)
                 .map_or(DEFAULT_MERGE_EVERY, |v| v as usize),
+            merge_steps: settings.number(SettingName::MergeSteps).map(|v| v as usize),
         };
         if config.insert_below >= config.insert_above {
             return Err(Error::new(

@@ -260,18 +260,109 @@ pub(crate) fn run(
     seed: Option<u64>,
     trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
 ) -> Result<EpisodeOutcome, Failure> {
+    reset(problem, session, b, seed)?;
+    if policy.wants_snapshots() {
+        session.snapshot(&mut b.snapshot);
+        policy.before_select(&b.snapshot, 0.0);
+    }
+    let (a, _) = policy.select(&b.sq);
+    let begun = Running {
+        action: a,
+        steps: 0,
+        total: 0.0,
+    };
+    finish(problem, session, policy, b, trace, begun, usize::MAX).map(Progress::ended)
+}
+
+/// `reset(seed)` into `b.s`, and the state the first action is chosen in into `b.sq`:
+/// quantised, except the reference's first step (Q6).
+fn reset(
+    problem: &Problem,
+    session: &mut dyn Session,
+    b: &mut Buffers,
+    seed: Option<u64>,
+) -> Result<(), Failure> {
     session.reset(seed, &mut b.s).map_err(Failure::at(0))?;
     if problem.unquantised_first_step() {
         b.sq.copy_from_slice(&b.s);
     } else {
         problem.quantise(&b.s, &mut b.sq);
     }
-    if policy.wants_snapshots() {
-        session.snapshot(&mut b.snapshot);
-        policy.before_select(&b.snapshot, 0.0);
+    Ok(())
+}
+
+/// An episode under way between two calls of [`advance`]: its state is in the buffers it
+/// ran in, with the action chosen there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Running {
+    /// The action chosen in the buffers' state `sq`.
+    action: usize,
+    /// Steps run so far.
+    steps: usize,
+    /// The rewards of those steps, summed in order.
+    total: f64,
+}
+
+/// Where [`advance`] left an episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Progress {
+    /// It ended (the task ended, or `max_steps`).
+    Ended(EpisodeOutcome),
+    /// Its step budget ran out first.
+    Running(Running),
+}
+
+impl Progress {
+    /// The outcome of a loop that ran without a budget, which always ends.
+    fn ended(self) -> EpisodeOutcome {
+        match self {
+            Progress::Ended(o) => o,
+            Progress::Running(_) => unreachable!("an episode without a budget ends"),
+        }
     }
-    let (a, _) = policy.select(&b.sq);
-    finish(problem, session, policy, b, trace, a, 0, 0.0)
+}
+
+/// Starts an episode of `problem` from `reset(seed)`, as [`run`] does, without stepping it:
+/// [`advance`] runs it on. The state goes into `b`.
+///
+/// # Errors
+/// The reset failed.
+pub(crate) fn start(
+    problem: &Problem,
+    session: &mut dyn Session,
+    policy: &mut impl Policy,
+    b: &mut Buffers,
+    seed: Option<u64>,
+) -> Result<Running, Failure> {
+    reset(problem, session, b, seed)?;
+    let (action, _) = policy.select(&b.sq);
+    Ok(Running {
+        action,
+        steps: 0,
+        total: 0.0,
+    })
+}
+
+/// Runs `episode`, whose state is in `b`, for at most `budget` more steps: the same bits as
+/// [`run`] gives for the whole episode, however it is cut (a policy that changed between the
+/// calls aside). Returns where it stands and the steps run. O(budget) policy calls.
+///
+/// # Errors
+/// As [`run`]; the steps before the failure stay done.
+pub(crate) fn advance(
+    problem: &Problem,
+    session: &mut dyn Session,
+    policy: &mut impl Policy,
+    b: &mut Buffers,
+    episode: Running,
+    budget: usize,
+) -> Result<(Progress, usize), Failure> {
+    let progress = finish(problem, session, policy, b, None, episode, budget)?;
+    let now = match progress {
+        Progress::Ended(o) => o.steps,
+        Progress::Running(r) => r.steps,
+    };
+    Ok((progress, now - episode.steps))
 }
 
 /// Runs the rest of an episode from `at` (see [`Resume`]): the same bits as the whole
@@ -293,27 +384,35 @@ pub(crate) fn resume(
         )));
     }
     b.sq.copy_from_slice(at.quantised);
-    finish(
-        problem, session, policy, b, None, at.action, at.steps, at.total,
-    )
+    let running = Running {
+        action: at.action,
+        steps: at.steps,
+        total: at.total,
+    };
+    finish(problem, session, policy, b, None, running, usize::MAX).map(Progress::ended)
 }
 
-/// The loop of [`run`] from the state in `b`, with `a` chosen there.
-#[allow(clippy::too_many_arguments)]
+/// The loop of [`run`] from the state in `b` and `episode`, for at most `budget` steps.
 fn finish(
     problem: &Problem,
     session: &mut dyn Session,
     policy: &mut impl Policy,
     b: &mut Buffers,
     mut trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
-    mut a: usize,
-    mut steps: usize,
-    mut total: f64,
-) -> Result<EpisodeOutcome, Failure> {
+    episode: Running,
+    budget: usize,
+) -> Result<Progress, Failure> {
     let config = problem.config();
     let actions = problem.actions();
     let snapshots = policy.wants_snapshots();
-    while steps < config.max_steps() {
+    let Running {
+        action: mut a,
+        mut steps,
+        mut total,
+    } = episode;
+    let until = steps.saturating_add(budget).min(config.max_steps());
+    let mut ended = false;
+    while steps < until {
         let step = session
             .step(actions[a], &mut b.s2)
             .map_err(Failure::at(steps + 1))?;
@@ -365,14 +464,22 @@ fn finish(
         std::mem::swap(&mut b.sq, &mut b.sq2);
         a = a2;
         if ends {
+            ended = true;
             break;
         }
     }
-    Ok(EpisodeOutcome {
+    if !ended && steps < config.max_steps() {
+        return Ok(Progress::Running(Running {
+            action: a,
+            steps,
+            total,
+        }));
+    }
+    Ok(Progress::Ended(EpisodeOutcome {
         steps,
         reward: total,
         success: succeeded(total, config.success_above()),
-    })
+    }))
 }
 
 /// Whether an episode with total reward `reward` succeeded: `reward > success_above`

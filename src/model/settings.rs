@@ -165,6 +165,7 @@ settings! {
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
     Agents => "agents", Range::Agents, "learners that run side by side on threads, each with its own starts and exploration, and merge their rule-bases every `merge_every` episodes (default 1: one learner; docs/friq-spec.md 9)";
     MergeEvery => "merge_every", Range::Count, "with `agents` above 1, the episodes each agent runs between two merges (default 10; docs/friq-spec.md 9)";
+    MergeSteps => "merge_steps", Range::Count, "with `agents` above 1, merge every this many environment steps of each agent instead of every `merge_every` episodes: an episode under way at a merge goes on from the merged base, so that the agents' rounds are equally long (default: merge by episodes; docs/friq-spec.md 9)";
     ReplyTimeout => "reply_timeout", Range::Positive, "seconds a process environment may take to answer one request (README \"Environment protocol\")";
     CacheLimit => "cache_limit", Range::NonNegativeOrInf, "MiB the weight cache of one learner or evaluator may hold (default 512; `inf`: no bound); results are the same at any limit (docs/friq-spec.md 9)";
     // The report's judgement (issue 11): how many seeded starts its success rate is over.
@@ -241,8 +242,8 @@ impl SettingName {
     /// Whether a runnable experiment (a file naming an environment) must give this setting.
     /// `shepard_power` and the reduction's judging settings have defaults that depend on
     /// other settings or on the run (the dimensions, `max_steps`, the input's success rate),
-    /// and `reduction_episodes`, `agents` and `merge_every` default to 1, 1 and 10 without
-    /// showing in tables (docs/friq-spec.md 9).
+    /// and `reduction_episodes`, `agents` and `merge_every` default to 1, 1 and 10 (`merge_steps`
+    /// to none) without showing in tables (docs/friq-spec.md 9).
     pub fn is_required(self) -> bool {
         self.default_value().is_none()
             && !matches!(
@@ -250,6 +251,7 @@ impl SettingName {
                 SettingName::ShepardPower
                     | SettingName::Agents
                     | SettingName::MergeEvery
+                    | SettingName::MergeSteps
                     | SettingName::ReductionEpisodes
                     | SettingName::ReductionHorizon
                     | SettingName::ReductionSuccessRate

@@ -207,10 +207,19 @@ fn training_lines(
         ),
     ];
     if config.agents() > 1 {
+        let (every, line) = match config.merge_steps() {
+            Some(s) => (
+                format!("{s} steps of each, an episode under way going on past a merge"),
+                "a line per merge, except for merges no episode ended before",
+            ),
+            None => (
+                format!("{} episodes of each", config.merge_every()),
+                "a line per merge",
+            ),
+        };
         lines.push(format!(
-            "Agents: {} side by side, merged every {} episodes of each (docs/friq-spec.md 9); the log has a line per merge.",
+            "Agents: {} side by side, merged every {every} (docs/friq-spec.md 9); the log has {line}.",
             config.agents(),
-            config.merge_every()
         ));
     }
     if let Some(last) = &summary.last {

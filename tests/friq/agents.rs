@@ -30,43 +30,44 @@ fn log_without_times(path: &Path) -> String {
         .collect()
 }
 
+/// The rule file and the log (without times) of 3 agents learning 24 cart-pole episodes with
+/// `setting`, on `threads` threads, and the log's episode column.
+fn team_on(threads: &str, setting: &str) -> (String, String, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.frb");
+    let out_text = out.display().to_string();
+    let args = [
+        "train",
+        "rulebases/cartpole-robust.frb",
+        "--agents",
+        "3",
+        "--max-episodes",
+        "24",
+        "--set",
+        setting,
+        "-q",
+        "-o",
+        &out_text,
+    ];
+    let (code, err) = friq_on(threads, &args);
+    assert_eq!(code, Some(1), "not solved in 24 episodes: {err}");
+    let log = log_without_times(&out.with_extension("log.csv"));
+    let episodes = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().to_owned())
+        .collect();
+    (std::fs::read_to_string(&out).unwrap(), log, episodes)
+}
+
 #[test]
 fn a_team_learns_the_same_bytes_on_1_and_2_threads() {
-    let dir = tempfile::tempdir().unwrap();
-    let run = |threads: &str| {
-        let out = dir.path().join(format!("t{threads}.frb"));
-        let out_text = out.display().to_string();
-        let args = [
-            "train",
-            "rulebases/cartpole-robust.frb",
-            "--agents",
-            "3",
-            "--max-episodes",
-            "24",
-            "--set",
-            "merge_every=3",
-            "-q",
-            "-o",
-            &out_text,
-        ];
-        let (code, err) = friq_on(threads, &args);
-        assert_eq!(code, Some(1), "not solved in 24 episodes: {err}");
-        (
-            std::fs::read_to_string(&out).unwrap(),
-            log_without_times(&out.with_extension("log.csv")),
-        )
-    };
-    let (rb1, log1) = run("1");
-    let (rb2, log2) = run("2");
+    let (rb1, log1, episodes) = team_on("1", "merge_every=3");
+    let (rb2, log2, _) = team_on("2", "merge_every=3");
     assert_eq!(rb1, rb2, "the rule file");
     assert_eq!(log1, log2, "the log");
     // A line per merge: rounds of 3 agents × 3 episodes, 24 episodes in all (the last
     // round shares out 6 of them).
-    let episodes: Vec<&str> = log1
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').next().unwrap())
-        .collect();
     assert_eq!(episodes, ["9", "18", "24"]);
     assert!(
         rb1.contains("# Agents: 3 side by side, merged every 3 episodes of each"),
@@ -80,6 +81,24 @@ fn a_team_learns_the_same_bytes_on_1_and_2_threads() {
         rb1.contains("    agents = 3\n    merge_every = 3\n"),
         "{rb1}"
     );
+}
+
+#[test]
+fn a_team_merging_by_steps_learns_the_same_bytes_on_1_and_2_threads() {
+    let (rb1, log1, episodes) = team_on("1", "merge_steps=40");
+    let (rb2, log2, _) = team_on("2", "merge_steps=40");
+    assert_eq!(rb1, rb2, "the rule file");
+    assert_eq!(log1, log2, "the log");
+    let counts: Vec<usize> = episodes.iter().map(|e| e.parse().unwrap()).collect();
+    assert!(counts.windows(2).all(|w| w[0] < w[1]), "{counts:?}");
+    assert_eq!(counts.last(), Some(&24));
+    assert!(
+        rb1.contains(
+            "# Agents: 3 side by side, merged every 40 steps of each, an episode under way going on past a merge"
+        ),
+        "{rb1}"
+    );
+    assert!(rb1.contains("    merge_steps = 40\n"), "{rb1}");
 }
 
 #[test]
