@@ -334,8 +334,11 @@ impl Team {
     /// The weight caches share their work: agent 0 keeps its own rules, copies the weights of
     /// the others' rules from their caches and adopts the states only they met; then every
     /// other agent copies from agent 0's what it does not hold. Only the weights of a state
-    /// and a rule that no agent has met together are computed, lazily.
+    /// and a rule that no agent has met together are computed, lazily. After the last round
+    /// (`max_episodes` reached) only agent 0 goes on, as the learned base's Q source: the
+    /// others' caches are emptied instead of laid out.
     fn merge(&mut self) {
+        let last = self.episodes >= self.problem.config().max_episodes();
         let base_len = self.merged.len();
         let rules: Vec<AgentRules<'_>> = self
             .members
@@ -388,6 +391,10 @@ impl Team {
         let all: Vec<Row<'_>> = (0..merged.len()).map(|k| Row::Other(cache, k)).collect();
         rest.par_iter_mut().enumerate().for_each(|(j, m)| {
             let keep = m.rebase(merged, grids, base_len);
+            if last {
+                m.agent.q.clear();
+                return;
+            }
             let rows: Vec<Row<'_>> = (keep..merged.len())
                 .map(|k| match origins[k - base_len] {
                     (a, r) if a == j + 1 => Row::Own(r),

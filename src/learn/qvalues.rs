@@ -77,6 +77,13 @@ impl QValues {
         }
     }
 
+    /// [`QCache::clear`], when the cache is in use: every answer recomputed from here.
+    pub(crate) fn clear(&mut self) {
+        if let QValues::Cached(c) = self {
+            c.clear();
+        }
+    }
+
     /// [`QCache::adopt`], when the cache is in use.
     pub(crate) fn adopt(&mut self, donor: &QCache, rows: &[Row<'_>]) {
         if let QValues::Cached(c) = self {
