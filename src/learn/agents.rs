@@ -653,6 +653,18 @@ mod tests {
         rb
     }
 
+    /// Trains `team` to its end, with every round's report.
+    fn logged(team: &mut Team) -> (TrainSummary, Vec<EpisodeReport>) {
+        let mut log = Vec::new();
+        let summary = team
+            .train(|r| {
+                log.push(*r);
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        (summary, log)
+    }
+
     fn bits(e: &Engine) -> Vec<Vec<u64>> {
         (0..e.len())
             .map(|r| {
@@ -736,13 +748,7 @@ mod tests {
         );
         let learn = |setting, v| {
             let mut team = Team::new(&with(rb.clone(), &[(setting, v)]), Backend::Cached).unwrap();
-            let mut log = Vec::new();
-            let summary = team
-                .train(|r| {
-                    log.push(*r);
-                    ControlFlow::Continue(())
-                })
-                .unwrap();
+            let (summary, log) = logged(&mut team);
             (summary.episodes, summary.steps, log, bits(team.engine()))
         };
         let by_steps = learn(SettingName::MergeSteps, 1e9);
@@ -766,13 +772,7 @@ mod tests {
         );
         let mut team = Team::new(&rb, Backend::Cached).unwrap();
         assert_eq!(team.shares(), [5, 5, 4]);
-        let mut log = Vec::new();
-        let summary = team
-            .train(|r| {
-                log.push(*r);
-                ControlFlow::Continue(())
-            })
-            .unwrap();
+        let (summary, log) = logged(&mut team);
         assert_eq!(summary.episodes, 14);
         let episodes: Vec<usize> = log.iter().map(|r| r.episode).collect();
         assert!(episodes.windows(2).all(|w| w[0] < w[1]), "{episodes:?}");
@@ -820,13 +820,7 @@ mod tests {
             &[(SettingName::Agents, 2.0), (SettingName::MergeEvery, 1.0)],
         );
         let mut team = Team::new(&two, Backend::Cached).unwrap();
-        let mut rounds = Vec::new();
-        let summary = team
-            .train(|r| {
-                rounds.push(*r);
-                ControlFlow::Continue(())
-            })
-            .unwrap();
+        let (summary, rounds) = logged(&mut team);
         assert!(summary.stop_met);
         assert_eq!(summary.episodes, 2 * one.episodes);
         assert_eq!(summary.steps, 2 * one.steps);
@@ -853,12 +847,7 @@ mod tests {
         );
         let learn = |backend| {
             let mut team = Team::new(&rb, backend).unwrap();
-            let mut log = Vec::new();
-            team.train(|r| {
-                log.push(*r);
-                ControlFlow::Continue(())
-            })
-            .unwrap();
+            let (_, log) = logged(&mut team);
             (bits(team.engine()), log)
         };
         let (cached, direct) = (learn(Backend::Cached), learn(Backend::Direct));
