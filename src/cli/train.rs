@@ -46,7 +46,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
     /// Learners side by side on threads, each with its own starts and exploration, merging
-    /// their rule-bases every `merge_every` episodes (sets `agents`; wins over `--set`).
+    /// their rule-bases every `merge_every` episodes or `merge_steps` steps (sets `agents`; wins
+    /// over `--set`).
     #[arg(long, value_name = "N")]
     agents: Option<u64>,
     /// Override a setting, e.g. `--set alpha=0.5`; may be repeated.

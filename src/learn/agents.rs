@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 
 use crate::env::{self, Session};
-use crate::error::{Diagnostics, Error};
+use crate::error::{Diagnostics, Error, ErrorKind};
 use crate::five::Engine;
 use crate::model::RuleBase;
 
@@ -71,6 +71,9 @@ struct Member {
     episodes: usize,
     /// The episode under way, when rounds are counted in steps and one cut it.
     running: Option<Running>,
+    /// Whether that episode ran steps in a report whose stop test found the rule-base not
+    /// settled (so it is not settled either, whatever later reports find).
+    tainted: bool,
 }
 
 /// What one agent did in a round.
@@ -78,6 +81,8 @@ struct Member {
 struct Played {
     outcomes: Vec<EpisodeOutcome>,
     failure: Option<Failure>,
+    /// Whether the first of `outcomes` is of an episode tainted by an earlier report.
+    tainted: bool,
 }
 
 impl Played {
@@ -108,6 +113,7 @@ impl Member {
                     return Played {
                         outcomes,
                         failure: Some(f),
+                        tainted: false,
                     };
                 }
             }
@@ -116,6 +122,7 @@ impl Member {
         Played {
             outcomes,
             failure: None,
+            tainted: false,
         }
     }
 
@@ -126,12 +133,15 @@ impl Member {
         let mut played = Played {
             outcomes: Vec::new(),
             failure: None,
+            tainted: false,
         };
         let mut left = budget;
         while left > 0 && played.outcomes.len() < share {
             match self.advance(problem, left) {
                 Ok((Progress::Ended(o), n)) => {
                     left -= n;
+                    played.tainted |= played.outcomes.is_empty() && self.tainted;
+                    self.tainted = false;
                     played.outcomes.push(o);
                     Exploration::decay(&mut self.agent.explore);
                 }
@@ -241,6 +251,7 @@ impl Team {
                     seed,
                     episodes: 0,
                     running: None,
+                    tainted: false,
                 })
             })
             .collect::<Result<Vec<Member>, Error>>()?;
@@ -279,13 +290,15 @@ impl Team {
     }
 
     /// One round: every agent's episodes at once, the merge, and the stop test on the merged
-    /// base (merging by steps, the rounds until one in which an episode ended). The report's `episode` counts every agent's episodes so far, its outcome is the
-    /// round's mean (steps rounded to the nearest whole step, the reward summed in episode
-    /// order) and succeeds when every episode did. O(N·K·max_steps) updates on N threads.
+    /// base (merging by steps, the rounds until one in which an episode ended). The report's
+    /// `episode` counts every agent's episodes so far, its outcome is the round's mean (steps
+    /// rounded to the nearest whole step, the reward summed in episode order) and succeeds
+    /// when every episode did. O(N·K·max_steps) updates on N threads.
     ///
     /// # Errors
     /// An environment failed (the error names the episode, the agent and the step). The round
-    /// is then not merged: the team stays at the base it started from.
+    /// is then not merged: the team stays at the base it started from (merging by steps, the
+    /// base of the last report). Or the team has already run its `max_episodes`.
     pub fn round(&mut self) -> Result<EpisodeReport, Error> {
         self.step().map(|s| s.report)
     }
@@ -434,12 +447,44 @@ impl Team {
         None
     }
 
+    /// The rounds of one report: one, or merging by steps, until one in which an episode
+    /// ended. A round that fails leaves the team at the base of the last report, which is the
+    /// log's last line.
+    ///
+    /// # Errors
+    /// As [`Team::round`], and when the team has already run its `max_episodes`.
+    fn play_report(&mut self) -> Result<Vec<(EpisodeOutcome, bool)>, Error> {
+        let max = self.problem.config().max_episodes();
+        if self.episodes >= max {
+            return Err(Error::new(
+                ErrorKind::InvalidValue,
+                format!("the team has run all of its `max_episodes` = {max} episodes"),
+            ));
+        }
+        let start = (self.problem.config().merge_steps())
+            .map(|_| (self.merged.clone(), self.grids.clone()));
+        loop {
+            match self.play_round() {
+                Ok(outcomes) if outcomes.is_empty() => {}
+                Ok(outcomes) => return Ok(outcomes),
+                Err(e) => {
+                    if let Some((merged, grids)) = start {
+                        (self.merged, self.grids) = (merged, grids);
+                        self.restore();
+                    }
+                    return Err(e);
+                }
+            }
+        }
+    }
+
     /// One round and its merge; returns the episodes that ended in it, in agent order (none
-    /// when merging by steps and every agent's episode went on past the round).
+    /// when merging by steps and every agent's episode went on past the round), each with
+    /// whether an earlier report tainted it.
     ///
     /// # Errors
     /// As [`Team::round`].
-    fn play_round(&mut self) -> Result<Vec<EpisodeOutcome>, Error> {
+    fn play_round(&mut self) -> Result<Vec<(EpisodeOutcome, bool)>, Error> {
         let shares = self.shares();
         let (problem, steps) = (&self.problem, self.problem.config().merge_steps());
         let played: Vec<Played> = self
@@ -458,21 +503,35 @@ impl Team {
             return Err(error);
         }
         self.merge();
-        Ok(played.into_iter().flat_map(|p| p.outcomes).collect())
+        Ok(played
+            .into_iter()
+            .flat_map(|p| {
+                let tainted = p.tainted;
+                p.outcomes
+                    .into_iter()
+                    .enumerate()
+                    .map(move |(i, o)| (o, tainted && i == 0))
+            })
+            .collect())
     }
 
-    /// The stop test after the merge (see the module documentation).
-    fn stop_test(&mut self, settled: bool, outcomes: &[EpisodeOutcome]) -> bool {
+    /// The stop test after the merge (see the module documentation). An episode that an
+    /// earlier report tainted (`true` beside it) is not settled: it ran steps while the
+    /// rule-base was not. Episodes still running are tainted when this report is not settled.
+    fn stop_test(&mut self, settled: bool, outcomes: &[(EpisodeOutcome, bool)]) -> bool {
+        for m in self.members.iter_mut().filter(|m| m.running.is_some()) {
+            m.tainted |= !settled;
+        }
         if self.problem.fixed_start() {
             let mut held = settled;
-            for o in outcomes {
-                held &= o.success && self.prev == Some((o.steps, o.reward));
+            for &(o, tainted) in outcomes {
+                held &= !tainted && o.success && self.prev == Some((o.steps, o.reward));
                 self.prev = Some((o.steps, o.reward));
             }
             held
         } else {
-            for o in outcomes {
-                self.streak = if settled && o.success {
+            for &(o, tainted) in outcomes {
+                self.streak = if settled && !tainted && o.success {
                     self.streak + 1
                 } else {
                     0
@@ -496,14 +555,12 @@ impl Steps for Team {
         let rules_before = self.merged.len();
         self.prev_q.clear();
         self.prev_q.extend_from_slice(self.merged.qs());
-        let mut outcomes = Vec::new();
-        while outcomes.is_empty() {
-            outcomes = self.play_round()?;
-        }
+        let outcomes = self.play_report()?;
         let max_dq = construct::max_change(self.merged.qs(), &self.prev_q);
         let config = self.problem.config();
         let settled = self.merged.len() == rules_before && max_dq < config.stop_tolerance();
         let stop = self.stop_test(settled, &outcomes);
+        let outcomes: Vec<EpisodeOutcome> = outcomes.into_iter().map(|(o, _)| o).collect();
         let (n, steps) = (outcomes.len(), outcomes.iter().map(|o| o.steps).sum());
         Ok(Step {
             report: EpisodeReport {
@@ -789,6 +846,45 @@ mod tests {
         }
         let started: usize = team.members.iter().map(|m| m.episodes).sum();
         assert!(started >= 14);
+    }
+
+    #[test]
+    fn an_episode_that_ran_while_the_base_was_not_settled_does_not_count_as_settled() {
+        // Random starts, a window of 2. Two good settled episodes stop; one of them tainted
+        // does not. Agent 0's episode, cut after one step, is tainted by a report that was not
+        // settled, and ends tainted; a team past `max_episodes` refuses another round.
+        let rb = with(
+            seed("cartpole-robust.frb"),
+            &[
+                (SettingName::Agents, 2.0),
+                (SettingName::MergeSteps, 1.0),
+                (SettingName::StopWindow, 2.0),
+                (SettingName::MaxEpisodes, 2.0),
+            ],
+        );
+        let mut team = Team::new(&rb, Backend::Cached).unwrap();
+        let good = EpisodeOutcome {
+            steps: 3,
+            reward: 1.0,
+            success: true,
+        };
+        assert!(team.stop_test(true, &[(good, false), (good, false)]));
+        team.streak = 0;
+        assert!(!team.stop_test(true, &[(good, true), (good, false)]));
+        let problem = &team.problem;
+        let cut = team.members[0].play_steps(problem, 1, 1);
+        assert!(cut.outcomes.is_empty() && team.members[0].running.is_some());
+        team.stop_test(true, &[]);
+        assert!(!team.members[0].tainted);
+        team.stop_test(false, &[]);
+        assert!(team.members[0].tainted && !team.members[1].tainted);
+        let problem = &team.problem;
+        let ended = team.members[0].play_steps(problem, usize::MAX, 1);
+        assert!(ended.tainted && ended.outcomes.len() == 1);
+        assert!(!team.members[0].tainted && team.members[0].running.is_none());
+        team.episodes = 2;
+        let err = team.round().unwrap_err();
+        assert!(err.to_string().contains("`max_episodes` = 2"), "{err}");
     }
 
     #[test]

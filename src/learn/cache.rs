@@ -582,9 +582,10 @@ impl QCache {
         }
     }
 
-    /// Bytes an entry over `rules` rules takes, key, totals and index included.
+    /// Bytes an entry over `rules` rules takes, key, first and last hits, totals and index
+    /// included.
     fn cost(&self, rules: usize, dims: usize) -> usize {
-        (rules * self.stride + 3 * self.n_actions + 2 * dims) * 8 + 64
+        (rules * self.stride + 4 * self.n_actions + 2 * dims) * 8 + 64
     }
 
     /// The entry of `state`'s snapped key, created empty when new (the scratch entry when a

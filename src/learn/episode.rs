@@ -260,35 +260,8 @@ pub(crate) fn run(
     seed: Option<u64>,
     trace: Option<&mut dyn FnMut(&StepRecord<'_>)>,
 ) -> Result<EpisodeOutcome, Failure> {
-    reset(problem, session, b, seed)?;
-    if policy.wants_snapshots() {
-        session.snapshot(&mut b.snapshot);
-        policy.before_select(&b.snapshot, 0.0);
-    }
-    let (a, _) = policy.select(&b.sq);
-    let begun = Running {
-        action: a,
-        steps: 0,
-        total: 0.0,
-    };
+    let begun = start(problem, session, policy, b, seed)?;
     finish(problem, session, policy, b, trace, begun, usize::MAX).map(Progress::ended)
-}
-
-/// `reset(seed)` into `b.s`, and the state the first action is chosen in into `b.sq`:
-/// quantised, except the reference's first step (Q6).
-fn reset(
-    problem: &Problem,
-    session: &mut dyn Session,
-    b: &mut Buffers,
-    seed: Option<u64>,
-) -> Result<(), Failure> {
-    session.reset(seed, &mut b.s).map_err(Failure::at(0))?;
-    if problem.unquantised_first_step() {
-        b.sq.copy_from_slice(&b.s);
-    } else {
-        problem.quantise(&b.s, &mut b.sq);
-    }
-    Ok(())
 }
 
 /// An episode under way between two calls of [`advance`]: its state is in the buffers it
@@ -334,7 +307,16 @@ pub(crate) fn start(
     b: &mut Buffers,
     seed: Option<u64>,
 ) -> Result<Running, Failure> {
-    reset(problem, session, b, seed)?;
+    session.reset(seed, &mut b.s).map_err(Failure::at(0))?;
+    if problem.unquantised_first_step() {
+        b.sq.copy_from_slice(&b.s);
+    } else {
+        problem.quantise(&b.s, &mut b.sq);
+    }
+    if policy.wants_snapshots() {
+        session.snapshot(&mut b.snapshot);
+        policy.before_select(&b.snapshot, 0.0);
+    }
     let (action, _) = policy.select(&b.sq);
     Ok(Running {
         action,

@@ -207,3 +207,46 @@ fn a_team_whose_environment_fails_keeps_the_last_merge() {
     let rb = std::fs::read_to_string(&out).unwrap();
     assert!(rb.contains("# Episodes: 2 of at most 200"), "{rb}");
 }
+
+#[test]
+fn a_team_merging_by_steps_whose_environment_fails_keeps_the_last_logged_base() {
+    // Rounds of 25 steps: each agent's 100-step episode ends in round 4 (the log's one line),
+    // rounds 5 and 6 end no episode and are merged, round 7 dies at the 151st step. The
+    // result is the base of the log's line: the rules of the same run stopped at 2 episodes.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let out_text = out.display().to_string();
+        let mut args = vec![
+            "train",
+            "tests/fixtures/process/dies_later.frb",
+            "--agents",
+            "2",
+            "--set",
+            "merge_steps=25",
+            "-q",
+            "-o",
+            &out_text,
+        ];
+        args.extend(extra);
+        let o = friq(&args);
+        let rules: Vec<String> = std::fs::read_to_string(&out)
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with("if "))
+            .map(str::to_owned)
+            .collect();
+        (o, rules, log_without_times(&out.with_extension("log.csv")))
+    };
+    let (failed, rules, log) = run("failed.frb", &[]);
+    assert_eq!(failed.status.code(), Some(2), "{}", stderr(&failed));
+    let err = stderr(&failed);
+    assert!(
+        err.contains("error: episode 3, step 51: the environment process"),
+        "{err}"
+    );
+    assert_eq!(log.lines().count(), 2, "{log}");
+    let (_, stopped, _) = run("stopped.frb", &["--max-episodes", "2"]);
+    assert!(!rules.is_empty());
+    assert_eq!(rules, stopped);
+}
