@@ -144,8 +144,30 @@ fn sets(sets: &[String]) -> Result<Vec<(SettingName, Vec<SettingValue>)>, Diagno
     let mut axes = Vec::new();
     for text in sets {
         let (name, values) = text.split_once('=').unwrap_or((text, ""));
+        if values.split(',').any(|v| v.trim().is_empty()) {
+            return Err(Error::new(
+                ErrorKind::InvalidValue,
+                format!("`--set {text}` has an empty value of `{}`", name.trim()),
+            )
+            .hint(format!(
+                "give `{}` values between commas, e.g. `--set {}=1,2`",
+                name.trim(),
+                name.trim()
+            ))
+            .into());
+        }
         let one: Vec<String> = values.split(',').map(|v| format!("{name}={v}")).collect();
-        let parsed = super::parse_sets(&one)?;
+        // One error per value would repeat an unknown name's message for every value.
+        let parsed = super::parse_sets(&one).map_err(|mut d| {
+            let mut seen = Vec::new();
+            d.0.retain(|e| {
+                let m = e.to_string();
+                let new = !seen.contains(&m);
+                seen.push(m);
+                new
+            });
+            d
+        })?;
         let name = parsed[0].0;
         axes.push((name, parsed.into_iter().map(|(_, v)| v).collect()));
     }
@@ -186,5 +208,15 @@ mod tests {
         assert!(err.contains("`alpha` must be in (0, 1], got 2"), "{err}");
         let err = sets(&["alpah=0.3".into()]).unwrap_err().to_string();
         assert!(err.contains("unknown setting `alpah`"), "{err}");
+        // An unknown name is one error, not one per value.
+        let err = sets(&["agnts=1,2".into()]).unwrap_err();
+        assert_eq!(err.0.len(), 1, "{err}");
+        for empty in ["agents=", "agents=1,,2", "agents=1, "] {
+            let err = sets(&[empty.into()]).unwrap_err().to_string();
+            assert_eq!(
+                err,
+                format!("`--set {empty}` has an empty value of `agents`")
+            );
+        }
     }
 }

@@ -188,14 +188,26 @@ pub struct UsageRow {
 /// let log = TrainingLog::parse(&friq::Source::new("train.log.csv", text))?;
 /// let learning = LearningContext::new(&log, Some("learning.svg".into()));
 /// assert_eq!((learning.episodes.len(), learning.last.rules), (2, 34));
+/// assert_eq!((learning.total, learning.rounds), (2, false));
+///
+/// // Parallel agents log a line per round: 20 episodes in 2 lines.
+/// let text = "episode,steps,reward,rules,max_dq,seconds\n10,12,-4,33,250.5,0.01\n20,14,-3,35,9,0.02\n";
+/// let log = TrainingLog::parse(&friq::Source::new("team.log.csv", text))?;
+/// let learning = LearningContext::new(&log, None);
+/// assert_eq!((learning.total, learning.rounds), (20, true));
 /// # Ok::<(), friq::Error>(())
 /// ```
 #[derive(Debug, Clone, Serialize)]
 pub struct LearningContext {
-    /// Every episode, in order.
+    /// Every line of the log, in order: an episode, or with parallel agents a round's mean.
     pub episodes: Vec<EpisodeRecord>,
-    /// The last episode.
+    /// The last line.
     pub last: EpisodeRecord,
+    /// Episodes run in all: the last line's episode number.
+    pub total: u64,
+    /// Whether the lines are rounds of parallel agents (their episode numbers skip), each
+    /// the mean of its round's episodes (docs/friq-spec.md 9).
+    pub rounds: bool,
     /// The learning curve's path relative to the report, if drawn.
     pub plot: Option<String>,
 }
@@ -346,8 +358,11 @@ pub fn usage_label(ratio: f64) -> &'static str {
 impl LearningContext {
     /// The learning part of a report from a training log (which has at least one episode).
     pub fn new(log: &TrainingLog, plot: Option<String>) -> LearningContext {
+        let last = *log.episodes.last().expect("a training log has episodes");
         LearningContext {
-            last: *log.episodes.last().expect("a training log has episodes"),
+            last,
+            total: last.episode,
+            rounds: last.episode != log.episodes.len() as u64,
             episodes: log.episodes.clone(),
             plot,
         }

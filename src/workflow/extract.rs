@@ -80,12 +80,19 @@ pub struct Extracted {
 }
 
 /// The rule files and logs of an extract folder.
-const RUN_FILES: [&str; 4] = [
+pub(super) const RUN_FILES: [&str; 4] = [
     "learned.frb",
     "learned.log.csv",
     "reduced.frb",
     "reduced.reduce.csv",
 ];
+
+/// The files an extract of `seed` writes into its folder.
+pub(super) fn files(seed: &RuleBase) -> Vec<String> {
+    let mut names: Vec<String> = RUN_FILES.iter().map(|s| s.to_string()).collect();
+    names.extend(report_files(Some(seed)));
+    names
+}
 
 /// Learn from `seed`, reduce the result and report on it, all into `dir`: `learned.frb` with
 /// `learned.log.csv`, `reduced.frb` with `reduced.reduce.csv`, and the report with its SVGs.
@@ -128,8 +135,7 @@ pub fn extract(
     let previous = previous_files(dir);
     // The files of this run and those of the previous one it removes, refused before the
     // work when one is an input.
-    let mut names: Vec<String> = RUN_FILES.iter().map(|s| s.to_string()).collect();
-    names.extend(report_files(Some(seed)));
+    let mut names = files(seed);
     names.extend(previous.iter().cloned());
     crate::output::refuse_inputs(names.iter().map(|n| dir.join(n)))?;
     observer.phase(Phase::Train, &seed.name);

@@ -44,7 +44,8 @@ pub(crate) fn prepare_folder(dir: &Path) -> Result<(), Error> {
         return Err(Error::new(
             ErrorKind::InvalidValue,
             format!("the output folder `{}` is a file", dir.display()),
-        ));
+        )
+        .hint("name a folder to write into (created when missing), not a file"));
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the folder", e))?;
     tempfile::Builder::new()

@@ -722,3 +722,24 @@ mod folder {
         assert!(rep.join("learning.svg").is_file());
     }
 }
+
+#[test]
+fn a_team_s_learning_counts_its_episodes_not_its_log_lines() {
+    // Parallel agents log a line per round (docs/friq-spec.md 9): 200 episodes in 2 lines,
+    // each a round's mean.
+    let rb = load(&valid_fixture("table2.frb"));
+    let mut ctx = ReportContext::new(&rb);
+    let text = "episode,steps,reward,rules,max_dq,seconds\n100,40,-120,60,30,0.2\n200,114,-40.5,775,12,0.4\n";
+    let log = TrainingLog::parse(&Source::new("team.log.csv", text)).unwrap();
+    ctx.learning = Some(LearningContext::new(&log, None));
+    let md = report::report(&ctx, report::TextFormat::Markdown, &Templates::embedded()).unwrap();
+    assert!(md.contains(
+        "200 episodes of parallel agents in 2 rounds; the last round's episodes ran 114 steps on \
+         average for a mean reward of -40.5 and left 775 rules.\n"
+    ), "{md}");
+    let txt = report::report(&ctx, report::TextFormat::Text, &Templates::embedded()).unwrap();
+    assert!(txt.contains(
+        "Learning: 200 episodes of parallel agents in 2 rounds; the last round's episodes ran 114 \
+         steps on average for a mean reward of -40.5 with 775 rules.\n"
+    ), "{txt}");
+}

@@ -231,3 +231,43 @@ fn bad_plans_are_refused_before_any_run() {
         assert!(!root().join(&out).join("seed-1").exists());
     }
 }
+
+#[test]
+fn a_sweep_that_would_replace_its_seed_is_refused_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep");
+    let sweep_text = sweep.display().to_string();
+    let first = [
+        "sweep",
+        "rulebases/cartpole.frb",
+        "--seeds",
+        "1",
+        "--set",
+        "max_episodes=2",
+        "-q",
+        "-o",
+        &sweep_text,
+    ];
+    assert_eq!(friq(&first).status.code(), Some(0));
+    let summary = std::fs::read(sweep.join("summary.md")).unwrap();
+    let learned = sweep.join("seed-1/learned.frb").display().to_string();
+    let o = friq(&["sweep", &learned, "--seeds", "1", "-q", "-o", &sweep_text]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is the input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(sweep.join("summary.md")).unwrap(), summary);
+    // A file given as the folder is named as such, not as the sweep's own records.
+    let o = friq(&[
+        "sweep",
+        "rulebases/cartpole.frb",
+        "--seeds",
+        "1",
+        "-o",
+        &learned,
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(&format!("the output folder `{learned}` is a file")),
+        "{}",
+        stderr(&o)
+    );
+}

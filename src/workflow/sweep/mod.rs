@@ -186,6 +186,8 @@ pub fn sweep(
 ) -> Result<Swept, Diagnostics> {
     let runs = plan.runs();
     check_runs(seed, plan, &runs)?;
+    refuse_inputs(seed, plan, &runs, dir)?;
+    output::prepare_folder(dir)?;
     output::prepare_folder(&dir.join(RECORDS))?;
     let record = |run: &SweepRun| dir.join(RECORDS).join(format!("{}.json", run.name));
     let mut resumed = 0;
@@ -266,6 +268,30 @@ pub fn sweep(
         resumed,
         interrupted: observer.stop_requested(),
     })
+}
+
+/// Every file the sweep writes, refused before any run starts when one is an input (a
+/// previous sweep's rule-base given as the seed of one into the same folder, say).
+fn refuse_inputs(
+    seed: &RuleBase,
+    plan: &SweepPlan,
+    runs: &[SweepRun],
+    dir: &Path,
+) -> Result<(), Error> {
+    let per_run = match plan.extract() {
+        true => super::extract::files(seed),
+        false => [
+            LEARNED.into(),
+            crate::logs::training_log_path(LEARNED.as_ref()),
+        ]
+        .map(|p: std::path::PathBuf| p.display().to_string())
+        .to_vec(),
+    };
+    let in_runs = runs
+        .iter()
+        .flat_map(|r| per_run.iter().map(move |n| dir.join(&r.name).join(n)));
+    let summary = summary::SUMMARY_FILES.iter().map(|n| dir.join(n));
+    crate::output::refuse_inputs(in_runs.chain(summary))
 }
 
 fn lock(slot: &Mutex<Slot>) -> std::sync::MutexGuard<'_, Slot> {

@@ -246,6 +246,9 @@ pub fn summarize(
     }
 }
 
+/// The files of a sweep's summary, in its folder.
+pub(super) const SUMMARY_FILES: [&str; 3] = ["summary.json", "summary.md", "summary.svg"];
+
 /// Write `summary.md`, `summary.json` and `summary.svg` into `dir`, as a set: all three are
 /// written and synced before any replaces its old file.
 ///
@@ -271,9 +274,10 @@ pub fn write_summary(summary: &Summary, dir: &Path) -> Result<(), Error> {
     let md = markdown(summary);
     let svg = plot(summary)?;
     let mut files = crate::output::Outputs::new();
-    files.add(dir.join("summary.json"), json);
-    files.add(dir.join("summary.md"), md);
-    files.add(dir.join("summary.svg"), svg);
+    let [json_file, md_file, svg_file] = SUMMARY_FILES.map(|n| dir.join(n));
+    files.add(json_file, json);
+    files.add(md_file, md);
+    files.add(svg_file, svg);
     files.write()?;
     Ok(())
 }
