@@ -222,7 +222,10 @@ pub(super) fn draw_panels(
     let x = range_of(panels.iter().flat_map(Panel::xs));
     for (panel, cell) in panels.iter().zip(area.split_evenly((panels.len(), 1))) {
         let y = range_of(panel.ys());
-        let axes = Axes::new(x.clone(), y.clone(), x_desc, panel.name);
+        let axes = Axes {
+            whole_x: true,
+            ..Axes::new(x.clone(), y.clone(), x_desc, panel.name)
+        };
         let mut chart = build_chart(&cell, None, &axes)?;
         draw_mesh(&mut chart, &axes)?;
         let at = |(x, y): (f64, f64)| (on_axis(x), on_axis(y));

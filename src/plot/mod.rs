@@ -149,6 +149,8 @@ struct Axes<'a> {
     y_ticks: Option<Vec<f64>>,
     /// Draw the light grid lines (not under a heat map).
     grid: bool,
+    /// The x axis counts (episodes, trials, runs): ticks between whole numbers go unlabelled.
+    whole_x: bool,
 }
 
 impl<'a> Axes<'a> {
@@ -161,6 +163,7 @@ impl<'a> Axes<'a> {
             x_desc,
             y_desc,
             grid: true,
+            whole_x: false,
         }
     }
 }
@@ -242,7 +245,10 @@ fn draw_mesh(chart: &mut Chart, axes: &Axes) -> Result<(), Error> {
         .bold_line_style(RGBColor(235, 235, 235))
         .label_style((FONT, LABEL_SIZE))
         .axis_desc_style((FONT, LABEL_SIZE))
-        .x_label_formatter(&|x| tick_label(*x, x_span))
+        .x_label_formatter(&|x| match axes.whole_x && x.fract() != 0.0 {
+            true => String::new(),
+            false => tick_label(*x, x_span),
+        })
         .y_label_formatter(&|y| tick_label(*y, y_span))
         .x_desc(axes.x_desc)
         .y_desc(axes.y_desc)

@@ -45,6 +45,8 @@ pub struct SpreadPanel<'a> {
 /// }];
 /// let svg = friq::plot::spread("sweep of cart-pole: 2 runs", &panels)?;
 /// assert!(svg.starts_with("<svg"));
+/// // Runs are counted: no tick between two of them is labelled.
+/// assert!(svg.contains("\n2\n</text>") && !svg.contains("\n1.2\n</text>"));
 /// # Ok::<(), friq::Error>(())
 /// ```
 ///
