@@ -164,25 +164,12 @@ fn one(
     Ok(super::SUCCESS)
 }
 
-/// Warn, before reducing, when the input's greedy run (`friq run`'s first episode) already
-/// fails: whatever the strategy keeps is judged against a rule-base that does not solve the task.
-/// A rule-base that cannot run gets no warning: the reduction reports why.
+/// Warn, before reducing, when the input's greedy run already fails
+/// ([`workflow::Runner::already_fails`]).
 fn warn_if_failing(rb: &RuleBase, file: &Path) {
-    let one = workflow::EvaluateOptions::new(1).expect("one episode is a valid count");
-    let Ok(run) = workflow::evaluate(rb, &one) else {
-        return;
-    };
-    if run.successes == 0 {
-        let above = rb
-            .settings
-            .number(friq::model::SettingName::SuccessAbove)
-            .unwrap_or(0.0);
-        eprintln!(
-            "warning: `{}` already fails: its greedy run ends after {} steps with reward {}, not above `success_above` = {above}; the reduction starts from a rule-base that does not solve the task\n",
-            file.display(),
-            run.steps.mean,
-            friq::unstable::number::display_number(run.reward.mean)
-        );
+    let name = file.display().to_string();
+    if let Some(warning) = workflow::Runner::new().already_fails(rb, &name) {
+        eprintln!("warning: {warning}\n");
     }
 }
 

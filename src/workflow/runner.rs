@@ -9,7 +9,9 @@ use super::train::{TrainError, Trained, train_in};
 use crate::env::SessionFactory;
 use crate::error::Diagnostics;
 use crate::evaluation::{EvaluateOptions, Evaluation, evaluate_in};
+use crate::learn::Problem;
 use crate::model::{RuleBase, SettingName, SettingValue};
+use crate::number::display_number;
 use crate::reduce::{ReduceConfig, RemoteJudge, Strategy};
 
 /// Runs the steps of the pipeline with an [`Observer`] and, instead of the rule file's
@@ -193,5 +195,60 @@ impl<'a> Runner<'a> {
         options: &EvaluateOptions,
     ) -> Result<Evaluation, Diagnostics> {
         evaluate_in(rb, self.sessions.clone(), options, None)
+    }
+
+    /// The warning to give before reducing `rb` (`name` names it, e.g. its file) when its
+    /// greedy run (`friq run`'s first episode, in the runner's environment) already fails:
+    /// whatever a strategy keeps is then judged against a rule-base that does not solve the
+    /// task. None when the run succeeds, or when `rb` cannot run (the reduction says why).
+    ///
+    /// ```
+    /// use friq::workflow::Runner;
+    ///
+    /// let seed = friq::load("rulebases/cartpole.frb".as_ref())?; // nothing learned yet
+    /// let warning = Runner::new().already_fails(&seed, "cartpole.frb").expect("it fails");
+    /// assert!(warning.starts_with("`cartpole.frb` already fails: its greedy run ends after"));
+    /// let table = friq::load("tests/fixtures/valid/table2.frb".as_ref())?; // it succeeds
+    /// assert_eq!(Runner::new().already_fails(&table, "table2.frb"), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn already_fails(&self, rb: &RuleBase, name: &str) -> Option<String> {
+        let run = self.evaluate(rb, &EvaluateOptions::new(1).ok()?).ok()?;
+        if run.successes > 0 {
+            return None;
+        }
+        let above = rb.settings.number(SettingName::SuccessAbove).unwrap_or(0.0);
+        Some(format!(
+            "`{name}` already fails: its greedy run ends after {} steps with reward {}, not above `success_above` = {above}; the reduction starts from a rule-base that does not solve the task",
+            run.steps.mean,
+            display_number(run.reward.mean)
+        ))
+    }
+
+    /// Judge `rb` as a sweep judges a run's result ([`super::judge`]), in the runner's
+    /// environment: `report_episodes` greedy episodes from the starts of `seed`, or one where
+    /// every episode of the file's environment starts in the same state (sessions of the
+    /// runner's own are never taken to have a fixed start).
+    ///
+    /// ```
+    /// use friq::workflow::Runner;
+    ///
+    /// let random = friq::load("rulebases/cartpole-robust.frb".as_ref())?; // report_episodes 100
+    /// assert_eq!(Runner::new().judge_result(&random, 7)?.episodes, 100);
+    /// let fixed = friq::load("rulebases/cartpole.frb".as_ref())?;
+    /// let judged = Runner::new().judge_result(&fixed, 7)?;
+    /// assert_eq!((judged.episodes, judged.seed), (1, 7)); // one start says it all
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`super::evaluate`].
+    pub fn judge_result(&self, rb: &RuleBase, seed: u64) -> Result<Evaluation, Diagnostics> {
+        let fixed = self.sessions.is_none() && Problem::new(rb)?.fixed_start();
+        let episodes = match rb.settings.number(SettingName::ReportEpisodes) {
+            Some(n) if !fixed => n as usize,
+            _ => 1,
+        };
+        self.evaluate(rb, &EvaluateOptions::new(episodes)?.seed(seed).worst(0))
     }
 }

@@ -7,12 +7,12 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::{SweepPlan, SweepRun};
 use crate::error::{Diagnostics, Error};
-use crate::evaluation::{EvaluateOptions, Evaluation, evaluate};
-use crate::learn::Problem;
-use crate::model::{RuleBase, SettingName, SettingValue};
+use crate::evaluation::Evaluation;
+use crate::model::{RuleBase, SettingValue};
 use crate::report::{Templates, TextFormat};
 use crate::workflow::extract::{ExtractPlan, extract};
 use crate::workflow::observer::Observer;
+use crate::workflow::runner::Runner;
 use crate::workflow::train::train_to_file;
 
 /// The rule file a `train` run writes into its folder (with `learned.log.csv`), as `extract`
@@ -102,12 +102,7 @@ pub struct RunRecord {
 /// # Errors
 /// A rule-base that cannot run, or an environment that failed.
 pub fn judge(rb: &RuleBase, seed: u64) -> Result<Evaluation, Diagnostics> {
-    let fixed = Problem::new(rb)?.fixed_start();
-    let episodes = match rb.settings.number(SettingName::ReportEpisodes) {
-        Some(n) if !fixed => n as usize,
-        _ => 1,
-    };
-    evaluate(rb, &EvaluateOptions::new(episodes)?.seed(seed).worst(0))
+    Runner::new().judge_result(rb, seed)
 }
 
 /// Whether a judged run meets its task's threshold (the one place that decides it): the mean
