@@ -107,6 +107,9 @@ class RuleBase:
     @property
     def stop_test_held(self) -> bool | None:
         """For a result of `train`: the stop test held after the last episode."""
+    @property
+    def episodes(self) -> int | None:
+        """For a result of `train`: the training episodes it ran."""
     def q(self, state: ArrayLike, action: ArrayLike) -> Any:
         """q at state-action points: a float, or an array of shape (n,)."""
     def q_values(self, state: ArrayLike) -> _Floats:
@@ -188,14 +191,22 @@ def evaluate(
     its workers."""
 
 class SweepRun(TypedDict):
+    """A run of `sweep`: the keys and figures of a run in `friq sweep`'s summary.json."""
+
+    name: str
     seed: int
     settings: dict[str, _Setting]
-    rules: int
-    reduced_rules: int | None
-    success_rate: float
-    interval: tuple[float, float]
-    mean_reward: float
     episodes: int
+    stop_test_held: bool
+    rules_learned: int
+    rules_reduced: int | None
+    judged_episodes: int
+    successes: int
+    success_rate: float
+    success_interval: tuple[float, float]
+    mean_reward: float
+    reward_threshold: float | None
+    meets_threshold: bool
     cpu_seconds: float
 
 def sweep(
@@ -206,7 +217,6 @@ def sweep(
     extract: bool = True,
     executor: Any = None,
     *,
-    episodes: int = 100,
     judge_seed: int = 1_000_000,
     strategy: str | None = None,
 ) -> list[SweepRun]:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import Any
 
 from . import _friq
-from ._sweep import is_env_object, make, run_all
+from ._sweep import check_executor, is_env_object, make, run_all, whole_number
 
 
 def evaluate(rb: Any, env: Any = None, *, episodes: int = 100, seed: int = 1, executor: Any = None) -> dict:
@@ -43,9 +43,11 @@ def evaluate(rb: Any, env: Any = None, *, episodes: int = 100, seed: int = 1, ex
     Raises
     ------
     FriqError
-        ``episodes`` below 1 (a `FriqValueError`), or the environment failed.
+        ``episodes`` below 1 or `seed` outside 0 to 2^53 (a `FriqValueError`), or the
+        environment failed.
     TypeError
-        An environment object with an executor.
+        `episodes` or `seed` not an int, an executor without `submit`, or an environment
+        object with an executor.
 
     Examples
     --------
@@ -56,11 +58,12 @@ def evaluate(rb: Any, env: Any = None, *, episodes: int = 100, seed: int = 1, ex
     >>> result["success_rate"], result["rewards"]["mean"]
     (1.0, 500.0)
     """
+    episodes = whole_number("episodes", episodes, low=1, high=None)
+    seed = whole_number("seed", seed)
+    check_executor(executor)
     if executor is None:
         return _friq.evaluate(rb, env, episodes=episodes, seed=seed)
     refuse_object(env)
-    if episodes < 1:
-        return _friq.evaluate(rb, env, episodes=episodes, seed=seed)  # its error
     source = rb.path or f"{rb.name}.frb"
     jobs = [(rb.to_frb(), source, env, seed, first, count) for first, count in parts(episodes, workers(executor))]
     runs = [run for part in run_all(evaluate_part, jobs, executor) for run in part]
@@ -113,7 +116,7 @@ def reduce(
     Interrupted
         Ctrl-C: stopped after the current trial; ``result`` holds what was accepted.
     TypeError
-        An environment object with an executor.
+        An executor without `submit`, or an environment object with an executor.
 
     Warns
     -----
@@ -130,6 +133,7 @@ def reduce(
     >>> len(reduced)
     13
     """
+    check_executor(executor)
     if executor is None:
         return _friq.reduce(rb, env, strategy=strategy, settings=settings, out=out)
     refuse_object(env)

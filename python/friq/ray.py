@@ -45,6 +45,14 @@ class Executor(concurrent.futures.Executor):
     ------
     ImportError
         Ray is not installed (``pip install "ray[default]"``).
+
+    Notes
+    -----
+    Each actor holds its `num_cpus` from creation until `shutdown()`, busy or not. On
+    ``ray.init(num_cpus=2)``, ``Executor(actors=2)`` holds both CPUs, and the tasks of a
+    task-mode ``Executor()`` made next wait for a CPU that never frees: a call on it hangs
+    without an error. Shut the actors down first (``with Executor(actors=2) as executor:``
+    shuts them down at the end of the block), or leave Ray CPUs for both.
     """
 
     def __init__(
@@ -62,6 +70,7 @@ class Executor(concurrent.futures.Executor):
         self._ray = ray
         self._lock = threading.Lock()
         self._shutdown = False
+        self._pending: set = set()
         if actors is None:
             self._task = ray.remote(num_cpus=num_cpus, **options)(_call)
             self._actors = None
@@ -87,11 +96,30 @@ class Executor(concurrent.futures.Executor):
                 ref = self._task.remote(fn, args, kwargs)
             else:
                 ref = next(self._turn).call.remote(fn, args, kwargs)
-        return ref.future()
+            self._pending.add(ref)
+        future = ref.future()
+        future.add_done_callback(lambda _: self._done(ref))
+        return future
+
+    def _done(self, ref: Any) -> None:
+        with self._lock:
+            self._pending.discard(ref)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """No more submissions; the actors are killed (their CPUs freed). With `wait` (the
+        default), first wait for the calls submitted before, as
+        `concurrent.futures.Executor.shutdown` does; without it, the actors are killed at
+        once and their unfinished calls fail. `cancel_futures` cancels the calls that have not
+        started (Ray tasks; an actor's queue goes with the actor)."""
         with self._lock:
             self._shutdown = True
+            pending = list(self._pending)
+        if cancel_futures and self._actors is None:
+            for ref in pending:
+                self._ray.cancel(ref)
+        if wait and pending:
+            self._ray.wait(pending, num_returns=len(pending), fetch_local=False)
+        with self._lock:
             actors, self._actors = self._actors, None
         for actor in actors or []:
             self._ray.kill(actor)

@@ -13,6 +13,7 @@ mod query;
 mod report;
 mod rulebase;
 mod session;
+mod sweep;
 mod workflow;
 
 use pyo3::prelude::*;
@@ -28,6 +29,8 @@ mod _friq {
     use crate::report::report;
     #[pymodule_export]
     use crate::rulebase::{PyRule, PyRuleBase, load, parse};
+    #[pymodule_export]
+    use crate::sweep::{judge, sweep_runs};
     #[pymodule_export]
     use crate::workflow::{evaluate, reduce, train, wilson_interval};
 

@@ -54,6 +54,8 @@ pub struct PyRuleBase {
 /// How the training that returned a rule-base ended.
 #[derive(Debug, Clone, Copy)]
 pub struct Training {
+    /// The training episodes run.
+    episodes: usize,
     /// The stop test held after the last episode.
     stop_met: bool,
     /// The stop test held and the greedy run after training succeeded (`friq train`'s exit 0).
@@ -63,6 +65,7 @@ pub struct Training {
 impl Training {
     pub fn of(summary: &friq::workflow::TrainSummary, solved: bool) -> Training {
         Training {
+            episodes: summary.episodes,
             stop_met: summary.stop_met,
             solved,
         }
@@ -436,6 +439,13 @@ impl PyRuleBase {
     #[getter]
     fn stop_test_held(&self) -> Option<bool> {
         self.training.map(|t| t.stop_met)
+    }
+
+    /// For a result of `friq.train`: the training episodes it ran (`friq sweep`'s
+    /// `episodes`). None for a rule-base that did not come from `train`.
+    #[getter]
+    fn episodes(&self) -> Option<usize> {
+        self.training.map(|t| t.episodes)
     }
 
     /// The rule-base's name (`rulebase NAME`).

@@ -8,6 +8,7 @@ use friq::model::{SettingName, SettingValue};
 use friq::unstable::number;
 use friq::workflow::{self, TrainError, Trained};
 use friq::{ReduceConfig, Strategy};
+use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
@@ -27,14 +28,21 @@ fn settings(map: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(SettingName, Setti
     };
     let mut out = Vec::with_capacity(map.len());
     for (name, value) in map.iter() {
-        let name: String = name.extract()?;
-        let text = match value.cast::<PyString>() {
-            Ok(s) => s.to_str()?.to_owned(),
-            Err(_) => number::format(value.extract::<f64>()?),
-        };
-        out.push(workflow::parse_assignment(&format!("{name}={text}")).map_err(friq_error)?);
+        out.push(assignment(&name.extract::<String>()?, &value)?);
     }
     Ok(out)
+}
+
+/// `name` set to `value` (a str, or a number) as the checked `--set NAME=VALUE`.
+pub(crate) fn assignment(
+    name: &str,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<(SettingName, SettingValue)> {
+    let text = match value.cast::<PyString>() {
+        Ok(s) => s.to_str()?.to_owned(),
+        Err(_) => number::format(value.extract::<f64>()?),
+    };
+    workflow::parse_assignment(&format!("{name}={text}")).map_err(friq_error)
 }
 
 /// What a run needs around the library call: friq's SIGINT handler, the observer that stops
@@ -320,6 +328,13 @@ pub fn reduce(
     if let Some(j) = &judge {
         runner = runner.judge(j.clone());
     }
+    let name = rb
+        .path
+        .as_ref()
+        .map_or(input.name.clone(), |p| p.display().to_string());
+    if let Some(warning) = py.detach(|| runner.already_fails(&input, &name)) {
+        errors::warn::<PyUserWarning>(py, warning)?;
+    }
     let reduced = py.detach(|| runner.reduce_to_file(&input, strategy, &config, &output.path));
     if let Some(cause) = judge.as_ref().and_then(|j| j.take_failure()) {
         run.cause(cause);
@@ -384,8 +399,6 @@ pub fn evaluate<'py>(
     first: usize,
     runs: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let env = environment::resolve(env)?;
-    let input = env.apply(&rb.rb);
     let mut options = workflow::EvaluateOptions::new(episodes)
         .map_err(friq_error)?
         .seed(seed)
@@ -393,10 +406,9 @@ pub fn evaluate<'py>(
     if runs {
         options = options.worst(episodes);
     }
-    let mut run = Run::start(py, &env, &input)?;
-    let runner = run.runner();
-    let result = py.detach(|| runner.evaluate(&input, &options));
-    let e = run.check(py, result)?;
+    let e = evaluated(py, rb, env, |runner, input| {
+        runner.evaluate(input, &options)
+    })?;
     let stats = |s: &workflow::Stats| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("mean", s.mean)?;
@@ -421,6 +433,26 @@ pub fn evaluate<'py>(
         out.set_item("runs", all)?;
     }
     Ok(out)
+}
+
+/// `rb` evaluated in `env` by `how` (the runner of `env` and the rule-base to run), with the
+/// GIL released, Ctrl-C and an environment's exception handled as every run handles them.
+pub(crate) fn evaluated(
+    py: Python<'_>,
+    rb: &PyRuleBase,
+    env: Option<&Bound<'_, PyAny>>,
+    how: impl FnOnce(
+        &workflow::Runner<'_>,
+        &friq::RuleBase,
+    ) -> Result<workflow::Evaluation, friq::Diagnostics>
+    + Send,
+) -> PyResult<workflow::Evaluation> {
+    let env = environment::resolve(env)?;
+    let input = env.apply(&rb.rb);
+    let mut run = Run::start(py, &env, &input)?;
+    let runner = run.runner();
+    let result = py.detach(|| how(&runner, &input));
+    run.check(py, result)
 }
 
 /// The Wilson 95% interval of `successes` of `n` (`friq.evaluate`'s `interval`), for the

@@ -3,8 +3,11 @@
 each run of a sweep is the train, reduce and evaluate it stands for."""
 
 import concurrent.futures
+import json
 import multiprocessing
 import os
+import subprocess
+import time
 import warnings
 from pathlib import Path
 
@@ -63,18 +66,108 @@ def test_a_run_is_train_reduce_and_evaluate(corridor, in_process):
         warnings.simplefilter("ignore")
         learned = friq.train(corridor, env=Corridor(), seed=1, settings={"alpha": 0.3})
         reduced = friq.reduce(learned, env=Corridor(), settings={"alpha": 0.3})
+        # A Python environment is never taken to start in one state: `report_episodes` starts.
         judged = friq.evaluate(reduced, env=Corridor(), episodes=100, seed=friq._sweep.JUDGE_SEED)
-    assert run["rules"] == len(learned) and run["reduced_rules"] == len(reduced)
+    assert run["name"] == "seed-1-alpha-0.3"
+    assert (run["episodes"], run["stop_test_held"]) == (learned.episodes, learned.stop_test_held)
+    assert run["rules_learned"] == len(learned) and run["rules_reduced"] == len(reduced)
+    assert (run["judged_episodes"], run["successes"]) == (100, judged["successes"])
     assert run["success_rate"] == judged["success_rate"]
     assert run["mean_reward"] == judged["rewards"]["mean"]
-    assert run["interval"] == tuple(judged["interval"])
+    assert run["success_interval"] == tuple(judged["interval"])
     assert run["cpu_seconds"] > 0
 
 
 def test_without_extract_the_learned_base_is_judged(corridor, in_process):
     learned_only = friq.sweep(corridor, env=Corridor, seeds=[1], settings={"alpha": 0.3}, extract=False)
-    assert learned_only[0]["reduced_rules"] is None
-    assert learned_only[0]["rules"] == in_process[3]["rules"]
+    assert learned_only[0]["rules_reduced"] is None
+    assert learned_only[0]["rules_learned"] == in_process[3]["rules_learned"]
+
+
+@pytest.mark.parametrize(
+    "seed, settings",
+    [
+        # A fixed start: one judged episode. Random starts: `report_episodes` of them.
+        ("cartpole.frb", ["max_episodes=4", "gamma=0.9,0.8"]),
+        ("cartpole-robust.frb", ["max_episodes=3", "report_episodes=5"]),
+    ],
+)
+@pytest.mark.parametrize("extract", [False, True])
+def test_a_sweep_gives_the_runs_of_friq_sweep_s_summary(cli, tmp_path, seed, settings, extract):
+    path = TESTS.parents[1] / "rulebases" / seed
+    sets = [a for s in settings for a in ("--set", s)]
+    cli("sweep", path, "--seeds", "1..2", *sets, *(["--extract"] if extract else []), "-q", "-o", tmp_path, ok=(0, 2))
+    values = {n: [float(x) for x in v.split(",")] for n, v in (s.split("=") for s in settings)}
+    runs = friq.sweep(friq.load(path), seeds=[1, 2], settings=values, extract=extract)
+    summary = json.loads((tmp_path / "summary.json").read_text())["runs"]
+    for r in summary:
+        r["success_interval"] = tuple(r["success_interval"])
+    # The command line's order: the settings' values outermost; Python's: the seeds.
+    by_name = {r["name"]: r for r in summary}
+    assert len(by_name) == len(runs) and {r["name"] for r in runs} == set(by_name)
+    assert {r["judged_episodes"] for r in runs} == ({1} if seed == "cartpole.frb" else {5})
+    for run in runs:
+        cli_run = by_name[run["name"]]
+        assert set(run) == set(cli_run) - {"key"}
+        assert figures([run]) == figures([{k: v for k, v in cli_run.items() if k != "key"}])
+
+
+@pytest.mark.parametrize(
+    "settings, message",
+    [
+        ({"seed": [5, 6]}, "a sweep sets `seed` from its seeds"),
+        ({"agents": [1, 1]}, "`agents` has the value 1 twice"),
+        ({"alpha": [0.5, 2]}, "`alpha` must be in (0, 1], got 2"),
+    ],
+)
+def test_settings_friq_sweep_refuses_are_refused_with_its_message(friq_bin, settings, message):
+    path = TESTS.parents[1] / "rulebases" / "cartpole-robust.frb"
+    (name, values), = settings.items()
+    sets = f"{name}={','.join(map(str, values))}"
+    done = subprocess.run([friq_bin, "sweep", path, "--seeds", "1", "--set", sets, "-o", "unused"], capture_output=True, text=True)
+    assert done.returncode != 0 and message in done.stderr
+    with pytest.raises(friq.FriqValueError) as e:
+        friq.sweep(friq.load(path), seeds=[1], settings=settings, extract=False)
+    assert str(e.value).splitlines()[0] == message
+    assert isinstance(e.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    "arguments, error, message",
+    [
+        ({"seeds": [-1]}, ValueError, "`seeds` must be from 0 to 2^53, got -1"),
+        ({"seeds": [2**53 + 1]}, ValueError, "`seeds` must be from 0 to 2^53, got 9007199254740993"),
+        ({"seeds": "12"}, TypeError, "`seeds` must be an iterable of ints"),
+        ({"seeds": [1.7]}, TypeError, "`seeds` must be a whole number (an int), got 1.7 (float)"),
+        ({"seeds": [1], "judge_seed": -5}, ValueError, "`judge_seed` must be from 0 to 2^53, got -5"),
+        ({"seeds": [1], "executor": 42}, TypeError, "`executor` must be a `concurrent.futures.Executor`"),
+    ],
+)
+def test_sweep_arguments_are_checked_by_name(corridor, arguments, error, message):
+    with pytest.raises(error) as e:
+        friq.sweep(corridor, env=Corridor, extract=False, **arguments)
+    assert str(e.value).startswith(message)
+
+
+@pytest.mark.parametrize(
+    "arguments, error, message",
+    [
+        ({"episodes": -1}, ValueError, "`episodes` must be at least 1, got -1"),
+        ({"episodes": 0}, ValueError, "`episodes` must be at least 1, got 0"),
+        ({"episodes": 2.5}, TypeError, "`episodes` must be a whole number (an int), got 2.5 (float)"),
+        ({"seed": -1}, ValueError, "`seed` must be from 0 to 2^53, got -1"),
+        ({"executor": 42}, TypeError, "`executor` must be a `concurrent.futures.Executor`"),
+    ],
+)
+def test_evaluate_arguments_are_checked_by_name(learned, arguments, error, message):
+    with pytest.raises(error) as e:
+        friq.evaluate(learned, env=Corridor, **arguments)
+    assert str(e.value).startswith(message)
+
+
+def test_reduce_refuses_an_executor_without_submit(learned):
+    with pytest.raises(TypeError, match="`executor` must be a `concurrent.futures.Executor`"):
+        friq.reduce(learned, env=Corridor, strategy="min-q", executor="threads")
 
 
 def test_a_process_pool_gives_the_same_figures(corridor, in_process):
@@ -100,6 +193,24 @@ def test_the_ray_executor_is_a_futures_executor(local_ray):
     executor.shutdown()
     with pytest.raises(RuntimeError, match="after `shutdown`"):
         executor.submit(pow, 2, 2)
+
+
+def test_ray_shutdown_waits_for_the_submitted_work_and_frees_the_actors_cpus(local_ray):
+    actors = friq.ray.Executor(actors=2)
+    futures = [actors.submit(time.sleep, 1) for _ in range(3)]
+    actors.shutdown(wait=True)
+    assert all(f.done() for f in futures)
+    assert [f.result() for f in futures] == [None] * 3
+    # Both CPUs are free again: a task-mode executor's work runs.
+    assert friq.ray.Executor().submit(pow, 2, 3).result(timeout=60) == 8
+
+
+def test_ray_shutdown_without_wait_kills_the_actors_at_once(local_ray):
+    actors = friq.ray.Executor(actors=1)
+    future = actors.submit(time.sleep, 30)
+    actors.shutdown(wait=False)
+    with pytest.raises(ray.exceptions.RayActorError):
+        future.result(timeout=60)
 
 
 def test_an_environment_object_is_refused_with_an_executor(corridor):

@@ -1,5 +1,8 @@
 """train and reduce give the command line's files; settings and errors are friq's."""
 
+import subprocess
+import warnings
+
 import friq
 import pytest
 
@@ -64,3 +67,19 @@ def test_a_reduction_that_does_not_hold_warns_and_returns_its_result():
     with pytest.warns(friq.NotReducedWarning, match=r"^not reduced: not validated: no rule-base the search built reached at least 100% on the held-out starts"):
         reduced = friq.reduce(learned, strategy="forward-selection", settings=judging)
     assert 1 <= len(reduced) <= len(learned)
+
+
+def test_reducing_a_rule_base_that_already_fails_warns_as_friq_reduce_does(friq_bin, tmp_path):
+    seed = ROOT / "rulebases" / "cartpole.frb"
+    done = subprocess.run(
+        [friq_bin, "reduce", seed, "--strategy", "min-q", "-o", tmp_path / "r.frb"], capture_output=True, text=True
+    )
+    cli_warning = done.stderr.splitlines()[0]
+    assert cli_warning.startswith(f"warning: `{seed}` already fails: its greedy run ends after 17 steps")
+    with pytest.warns(UserWarning) as caught:
+        friq.reduce(friq.load(seed), strategy="min-q")
+    assert [f"warning: {w.message}" for w in caught] == [cli_warning]
+    # A rule-base that succeeds gets no warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        friq.reduce(friq.load(ROOT / "tests/fixtures/valid/table2.frb"), strategy="min-q")
