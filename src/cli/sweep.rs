@@ -100,7 +100,9 @@ fn sweep(args: &Args) -> super::Outcome {
             "{}%",
             display_number(100.0 * r.median)
         )),
-        format_args!("{}%", display_number(100.0 * s.across.meets_threshold)),
+        s.across
+            .meets_threshold
+            .map_or("-".into(), |m| format!("{}%", display_number(100.0 * m))),
         args.output.join("summary.md").display(),
         started.elapsed().as_secs_f64()
     ))?;

@@ -280,12 +280,12 @@ fn refuse_inputs(
 ) -> Result<(), Error> {
     let per_run = match plan.extract() {
         true => super::extract::files(seed),
-        false => [
-            LEARNED.into(),
-            crate::logs::training_log_path(LEARNED.as_ref()),
-        ]
-        .map(|p: std::path::PathBuf| p.display().to_string())
-        .to_vec(),
+        false => vec![
+            LEARNED.to_owned(),
+            crate::logs::training_log_path(LEARNED.as_ref())
+                .display()
+                .to_string(),
+        ],
     };
     let in_runs = runs
         .iter()

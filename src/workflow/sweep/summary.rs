@@ -80,7 +80,7 @@ const FIGURES: [Figure; 6] = [
 /// let summary = summarize("pong", &plan, Vec::new(), Vec::new()); // no run finished yet
 /// assert_eq!(
 ///     (summary.across.runs, summary.across.meets_threshold),
-///     (0, 0.0)
+///     (0, None) // no share of no runs: `null` in summary.json, "-" in summary.md
 /// );
 /// assert!(summary.across.figures.values().all(Option::is_none));
 /// # Ok::<(), friq::Error>(())
@@ -92,8 +92,8 @@ pub struct Across {
     /// Each figure's spread, by its key (none for a figure no run has).
     #[serde(flatten)]
     pub figures: indexmap::IndexMap<String, Option<Spread>>,
-    /// The share of the finished runs that meet the task's threshold.
-    pub meets_threshold: f64,
+    /// The share of the finished runs that meet the task's threshold (none without runs).
+    pub meets_threshold: Option<f64>,
     /// What the threshold is.
     pub threshold: String,
 }
@@ -226,11 +226,7 @@ pub fn summarize(
     let across = Across {
         runs: runs.len(),
         figures,
-        meets_threshold: if runs.is_empty() {
-            0.0
-        } else {
-            meeting as f64 / runs.len() as f64
-        },
+        meets_threshold: (!runs.is_empty()).then(|| meeting as f64 / runs.len() as f64),
         threshold: THRESHOLD.into(),
     };
     Summary {
@@ -264,6 +260,10 @@ pub(super) const SUMMARY_FILES: [&str; 3] = ["summary.json", "summary.md", "summ
 /// for file in ["summary.md", "summary.json", "summary.svg"] {
 ///     assert!(dir.path().join(file).is_file());
 /// }
+/// let md = std::fs::read_to_string(dir.path().join("summary.md"))?;
+/// assert!(md.contains("\nNo run finished, so none meets the task's threshold: "));
+/// let json = std::fs::read_to_string(dir.path().join("summary.json"))?;
+/// assert!(json.contains("\"meets_threshold\": null"));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 ///
@@ -374,11 +374,17 @@ fn markdown(s: &Summary) -> String {
             figure(spread.map(|x| x.max))
         ));
     }
-    t.push_str(&format!(
-        "\n{} of the runs meet the task's threshold: {}.\n",
-        percent(s.across.meets_threshold),
-        s.across.threshold
-    ));
+    t.push_str(&match s.across.meets_threshold {
+        Some(p) => format!(
+            "\n{} of the runs meet the task's threshold: {}.\n",
+            percent(p),
+            s.across.threshold
+        ),
+        None => format!(
+            "\nNo run finished, so none meets the task's threshold: {}.\n",
+            s.across.threshold
+        ),
+    });
     if !s.unfinished.is_empty() {
         t.push_str("\n## Unfinished runs\n\n");
         for u in &s.unfinished {
@@ -392,6 +398,11 @@ fn markdown(s: &Summary) -> String {
 /// A share as a percentage with one decimal, `97.4%`.
 fn percent(p: f64) -> String {
     format!("{:.1}%", 100.0 * p)
+}
+
+/// The share of runs meeting the threshold, `-` without runs.
+fn share(p: Option<f64>) -> String {
+    p.map_or_else(|| "-".into(), percent)
 }
 
 /// `summary.svg`: each figure's values over the runs, the median as a line; a run that meets
@@ -418,7 +429,7 @@ fn plot(s: &Summary) -> Result<String, Error> {
         "sweep of {}: {} runs, {} meet the threshold",
         s.rulebase,
         s.runs.len(),
-        percent(s.across.meets_threshold)
+        share(s.across.meets_threshold)
     );
     crate::plot::spread(&title, &panels)
 }
