@@ -212,7 +212,7 @@ class SweepRun(TypedDict):
 def sweep(
     seed: RuleBase,
     env: str | type | Callable[[], Environment] | None = None,
-    seeds: Iterable[int] = (),
+    seeds: Iterable[int] | None = None,
     settings: Mapping[str, _Setting | Sequence[_Setting]] | None = None,
     extract: bool = True,
     executor: Any = None,

@@ -25,7 +25,7 @@ JUDGE_SEED = 1_000_000
 def sweep(
     seed: Any,
     env: Any = None,
-    seeds: Iterable[int] = (),
+    seeds: Iterable[int] | None = None,
     settings: Mapping[str, Any] | None = None,
     extract: bool = True,
     executor: Any = None,
@@ -45,7 +45,8 @@ def sweep(
         environment object works too, but only without an executor. Default None: the
         file's own environment.
     seeds : iterable of int
-        The training seeds, whole numbers from 0 to 2^53.
+        The training seeds, whole numbers from 0 to 2^53, at least one and each once
+        (``range(1, 11)``). Required.
     settings : dict, optional
         Setting name to a value, or to a list of values: every combination of the lists'
         values is a run of every seed (``{"agents": [1, 2], "alpha": 0.2}`` is two runs per
@@ -80,13 +81,15 @@ def sweep(
     ------
     FriqValueError
         A setting the sweep refuses (`seed`, a value twice, out of range), as ``friq sweep``
-        refuses it; a seed out of range.
+        refuses it; a seed out of range, no seeds, or a seed twice.
     FriqError
         A run failed (its exception, raised where the run ran).
     TypeError
-        A seed that is not an int, `seeds` a string, an executor without `submit`, or an
+        No `seeds`, a seed that is not an int, `seeds` a string, an executor without `submit`, or an
         environment object with an executor.
     """
+    if seeds is None:
+        raise TypeError("friq.sweep() needs `seeds`, the training seeds: e.g. `seeds=range(1, 11)`")
     seeds = whole_numbers("seeds", seeds)
     judge_seed = whole_number("judge_seed", judge_seed)
     check_executor(executor)

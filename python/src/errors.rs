@@ -66,10 +66,34 @@ pyo3::create_exception!(
      `warnings.simplefilter(\"ignore\", friq.NotReducedWarning)`."
 );
 
-/// Warn with `W` (a warning class of this module) and `text`, from the caller's line.
+/// Warn with `W` (a warning class of this module) and `text`, from the line of the caller
+/// of a function of `_friq` called directly (`friq.train`).
 pub fn warn<W: pyo3::PyTypeInfo>(py: Python<'_>, text: String) -> PyResult<()> {
+    warn_from::<W>(py, text, Caller::Direct)
+}
+
+/// Who called the function of `_friq` that warns: the line a warning names.
+#[derive(Debug, Clone, Copy)]
+pub enum Caller {
+    /// The user's code, directly (`friq.train` is `_friq.train`).
+    Direct,
+    /// A function of the `friq` package (`friq.reduce` in `friq/_judging.py`), called from
+    /// the user's code: the warning names the user's line, not the package's.
+    Wrapped,
+}
+
+/// [`warn`] from `caller`'s line.
+pub fn warn_from<W: pyo3::PyTypeInfo>(
+    py: Python<'_>,
+    text: String,
+    caller: Caller,
+) -> PyResult<()> {
     let text = std::ffi::CString::new(text.replace('\0', " "))?;
-    PyErr::warn(py, &py.get_type::<W>(), &text, 1)
+    let level = match caller {
+        Caller::Direct => 1,
+        Caller::Wrapped => 2,
+    };
+    PyErr::warn(py, &py.get_type::<W>(), &text, level)
 }
 
 /// The exception classes with two bases, made once per interpreter.

@@ -16,7 +16,7 @@ use crate::workflow::{assignment, evaluated};
 /// `(name, seed, settings)`: the run's folder name in `friq sweep`, its seed and its values.
 /// `settings` maps a name to a value or to a list or tuple of values. Checked as `friq sweep`
 /// checks its `--set`s, with the same messages (`seed` among them, a value twice, out of its
-/// range), also when `seeds` is empty.
+/// range); `seeds` must name at least one seed, none of them twice.
 #[pyfunction(name = "_sweep_runs")]
 #[pyo3(signature = (seeds, settings, extract, judge_seed))]
 pub fn sweep_runs<'py>(
@@ -32,7 +32,8 @@ pub fn sweep_runs<'py>(
             .and_then(|p| p.judged_from(judge_seed))
             .map_err(friq_error)
     };
-    plan(seeds.first().copied().unwrap_or(0))?;
+    check_seeds(&seeds)?;
+    plan(seeds[0])?;
     let mut out = Vec::new();
     for s in seeds {
         for run in plan(s)?.runs() {
@@ -40,6 +41,25 @@ pub fn sweep_runs<'py>(
         }
     }
     Ok(out)
+}
+
+/// At least one seed, none of them twice (its runs would be the same runs again).
+fn check_seeds(seeds: &[u64]) -> PyResult<()> {
+    if seeds.is_empty() {
+        return Err(value_error(
+            "`seeds` is empty: give at least one training seed, e.g. `seeds=range(1, 11)`",
+        ));
+    }
+    let twice = seeds
+        .iter()
+        .enumerate()
+        .find(|&(i, s)| seeds[..i].contains(s));
+    match twice {
+        Some((_, s)) => Err(value_error(format!(
+            "seed {s} is in `seeds` twice: its runs would be the same runs again; give each seed once"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// `settings` as the sweep's axes: each name with its values (one for a value that is not a

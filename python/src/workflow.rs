@@ -14,7 +14,7 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::environment::{self, Env};
 use crate::errors::{
-    self, Interrupted, NotReducedWarning, NotSolvedWarning, friq_error, plain_error,
+    self, Caller, Interrupted, NotReducedWarning, NotSolvedWarning, friq_error, plain_error,
 };
 use crate::interrupt::{Guard, Stopper};
 use crate::judge::PyJudge;
@@ -252,6 +252,9 @@ pub fn train(
     )
     .map_err(friq_error)?;
     let seed_rb = env.apply(&rb.rb);
+    if let Some(warning) = workflow::idle_settings(&seed_rb, &overrides) {
+        errors::warn::<PyUserWarning>(py, warning)?;
+    }
     let run = Run::start(py, &env, &seed_rb)?;
     let runner = run.runner();
     let trained = py.detach(|| match &out {
@@ -333,7 +336,7 @@ pub fn reduce(
         .as_ref()
         .map_or(input.name.clone(), |p| p.display().to_string());
     if let Some(warning) = py.detach(|| runner.already_fails(&input, &name)) {
-        errors::warn::<PyUserWarning>(py, warning)?;
+        errors::warn_from::<PyUserWarning>(py, warning, Caller::Wrapped)?;
     }
     let reduced = py.detach(|| runner.reduce_to_file(&input, strategy, &config, &output.path));
     if let Some(cause) = judge.as_ref().and_then(|j| j.take_failure()) {
@@ -342,7 +345,7 @@ pub fn reduce(
     let shortfall = reduced.as_ref().ok().and_then(|r| r.shortfall());
     let result = run.finish(py, reduced.map(|r| output.result(r.rulebase)))?;
     if let Some(why) = shortfall {
-        errors::warn::<NotReducedWarning>(py, format!("not reduced: {why}"))?;
+        errors::warn_from::<NotReducedWarning>(py, format!("not reduced: {why}"), Caller::Wrapped)?;
     }
     Ok(result)
 }

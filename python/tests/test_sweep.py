@@ -141,6 +141,10 @@ def test_settings_friq_sweep_refuses_are_refused_with_its_message(friq_bin, sett
         ({"seeds": [1.7]}, TypeError, "`seeds` must be a whole number (an int), got 1.7 (float)"),
         ({"seeds": [1], "judge_seed": -5}, ValueError, "`judge_seed` must be from 0 to 2^53, got -5"),
         ({"seeds": [1], "executor": 42}, TypeError, "`executor` must be a `concurrent.futures.Executor`"),
+        ({}, TypeError, "friq.sweep() needs `seeds`, the training seeds: e.g. `seeds=range(1, 11)`"),
+        ({"seeds": []}, ValueError, "`seeds` is empty: give at least one training seed, e.g. `seeds=range(1, 11)`"),
+        ({"seeds": range(0)}, ValueError, "`seeds` is empty"),
+        ({"seeds": [3, 1, 3]}, ValueError, "seed 3 is in `seeds` twice: its runs would be the same runs again; give each seed once"),
     ],
 )
 def test_sweep_arguments_are_checked_by_name(corridor, arguments, error, message):

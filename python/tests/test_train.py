@@ -64,9 +64,12 @@ def test_a_reduction_that_does_not_hold_warns_and_returns_its_result():
         "validation_lower_bound": "off",
         "reduction_episodes_max": 4,
     }
-    with pytest.warns(friq.NotReducedWarning, match=r"^not reduced: not validated: no rule-base the search built reached at least 100% on the held-out starts"):
+    with pytest.warns(friq.NotReducedWarning, match=r"^not reduced: not validated: no rule-base the search built reached at least 100% on the held-out starts") as caught:
         reduced = friq.reduce(learned, strategy="forward-selection", settings=judging)
     assert 1 <= len(reduced) <= len(learned)
+    # The warnings (this one, and that the input already fails) name this line, not the
+    # package's own.
+    assert len(caught) == 2 and {w.filename for w in caught} == {__file__}
 
 
 def test_reducing_a_rule_base_that_already_fails_warns_as_friq_reduce_does(friq_bin, tmp_path):
@@ -79,7 +82,24 @@ def test_reducing_a_rule_base_that_already_fails_warns_as_friq_reduce_does(friq_
     with pytest.warns(UserWarning) as caught:
         friq.reduce(friq.load(seed), strategy="min-q")
     assert [f"warning: {w.message}" for w in caught] == [cli_warning]
+    assert [w.filename for w in caught] == [__file__]
     # A rule-base that succeeds gets no warning.
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         friq.reduce(friq.load(ROOT / "tests/fixtures/valid/table2.frb"), strategy="min-q")
+
+
+def test_merge_settings_with_one_agent_warn_as_friq_train_does():
+    seed = friq.load(ROOT / "rulebases" / "cartpole-robust.frb")
+    with pytest.warns(UserWarning) as caught:
+        friq.train(seed, max_episodes=2, settings={"merge_steps": 100})
+    idle = [w for w in caught if not isinstance(w.message, friq.NotSolvedWarning)]
+    assert [str(w.message) for w in idle] == [
+        "`merge_steps` = 100 does nothing with one agent (`agents` = 1): set `agents` above 1 to merge parallel agents, or leave it out"
+    ]
+    assert [w.filename for w in idle] == [__file__]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        warnings.simplefilter("ignore", friq.NotSolvedWarning)
+        friq.train(seed, max_episodes=2, settings={"merge_steps": 100, "agents": 2})
+        friq.train(seed, max_episodes=2, settings={"merge_steps": "none"})

@@ -44,7 +44,8 @@ fn named_seeds() -> Result<Vec<(&'static str, &'static str)>, Diagnostics> {
 /// the same rule-base. The reduction section times every strategy on every constructed
 /// rule-base as a ratio to uncached MIN_Q; the judging section times MIN_Q judged on 20
 /// starts against 1 start. The agents section times learning with 1, 2 and 4 parallel agents,
-/// merging by episodes and by steps (steps/s, as a ratio to one agent in the same run). The scaling section (only when asked for) times
+/// merging by episodes and by steps (steps/s, as a ratio to one agent in the same run), and 2
+/// agents once more on one thread (what the threads alone gain). The scaling section (only when asked for) times
 /// infer, one episode and MIN_Q against the number of rules and of state dimensions. The
 /// process section (only when asked for) times process environments in Python, and the
 /// gymnasium section (only when asked for) times the Gymnasium-exact presets against
@@ -73,7 +74,7 @@ enum Section {
     /// Steps/s of process environments (Python, `env serve`) and friq's share of a step.
     Process,
     /// Steps/s of learning with 1, 2 and 4 parallel agents against one (merging by episodes
-    /// and by steps), on cartpole-robust and acrobot-robust.
+    /// and by steps, and 2 agents on one thread), on cartpole-robust and acrobot-robust.
     Agents,
     /// Steps/s of the Gymnasium-exact presets against Gymnasium's own Python in the same run
     /// (needs `$FRIQ_PYTHON` or `python3` with gymnasium).

@@ -8,7 +8,10 @@
 //! one agent's steps/s. The counts take turns, run by run, so that a slow spell of a shared
 //! machine does not fall on one of them. The teams run twice: merging every `merge_every`
 //! episodes (the default), where a round waits for its slowest agent, and every
-//! [`MERGE_STEPS`] steps (`merge_steps`), where the agents of a round do equal work.
+//! [`MERGE_STEPS`] steps (`merge_steps`), where the agents of a round do equal work. The
+//! 2 agents merging by steps run once more on one thread: the same work, bit for bit, so
+//! that their ratio is the speed-up of the threads alone, apart from what a team does
+//! differently from one agent.
 
 use friq::Diagnostics;
 
@@ -28,15 +31,36 @@ const SEEDS: [(&str, &str); 2] = [
     ),
 ];
 
-/// The runs timed: agents, and the steps between merges if by steps. One agent first: the
-/// baseline.
-const RUNS: [(usize, Option<usize>); 5] = [
-    (1, None),
-    (2, None),
-    (4, None),
-    (2, Some(MERGE_STEPS)),
-    (4, Some(MERGE_STEPS)),
+/// One run timed: its agents, the steps between merges if by steps, and whether it runs on
+/// one thread rather than on every thread of the pool.
+#[derive(Debug, Clone, Copy)]
+struct Timed {
+    agents: usize,
+    steps: Option<usize>,
+    one_thread: bool,
+}
+
+const fn timed(agents: usize, steps: Option<usize>, one_thread: bool) -> Timed {
+    Timed {
+        agents,
+        steps,
+        one_thread,
+    }
+}
+
+/// The runs timed. One agent first: the baseline.
+const RUNS: [Timed; 6] = [
+    timed(1, None, false),
+    timed(2, None, false),
+    timed(4, None, false),
+    timed(2, Some(MERGE_STEPS), false),
+    timed(4, Some(MERGE_STEPS), false),
+    timed(2, Some(MERGE_STEPS), true),
 ];
+
+/// Where [`RUNS`] has the 2 agents merging by steps on every thread, and on one.
+const TEAM: usize = 3;
+const TEAM_ON_ONE: usize = 5;
 
 /// The `merge_steps` of the runs that merge by steps: Ray RLlib's default batch of 4000 steps
 /// between two updates of the weights its workers share.
@@ -48,11 +72,13 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         "\nagents: steps/s of learning, each seed's max_episodes in all, on {} threads",
         rayon::current_num_threads()
     )?;
+    let threads = rayon::current_num_threads();
     outln!(
-        "{:<16} {:>6} {:>11} {:>8} {:>8} {:>6} {:>10} {:>10} {:>9}",
+        "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>10} {:>10} {:>9}",
         "seed",
         "agents",
         "merge",
+        "threads",
         "episodes",
         "steps",
         "rules",
@@ -64,18 +90,23 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         let seed = friq::parse_str(name, text)?;
         let runs = interleaved(&seed, repeat)?;
         let base = runs[0].1.steps as f64 / runs[0].2.as_secs_f64();
-        for (&(agents, steps), (rb, summary, took)) in RUNS.iter().zip(&runs) {
+        for (run, (rb, summary, took)) in RUNS.iter().zip(&runs) {
             let rate = summary.steps as f64 / took.as_secs_f64();
-            let merge = match (agents, steps) {
+            let merge = match (run.agents, run.steps) {
                 (1, _) => "-".to_owned(),
                 (_, None) => "by episodes".to_owned(),
                 (_, Some(s)) => format!("{s} steps"),
             };
             outln!(
-                "{:<16} {:>6} {:>11} {:>8} {:>8} {:>6} {:>10.4} {:>10.0} {:>8.2}x",
+                "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>10.4} {:>10.0} {:>8.2}x",
                 name,
-                agents,
+                run.agents,
                 merge,
+                if run.one_thread {
+                    1
+                } else {
+                    threads.min(run.agents)
+                },
                 summary.episodes,
                 summary.steps,
                 rb.rules.len(),
@@ -84,21 +115,37 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
                 rate / base
             )?;
         }
+        let threaded = runs[TEAM_ON_ONE].2.as_secs_f64() / runs[TEAM].2.as_secs_f64();
+        outln!(
+            "{name}: 2 agents by {MERGE_STEPS} steps on {threads} threads are {threaded:.2}x the same agents on 1 thread"
+        )?;
     }
     Ok(())
 }
 
 /// The fastest of `repeat` runs of `seed` with each of [`RUNS`], taken in turn (1, 2, 4,
-/// 1, 2, 4, ...), so that a slow spell of a shared machine slows every count alike.
+/// 1, 2, 4, ...), so that a slow spell of a shared machine slows every count alike; a run
+/// on one thread runs in a pool of its own.
 fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
     let seeds: Vec<RuleBase> = RUNS
         .iter()
-        .map(|&(a, steps)| with_agents(seed, a, steps))
+        .map(|r| with_agents(seed, r.agents, r.steps))
         .collect();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| {
+            friq::Error::new(friq::ErrorKind::Io, format!("cannot start a thread: {e}"))
+        })?;
     let mut best: Vec<Option<Run>> = vec![None; RUNS.len()];
     for _ in 0..repeat.max(1) {
-        for (slot, rb) in best.iter_mut().zip(&seeds) {
-            let run = super::bench::best_of(rb, Backend::Cached, 1)?;
+        for ((slot, rb), timed) in best.iter_mut().zip(&seeds).zip(&RUNS) {
+            let time = || super::bench::best_of(rb, Backend::Cached, 1);
+            let run = if timed.one_thread {
+                one.install(time)?
+            } else {
+                time()?
+            };
             if slot.as_ref().is_none_or(|b| run.2 < b.2) {
                 *slot = Some(run);
             }

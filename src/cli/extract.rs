@@ -57,7 +57,7 @@ fn extract(args: &Args) -> Result<i32, Diagnostics> {
     let seed = args.run.seed_file(&args.input, args.quiet)?;
     let templates = args.templates.load()?;
     let plan = ExtractPlan {
-        overrides: args.run.overrides()?,
+        overrides: args.run.overrides_for(&seed, args.quiet)?,
         strategy: args.strategy.as_deref().map(str::parse).transpose()?,
         format: args.format.into(),
         templates: &templates,

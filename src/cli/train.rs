@@ -73,8 +73,22 @@ impl RunArgs {
         Ok(rb)
     }
 
+    /// [`RunArgs::overrides`], warning on stderr (unless `quiet`) of a setting they and
+    /// `seed` set that would do nothing ([`workflow::idle_settings`]).
+    pub fn overrides_for(
+        &self,
+        seed: &RuleBase,
+        quiet: bool,
+    ) -> Result<Vec<(SettingName, SettingValue)>, Diagnostics> {
+        let overrides = self.overrides()?;
+        if let Some(warning) = workflow::idle_settings(seed, &overrides).filter(|_| !quiet) {
+            eprintln!("warning: {warning}\n");
+        }
+        Ok(overrides)
+    }
+
     /// `--set` assignments in order, then `--max-episodes`, `--seed` and `--agents`.
-    pub fn overrides(&self) -> Result<Vec<(SettingName, SettingValue)>, Diagnostics> {
+    fn overrides(&self) -> Result<Vec<(SettingName, SettingValue)>, Diagnostics> {
         let flags = [
             (SettingName::MaxEpisodes, self.max_episodes),
             (SettingName::Seed, self.seed),
@@ -94,7 +108,7 @@ pub fn run(args: Args) -> super::Outcome {
 fn train(args: &Args) -> Result<i32, Diagnostics> {
     let started = Instant::now();
     let seed = args.run.seed_file(&args.input, args.quiet)?;
-    let overrides = args.run.overrides()?;
+    let overrides = args.run.overrides_for(&seed, args.quiet)?;
     let progress = Progress::new(args.quiet);
     let trained = workflow::train_to_file(&seed, &overrides, &args.output, &progress)?;
     if !args.quiet {

@@ -83,6 +83,8 @@ enum Range {
     NonNegativeOrInf,
     /// One of the words listed.
     Words(&'static [&'static str]),
+    /// A whole number from 1, or the word `none` (the setting's default: unset).
+    CountOrNone,
 }
 
 macro_rules! settings {
@@ -128,6 +130,9 @@ pub const MAX_AGENTS: usize = 256;
 /// The words `compat` takes.
 pub const COMPAT_WORDS: &[&str] = &["reference", "clean"];
 
+/// The word of a count that may be set back to its default, unset (`merge_steps = none`).
+pub const NONE_WORD: &[&str] = &["none"];
+
 /// The words of a switch (`minimal_antecedents`).
 pub const ON_OFF: &[&str] = &["on", "off"];
 
@@ -165,7 +170,7 @@ settings! {
     StopWindow => "stop_window", Range::Count, "with random starts, construction stops when this many episodes in a row succeeded, inserted no rule and moved no q by `stop_tolerance` (docs/friq-spec.md 9)";
     Agents => "agents", Range::Agents, "learners that run side by side on threads, each with its own starts and exploration, and merge their rule-bases every `merge_every` episodes or `merge_steps` steps (default 1: one learner; docs/friq-spec.md 9)";
     MergeEvery => "merge_every", Range::Count, "with `agents` above 1, the episodes each agent runs between two merges (default 10; docs/friq-spec.md 9)";
-    MergeSteps => "merge_steps", Range::Count, "with `agents` above 1, merge every this many environment steps of each agent instead of every `merge_every` episodes: an episode under way at a merge goes on from the merged base, so that the agents' rounds are equally long in steps until their shares of `max_episodes` run out (default: merge by episodes; docs/friq-spec.md 9)";
+    MergeSteps => "merge_steps", Range::CountOrNone, "with `agents` above 1, merge every this many environment steps of each agent instead of every `merge_every` episodes: an episode under way at a merge goes on from the merged base, so that the agents' rounds are equally long in steps until their shares of `max_episodes` run out (default `none`: merge by episodes; docs/friq-spec.md 9)";
     ReplyTimeout => "reply_timeout", Range::Positive, "seconds a process environment may take to answer one request (README \"Environment protocol\")";
     CacheLimit => "cache_limit", Range::NonNegativeOrInf, "MiB the weight cache of one learner or evaluator may hold (default 512; `inf`: no bound); results are the same at any limit (docs/friq-spec.md 9)";
     // The report's judgement (issue 11): how many seeded starts its success rate is over.
@@ -283,6 +288,7 @@ impl SettingName {
             Range::Agents => format!("a whole number from 1 to {MAX_AGENTS}"),
             Range::NonNegativeOrInf => "a number from 0 to `inf`".into(),
             Range::Words(words) => format!("one of {}", crate::error::list_words(words)),
+            Range::CountOrNone => "a whole number from 1, or `none`".into(),
         }
     }
 
@@ -298,6 +304,9 @@ impl SettingName {
         match (self.range(), value) {
             (Range::Words(words), SettingValue::Word(w)) if words.contains(&w.as_str()) => Ok(()),
             (Range::Words(_), _) => fail(),
+            (Range::CountOrNone, SettingValue::Word(w)) if NONE_WORD.contains(&w.as_str()) => {
+                Ok(())
+            }
             (_, SettingValue::Word(_)) => fail(),
             (range, SettingValue::Number(v)) => {
                 let v = *v;
@@ -306,7 +315,9 @@ impl SettingName {
                     Range::OpenUnit => v > 0.0 && v <= 1.0,
                     Range::ClosedUnit => (0.0..=1.0).contains(&v),
                     Range::Positive => v.is_finite() && v > 0.0,
-                    Range::Count => v.is_finite() && v >= 1.0 && v.fract() == 0.0,
+                    Range::Count | Range::CountOrNone => {
+                        v.is_finite() && v >= 1.0 && v.fract() == 0.0
+                    }
                     Range::Seed => (0.0..=9_007_199_254_740_992.0).contains(&v) && v.fract() == 0.0,
                     Range::Agents => (1.0..=MAX_AGENTS as f64).contains(&v) && v.fract() == 0.0,
                     Range::NonNegativeOrInf => v >= 0.0,
@@ -321,6 +332,7 @@ impl SettingName {
     pub fn words(self) -> Option<&'static [&'static str]> {
         match self.range() {
             Range::Words(words) => Some(words),
+            Range::CountOrNone => Some(NONE_WORD),
             _ => None,
         }
     }
@@ -484,6 +496,26 @@ mod tests {
                 .check(&SettingValue::Number(2.5))
                 .is_err()
         );
+    }
+
+    #[test]
+    fn merge_steps_takes_a_count_or_none() {
+        let check = |v: SettingValue| SettingName::MergeSteps.check(&v);
+        assert_eq!(check(SettingValue::Number(4000.0)), Ok(()));
+        assert_eq!(check(SettingValue::Word("none".into())), Ok(()));
+        let expected = "`merge_steps` must be a whole number from 1, or `none`, got";
+        assert_eq!(
+            check(SettingValue::Word("off".into())),
+            Err(format!("{expected} off"))
+        );
+        assert_eq!(
+            check(SettingValue::Number(0.5)),
+            Err(format!("{expected} 0.5"))
+        );
+        // `none` is the default, unset: a run merges by episodes.
+        let mut s = Settings::default();
+        s.set(SettingName::MergeSteps, SettingValue::Word("none".into()));
+        assert_eq!(s.number(SettingName::MergeSteps), None);
     }
 
     #[test]

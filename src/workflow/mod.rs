@@ -43,7 +43,7 @@ pub use sweep::{
 };
 
 pub use runner::Runner;
-pub use train::{TrainError, Trained, overrides_with, train_to_file};
+pub use train::{TrainError, Trained, idle_settings, overrides_with, train_to_file};
 pub use validation::{validation_table, verdict};
 
 pub use crate::language::parse_assignment;

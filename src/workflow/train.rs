@@ -357,6 +357,50 @@ pub fn overrides_with(
     Ok(overrides)
 }
 
+/// The warning to give before training `seed` with `overrides` when a setting it sets would
+/// do nothing: `merge_every` or `merge_steps` with one agent (`agents` = 1, the default).
+/// The command line prints it, Python warns it.
+///
+/// ```
+/// use friq::model::{SettingName, SettingValue};
+///
+/// let seed = friq::load(std::path::Path::new("rulebases/cartpole-robust.frb"))?;
+/// let steps = vec![(SettingName::MergeSteps, SettingValue::Number(4000.0))];
+/// let warning = friq::workflow::idle_settings(&seed, &steps).expect("one agent");
+/// assert!(warning.starts_with("`merge_steps` = 4000 does nothing with one agent"));
+/// let mut team = steps.clone();
+/// team.push((SettingName::Agents, SettingValue::Number(2.0)));
+/// assert_eq!(friq::workflow::idle_settings(&seed, &team), None);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn idle_settings(seed: &RuleBase, overrides: &[(SettingName, SettingValue)]) -> Option<String> {
+    let mut settings = seed.settings.clone();
+    for (name, value) in overrides {
+        settings.set(*name, value.clone());
+    }
+    if settings.number(SettingName::Agents).unwrap_or(1.0) > 1.0 {
+        return None;
+    }
+    let given: Vec<String> = [SettingName::MergeEvery, SettingName::MergeSteps]
+        .into_iter()
+        .filter_map(|name| {
+            Some(format!(
+                "`{name}` = {}",
+                crate::number::format(settings.number(name)?)
+            ))
+        })
+        .collect();
+    let (does, them) = match given.len() {
+        0 => return None,
+        1 => ("does", "it"),
+        _ => ("do", "them"),
+    };
+    Some(format!(
+        "{} {does} nothing with one agent (`agents` = 1): set `agents` above 1 to merge parallel agents, or leave {them} out",
+        given.join(" and ")
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -102,6 +102,26 @@ fn a_team_merging_by_steps_learns_the_same_bytes_on_1_and_2_threads() {
 }
 
 #[test]
+fn merge_steps_none_merges_by_episodes() {
+    let (none, log_none, _) = team_on("2", "merge_steps=none");
+    let (every, log_every, _) = team_on("2", "merge_every=10");
+    assert_eq!(log_none, log_every, "the log");
+    let rules = |rb: &str| -> Vec<String> {
+        rb.lines()
+            .filter(|l| l.starts_with("if "))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert!(rules(&none).len() > 10, "{none}");
+    assert_eq!(rules(&none), rules(&every), "the rules");
+    assert!(
+        none.contains("# Agents: 3 side by side, merged every 10 episodes of each"),
+        "{none}"
+    );
+    assert!(none.contains("    merge_steps = none\n"), "{none}");
+}
+
+#[test]
 fn extract_with_agents_reports_on_the_merged_base() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x");
@@ -249,4 +269,49 @@ fn a_team_merging_by_steps_whose_environment_fails_keeps_the_last_logged_base() 
     let (_, stopped, _) = run("stopped.frb", &["--max-episodes", "2"]);
     assert!(!rules.is_empty());
     assert_eq!(rules, stopped);
+}
+
+#[test]
+fn merge_settings_with_one_agent_are_warned_of() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("one.frb").display().to_string();
+    let train = |extra: &[&str]| {
+        let mut args = vec![
+            "train",
+            "rulebases/cartpole-robust.frb",
+            "--max-episodes",
+            "3",
+        ];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["-o", &out]);
+        stderr(&friq(&args))
+    };
+    let err = train(&["--set", "merge_steps=100"]);
+    assert!(
+        err.starts_with(
+            "warning: `merge_steps` = 100 does nothing with one agent (`agents` = 1): set `agents` above 1 to merge parallel agents, or leave it out\n\n"
+        ),
+        "{err}"
+    );
+    let err = train(&[
+        "--set",
+        "merge_every=2",
+        "--set",
+        "merge_steps=100",
+        "--agents",
+        "1",
+    ]);
+    assert!(
+        err.starts_with(
+            "warning: `merge_every` = 2 and `merge_steps` = 100 do nothing with one agent"
+        ),
+        "{err}"
+    );
+    for quiet in [
+        &["--agents", "2", "--set", "merge_steps=100"][..],
+        &["--set", "merge_steps=100", "-q"],
+    ] {
+        let err = train(quiet);
+        assert!(!err.contains("warning:"), "{quiet:?}: {err}");
+    }
 }
