@@ -415,6 +415,14 @@ impl Engine {
         &self.envs
     }
 
+    /// Whether an exact hit (a distance of 0, [`Engine::first_exact_hit`]) between a rule and
+    /// a point, neither with a "don't care" coordinate, is one of equal universe indices in
+    /// every dimension: no two universe points of a dimension are at a distance that squares
+    /// to 0. Then such a point's first exact hit is the first rule with its indices.
+    pub fn hits_are_equal_indices(&self) -> bool {
+        self.envs.iter().all(VagueEnv::points_distinct)
+    }
+
     /// Shepard power `P`.
     pub fn power(&self) -> f64 {
         self.power

@@ -195,6 +195,26 @@ impl VagueEnv {
             }
         }
     }
+
+    /// Whether δ of two different universe points never squares to 0, so that an exact hit
+    /// (distance 0, docs/friq-spec.md 3.6) between points without "don't care" is one of
+    /// equal indices. In cumulative mode `VE` must strictly increase with every adjacent gap's
+    /// square above 0: a wider gap rounds to no less, and its square to no less. In
+    /// per-interval mode every interval's scaled length `VE[j]` (j ≥ 1) must be `+inf` (its
+    /// sums give a negative δ, a negative distance) or above 0 with its square above 0: a
+    /// finite sum of them is at least each of them. False for anything else (a NaN, a zero
+    /// gap), where hits are found by distance.
+    pub(crate) fn points_distinct(&self) -> bool {
+        let ve = &self.values;
+        let square = |v: f64| v * v > 0.0;
+        match self.mode {
+            VeMode::Cumulative => ve.windows(2).all(|w| w[1] > w[0] && square(w[1] - w[0])),
+            VeMode::PerInterval => ve
+                .iter()
+                .skip(1)
+                .all(|&v| v == f64::INFINITY || (v > 0.0 && square(v))),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -330,5 +350,19 @@ mod tests {
                 .to_string(),
             "expected 3 scaling samples, one per universe point, got 1"
         );
+    }
+
+    #[test]
+    fn points_are_distinct_unless_a_gap_squares_to_zero() {
+        let u = || Universe::fixed_step(0.0, 3.0, 1.0).unwrap();
+        let env = |samples: Vec<f64>| VagueEnv::from_samples(u(), samples).unwrap();
+        assert!(env(vec![1.0; 4]).points_distinct());
+        assert!(env(vec![f64::INFINITY, f64::INFINITY, 1.0, 1.0]).points_distinct());
+        // A zero steepness between points 1 and 2 (cumulative and per-interval), and gaps
+        // whose squares underflow.
+        assert!(!env(vec![1.0, 0.0, 0.0, 1.0]).points_distinct());
+        assert!(!env(vec![f64::INFINITY, 1.0, 0.0, 0.0]).points_distinct());
+        assert!(!env(vec![1e-170; 4]).points_distinct());
+        assert!(env(vec![1e-150; 4]).points_distinct());
     }
 }

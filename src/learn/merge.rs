@@ -20,7 +20,7 @@
 
 use std::collections::HashMap;
 
-use crate::five::{Engine, Workspace};
+use crate::five::{DONT_CARE, Engine, Workspace};
 
 use super::hasher::BuildKeyHasher;
 
@@ -77,8 +77,9 @@ pub(crate) struct Merged {
 }
 
 /// The merged rule-base of `agents`, which all started the round from the same `base_len`
-/// rules (see the module documentation). O(Σ rules·m) plus a FIVE distance pass over the
-/// merged rules per appended rule that is not bit-equal to one already merged.
+/// rules (see the module documentation). O(Σ rules·m) where a hit is one of equal universe
+/// indices (uniform and most other scalings: [`Hits`]); otherwise plus a FIVE distance pass
+/// over the merged rules per appended rule that is not bit-equal to one already merged.
 ///
 /// # Panics
 /// If `agents` is empty or an agent has fewer than `base_len` rules.
@@ -87,8 +88,7 @@ pub(crate) fn merge(base_len: usize, agents: &[AgentRules<'_>]) -> Merged {
     merged.truncate(base_len);
     let base_q = merged.qs().to_vec();
     let mut means = vec![Mean::default(); base_len];
-    let mut at: HashMap<Box<[u64]>, usize, BuildKeyHasher> = HashMap::default();
-    let mut ws = merged.workspace();
+    let mut hits = Hits::new(&merged);
     let mut origins = Vec::new();
     for (i, agent) in agents.iter().enumerate() {
         let (engine, qs) = (agent.engine, agent.engine.qs());
@@ -98,10 +98,11 @@ pub(crate) fn merge(base_len: usize, agents: &[AgentRules<'_>]) -> Merged {
         }
         for (r, &q) in qs.iter().enumerate().take(engine.len()).skip(base_len) {
             let point = engine.antecedents(r).expect("a rule index");
-            let k = match find(&merged, &at, &point, &mut ws) {
+            let indices = indices(engine, r);
+            let k = match hits.find(&merged, &point, &indices) {
                 Some(k) => k,
                 None => {
-                    at.insert(key(&point), merged.len());
+                    hits.insert(&point, indices, merged.len());
                     means.push(Mean::default());
                     origins.push((i, r));
                     merged
@@ -121,18 +122,69 @@ pub(crate) fn merge(base_len: usize, agents: &[AgentRules<'_>]) -> Merged {
     }
 }
 
-/// The merged rule that `point` hits: bit-equal antecedents, else FIVE distance 0.
-fn find(
-    merged: &Engine,
-    at: &HashMap<Box<[u64]>, usize, BuildKeyHasher>,
-    point: &[f64],
-    ws: &mut Workspace,
-) -> Option<usize> {
-    at.get(&key(point)[..]).copied().or_else(|| {
-        merged
-            .first_exact_hit(point, ws)
-            .expect("the point has the engine's dimensions")
-    })
+/// Where the merged rules are, to find the one an appended rule hits (FIVE distance 0).
+///
+/// Where a hit is one of equal universe indices ([`Engine::hits_are_equal_indices`], and no
+/// rule with a "don't care"), the first merged rule with the appended rule's indices: O(m)
+/// instead of a distance pass over every merged rule. Otherwise bit-equal antecedents, else
+/// that pass.
+struct Hits {
+    /// The first merged rule with each tuple of universe indices, while they decide hits.
+    by_indices: Option<HashMap<Box<[usize]>, usize, BuildKeyHasher>>,
+    /// The appended merged rules by the bits of their antecedents.
+    by_bits: HashMap<Box<[u64]>, usize, BuildKeyHasher>,
+    ws: Workspace,
+}
+
+impl Hits {
+    fn new(merged: &Engine) -> Hits {
+        let keys: Vec<Box<[usize]>> = (0..merged.len()).map(|r| indices(merged, r)).collect();
+        let decide =
+            merged.hits_are_equal_indices() && !keys.iter().any(|k| k.contains(&DONT_CARE));
+        let by_indices = decide.then(|| {
+            let mut map = HashMap::<Box<[usize]>, usize, BuildKeyHasher>::default();
+            for (r, key) in keys.into_iter().enumerate() {
+                map.entry(key).or_insert(r);
+            }
+            map
+        });
+        Hits {
+            by_indices,
+            by_bits: HashMap::default(),
+            ws: merged.workspace(),
+        }
+    }
+
+    /// The merged rule that the rule at `point` (universe `indices`) hits.
+    fn find(&mut self, merged: &Engine, point: &[f64], indices: &[usize]) -> Option<usize> {
+        if let Some(map) = &self.by_indices
+            && !indices.contains(&DONT_CARE)
+        {
+            return map.get(indices).copied();
+        }
+        self.by_bits.get(&key(point)[..]).copied().or_else(|| {
+            merged
+                .first_exact_hit(point, &mut self.ws)
+                .expect("the point has the engine's dimensions")
+        })
+    }
+
+    /// Rule `k` of the merged base is now at `point` (universe `indices`).
+    fn insert(&mut self, point: &[f64], indices: Box<[usize]>, k: usize) {
+        self.by_bits.insert(key(point), k);
+        if indices.contains(&DONT_CARE) {
+            self.by_indices = None;
+        } else if let Some(map) = &mut self.by_indices {
+            map.entry(indices).or_insert(k);
+        }
+    }
+}
+
+/// Rule `r`'s universe index in every dimension.
+fn indices(engine: &Engine, r: usize) -> Box<[usize]> {
+    (0..engine.dims())
+        .map(|d| engine.snapped_column(d).expect("a dimension")[r])
+        .collect()
 }
 
 fn key(point: &[f64]) -> Box<[u64]> {
@@ -295,5 +347,61 @@ mod tests {
         )
         .engine;
         assert_eq!(rules(&merged)[8..], [(P.to_vec(), 6.0)]);
+    }
+
+    #[test]
+    fn hits_by_indices_are_the_hits_by_distance() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let point = |rng: &mut rand_pcg::Pcg64| {
+            [
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-0.1..0.1),
+                [-1.0, 0.0, 1.0][rng.random_range(0..3)],
+            ]
+        };
+        let mut merged = base();
+        for _ in 0..300 {
+            merged.push_rule(&point(&mut rng), 0.0).unwrap();
+        }
+        let mut hits = Hits::new(&merged);
+        assert!(
+            hits.by_indices.is_some(),
+            "uniform scaling: a hit is equal indices"
+        );
+        let mut ws = merged.workspace();
+        let (mut hit, mut missed) = (0, 0);
+        for _ in 0..20_000 {
+            let p = point(&mut rng);
+            let want = merged.first_exact_hit(&p, &mut ws).unwrap();
+            let snapped: Box<[usize]> = {
+                let mut e = merged.clone();
+                e.push_rule(&p, 0.0).unwrap();
+                indices(&e, e.len() - 1)
+            };
+            assert_eq!(hits.find(&merged, &p, &snapped), want, "{p:?}");
+            if want.is_some() {
+                hit += 1
+            } else {
+                missed += 1
+            }
+        }
+        assert!(
+            hit > 1000 && missed > 1000,
+            "both kinds tried: {hit} hits, {missed} misses"
+        );
+    }
+
+    #[test]
+    fn a_dont_care_rule_finds_hits_by_distance() {
+        let mut with_any = base();
+        with_any.push_rule(&[f64::NAN, 0.014, 1.0], 0.0).unwrap();
+        assert!(Hits::new(&with_any).by_indices.is_none());
+        let mut hits = Hits::new(&base());
+        hits.insert(&[f64::NAN, 0.0, 1.0], vec![DONT_CARE, 20, 30].into(), 8);
+        assert!(
+            hits.by_indices.is_none(),
+            "a merged rule with a \"don't care\""
+        );
     }
 }
