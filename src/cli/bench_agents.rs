@@ -58,10 +58,6 @@ const RUNS: [Timed; 6] = [
     timed(2, Some(MERGE_STEPS), true),
 ];
 
-/// Where [`RUNS`] has the 2 agents merging by steps on every thread, and on one.
-const TEAM: usize = 3;
-const TEAM_ON_ONE: usize = 5;
-
 /// The `merge_steps` of the runs that merge by steps: Ray RLlib's default batch of 4000 steps
 /// between two updates of the weights its workers share.
 const MERGE_STEPS: usize = 4000;
@@ -115,7 +111,7 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
                 rate / base
             )?;
         }
-        let threaded = runs[TEAM_ON_ONE].2.as_secs_f64() / runs[TEAM].2.as_secs_f64();
+        let threaded = team_time(&runs, true) / team_time(&runs, false);
         outln!(
             "{name}: 2 agents by {MERGE_STEPS} steps on {threads} threads are {threaded:.2}x the same agents on 1 thread"
         )?;
@@ -159,6 +155,14 @@ fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
 
 /// A learned rule-base, what its training did and how long it took.
 type Run = (RuleBase, friq::workflow::TrainSummary, std::time::Duration);
+
+/// The seconds of the 2 agents merging by [`MERGE_STEPS`] steps, on one thread or on all.
+fn team_time(runs: &[Run], one_thread: bool) -> f64 {
+    RUNS.iter()
+        .zip(runs)
+        .find(|(r, _)| r.agents == 2 && r.steps == Some(MERGE_STEPS) && r.one_thread == one_thread)
+        .map_or(f64::NAN, |(_, run)| run.2.as_secs_f64())
+}
 
 /// `seed` with `agents` agents, merging every `steps` steps if given, and no stop before
 /// `max_episodes`.

@@ -131,7 +131,8 @@ pub(crate) fn merge(base_len: usize, agents: &[AgentRules<'_>]) -> Merged {
 struct Hits {
     /// The first merged rule with each tuple of universe indices, while they decide hits.
     by_indices: Option<HashMap<Box<[usize]>, usize, BuildKeyHasher>>,
-    /// The appended merged rules by the bits of their antecedents.
+    /// The merged rules appended since the indices stopped deciding, by the bits of their
+    /// antecedents.
     by_bits: HashMap<Box<[u64]>, usize, BuildKeyHasher>,
     ws: Workspace,
 }
@@ -169,13 +170,18 @@ impl Hits {
         })
     }
 
-    /// Rule `k` of the merged base is now at `point` (universe `indices`).
+    /// Rule `k` of the merged base is now at `point` (universe `indices`). While the indices
+    /// decide hits, only they are kept; the bits only speed up the distance pass, which
+    /// finds every hit without them.
     fn insert(&mut self, point: &[f64], indices: Box<[usize]>, k: usize) {
-        self.by_bits.insert(key(point), k);
-        if indices.contains(&DONT_CARE) {
-            self.by_indices = None;
-        } else if let Some(map) = &mut self.by_indices {
-            map.entry(indices).or_insert(k);
+        match &mut self.by_indices {
+            Some(map) if !indices.contains(&DONT_CARE) => {
+                map.insert(indices, k);
+            }
+            _ => {
+                self.by_indices = None;
+                self.by_bits.insert(key(point), k);
+            }
         }
     }
 }

@@ -375,9 +375,7 @@ pub fn overrides_with(
 /// ```
 pub fn idle_settings(seed: &RuleBase, overrides: &[(SettingName, SettingValue)]) -> Option<String> {
     let mut settings = seed.settings.clone();
-    for (name, value) in overrides {
-        settings.set(*name, value.clone());
-    }
+    learn::apply_overrides(&mut settings, overrides);
     if settings.number(SettingName::Agents).unwrap_or(1.0) > 1.0 {
         return None;
     }
