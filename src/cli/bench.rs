@@ -44,8 +44,9 @@ fn named_seeds() -> Result<Vec<(&'static str, &'static str)>, Diagnostics> {
 /// the same rule-base. The reduction section times every strategy on every constructed
 /// rule-base as a ratio to uncached MIN_Q; the judging section times MIN_Q judged on 20
 /// starts against 1 start. The agents section times learning with 1, 2 and 4 parallel agents,
-/// merging by episodes and by steps (steps/s, as a ratio to one agent in the same run), and 2
-/// agents once more on one thread (what the threads alone gain). The scaling section (only when asked for) times
+/// merging by episodes and by steps (steps/s, as a ratio to one agent in the same run), 2
+/// agents once more on one thread (what the threads alone gain) and two single learners side
+/// by side (what two threads give at all). The scaling section (only when asked for) times
 /// infer, one episode and MIN_Q against the number of rules and of state dimensions. The
 /// process section (only when asked for) times process environments in Python, and the
 /// gymnasium section (only when asked for) times the Gymnasium-exact presets against
@@ -55,7 +56,7 @@ pub struct Args {
     /// The sections to run (default: all).
     #[arg(value_enum)]
     sections: Vec<Section>,
-    /// Runs per measurement; the fastest counts.
+    /// Runs per measurement; the fastest counts (the agents section also shows the median).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     repeat: u32,
 }

@@ -5,8 +5,13 @@
 //! Every run learns for the seed's whole `max_episodes` (the stop window is set beyond it), so
 //! each does the same number of episodes; they differ in the episodes themselves (every agent
 //! has its own starts) and so in their steps. The target: 2 agents on 2 cores at least 1.7×
-//! one agent's steps/s. The counts take turns, run by run, so that a slow spell of a shared
-//! machine does not fall on one of them. The teams run twice: merging every `merge_every`
+//! one agent's steps/s. Two single learners of the seed side by side, which share nothing,
+//! show what the machine's two cores give the same work, a team's ceiling. The counts take turns, run by run, so that a slow spell of a shared
+//! machine does not fall on one of them, and every count is shown by its fastest run and by
+//! its median run. On a shared machine one thread sometimes runs much faster than it
+//! usually does, two threads at once hardly ever (the README's Performance section), so the
+//! fastest runs set one agent's best against a team's usual; the medians set usual against
+//! usual. The teams run twice: merging every `merge_every`
 //! episodes (the default), where a round waits for its slowest agent, and every
 //! [`MERGE_STEPS`] steps (`merge_steps`), where the agents of a round do equal work. The
 //! 2 agents merging by steps run once more on one thread: the same work, bit for bit, so
@@ -31,13 +36,15 @@ const SEEDS: [(&str, &str); 2] = [
     ),
 ];
 
-/// One run timed: its agents, the steps between merges if by steps, and whether it runs on
-/// one thread rather than on every thread of the pool.
+/// One run timed: its agents, the steps between merges if by steps, whether it runs on one
+/// thread rather than on every thread of the pool, and whether its agents are single
+/// learners side by side that never merge.
 #[derive(Debug, Clone, Copy)]
 struct Timed {
     agents: usize,
     steps: Option<usize>,
     one_thread: bool,
+    apart: bool,
 }
 
 const fn timed(agents: usize, steps: Option<usize>, one_thread: bool) -> Timed {
@@ -45,17 +52,24 @@ const fn timed(agents: usize, steps: Option<usize>, one_thread: bool) -> Timed {
         agents,
         steps,
         one_thread,
+        apart: false,
     }
 }
 
-/// The runs timed. One agent first: the baseline.
-const RUNS: [Timed; 6] = [
+/// The runs timed. One agent first: the baseline. Last, two single learners of the seed
+/// side by side on two threads: what the machine's two cores give this work when nothing
+/// is shared, the ceiling of a team.
+const RUNS: [Timed; 7] = [
     timed(1, None, false),
     timed(2, None, false),
     timed(4, None, false),
     timed(2, Some(MERGE_STEPS), false),
     timed(4, Some(MERGE_STEPS), false),
     timed(2, Some(MERGE_STEPS), true),
+    Timed {
+        apart: true,
+        ..timed(2, None, false)
+    },
 ];
 
 /// The `merge_steps` of the runs that merge by steps: Ray RLlib's default batch of 4000 steps
@@ -64,13 +78,18 @@ const MERGE_STEPS: usize = 4000;
 
 /// Print the agents table.
 pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
-    outln!(
-        "\nagents: steps/s of learning, each seed's max_episodes in all, on {} threads",
-        rayon::current_num_threads()
-    )?;
     let threads = rayon::current_num_threads();
+    let of = if repeat == 1 {
+        "1 run".to_owned()
+    } else {
+        format!("{repeat} runs")
+    };
     outln!(
-        "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>10} {:>10} {:>9}",
+        "\nagents: steps/s of learning, each seed's max_episodes in all, on {threads} threads; \
+         best and median of {of} each"
+    )?;
+    outln!(
+        "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>8} {:>8} {:>10} {:>7} {:>8}",
         "seed",
         "agents",
         "merge",
@@ -78,54 +97,88 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         "episodes",
         "steps",
         "rules",
-        "seconds",
+        "best s",
+        "median s",
         "steps/s",
-        "speed-up"
+        "x best",
+        "x median"
     )?;
     for (name, text) in SEEDS {
         let seed = friq::parse_str(name, text)?;
         let runs = interleaved(&seed, repeat)?;
-        let base = runs[0].1.steps as f64 / runs[0].2.as_secs_f64();
-        for (run, (rb, summary, took)) in RUNS.iter().zip(&runs) {
-            let rate = summary.steps as f64 / took.as_secs_f64();
-            let merge = match (run.agents, run.steps) {
-                (1, _) => "-".to_owned(),
-                (_, None) => "by episodes".to_owned(),
-                (_, Some(s)) => format!("{s} steps"),
-            };
-            outln!(
-                "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>10.4} {:>10.0} {:>8.2}x",
-                name,
-                run.agents,
-                merge,
-                if run.one_thread {
-                    1
-                } else {
-                    threads.min(run.agents)
-                },
-                summary.episodes,
-                summary.steps,
-                rb.rules.len(),
-                took.as_secs_f64(),
-                rate,
-                rate / base
-            )?;
+        for (run, timed) in RUNS.iter().zip(&runs) {
+            row(name, run, timed, &runs[0], threads)?;
         }
-        let threaded = team_time(&runs, true) / team_time(&runs, false);
-        outln!(
-            "{name}: 2 agents by {MERGE_STEPS} steps on {threads} threads are {threaded:.2}x the same agents on 1 thread"
-        )?;
+        summary(name, &runs, threads)?;
     }
     Ok(())
 }
 
-/// The fastest of `repeat` runs of `seed` with each of [`RUNS`], taken in turn (1, 2, 4,
-/// 1, 2, 4, ...), so that a slow spell of a shared machine slows every count alike; a run
-/// on one thread runs in a pool of its own.
-fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
+/// The lines under a seed's rows: what the threads gain the same team, and the team against
+/// two single learners side by side, each as a ratio to one agent.
+fn summary(name: &str, runs: &[Runs], threads: usize) -> Result<(), Diagnostics> {
+    let (one, all) = (team(runs, true), team(runs, false));
+    outln!(
+        "{name}: 2 agents by {MERGE_STEPS} steps on {threads} threads are {:.2}x (best) and \
+         {:.2}x (median) the same agents on 1 thread",
+        one.best() / all.best(),
+        one.median() / all.median()
+    )?;
+    let apart = runs.last().expect("the runs apart");
+    let rate = |r: &Runs| r.steps as f64 / r.median();
+    outln!(
+        "{name}: by medians, 2 agents by {MERGE_STEPS} steps reach {:.2}x one agent's steps/s \
+         where 2 single learners side by side reach {:.2}x",
+        rate(all) / rate(&runs[0]),
+        rate(apart) / rate(&runs[0])
+    )?;
+    Ok(())
+}
+
+/// One row of the table: `timed`, a run of `run`, against `base`, one agent's.
+fn row(
+    name: &str,
+    run: &Timed,
+    timed: &Runs,
+    base: &Runs,
+    threads: usize,
+) -> Result<(), Diagnostics> {
+    let merge = match (run.agents, run.steps) {
+        _ if run.apart => "never".to_owned(),
+        (1, _) => "-".to_owned(),
+        (_, None) => "by episodes".to_owned(),
+        (_, Some(s)) => format!("{s} steps"),
+    };
+    let rate = |r: &Runs, secs: f64| r.steps as f64 / secs;
+    outln!(
+        "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>8.4} {:>8.4} {:>10.0} {:>6.2}x {:>7.2}x",
+        name,
+        run.agents,
+        merge,
+        if run.one_thread {
+            1
+        } else {
+            threads.min(run.agents)
+        },
+        timed.episodes,
+        timed.steps,
+        timed.rules,
+        timed.best(),
+        timed.median(),
+        rate(timed, timed.median()),
+        rate(timed, timed.best()) / rate(base, base.best()),
+        rate(timed, timed.median()) / rate(base, base.median())
+    )?;
+    Ok(())
+}
+
+/// `repeat` runs of `seed` with each of [`RUNS`], taken in turn (1, 2, 4, 1, 2, 4, ...), so
+/// that a slow spell of a shared machine slows every count alike; a run on one thread runs
+/// in a pool of its own.
+fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Runs>, Diagnostics> {
     let seeds: Vec<RuleBase> = RUNS
         .iter()
-        .map(|r| with_agents(seed, r.agents, r.steps))
+        .map(|r| with_agents(seed, if r.apart { 1 } else { r.agents }, r.steps))
         .collect();
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -133,35 +186,76 @@ fn interleaved(seed: &RuleBase, repeat: u32) -> Result<Vec<Run>, Diagnostics> {
         .map_err(|e| {
             friq::Error::new(friq::ErrorKind::Io, format!("cannot start a thread: {e}"))
         })?;
-    let mut best: Vec<Option<Run>> = vec![None; RUNS.len()];
+    let mut all: Vec<Option<Runs>> = vec![None; RUNS.len()];
     for _ in 0..repeat.max(1) {
-        for ((slot, rb), timed) in best.iter_mut().zip(&seeds).zip(&RUNS) {
-            let time = || super::bench::best_of(rb, Backend::Cached, 1);
-            let run = if timed.one_thread {
+        for ((slot, rb), timed) in all.iter_mut().zip(&seeds).zip(&RUNS) {
+            let time = || run(rb, timed.apart);
+            let (runs, took) = if timed.one_thread {
                 one.install(time)?
             } else {
                 time()?
             };
-            if slot.as_ref().is_none_or(|b| run.2 < b.2) {
-                *slot = Some(run);
-            }
+            slot.get_or_insert(runs).seconds.push(took);
         }
     }
-    Ok(best
+    Ok(all
         .into_iter()
-        .map(|b| b.expect("at least one run"))
+        .map(|r| r.expect("at least one run"))
         .collect())
 }
 
-/// A learned rule-base, what its training did and how long it took.
-type Run = (RuleBase, friq::workflow::TrainSummary, std::time::Duration);
+/// One run of `rb`, or two side by side (`apart`): what it did and its seconds.
+fn run(rb: &RuleBase, apart: bool) -> Result<(Runs, f64), Diagnostics> {
+    let started = std::time::Instant::now();
+    let train = || friq::unstable::learn::train(rb, Backend::Cached);
+    let learned = if apart {
+        let (a, b) = rayon::join(train, train);
+        vec![a?, b?]
+    } else {
+        vec![train()?]
+    };
+    let took = started.elapsed().as_secs_f64();
+    let runs = Runs {
+        episodes: learned.iter().map(|(_, s)| s.episodes).sum(),
+        steps: learned.iter().map(|(_, s)| s.steps).sum(),
+        rules: learned[0].0.rules.len(),
+        seconds: Vec::new(),
+    };
+    Ok((runs, took))
+}
 
-/// The seconds of the 2 agents merging by [`MERGE_STEPS`] steps, on one thread or on all.
-fn team_time(runs: &[Run], one_thread: bool) -> f64 {
+/// The runs of one count: what it did (the same every run; the rules of one learner) and
+/// every run's seconds.
+#[derive(Debug, Clone)]
+struct Runs {
+    episodes: usize,
+    steps: usize,
+    rules: usize,
+    seconds: Vec<f64>,
+}
+
+impl Runs {
+    /// The fastest run's seconds.
+    fn best(&self) -> f64 {
+        self.seconds.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// The median run's seconds (the mean of the middle two of an even count).
+    fn median(&self) -> f64 {
+        let mut s = self.seconds.clone();
+        s.sort_by(f64::total_cmp);
+        let n = s.len();
+        (s[(n - 1) / 2] + s[n / 2]) / 2.0
+    }
+}
+
+/// The runs of the 2 agents merging by [`MERGE_STEPS`] steps, on one thread or on all.
+fn team(runs: &[Runs], one_thread: bool) -> &Runs {
     RUNS.iter()
         .zip(runs)
         .find(|(r, _)| r.agents == 2 && r.steps == Some(MERGE_STEPS) && r.one_thread == one_thread)
-        .map_or(f64::NAN, |(_, run)| run.2.as_secs_f64())
+        .map(|(_, runs)| runs)
+        .expect("a team of 2 merging by steps on each thread count")
 }
 
 /// `seed` with `agents` agents, merging every `steps` steps if given, and no stop before

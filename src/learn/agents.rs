@@ -178,6 +178,7 @@ impl Member {
     fn rebase(&mut self, merged: &Engine, grids: &InsertionGrids, base_len: usize) -> usize {
         let engine = &mut self.agent.engine;
         let keep = merge::shared_prefix(engine, merged, base_len);
+        self.agent.updater.forget(engine, keep);
         engine.truncate(keep);
         for r in keep..merged.len() {
             let point = merged.antecedents(r).expect("a rule index");
@@ -186,7 +187,7 @@ impl Member {
                 .expect("a merged rule is finite");
         }
         engine.qs_mut().copy_from_slice(merged.qs());
-        self.agent.updater.rebase(engine, grids.clone());
+        self.agent.updater.rebase(engine, grids.clone(), keep);
         let writes = &mut self.agent.updater.writes_mut().0;
         writes.clear();
         writes.resize(merged.len(), 0);
@@ -369,8 +370,14 @@ impl Team {
             .map(|m| m.agent.updater.grids())
             .collect();
         self.grids = InsertionGrids::union(&grids);
-        let (first, rest) = self.members.split_first_mut().expect("at least one agent");
         let (merged, grids) = (&self.merged, &self.grids);
+        // Every agent's rules and positions at once: they leave the weight caches alone.
+        let keeps: Vec<usize> = self
+            .members
+            .par_iter_mut()
+            .map(|m| m.rebase(merged, grids, base_len))
+            .collect();
+        let (first, rest) = self.members.split_first_mut().expect("at least one agent");
         // Where merged rule k's weights are, for agent 0: its own, or the contributor's.
         let origin = |k: usize| match origins[k - base_len] {
             (0, r) => Row::Own(r),
@@ -380,9 +387,8 @@ impl Team {
                 .cache()
                 .map_or(Row::Own(usize::MAX), |c| Row::Other(c, r)),
         };
-        let keep = first.rebase(merged, grids, base_len);
-        let rows: Vec<Row<'_>> = (keep..merged.len()).map(origin).collect();
-        first.agent.q.relayout(keep, &rows);
+        let rows: Vec<Row<'_>> = (keeps[0]..merged.len()).map(origin).collect();
+        first.agent.q.relayout(keeps[0], &rows);
         for donor in rest.iter().filter_map(|m| m.agent.q.cache()) {
             let rows: Vec<Row<'_>> = (0..merged.len())
                 .map(|k| {
@@ -396,14 +402,11 @@ impl Team {
             first.agent.q.adopt(donor, &rows);
         }
         let Some(cache) = first.agent.q.cache() else {
-            rest.par_iter_mut().for_each(|m| {
-                m.rebase(merged, grids, base_len);
-            });
             return;
         };
         let all: Vec<Row<'_>> = (0..merged.len()).map(|k| Row::Other(cache, k)).collect();
-        rest.par_iter_mut().enumerate().for_each(|(j, m)| {
-            let keep = m.rebase(merged, grids, base_len);
+        let rest = rest.par_iter_mut().zip(&keeps[1..]);
+        rest.enumerate().for_each(|(j, (m, &keep))| {
             if last {
                 m.agent.q.clear();
                 return;
@@ -463,6 +466,17 @@ impl Team {
         }
         let start = (self.problem.config().merge_steps())
             .map(|_| (self.merged.clone(), self.grids.clone()));
+        // On a thread of the pool, so that a round's agents and its merge start there rather
+        // than each waking the pool from outside and waiting to be woken in turn.
+        rayon::scope(|_| self.play_rounds(start))
+    }
+
+    /// Rounds until one in which an episode ended (see [`Team::play_report`]); a failed one
+    /// puts every agent back on `start`, the base of the report, if given.
+    fn play_rounds(
+        &mut self,
+        start: Option<(Engine, InsertionGrids)>,
+    ) -> Result<Vec<(EpisodeOutcome, bool)>, Error> {
         loop {
             match self.play_round() {
                 Ok(outcomes) if outcomes.is_empty() => {}

@@ -250,18 +250,19 @@ impl QCache {
             if e.covered < keep {
                 continue;
             }
-            for row in rows {
-                let w = match *row {
+            // A run of rows from one place is found once and copied at once.
+            for (first, len) in runs(rows) {
+                let w = match first {
                     Row::Own(r) if (keep..old).contains(&r) => {
-                        &tail[(r - keep) * stride..][..stride]
+                        &tail[(r - keep) * stride..(old.min(r + len) - keep) * stride]
                     }
                     Row::Own(_) => break,
-                    Row::Other(cache, r) => match cache.row(key, r) {
+                    Row::Other(cache, r) => match cache.rows(key, r, len) {
                         Some(w) => w,
                         None => break,
                     },
                 };
-                if !push_row(e, w, &mut self.budget) {
+                if push_rows(e, w, stride, &mut self.budget) < len {
                     break;
                 }
             }
@@ -291,10 +292,10 @@ impl QCache {
                 totals: Vec::new(),
                 totals_of: None,
             };
-            for row in rows {
-                let Row::Other(cache, r) = *row else { break };
-                match cache.row(key, r) {
-                    Some(w) if push_row(&mut e, w, &mut self.budget) => {}
+            for (first, len) in runs(rows) {
+                let Row::Other(cache, r) = first else { break };
+                match cache.rows(key, r, len) {
+                    Some(w) if push_rows(&mut e, w, self.stride, &mut self.budget) == len => {}
                     _ => break,
                 }
             }
@@ -303,10 +304,11 @@ impl QCache {
         }
     }
 
-    /// The weights of rule `r` at the state of `key`, if this cache has them.
-    fn row(&self, key: &[usize], r: usize) -> Option<&[f64]> {
+    /// The weights of the rules `r..r + len` at the state of `key`, row after row, as many
+    /// of them as this cache has (`None`: not even rule `r`'s).
+    fn rows(&self, key: &[usize], r: usize, len: usize) -> Option<&[f64]> {
         let e = &self.entries[*self.index.get(key)?];
-        (r < e.covered).then(|| &e.w[r * self.stride..][..self.stride])
+        (r < e.covered).then(|| &e.w[r * self.stride..e.covered.min(r + len) * self.stride])
     }
 
     /// Bytes the entries take (an estimate: weights, hits, states and keys).
@@ -677,6 +679,17 @@ pub(crate) enum Row<'a> {
     Other(&'a QCache, usize),
 }
 
+impl Row<'_> {
+    /// Whether this is the row `n` places after `first`, from the same place.
+    fn follows(&self, first: Row<'_>, n: usize) -> bool {
+        match (*self, first) {
+            (Row::Own(r), Row::Own(f)) => r == f + n,
+            (Row::Other(c, r), Row::Other(d, f)) => std::ptr::eq(c, d) && r == f + n,
+            _ => false,
+        }
+    }
+}
+
 /// Cut entry `e` back to the first `len` rules; returns the bytes freed.
 fn cut(e: &mut Entry, len: usize, stride: usize) -> usize {
     if e.covered <= len {
@@ -712,25 +725,45 @@ fn last_hit(w: &[f64], stride: usize, action: usize, first: usize) -> usize {
         .unwrap_or(first)
 }
 
-/// Append the weights `w` of the next rule to entry `e`, within the budget; false when
-/// there is no room.
-fn push_row(e: &mut Entry, w: &[f64], budget: &mut Budget) -> bool {
-    if budget.used + w.len() * 8 > budget.limit {
-        return false;
+/// Append the weights `w` of the next rules, rows of `stride`, to entry `e`, as many as
+/// the budget has room for; returns how many. O(|w|).
+fn push_rows(e: &mut Entry, w: &[f64], stride: usize, budget: &mut Budget) -> usize {
+    let room = budget.limit.saturating_sub(budget.used) / (stride * 8);
+    let n = (w.len() / stride).min(room);
+    if n == 0 {
+        return 0;
     }
-    for ((h, last), x) in e.hit.iter_mut().zip(&mut e.last).zip(w) {
-        if x.is_nan() {
-            if *h == NONE {
-                *h = e.covered;
+    let w = &w[..n * stride];
+    for (r, row) in (e.covered..).zip(w.chunks_exact(stride)) {
+        for ((h, last), x) in e.hit.iter_mut().zip(&mut e.last).zip(row) {
+            if x.is_nan() {
+                if *h == NONE {
+                    *h = r;
+                }
+                *last = r;
             }
-            *last = e.covered;
         }
     }
     e.w.extend_from_slice(w);
-    e.covered += 1;
+    e.covered += n;
     e.totals_of = None;
     budget.used += w.len() * 8;
-    true
+    n
+}
+
+/// `rows` in runs: the first row of each run of consecutive rows from one place, and the
+/// run's length.
+fn runs<'r, 'a>(rows: &'r [Row<'a>]) -> impl Iterator<Item = (Row<'a>, usize)> + 'r {
+    let mut at = 0;
+    std::iter::from_fn(move || {
+        let first = *rows.get(at)?;
+        let len = 1
+            + (rows[at + 1..].iter().zip(1..))
+                .take_while(|&(row, n)| row.follows(first, n))
+                .count();
+        at += len;
+        Some((first, len))
+    })
 }
 
 /// The weights of all rules at one snapped state, read-only (see [`QCache::weights`]).
@@ -1242,6 +1275,85 @@ mod tests {
         // Only the states a had not met were extended (with powers), and b had them all.
         assert_eq!(covered(&a_after)[..4], covered(&ca)[..4]);
         assert_eq!(cb.len(), states().len());
+    }
+
+    #[test]
+    fn rows_come_in_runs_of_one_place() {
+        let (engine, actions) = cartpole();
+        let (c, d) = (
+            QCache::new(&engine, &actions),
+            QCache::new(&engine, &actions),
+        );
+        let rows = [
+            Row::Own(3),
+            Row::Own(4),
+            Row::Other(&c, 5),
+            Row::Other(&c, 6),
+            Row::Other(&d, 7),
+            Row::Other(&c, 8),
+            Row::Own(9),
+            Row::Own(11),
+        ];
+        let got: Vec<(String, usize)> = runs(&rows)
+            .map(|(first, len)| {
+                let name = match first {
+                    Row::Own(r) => format!("own {r}"),
+                    Row::Other(cache, r) if std::ptr::eq(cache, &c) => format!("c {r}"),
+                    Row::Other(_, r) => format!("d {r}"),
+                };
+                (name, len)
+            })
+            .collect();
+        let want = [
+            ("own 3", 2),
+            ("c 5", 2),
+            ("d 7", 1),
+            ("c 8", 1),
+            ("own 9", 1),
+            ("own 11", 1),
+        ];
+        assert_eq!(got, want.map(|(n, l)| (n.to_owned(), l)));
+    }
+
+    #[test]
+    fn rows_are_pushed_as_far_as_the_budget_has_room_with_their_hits() {
+        let stride = 8;
+        let mut w = vec![1.0; 4 * stride];
+        w[stride + 1] = f64::NAN;
+        w[3 * stride + 1] = f64::NAN;
+        w[3 * stride] = f64::NAN;
+        for (room, pushed) in [(0, 0), (1, 1), (2, 2), (3, 3), (9, 4)] {
+            let mut e = Entry {
+                state: Box::new([]),
+                covered: 2,
+                w: vec![0.0; 2 * stride],
+                hit: vec![NONE; 3],
+                last: vec![NONE; 3],
+                totals: Vec::new(),
+                totals_of: Some((1, 1)),
+            };
+            // Room for `room` rows and a few bytes more.
+            let mut budget = Budget {
+                used: 100,
+                limit: 100 + room * stride * 8 + 7,
+                scratch: e.clone(),
+            };
+            assert_eq!(push_rows(&mut e, &w, stride, &mut budget), pushed);
+            assert_eq!((e.covered, e.w.len()), (2 + pushed, (2 + pushed) * stride));
+            assert_eq!(budget.used, 100 + pushed * stride * 8);
+            // The first and last of the hitting rules that were pushed.
+            let hit = |hits: &[usize]| {
+                let pushed: Vec<usize> = hits.iter().copied().filter(|&r| r < 2 + pushed).collect();
+                (
+                    *pushed.first().unwrap_or(&NONE),
+                    *pushed.last().unwrap_or(&NONE),
+                )
+            };
+            assert_eq!((e.hit[1], e.last[1]), hit(&[3, 5]), "room {room}");
+            assert_eq!((e.hit[0], e.last[0]), hit(&[5]), "room {room}");
+            assert_eq!(e.hit[2], NONE);
+            assert_eq!(e.totals_of.is_none(), pushed > 0);
+        }
     }
 
     #[test]

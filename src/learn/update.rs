@@ -114,13 +114,32 @@ impl<W: Writes> Updater<W> {
         &mut self.writes
     }
 
-    /// Continue from a merged rule-base (docs/friq-spec.md 9): `engine` now holds it,
-    /// `grids` are the merged insertion grids. The `new` flag of Q5 is cleared: the merged
-    /// base has no rule this learner appended last.
-    pub(crate) fn rebase(&mut self, engine: &Engine, grids: InsertionGrids) {
+    /// Forget the positions of the rules from `keep` on of `engine`, which are about to be
+    /// replaced (see [`Updater::rebase`]). O((len − keep)·m).
+    pub(crate) fn forget(&mut self, engine: &Engine, keep: usize) {
+        for r in keep..engine.len() {
+            let point = engine.antecedents(r).expect("a rule index");
+            self.key.clear();
+            self.key.extend(point.iter().map(|v| v.to_bits()));
+            self.positions.remove(&self.key[..]);
+        }
+    }
+
+    /// Continue from a merged rule-base (docs/friq-spec.md 9): `engine` now holds it, the
+    /// same as before up to `keep` (whose later rules [`Updater::forget`] has forgotten),
+    /// and `grids` are the merged insertion grids. The `new` flag of Q5 is cleared: the
+    /// merged base has no rule this learner appended last. O((len − keep)·m): the positions
+    /// set is what it would be built anew, since a rule is appended only where none is.
+    pub(crate) fn rebase(&mut self, engine: &Engine, grids: InsertionGrids, keep: usize) {
         self.grids = grids;
         self.new = false;
-        self.positions = positions(engine);
+        self.positions.extend(
+            (keep..engine.len()).map(|r| bits(&engine.antecedents(r).expect("a rule index"))),
+        );
+        debug_assert!(
+            self.positions == positions(engine),
+            "positions of the merged base"
+        );
     }
 
     /// One update; returns whether a rule was appended. O(len·m) plus the Q queries.
