@@ -3,20 +3,23 @@
 //! and `rulebases/acrobot-robust.frb`, each as a ratio to one agent measured in the same run.
 //!
 //! Every run learns for the seed's whole `max_episodes` (the stop window is set beyond it), so
-//! each does the same number of episodes; they differ in the episodes themselves (every agent
-//! has its own starts) and so in their steps. The target: 2 agents on 2 cores at least 1.7×
-//! one agent's steps/s. Two single learners of the seed side by side, which share nothing,
-//! show what the machine's two cores give the same work, a team's ceiling. The counts take turns, run by run, so that a slow spell of a shared
-//! machine does not fall on one of them, and every count is shown by its fastest run and by
-//! its median run. On a shared machine one thread sometimes runs much faster than it
-//! usually does, two threads at once hardly ever (the README's Performance section), so the
-//! fastest runs set one agent's best against a team's usual; the medians set usual against
-//! usual. The teams run twice: merging every `merge_every`
-//! episodes (the default), where a round waits for its slowest agent, and every
-//! [`MERGE_STEPS`] steps (`merge_steps`), where the agents of a round do equal work. The
-//! 2 agents merging by steps run once more on one thread: the same work, bit for bit, so
-//! that their ratio is the speed-up of the threads alone, apart from what a team does
-//! differently from one agent.
+//! each does the same number of episodes (twice that for the two learners apart below); they
+//! differ in the episodes themselves (every agent has its own starts) and so in their steps.
+//! The target: 2 agents on 2 cores at least 1.7× one agent's steps/s.
+//!
+//! The teams run twice: merging every `merge_every` episodes (the default), where a round
+//! waits for its slowest agent, and every [`MERGE_STEPS`] steps (`merge_steps`), where the
+//! agents of a round do equal work. The 2 agents merging by steps run once more on one
+//! thread: the same work, bit for bit, so that their ratio is the speed-up of the threads
+//! alone, apart from what a team does differently from one agent. Two single learners of the
+//! seed run side by side and share nothing: what the machine's two cores give one learner's
+//! work at all in that run.
+//!
+//! The counts take turns, run by run, so that a slow spell of a shared machine does not fall
+//! on one of them, and every count is shown by its fastest run and by its median run. On a
+//! shared machine one thread sometimes runs much faster than it usually does, two threads at
+//! once hardly ever (the README's Performance section), so the fastest runs set one agent's
+//! best against a team's usual; the medians set usual against usual.
 
 use friq::Diagnostics;
 
@@ -57,8 +60,8 @@ const fn timed(agents: usize, steps: Option<usize>, one_thread: bool) -> Timed {
 }
 
 /// The runs timed. One agent first: the baseline. Last, two single learners of the seed
-/// side by side on two threads: what the machine's two cores give this work when nothing
-/// is shared, the ceiling of a team.
+/// side by side on two threads: what the machine's two cores give one learner's work when
+/// nothing is shared.
 const RUNS: [Timed; 7] = [
     timed(1, None, false),
     timed(2, None, false),
@@ -85,8 +88,8 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         format!("{repeat} runs")
     };
     outln!(
-        "\nagents: steps/s of learning, each seed's max_episodes in all, on {threads} threads; \
-         best and median of {of} each"
+        "\nagents: steps/s of learning, each seed's max_episodes in all (twice for the learners \
+         apart), on {threads} threads; best and median of {of} each"
     )?;
     outln!(
         "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>8} {:>8} {:>10} {:>7} {:>8}",
@@ -99,15 +102,15 @@ pub fn agents(repeat: u32) -> Result<(), Diagnostics> {
         "rules",
         "best s",
         "median s",
-        "steps/s",
+        "med st/s",
         "x best",
         "x median"
     )?;
     for (name, text) in SEEDS {
         let seed = friq::parse_str(name, text)?;
         let runs = interleaved(&seed, repeat)?;
-        for (run, timed) in RUNS.iter().zip(&runs) {
-            row(name, run, timed, &runs[0], threads)?;
+        for (spec, count) in RUNS.iter().zip(&runs) {
+            row(name, spec, count, &runs[0], threads)?;
         }
         summary(name, &runs, threads)?;
     }
@@ -124,50 +127,48 @@ fn summary(name: &str, runs: &[Runs], threads: usize) -> Result<(), Diagnostics>
         one.best() / all.best(),
         one.median() / all.median()
     )?;
-    let apart = runs.last().expect("the runs apart");
-    let rate = |r: &Runs| r.steps as f64 / r.median();
+    let (apart, base) = (runs.last().expect("the runs apart"), runs[0].median_rate());
     outln!(
         "{name}: by medians, 2 agents by {MERGE_STEPS} steps reach {:.2}x one agent's steps/s \
          where 2 single learners side by side reach {:.2}x",
-        rate(all) / rate(&runs[0]),
-        rate(apart) / rate(&runs[0])
+        all.median_rate() / base,
+        apart.median_rate() / base
     )?;
     Ok(())
 }
 
-/// One row of the table: `timed`, a run of `run`, against `base`, one agent's.
+/// One row of the table: the `runs` of `spec`, against `base`, one agent's.
 fn row(
     name: &str,
-    run: &Timed,
-    timed: &Runs,
+    spec: &Timed,
+    runs: &Runs,
     base: &Runs,
     threads: usize,
 ) -> Result<(), Diagnostics> {
-    let merge = match (run.agents, run.steps) {
-        _ if run.apart => "never".to_owned(),
+    let merge = match (spec.agents, spec.steps) {
+        _ if spec.apart => "never".to_owned(),
         (1, _) => "-".to_owned(),
         (_, None) => "by episodes".to_owned(),
         (_, Some(s)) => format!("{s} steps"),
     };
-    let rate = |r: &Runs, secs: f64| r.steps as f64 / secs;
     outln!(
         "{:<16} {:>6} {:>11} {:>7} {:>8} {:>8} {:>6} {:>8.4} {:>8.4} {:>10.0} {:>6.2}x {:>7.2}x",
         name,
-        run.agents,
+        spec.agents,
         merge,
-        if run.one_thread {
+        if spec.one_thread {
             1
         } else {
-            threads.min(run.agents)
+            threads.min(spec.agents)
         },
-        timed.episodes,
-        timed.steps,
-        timed.rules,
-        timed.best(),
-        timed.median(),
-        rate(timed, timed.median()),
-        rate(timed, timed.best()) / rate(base, base.best()),
-        rate(timed, timed.median()) / rate(base, base.median())
+        runs.episodes,
+        runs.steps,
+        runs.rules,
+        runs.best(),
+        runs.median(),
+        runs.median_rate(),
+        runs.best_rate() / base.best_rate(),
+        runs.median_rate() / base.median_rate()
     )?;
     Ok(())
 }
@@ -238,6 +239,16 @@ impl Runs {
     /// The fastest run's seconds.
     fn best(&self) -> f64 {
         self.seconds.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Steps/s of the fastest run.
+    fn best_rate(&self) -> f64 {
+        self.steps as f64 / self.best()
+    }
+
+    /// Steps/s of the median run.
+    fn median_rate(&self) -> f64 {
+        self.steps as f64 / self.median()
     }
 
     /// The median run's seconds (the mean of the middle two of an even count).

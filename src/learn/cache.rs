@@ -240,6 +240,7 @@ impl QCache {
         let stride = self.stride;
         let mut tail = Vec::new();
         cut(&mut self.budget.scratch, keep, stride);
+        let runs: Vec<(Row<'_>, usize)> = runs(rows).collect();
         // Entries are independent: the order of the index does not matter.
         for (key, &id) in &self.index {
             let e = &mut self.entries[id];
@@ -251,7 +252,7 @@ impl QCache {
                 continue;
             }
             // A run of rows from one place is found once and copied at once.
-            for (first, len) in runs(rows) {
+            for &(first, len) in &runs {
                 let w = match first {
                     Row::Own(r) if (keep..old).contains(&r) => {
                         &tail[(r - keep) * stride..(old.min(r + len) - keep) * stride]
@@ -273,6 +274,7 @@ impl QCache {
     /// `rows` (`rows[k]` for rule `k`; [`Row::Own`] is not known for a state this cache has
     /// not met), within the memory limit (see [`QCache::relayout`]). O(new entries·rows·N).
     pub(crate) fn adopt(&mut self, donor: &QCache, rows: &[Row<'_>]) {
+        let runs: Vec<(Row<'_>, usize)> = runs(rows).collect();
         for (key, &at) in &donor.index {
             if self.index.contains_key(key) {
                 continue;
@@ -292,7 +294,7 @@ impl QCache {
                 totals: Vec::new(),
                 totals_of: None,
             };
-            for (first, len) in runs(rows) {
+            for &(first, len) in &runs {
                 let Row::Other(cache, r) = first else { break };
                 match cache.rows(key, r, len) {
                     Some(w) if push_rows(&mut e, w, self.stride, &mut self.budget) == len => {}

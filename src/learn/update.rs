@@ -115,7 +115,8 @@ impl<W: Writes> Updater<W> {
     }
 
     /// Forget the positions of the rules from `keep` on of `engine`, which are about to be
-    /// replaced (see [`Updater::rebase`]). O((len − keep)·m).
+    /// replaced: call it before the engine changes, and [`Updater::rebase`] after.
+    /// O((len − keep)·m).
     pub(crate) fn forget(&mut self, engine: &Engine, keep: usize) {
         for r in keep..engine.len() {
             let point = engine.antecedents(r).expect("a rule index");
