@@ -615,6 +615,25 @@ fn bench_times_all_three_benchmarks_against_the_uncached_baseline() {
         let row = out.lines().find(|l| l.starts_with(name)).expect(name);
         assert!(row.ends_with('x'), "{row}");
     }
+    // The agents section: every count of both seeds, the learners apart running twice the
+    // episodes, and the two lines under each seed.
+    for seed in ["cartpole-robust", "acrobot-robust"] {
+        let rows: Vec<Vec<&str>> = (out.lines())
+            .filter(|l| l.starts_with(&format!("{seed} ")))
+            .map(|l| l.split_whitespace().collect())
+            .collect();
+        assert_eq!(rows.len(), 7, "{out}");
+        // Episodes are the eighth column from the right (a merge may take two words).
+        let episodes: Vec<&str> = rows.iter().map(|r| r[r.len() - 8]).collect();
+        assert_eq!(episodes, ["200", "200", "200", "200", "200", "200", "400"]);
+        assert_eq!(rows.last().unwrap()[2], "never", "{rows:?}");
+        let said = |what: &str| {
+            out.lines()
+                .any(|l| l.starts_with(&format!("{seed}: ")) && l.contains(what))
+        };
+        assert!(said("the same agents on 1 thread"), "{out}");
+        assert!(said("2 single learners side by side reach"), "{out}");
+    }
 }
 
 #[test]
